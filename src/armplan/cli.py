@@ -1,0 +1,251 @@
+"""The ``armplan`` command line.
+
+Exit codes: 0 success, 1 no valid path found (the JSON is still printed), 2 bad input
+(one line on stderr, never a traceback). Output lengths are in the world file's units
+(mm for arm worlds), joint values in radians (FANUC convention).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import __version__
+from .errors import ArmplanError, InputError
+
+
+def _value(text: str) -> Any:
+    """``--set`` values: JSON where it parses (numbers, true, null, lists), else the raw string."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def parse_sets(items: Sequence[str] | None) -> dict[str, Any]:
+    """``["key=value", ...]`` -> dict; a malformed item names itself."""
+    out: dict[str, Any] = {}
+    for it in items or []:
+        if "=" not in it or not it.split("=", 1)[0].strip():
+            raise InputError(f"--set {it!r}: must be key=value")
+        k, v = it.split("=", 1)
+        out[k.strip()] = _value(v)
+    return out
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        return float(x) if math.isfinite(x) else None
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if hasattr(x, "value") and isinstance(getattr(x, "value"), str):  # enums
+        return x.value
+    return x
+
+
+# ------------------------------------------------------------------------------------------------
+def cmd_worlds(args: argparse.Namespace) -> int:
+    from .world import bundled_worlds, load_world
+
+    rows = [load_world(n) for n in bundled_worlds()]
+    if args.json:
+        print(json.dumps({"worlds": [{"name": w.name, "dim": w.dim, "units": w.units, "robot": w.robot,
+                                      "obstacles": len(w.obstacles), "description": w.description}
+                                     for w in rows]}))
+    else:
+        for w in rows:
+            print(w.summary())
+    return 0
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from .world import load_world
+
+    w = load_world(args.world)
+    print(f"ok: {w.summary()}")
+    return 0
+
+
+def cmd_planners(args: argparse.Namespace) -> int:
+    from . import planners
+
+    d = planners.describe()
+    if args.json:
+        print(json.dumps({"planners": _jsonable(d)}))
+    else:
+        for p in d:
+            print(f"{p['name']:<22} {p['description']}")
+    return 0
+
+
+def _planner_params(args: argparse.Namespace, planner_name: str) -> dict[str, Any]:
+    from . import planners
+
+    params = parse_sets(args.set)
+    for flag, key in (("iterations", "iterations"), ("population", "population"), ("waypoints", "waypoints")):
+        v = getattr(args, flag)
+        if v is not None:
+            params[key] = v
+    # problem-level keys given with --set go to the problem, not the planner
+    return params
+
+
+_PROBLEM_KEYS = ("alpha", "beta", "penalty", "big_m", "margin", "payload_kg", "dual_loop", "gamma")
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from . import planners
+    from .problem import make_problem
+    from .world import load_world
+
+    world = load_world(args.world)
+    params = _planner_params(args, args.planner)
+    prob_kw = {k: params.pop(k) for k in list(params) if k in _PROBLEM_KEYS}
+    if args.dual_loop:
+        if not world.is_arm:
+            raise InputError("--dual-loop: only for arm worlds (the dynamic penalty needs a robot)")
+        prob_kw["dual_loop"] = True
+    planner = planners.get(args.planner, **params)
+    problem = make_problem(world, **prob_kw)
+    result = planner.solve(problem, rng=args.seed, time_limit_s=args.time_limit)
+    s = world.scale
+    out: dict[str, Any] = {
+        "world": world.name, "planner": planner.name, "seed": result.seed, "success": result.success,
+        "status": result.status.value, "message": result.message,
+        "path": None if result.path is None else (result.path / s).tolist(),
+        "length": result.length / s if result.success else None,
+        "nodes": result.nodes, "raw_nodes": result.raw_nodes, "time_s": result.time_s,
+        "evaluations": result.evaluations, "iterations": result.iterations,
+    }
+    if world.is_arm:
+        from .robot.outputs import arm_outputs
+
+        out.update(arm_outputs(problem, result, trajectory=not args.no_trajectory))
+    if args.plot:
+        _plot(world, problem, result, args.plot)
+    if args.json:
+        print(json.dumps(_jsonable(out)))
+    else:
+        unit = "" if world.units == "unit" else f" {world.units}"
+        if result.success:
+            print(f"{world.name}: {planner.name} found a path, length {out['length']:.4g}{unit}, "
+                  f"{result.nodes} nodes ({result.raw_nodes} before pruning), {result.iterations} iterations, "
+                  f"{result.evaluations} evaluations, {result.time_s:.3f} s, seed {result.seed}")
+            if world.is_arm and out.get("clearance_mm") is not None:
+                print(f"  whole-arm clearance {out['clearance_mm']:.1f} mm; joint path of {len(out['joint_path'])} "
+                      f"configurations")
+        else:
+            print(f"{world.name}: {planner.name} found no valid path ({result.status.value}): {result.message}")
+        if args.plot:
+            print(f"  picture written to {args.plot}")
+    return 0 if result.success else 1
+
+
+def _plot(world, problem, result, file: str) -> None:
+    if world.is_arm:
+        from .viz.arm import plot_arm_plan
+
+        plot_arm_plan(problem, result, file)
+    else:
+        from .viz.world import plot_paths
+
+        paths = {result.planner: result.path} if result.success else {}
+        title = (f"{world.name}: {result.planner}, length {result.length / world.scale:.3f}" if result.success
+                 else f"{world.name}: {result.planner} found no path")
+        plot_paths(world, paths, file, title)
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    from .export import export_file
+
+    try:
+        data = json.loads(Path(args.result).read_text())
+    except FileNotFoundError:
+        raise InputError(f"{args.result}: file not found") from None
+    except json.JSONDecodeError as e:
+        raise InputError(f"{args.result}: not valid JSON ({e.msg} at line {e.lineno})") from None
+    export_file(data, args.format, args.output, name=args.name)
+    print(f"wrote {args.output} ({args.format})", file=sys.stderr)
+    return 0
+
+
+# ------------------------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="armplan", description="Collision-free paths and joint trajectories "
+                                "for industrial robot arms (AVOA, CC-AVOA, RRT, A*).")
+    p.add_argument("--version", action="version", version=f"armplan {__version__}")
+    sub = p.add_subparsers(dest="cmd", required=True)
+
+    sp = sub.add_parser("plan", help="plan a path on a world (a file or a bundled world name)")
+    sp.add_argument("world")
+    sp.add_argument("--planner", default="ccavoa", help="registered planner name (see 'armplan planners')")
+    sp.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    sp.add_argument("--iterations", type=int)
+    sp.add_argument("--population", type=int)
+    sp.add_argument("--waypoints", type=int)
+    sp.add_argument("--time-limit", type=float, default=None, help="wall-time budget in seconds")
+    sp.add_argument("--set", action="append", metavar="KEY=VALUE",
+                    help="planner or problem parameter (problem keys: " + ", ".join(_PROBLEM_KEYS) + ")")
+    sp.add_argument("--dual-loop", action="store_true", help="arm worlds: add the dynamic penalty (paper 4.5.3)")
+    sp.add_argument("--no-trajectory", action="store_true", help="arm worlds: skip the timed trajectory")
+    sp.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    sp.add_argument("--plot", metavar="FILE.png")
+    sp.set_defaults(func=cmd_plan)
+
+    sv = sub.add_parser("validate", help="check a world file")
+    sv.add_argument("world")
+    sv.set_defaults(func=cmd_validate)
+
+    sw = sub.add_parser("worlds", help="list the bundled worlds")
+    sw.add_argument("--json", action="store_true")
+    sw.set_defaults(func=cmd_worlds)
+
+    sl = sub.add_parser("planners", help="list the registered planners and their parameters")
+    sl.add_argument("--json", action="store_true")
+    sl.set_defaults(func=cmd_planners)
+
+    se = sub.add_parser("export", help="export an arm plan (the JSON of 'armplan plan --json')")
+    se.add_argument("result")
+    se.add_argument("--format", required=True, choices=["ls", "csv", "ros-json"])
+    se.add_argument("-o", "--output", required=True)
+    se.add_argument("--name", default="ARMPLAN", help="program name for .LS (A-Z, 0-9, _)")
+    se.set_defaults(func=cmd_export)
+
+    try:
+        from .bench.cli import add_bench_parser, run_bench
+
+        sb = add_bench_parser(sub)
+        sb.set_defaults(func=run_bench)
+    except ImportError:
+        pass
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ArmplanError as e:
+        print(f"armplan: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("armplan: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,71 @@
+"""Planner registry: every planner is a small class registered by name.
+
+>>> from armplan import planners
+>>> planner = planners.get("ccavoa", iterations=200)
+>>> result = planner.solve(problem, rng=0)            # doctest: +SKIP
+
+Unknown names and parameters raise :class:`~armplan.errors.UnknownNameError` with the valid
+ones and a "did you mean".
+"""
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from ..errors import unknown
+from .base import Planner, PopulationPlanner, registry
+
+# Built-in planners register themselves on import.
+_BUILTIN = ("avoa", "ccavoa", "rrt", "astar", "memetic", "rrt_connect_joint")
+_OPTIONAL = ("ompl_planners", "mealpy_planners")  # register only when their library is installed
+_loaded = False
+
+
+def _load() -> None:
+    global _loaded
+    if _loaded:
+        return
+    _loaded = True
+    for mod in _BUILTIN:
+        try:
+            importlib.import_module(f"{__name__}.{mod}")
+        except ModuleNotFoundError as e:  # a module not written yet must not break the others
+            if e.name != f"{__name__}.{mod}":
+                raise
+    for mod in _OPTIONAL:
+        try:
+            importlib.import_module(f"{__name__}.{mod}")
+        except ImportError:
+            pass
+
+
+def names() -> list[str]:
+    """Names of all registered planners."""
+    _load()
+    return sorted(registry)
+
+
+def get(name: str, **params: Any) -> Planner:
+    """A planner instance by registered name with the given hyperparameters."""
+    _load()
+    if name not in registry:
+        if name.startswith("mealpy:") or name.startswith("ompl:"):
+            # dynamic families: resolved by their module
+            fam = "mealpy_planners" if name.startswith("mealpy:") else "ompl_planners"
+            try:
+                m = importlib.import_module(f"{__name__}.{fam}")
+            except ImportError as e:
+                raise unknown("planner", name, registry) from e
+            return m.make(name, **params)
+        raise unknown("planner", name, registry)
+    return registry[name](**params)
+
+
+def describe() -> list[dict[str, Any]]:
+    """``[{"name", "params", "description"}, ...]`` for every registered planner."""
+    _load()
+    return [{"name": n, "params": dict(registry[n].defaults), "description": registry[n].description}
+            for n in sorted(registry)]
+
+
+__all__ = ["Planner", "PopulationPlanner", "get", "names", "describe", "registry"]

@@ -1,0 +1,367 @@
+"""Planner base classes.
+
+* :class:`Planner` stores hyperparameters (validated against ``defaults``), runs ``solve`` and
+  turns whatever path the algorithm found into a validated, pruned, frozen :class:`PlanResult`.
+  No planner can return a colliding path as a success: the base class validates exactly.
+* :class:`PopulationPlanner` owns the loop of every population metaheuristic (mealpy's pattern):
+  subclasses implement :meth:`~PopulationPlanner.initialize` and :meth:`~PopulationPlanner.step`;
+  the base evaluates the whole population in one array call, records the best fitness per
+  iteration, and enforces the budgets (iterations, evaluations, wall time) and the seed.
+
+Path encoding (paper sec. 2.1.1): a vulture is ``K`` intermediate waypoints between the fixed
+start and goal, flattened row by row, ``x = [p1_x, p1_y(, p1_z), p2_x, ...]``, in the **world's
+own coordinates** (SI metres for arm worlds in the world file's frame, the dimensionless grid
+for the paper's 2-D/3-D worlds). AVOA is neither translation- nor scale-invariant (avoa-spec
+sec. 2), so this frame is part of the algorithm and is fixed here rather than normalised.
+Defaults: ``K = 20`` in 2-D (D = 40, the paper's setting) and ``K = 13`` in 3-D (D = 39, the
+nearest multiple of 3 to the paper's D = 40).
+"""
+from __future__ import annotations
+
+import time
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any, Callable, ClassVar
+
+import numpy as np
+
+from ..errors import InputError, UnknownNameError, did_you_mean
+from ..problem import Problem
+from ..result import PlanResult, Status
+
+registry: dict[str, type["Planner"]] = {}
+
+RngLike = int | np.random.Generator | None
+
+
+def register(cls: type["Planner"]) -> type["Planner"]:
+    """Class decorator: make a planner available as ``armplan.planners.get(cls.name)``."""
+    if cls.name in registry and registry[cls.name] is not cls:
+        raise ValueError(f"planner name '{cls.name}' registered twice")
+    registry[cls.name] = cls
+    return cls
+
+
+def make_rng(rng: RngLike) -> tuple[np.random.Generator, int | None]:
+    """A Generator and the integer seed it came from (``None`` for a passed-in Generator)."""
+    if isinstance(rng, np.random.Generator):
+        return rng, None
+    if rng is None:
+        seed = int(np.random.SeedSequence().entropy % (2**32))
+        return np.random.default_rng(seed), seed
+    if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool) and rng >= 0:
+        return np.random.default_rng(int(rng)), int(rng)
+    raise InputError(f"rng: must be a non-negative int seed or a numpy Generator, got {rng!r}")
+
+
+def default_waypoints(dim: int) -> int:
+    """The paper's D = 40: 20 waypoints in 2-D, 13 in 3-D."""
+    return 20 if dim == 2 else 13
+
+
+@dataclass
+class Outcome:
+    """What an algorithm hands back to :meth:`Planner.solve` before validation."""
+
+    path: np.ndarray | None
+    status: Status = Status.EXACT
+    message: str = ""
+    iterations: int = 0
+    evaluations: int = 0
+    history: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    extras: dict[str, Any] = field(default_factory=dict)
+
+
+class Planner(ABC):
+    """A planner: hyperparameters only; :meth:`solve` takes the problem.
+
+    Subclasses set ``name``, ``description``, ``defaults`` (every tunable with its default) and
+    implement :meth:`_plan`.
+    """
+
+    name: ClassVar[str] = ""
+    description: ClassVar[str] = ""
+    reference: ClassVar[str] = ""
+    defaults: ClassVar[dict[str, Any]] = {}
+    #: population planners and anytime planners can stop at a wall-time budget
+    supports_time_budget: ClassVar[bool] = True
+
+    def __init__(self, **params: Any) -> None:
+        for k in params:
+            if k not in self.defaults:
+                valid = sorted(self.defaults)
+                raise UnknownNameError(
+                    f"planner '{self.name}': unknown parameter '{k}'{did_you_mean(k, valid)}; "
+                    f"valid: {', '.join(valid)}")
+        self.params: dict[str, Any] = {**self.defaults, **params}
+        self._check_params(self.params)
+
+    def _check_params(self, p: dict[str, Any]) -> None:
+        """Validate parameter values; raise InputError naming the parameter."""
+
+    def __repr__(self) -> str:
+        changed = {k: v for k, v in self.params.items() if self.defaults.get(k) != v}
+        return f"{type(self).__name__}({', '.join(f'{k}={v!r}' for k, v in changed.items())})"
+
+    @abstractmethod
+    def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
+        """Run the algorithm; return the raw path (start ... goal) or None with a status."""
+
+    def solve(self, problem: Problem, rng: RngLike = None, *, time_limit_s: float | None = None) -> PlanResult:
+        """Plan on ``problem``. Same seed, same result (wall-time budgets aside).
+
+        Parameters
+        ----------
+        problem : Problem
+        rng : int seed or numpy Generator (``None``: fresh entropy, recorded in ``result.seed``)
+        time_limit_s : optional wall-time budget; overrides a ``time_limit_s`` parameter
+
+        Returns
+        -------
+        PlanResult
+            truthy when a valid path was found; never a colliding path marked as success.
+        """
+        t0 = time.perf_counter()
+        gen, seed = make_rng(rng)
+        limit = time_limit_s if time_limit_s is not None else self.params.get("time_limit_s")
+        if limit is not None and not (np.isfinite(limit) and limit > 0):
+            raise InputError(f"time_limit_s: must be a finite number > 0, got {limit!r}")
+        deadline = None if limit is None else t0 + float(limit)
+        bad = problem.check_endpoints()
+        if bad is not None:
+            status, msg = bad
+            return PlanResult(False, status, msg, self.name, dict(self.params), seed=seed,
+                              time_s=time.perf_counter() - t0)
+        out = self._plan(problem, gen, deadline)
+        return self._finish(problem, out, seed, t0)
+
+    # -- turning a raw path into a trustworthy result ----------------------------------------
+    def _finish(self, problem: Problem, out: Outcome, seed: int | None, t0: float) -> PlanResult:
+        common = dict(planner=self.name, params=dict(self.params), seed=seed, iterations=out.iterations,
+                      evaluations=out.evaluations, history=np.asarray(out.history, dtype=float))
+        if out.path is None:
+            return PlanResult(False, out.status if out.status != Status.EXACT else Status.NO_SOLUTION,
+                              out.message or "no valid path found", time_s=time.perf_counter() - t0,
+                              extras=out.extras, **common)
+        raw = np.asarray(out.path, dtype=float)
+        raw_check = problem.validate(raw)
+        if not raw_check:
+            status = out.status if out.status not in (Status.EXACT,) else Status.NO_SOLUTION
+            if status == Status.EXACT:
+                status = Status.NO_SOLUTION
+            msg = out.message or f"best path found is invalid: {raw_check.reason}"
+            return PlanResult(False, status, msg, raw_path=raw, raw_nodes=len(raw),
+                              time_s=time.perf_counter() - t0, extras=out.extras, **common)
+        path = prune(problem, raw)
+        check = problem.validate(path)
+        if not check:  # cannot happen if segments_free and validate agree; never trust it silently
+            path, check = raw, raw_check
+        extras = {**out.extras, **problem.finalize(path)}
+        return PlanResult(True, Status.EXACT, out.message or "found a valid path", path=path, raw_path=raw,
+                          length=problem.length(path), nodes=len(path), raw_nodes=len(raw),
+                          time_s=time.perf_counter() - t0, extras=extras, **common)
+
+
+def prune(problem: Problem, path: np.ndarray, max_dp: int = 80) -> np.ndarray:
+    """Redundant-node removal: the shortest sub-sequence of ``path`` whose segments are all free.
+
+    A waypoint is dropped whenever its neighbours see each other; done optimally by a shortest
+    path over the visibility DAG of the nodes (one batched ``segments_free`` call), which never
+    yields a longer path than greedy shortcutting. Paths longer than ``max_dp`` nodes use the
+    greedy farthest-visible rule to bound the number of checks.
+    """
+    path = np.asarray(path, dtype=float)
+    n = len(path)
+    if n <= 2:
+        return path.copy()
+    if n > max_dp:
+        keep = [0]
+        i = 0
+        while i < n - 1:
+            js = np.arange(i + 1, n)
+            free = problem.segments_free(np.repeat(path[i:i + 1], len(js), 0), path[js])
+            ok = js[free]
+            j = int(ok.max()) if len(ok) else i + 1
+            keep.append(j)
+            i = j
+        return path[keep]
+    ii, jj = np.triu_indices(n, k=2)
+    free = np.zeros((n, n), dtype=bool)
+    free[np.arange(n - 1), np.arange(1, n)] = True  # consecutive segments are the raw path's own
+    if len(ii):
+        free[ii, jj] = problem.segments_free(path[ii], path[jj])
+    seg = np.linalg.norm(path[None, :, :] - path[:, None, :], axis=-1)
+    best = np.full(n, np.inf)
+    hops = np.zeros(n, dtype=int)
+    prev = np.full(n, -1)
+    best[0] = 0.0
+    for j in range(1, n):
+        cand = np.where(free[:j, j], best[:j] + seg[:j, j], np.inf)
+        # ties (collinear points) broken towards fewer nodes
+        key = cand + 1e-12 * hops[:j]
+        i = int(np.argmin(key))
+        best[j], prev[j], hops[j] = cand[i], i, hops[i] + 1
+    order = [n - 1]
+    while order[-1] != 0:
+        order.append(int(prev[order[-1]]))
+    return path[order[::-1]]
+
+
+# ------------------------------------------------------------------------------------------------
+# population planners
+
+
+@dataclass
+class PopulationState:
+    """The state a population step works on. ``X`` and ``fit`` are replaced or edited in place."""
+
+    X: np.ndarray
+    fit: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    rng: np.random.Generator
+    t: int = 0
+    T: int = 1
+    data: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class OptimizeResult:
+    """Result of :meth:`PopulationPlanner.optimize` on a plain box-bounded objective."""
+
+    x: np.ndarray
+    fun: float
+    iterations: int
+    evaluations: int
+    history: np.ndarray
+    stop: str  # "iterations", "evaluations" or "time"
+
+
+class PopulationPlanner(Planner):
+    """Base of AVOA-like planners. Subclasses implement ``initialize`` and ``step``.
+
+    ``step`` receives an ``evaluate(X) -> f`` callable that evaluates a whole batch in one call
+    and counts evaluations; a step may call it more than once (greedy CC-AVOA calls it twice)
+    and must then declare so in :meth:`evals_per_iteration` so budgets are kept exactly.
+    """
+
+    defaults: ClassVar[dict[str, Any]] = {
+        "population": 50, "iterations": 500, "waypoints": None,
+        "max_evaluations": None, "time_limit_s": None, "repair": True,
+    }
+
+    def _check_params(self, p: dict[str, Any]) -> None:
+        for k in ("population", "iterations"):
+            if not (isinstance(p[k], (int, np.integer)) and not isinstance(p[k], bool) and p[k] >= 1):
+                raise InputError(f"{k}: must be an integer >= 1, got {p[k]!r}")
+        if p["population"] < 2:
+            raise InputError(f"population: must be >= 2 (two best vultures guide the rest), got {p['population']}")
+        if p["waypoints"] is not None and not (isinstance(p["waypoints"], (int, np.integer)) and p["waypoints"] >= 1):
+            raise InputError(f"waypoints: must be an integer >= 1 or null, got {p['waypoints']!r}")
+        if p["max_evaluations"] is not None and not (isinstance(p["max_evaluations"], (int, np.integer))
+                                                     and p["max_evaluations"] >= 1):
+            raise InputError(f"max_evaluations: must be an integer >= 1 or null, got {p['max_evaluations']!r}")
+
+    # -- to implement --------------------------------------------------------------------------
+    @abstractmethod
+    def initialize(self, rng: np.random.Generator, lb: np.ndarray, ub: np.ndarray, n: int) -> np.ndarray:
+        """The initial population ``(n, D)`` inside ``[lb, ub]``."""
+
+    def setup(self, state: PopulationState) -> None:
+        """Hook after the initial population was evaluated (e.g. build the best-vulture archive)."""
+
+    @abstractmethod
+    def step(self, state: PopulationState, evaluate: Callable[[np.ndarray], np.ndarray]) -> None:
+        """One iteration: move the population and evaluate it (``state.t`` is 0-based)."""
+
+    def evals_per_iteration(self, n: int) -> int:
+        """Objective evaluations one :meth:`step` makes for population size ``n``."""
+        return n
+
+    # -- the loop ------------------------------------------------------------------------------
+    def optimize(self, objective: Callable[[np.ndarray], np.ndarray], lb: np.ndarray, ub: np.ndarray,
+                 rng: RngLike = None, *, repair: Callable[[np.ndarray], np.ndarray] | None = None,
+                 deadline: float | None = None) -> OptimizeResult:
+        """Minimise a batched ``objective((N, D)) -> (N,)`` over the box ``[lb, ub]``.
+
+        Uses this planner's ``population``, ``iterations``, ``max_evaluations`` and
+        ``time_limit_s``. ``repair``, if given, maps a batch of positions to repaired positions
+        before evaluation (Lamarckian: the repaired positions replace the population's).
+        """
+        gen, _ = make_rng(rng)
+        lb = np.asarray(lb, dtype=float)
+        ub = np.asarray(ub, dtype=float)
+        if lb.shape != ub.shape or lb.ndim != 1 or not np.all(lb < ub):
+            raise InputError("lb, ub: must be 1-D arrays of equal length with lb < ub everywhere")
+        p = self.params
+        n, T = int(p["population"]), int(p["iterations"])
+        max_ev = p["max_evaluations"]
+        if deadline is None and p.get("time_limit_s") is not None:
+            deadline = time.perf_counter() + float(p["time_limit_s"])
+        best = {"x": None, "f": np.inf}
+        count = [0]
+
+        def evaluate(X: np.ndarray) -> np.ndarray:
+            if repair is not None:
+                X[...] = repair(X)
+            f = np.asarray(objective(X), dtype=float)
+            if f.shape != (len(X),):
+                raise InputError(f"objective: must return shape ({len(X)},), got {f.shape}")
+            f = np.where(np.isnan(f), np.inf, f)  # a NaN fitness must never win a comparison
+            count[0] += len(X)
+            i = int(np.argmin(f))
+            if f[i] < best["f"]:
+                best["f"], best["x"] = float(f[i]), X[i].copy()
+            return f
+
+        X = np.clip(self.initialize(gen, lb, ub, n), lb, ub)
+        state = PopulationState(X=X, fit=np.zeros(n), lb=lb, ub=ub, rng=gen, t=0, T=T)
+        state.fit = evaluate(state.X)
+        self.setup(state)
+        hist: list[float] = []
+        stop = "iterations"
+        per = self.evals_per_iteration(n)
+        for t in range(T):
+            if max_ev is not None and count[0] + per > max_ev:
+                stop = "evaluations"
+                break
+            if deadline is not None and time.perf_counter() >= deadline:
+                stop = "time"
+                break
+            state.t = t
+            self.step(state, evaluate)
+            hist.append(best["f"])
+        return OptimizeResult(x=best["x"], fun=best["f"], iterations=len(hist), evaluations=count[0],
+                              history=np.array(hist), stop=stop)
+
+    def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
+        d = problem.dim
+        k = self.params["waypoints"] or default_waypoints(d)
+        lb = np.tile(problem.lower, k)
+        ub = np.tile(problem.upper, k)
+        start, goal = problem.start[None, None, :], problem.goal[None, None, :]
+
+        def decode(X: np.ndarray) -> np.ndarray:
+            w = X.reshape(len(X), k, d)
+            return np.concatenate([np.broadcast_to(start, (len(X), 1, d)), w,
+                                   np.broadcast_to(goal, (len(X), 1, d))], axis=1)
+
+        def objective(X: np.ndarray) -> np.ndarray:
+            return problem.fitness(decode(X))
+
+        def repair(X: np.ndarray) -> np.ndarray:
+            return problem.repair(X.reshape(len(X), k, d)).reshape(len(X), k * d)
+
+        res = self.optimize(objective, lb, ub, rng, repair=repair if self.params["repair"] else None,
+                            deadline=deadline)
+        path = decode(res.x[None, :])[0]
+        budget = res.stop != "iterations"
+        valid = problem.validate(path).valid
+        if not valid:
+            status = Status.BUDGET_EXHAUSTED if budget else Status.NO_SOLUTION
+            return Outcome(None, status, f"best path after {res.iterations} iterations "
+                           f"({res.evaluations} evaluations) still collides: {problem.validate(path).reason}",
+                           res.iterations, res.evaluations, res.history, {"best_fitness": res.fun,
+                                                                           "best_invalid_path": path})
+        return Outcome(path, Status.EXACT, "", res.iterations, res.evaluations, res.history,
+                       {"best_fitness": res.fun, "stop": res.stop})

@@ -1,0 +1,375 @@
+"""Batched rigid-body dynamics of a serial revolute chain (paper sec. 4.4.1).
+
+The chain is the robot model's :class:`Chain` (URDF convention): ``origins (6,4,4)`` parent link ->
+joint frame at q = 0, ``axes (6,3)`` unit joint axes in the joint frame, ``masses (6,)``,
+``coms (6,3)`` (child link frame), ``inertias (6,3,3)`` about the COM in link axes, ``flange (4,4)``
+J6_link -> flange, ``gravity (3,)`` in base_link. Any object with these attributes works.
+
+* :func:`rnea` — recursive Newton-Euler inverse dynamics over a whole stack of states
+  ``(n, 6)`` at once, URDF joint values; :func:`rnea_fanuc` — the same with FANUC joint values
+  (J3 measured against the horizontal) and torques about the FANUC joints.
+* :func:`kinetic_energy`, :func:`potential_energy` — used by the energy-balance tests.
+
+FANUC <-> URDF torques (virtual work). With ``q_urdf = M q_fanuc`` and ``M = I + e3 e2^T``
+(only ``j3_urdf = J2 + J3`` differs), the virtual work ``tau_u . dq_u = tau_u . M dq_f`` must
+equal ``tau_f . dq_f`` for every ``dq_f``, hence ``tau_f = M^T tau_u``:
+``tau_J2 = tau2_u + tau3_u``, ``tau_J3 = tau3_u``, all others equal
+(checked numerically in ``tests/robot/test_dynamics.py``).
+
+Model limits (as published by FANUC's URDF): CAD mass properties, no motor/reducer inertia,
+**no J2 balancer** (so J2 gravity torques are those of the bare arm), friction only as the
+estimated model below.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = [
+    "DEFAULT_PAYLOAD_KG",
+    "DEFAULT_FRICTION",
+    "Payload",
+    "Friction",
+    "rnea",
+    "rnea_fanuc",
+    "gravity_torques",
+    "kinetic_energy",
+    "potential_energy",
+    "fanuc_to_urdf",
+    "urdf_to_fanuc",
+    "torque_urdf_to_fanuc",
+    "torque_fanuc_to_urdf",
+]
+
+#: rated payload of the R-2000iC/165F (kg), third-party figure (model designation)
+DEFAULT_PAYLOAD_KG = 165.0
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A rigid payload fixed to the flange.
+
+    mass : kg; com : (3,) m, centre of mass in the URDF flange frame (default: the flange
+    origin, i.e. a point mass at the flange); inertia : (3,3) kg m^2 about the COM in flange axes.
+    """
+
+    mass: float
+    com: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    inertia: tuple[tuple[float, ...], ...] = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Joint friction ``tau_f = viscous * qd + coulomb * tanh(qd / smoothing)``.
+
+    viscous : (6,) N m s/rad; coulomb : (6,) N m; smoothing : rad/s, the tanh width that
+    replaces ``sign(qd)`` (no chatter at qd = 0; ``tanh`` reaches 76 % of ``coulomb`` at
+    ``qd = smoothing``).
+    """
+
+    viscous: tuple[float, ...]
+    coulomb: tuple[float, ...]
+    smoothing: float = 0.01
+
+    def torque(self, qd: np.ndarray) -> np.ndarray:
+        """Friction torque for joint velocities ``qd (..., 6)``."""
+        b = np.asarray(self.viscous, float)
+        fc = np.asarray(self.coulomb, float)
+        return b * qd + fc * np.tanh(qd / self.smoothing)
+
+
+_EFFORT = np.array([10000.0, 20000.0, 20000.0, 4000.0, 4000.0, 3000.0])
+_VMAX = np.array([2.268928, 2.007129, 2.181662, 3.141593, 3.141593, 4.537856])
+
+#: **estimated** friction (no published or identified values exist): Coulomb 2 % of the URDF
+#: ``effort`` value of each joint, viscous such that ``b * vmax`` is 3 % of it
+#: (J1..J6: Coulomb 200/400/400/80/80/60 N m; viscous ~132/299/275/38/38/20 N m s/rad),
+#: tanh smoothing 0.01 rad/s. Applied on the FANUC (actuator) joints by :func:`rnea_fanuc`.
+DEFAULT_FRICTION = Friction(
+    viscous=tuple(np.round(0.03 * _EFFORT / _VMAX, 1).tolist()),
+    coulomb=tuple((0.02 * _EFFORT).tolist()),
+    smoothing=0.01,
+)
+
+
+# ----------------------------------------------------------------------------- conventions
+
+def fanuc_to_urdf(q: np.ndarray) -> np.ndarray:
+    """FANUC joint values (or rates) ``(..., 6)`` -> URDF (``j3 = J2 + J3``); linear, so also for qd, qdd."""
+    q = np.array(q, dtype=float, copy=True)
+    q[..., 2] += q[..., 1]
+    return q
+
+
+def urdf_to_fanuc(q: np.ndarray) -> np.ndarray:
+    """URDF joint values (or rates) ``(..., 6)`` -> FANUC (``J3 = j3 - j2``)."""
+    q = np.array(q, dtype=float, copy=True)
+    q[..., 2] -= q[..., 1]
+    return q
+
+
+def torque_urdf_to_fanuc(tau: np.ndarray) -> np.ndarray:
+    """Generalised forces about URDF joints -> about FANUC joints (``tau_J2 = tau2 + tau3``)."""
+    tau = np.array(tau, dtype=float, copy=True)
+    tau[..., 1] += tau[..., 2]
+    return tau
+
+
+def torque_fanuc_to_urdf(tau: np.ndarray) -> np.ndarray:
+    """Generalised forces about FANUC joints -> about URDF joints (``tau2 = tau_J2 - tau_J3``)."""
+    tau = np.array(tau, dtype=float, copy=True)
+    tau[..., 1] -= tau[..., 2]
+    return tau
+
+
+# ----------------------------------------------------------------------------- helpers
+
+def _check_states(name: str, x: Any, n: int | None = None) -> np.ndarray:
+    a = np.asarray(x, dtype=float)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] != 6:
+        raise InputError(f"{name}: must have shape (n, 6) or (6,), got {np.shape(x)}")
+    if n is not None and a.shape[0] != n:
+        raise InputError(f"{name}: must have {n} rows like q, got {a.shape[0]}")
+    bad = ~np.isfinite(a)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise InputError(f"{name}[{i}][{j}]: must be finite, got {a[i, j]}")
+    return a
+
+
+def _payload(payload: float | Payload | None) -> Payload | None:
+    if payload is None:
+        return None
+    if isinstance(payload, Payload):
+        p = payload
+    else:
+        p = Payload(mass=float(payload))
+    if not np.isfinite(p.mass) or p.mass < 0:
+        raise InputError(f"payload: mass must be a finite number >= 0, got {p.mass}")
+    return p if p.mass > 0 else None
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of ``(n,3)`` arrays (faster than np.cross for small rows)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
+def _mv(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``R @ v`` row-wise: R (n,3,3) or (3,3), v (n,3)."""
+    if R.ndim == 2:
+        return v @ R.T
+    return np.einsum("nij,nj->ni", R, v)
+
+
+def _mtv(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``R^T @ v`` row-wise."""
+    if R.ndim == 2:
+        return v @ R
+    return np.einsum("nji,nj->ni", R, v)
+
+
+def _joint_rotations(chain: Any, q: np.ndarray) -> np.ndarray:
+    """Parent -> child rotations ``R_i = R_origin_i Rot(axis_i, q_i)``, shape (6, n, 3, 3)."""
+    axes = np.asarray(chain.axes, float)
+    origins = np.asarray(chain.origins, float)
+    n = q.shape[0]
+    out = np.empty((6, n, 3, 3))
+    c, s = np.cos(q), np.sin(q)
+    for i in range(6):
+        a = axes[i]
+        K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+        aa = np.outer(a, a)
+        Rj = (c[:, i, None, None] * (np.eye(3) - aa) + s[:, i, None, None] * K + aa)
+        out[i] = origins[i, :3, :3] @ Rj
+    return out
+
+
+def _payload_terms(chain: Any, p: Payload) -> tuple[float, np.ndarray, np.ndarray]:
+    F = np.asarray(chain.flange, float)
+    c = F[:3, 3] + F[:3, :3] @ np.asarray(p.com, float)
+    I = F[:3, :3] @ np.asarray(p.inertia, float) @ F[:3, :3].T
+    return float(p.mass), c, I
+
+
+# ----------------------------------------------------------------------------- RNEA
+
+def rnea(
+    chain: Any,
+    q: np.ndarray,
+    qd: np.ndarray,
+    qdd: np.ndarray,
+    payload: float | Payload | None = None,
+    friction: Friction | None = None,
+) -> np.ndarray:
+    """Inverse dynamics by the recursive Newton-Euler algorithm, URDF joint convention.
+
+    Parameters
+    ----------
+    chain : Chain (see module docstring)
+    q, qd, qdd : (n, 6) or (6,) joint positions (rad), velocities (rad/s), accelerations (rad/s^2)
+    payload : kg point mass at the flange, a :class:`Payload`, or None / 0 for none
+    friction : :class:`Friction` applied to these (URDF) joint velocities, or None
+
+    Returns
+    -------
+    tau : (n, 6) joint torques (N m) about the URDF joint axes, gravity included.
+    """
+    q = _check_states("q", q)
+    n = q.shape[0]
+    qd = _check_states("qd", qd, n)
+    qdd = _check_states("qdd", qdd, n)
+    pl = _payload(payload)
+
+    axes = np.asarray(chain.axes, float)
+    origins = np.asarray(chain.origins, float)
+    masses = np.asarray(chain.masses, float)
+    coms = np.asarray(chain.coms, float)
+    inertias = np.asarray(chain.inertias, float)
+    g = np.asarray(chain.gravity, float)
+
+    R = _joint_rotations(chain, q)
+    w = np.zeros((n, 3))
+    wd = np.zeros((n, 3))
+    vd = np.broadcast_to(-g, (n, 3)).astype(float)  # gravity as a base acceleration
+    F = np.empty((6, n, 3))
+    N = np.empty((6, n, 3))
+    for i in range(6):
+        p = origins[i, :3, 3]
+        Ri = R[i]
+        vd = _mtv(Ri, vd + _cross(wd, p) + _cross(w, _cross(w, p)))
+        w_in = _mtv(Ri, w)
+        aqd = axes[i] * qd[:, i, None]
+        w = w_in + aqd
+        wd = _mtv(Ri, wd) + axes[i] * qdd[:, i, None] + _cross(w_in, aqd)
+        c = coms[i]
+        ac = vd + _cross(wd, c) + _cross(w, _cross(w, c))
+        Fi = masses[i] * ac
+        Iw = w @ inertias[i].T
+        Ni = wd @ inertias[i].T + _cross(w, Iw) + _cross(c, Fi)  # moment about the frame origin
+        if i == 5 and pl is not None:
+            mp, cp, Ip = _payload_terms(chain, pl)
+            Fp = mp * (vd + _cross(wd, cp) + _cross(w, _cross(w, cp)))
+            Ni = Ni + wd @ Ip.T + _cross(w, w @ Ip.T) + _cross(cp, Fp)
+            Fi = Fi + Fp
+        F[i] = Fi
+        N[i] = Ni
+
+    tau = np.empty((n, 6))
+    f = np.zeros((n, 3))
+    nm = np.zeros((n, 3))
+    for i in range(5, -1, -1):
+        if i < 5:
+            Rn = R[i + 1]
+            f_child = _mv(Rn, f)
+            nm = N[i] + _mv(Rn, nm) + _cross(origins[i + 1, :3, 3], f_child)
+            f = F[i] + f_child
+        else:
+            f = F[i]
+            nm = N[i]
+        tau[:, i] = nm @ axes[i]
+    if friction is not None:
+        tau = tau + friction.torque(qd)
+    return tau
+
+
+def rnea_fanuc(
+    chain: Any,
+    q: np.ndarray,
+    qd: np.ndarray,
+    qdd: np.ndarray,
+    payload: float | Payload | None = None,
+    friction: Friction | None = None,
+) -> np.ndarray:
+    """:func:`rnea` with FANUC joint values; returns torques about the FANUC joints.
+
+    ``q, qd, qdd`` are FANUC-convention ``(n, 6)`` (J3 against the horizontal); they are mapped to
+    URDF (``j3 = J2 + J3``), the rigid-body torques are mapped back by virtual work
+    (``tau_J2 = tau2_u + tau3_u``, ``tau_J3 = tau3_u``) and ``friction`` is added on the FANUC
+    joint velocities (the actuator axes).
+    """
+    q = _check_states("q", q)
+    n = q.shape[0]
+    qd = _check_states("qd", qd, n)
+    qdd = _check_states("qdd", qdd, n)
+    tau_u = rnea(chain, fanuc_to_urdf(q), fanuc_to_urdf(qd), fanuc_to_urdf(qdd), payload=payload)
+    tau = torque_urdf_to_fanuc(tau_u)
+    if friction is not None:
+        tau = tau + friction.torque(qd)
+    return tau
+
+
+def gravity_torques(chain: Any, q: np.ndarray, payload: float | Payload | None = None) -> np.ndarray:
+    """Static gravity torques ``rnea(q, 0, 0)``, URDF convention, ``(n, 6)``."""
+    q = _check_states("q", q)
+    z = np.zeros_like(q)
+    return rnea(chain, q, z, z, payload=payload)
+
+
+# ----------------------------------------------------------------------------- energies
+
+def _forward(chain: Any, q: np.ndarray, qd: np.ndarray):
+    """Link poses in base_link and body velocities: yields (i, R0 (n,3,3), p0 (n,3), w, v) per link."""
+    origins = np.asarray(chain.origins, float)
+    axes = np.asarray(chain.axes, float)
+    R = _joint_rotations(chain, q)
+    n = q.shape[0]
+    R0 = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+    p0 = np.zeros((n, 3))
+    w = np.zeros((n, 3))
+    v = np.zeros((n, 3))
+    for i in range(6):
+        p = origins[i, :3, 3]
+        p0 = p0 + _mv(R0, np.broadcast_to(p, (n, 3)))
+        R0 = np.einsum("nij,njk->nik", R0, R[i])
+        v = _mtv(R[i], v + _cross(w, p))
+        w = _mtv(R[i], w) + axes[i] * qd[:, i, None]
+        yield i, R0, p0, w, v
+
+
+def kinetic_energy(chain: Any, q: np.ndarray, qd: np.ndarray,
+                   payload: float | Payload | None = None) -> np.ndarray:
+    """Kinetic energy (J) of the moving links (and payload), URDF convention, shape (n,)."""
+    q = _check_states("q", q)
+    qd = _check_states("qd", qd, q.shape[0])
+    pl = _payload(payload)
+    masses = np.asarray(chain.masses, float)
+    coms = np.asarray(chain.coms, float)
+    inertias = np.asarray(chain.inertias, float)
+    T = np.zeros(q.shape[0])
+    for i, _R0, _p0, w, v in _forward(chain, q, qd):
+        bodies = [(masses[i], coms[i], inertias[i])]
+        if i == 5 and pl is not None:
+            bodies.append(_payload_terms(chain, pl))
+        for m, c, I in bodies:
+            vc = v + _cross(w, c)
+            T += 0.5 * m * np.einsum("ni,ni->n", vc, vc) + 0.5 * np.einsum("ni,ni->n", w, w @ I.T)
+    return T
+
+
+def potential_energy(chain: Any, q: np.ndarray, payload: float | Payload | None = None) -> np.ndarray:
+    """Gravitational potential energy (J) ``-sum m g . p_com`` in base_link, shape (n,)."""
+    q = _check_states("q", q)
+    pl = _payload(payload)
+    masses = np.asarray(chain.masses, float)
+    coms = np.asarray(chain.coms, float)
+    g = np.asarray(chain.gravity, float)
+    V = np.zeros(q.shape[0])
+    for i, R0, p0, _w, _v in _forward(chain, q, np.zeros_like(q)):
+        bodies = [(masses[i], coms[i])]
+        if i == 5 and pl is not None:
+            mp, cp, _ = _payload_terms(chain, pl)
+            bodies.append((mp, cp))
+        for m, c in bodies:
+            pc = p0 + _mv(R0, np.broadcast_to(c, p0.shape))
+            V -= m * (pc @ g)
+    return V

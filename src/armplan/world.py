@@ -1,0 +1,327 @@
+"""World files (``armplan-world/1``): loading, validation, bundled worlds.
+
+File units are given by the file's ``units`` key (``unit``, ``mm`` or ``m``).
+Inside armplan every length is SI: ``mm`` files are converted to metres on
+load, ``m`` files are kept, and dimensionless ``unit`` worlds (the paper's
+50 x 50 grids) keep their numbers (scale 1). :attr:`World.scale` converts back
+(``file value = SI value / scale``) for printing and exports.
+
+The format is described in ``docs/world-format.md``.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import WorldError, did_you_mean
+from .geometry.obstacles import Obstacles
+
+FORMAT = "armplan-world/1"
+UNIT_SCALE = {"unit": 1.0, "mm": 1e-3, "m": 1.0}
+KNOWN_ROBOTS = ("fanuc_r2000ic_165f", "fanuc_r2000ic_165f_paper")
+KNOWN_FRAMES = ("fanuc_world", "base_link")
+_REQUIRED = ("format", "name", "bounds", "start", "goal", "obstacles")
+_OPTIONAL = ("description", "units", "robot", "frame", "reference_path")
+_OBSTACLE_KEYS = {"sphere": ("type", "center", "radius"), "box": ("type", "center", "size")}
+
+
+@dataclass(frozen=True)
+class World:
+    """A validated planning world, all lengths SI (or the dimensionless unit).
+
+    Attributes
+    ----------
+    name, description : str
+    dim : int, 2 or 3
+    units : str, the file's unit (``unit``, ``mm``, ``m``)
+    scale : float, SI length of one file unit (1e-3 for mm)
+    lower, upper : (dim,) arrays, the planning region
+    start, goal : (dim,) arrays
+    obstacles : :class:`~armplan.geometry.obstacles.Obstacles`
+    robot : str or None, the robot model name for arm worlds
+    frame : str, ``fanuc_world`` or ``base_link`` (arm worlds)
+    reference_path : (n, dim) array or None, a published path for comparison
+    reference_source : str or None
+    extras : dict of the file's ``x-`` keys
+    source : str, where the world came from (path or ``bundled:NAME``)
+    """
+
+    name: str
+    description: str
+    dim: int
+    units: str
+    scale: float
+    lower: np.ndarray = field(repr=False)
+    upper: np.ndarray = field(repr=False)
+    start: np.ndarray = field(repr=False)
+    goal: np.ndarray = field(repr=False)
+    obstacles: Obstacles = field(repr=False)
+    robot: str | None = None
+    frame: str = "fanuc_world"
+    reference_path: np.ndarray | None = field(default=None, repr=False)
+    reference_source: str | None = None
+    extras: dict = field(default_factory=dict, repr=False)
+    source: str = ""
+
+    @property
+    def is_arm(self) -> bool:
+        return self.robot is not None
+
+    def to_file_units(self, x: np.ndarray) -> np.ndarray:
+        """Convert SI lengths to the file's units (mm for mm worlds)."""
+        return np.asarray(x, dtype=float) / self.scale
+
+    def summary(self) -> str:
+        """One line for people."""
+        kind = f"arm world for {self.robot} ({self.frame})" if self.is_arm else f"{self.dim}-D point world"
+        return (f"{self.name}: {kind}, {self.obstacles.n_spheres} spheres, {self.obstacles.n_boxes} boxes, "
+                f"units {self.units}, start {_fmt(self.to_file_units(self.start))}, "
+                f"goal {_fmt(self.to_file_units(self.goal))}")
+
+
+def _fmt(v: np.ndarray) -> str:
+    return "(" + ", ".join(f"{x:g}" for x in v) + ")"
+
+
+# ----------------------------------------------------------------------------------------------
+# validation helpers: each raises WorldError("<path>: <problem>, got <value>")
+
+
+def _short(v: Any) -> str:
+    s = json.dumps(v) if not isinstance(v, float) or math.isfinite(v) else repr(v)
+    return s if len(s) <= 60 else s[:57] + "..."
+
+
+def _fail(where: str, problem: str, got: Any = None, show_got: bool = True) -> WorldError:
+    return WorldError(f"{where}: {problem}" + (f", got {_short(got)}" if show_got else ""))
+
+
+def _number(v: Any, where: str, positive: bool = False) -> float:
+    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    if not ok or (positive and v <= 0):
+        raise _fail(where, "must be a finite number" + (" > 0" if positive else ""), v)
+    return float(v)
+
+
+def _vector(v: Any, where: str, dim: int | None, positive: bool = False) -> np.ndarray:
+    if not isinstance(v, list):
+        raise _fail(where, "must be a list of numbers", v)
+    if dim is None and len(v) not in (2, 3):
+        raise _fail(where, "must have 2 or 3 numbers (only 2-D and 3-D worlds exist)", v)
+    if dim is not None and len(v) != dim:
+        raise _fail(where, f"must have {dim} numbers like start (the world is {dim}-D)", v)
+    return np.array([_number(x, f"{where}[{i}]", positive) for i, x in enumerate(v)], dtype=float)
+
+
+def _string(v: Any, where: str) -> str:
+    if not isinstance(v, str):
+        raise _fail(where, "must be a string", v)
+    return v
+
+
+def _keys(obj: dict, where: str, required: tuple, optional: tuple = ()) -> None:
+    for k in required:
+        if k not in obj:
+            raise WorldError(f"{where}.{k}: missing required key")
+    allowed = set(required) | set(optional)
+    for k in obj:
+        if k not in allowed and not str(k).startswith("x-"):
+            raise WorldError(f"{where}.{k}: unknown key{did_you_mean(k, allowed)}; "
+                             f"allowed: {', '.join(sorted(allowed))} (or an 'x-' extension)")
+
+
+def _choice(v: Any, where: str, valid: tuple) -> str:
+    v = _string(v, where)
+    if v not in valid:
+        raise WorldError(f"{where}: unknown value '{v}'{did_you_mean(v, valid)}; valid: {', '.join(valid)}")
+    return v
+
+
+def world_from_dict(data: Any, source: str = "<dict>") -> World:
+    """Validate a parsed ``armplan-world/1`` object and build a :class:`World`.
+
+    Raises
+    ------
+    WorldError
+        naming the first offending field.
+    """
+    w = "world"
+    if not isinstance(data, dict):
+        raise _fail(w, "must be a JSON object", type(data).__name__)
+    if "format" in data and data["format"] != FORMAT:
+        raise _fail(f"{w}.format", f"unsupported format version (expected '{FORMAT}')", data["format"])
+    _keys(data, w, _REQUIRED, _OPTIONAL)
+    name = _string(data["name"], f"{w}.name")
+    if not name.strip():
+        raise _fail(f"{w}.name", "must not be empty", name)
+    description = _string(data.get("description", ""), f"{w}.description")
+    units = _choice(data.get("units", "unit"), f"{w}.units", tuple(UNIT_SCALE))
+    scale = UNIT_SCALE[units]
+
+    start = _vector(data["start"], f"{w}.start", None)
+    dim = len(start)
+    goal = _vector(data["goal"], f"{w}.goal", dim)
+
+    b = data["bounds"]
+    if not isinstance(b, dict):
+        raise _fail(f"{w}.bounds", "must be an object with 'lower' and 'upper'", b)
+    _keys(b, f"{w}.bounds", ("lower", "upper"))
+    lower = _vector(b["lower"], f"{w}.bounds.lower", dim)
+    upper = _vector(b["upper"], f"{w}.bounds.upper", dim)
+    for i in range(dim):
+        if not lower[i] < upper[i]:
+            raise WorldError(f"{w}.bounds: lower[{i}] = {lower[i]:g} must be < upper[{i}] = {upper[i]:g}")
+
+    obs = data["obstacles"]
+    if not isinstance(obs, list):
+        raise _fail(f"{w}.obstacles", "must be a list", obs)
+    sc, sr, bc, bh = [], [], [], []
+    for i, o in enumerate(obs):
+        where = f"{w}.obstacles[{i}]"
+        if not isinstance(o, dict):
+            raise _fail(where, "must be an object", o)
+        if "type" not in o:
+            raise WorldError(f"{where}.type: missing required key")
+        t = _choice(o["type"], f"{where}.type", tuple(_OBSTACLE_KEYS))
+        _keys(o, where, _OBSTACLE_KEYS[t])
+        c = _vector(o["center"], f"{where}.center", dim)
+        if t == "sphere":
+            sc.append(c)
+            sr.append(_number(o["radius"], f"{where}.radius", positive=True))
+        else:
+            bc.append(c)
+            bh.append(_vector(o["size"], f"{where}.size", dim, positive=True) / 2.0)
+
+    robot = None
+    frame = "fanuc_world"
+    if "robot" in data:
+        robot = _choice(data["robot"], f"{w}.robot", KNOWN_ROBOTS)
+        if dim != 3:
+            raise _fail(f"{w}.start", "arm worlds must be 3-D", data["start"])
+    if "frame" in data:
+        if robot is None:
+            raise WorldError(f"{w}.frame: only arm worlds (with 'robot') have a frame")
+        frame = _choice(data["frame"], f"{w}.frame", KNOWN_FRAMES)
+    if robot is not None and units == "unit":
+        raise WorldError(f"{w}.units: an arm world needs physical units ('mm' or 'm'), got \"unit\"")
+
+    ref, ref_src = None, None
+    if "reference_path" in data:
+        rp = data["reference_path"]
+        if not isinstance(rp, dict):
+            raise _fail(f"{w}.reference_path", "must be an object with 'points'", rp)
+        _keys(rp, f"{w}.reference_path", ("points",), ("source",))
+        pts = rp["points"]
+        if not isinstance(pts, list) or len(pts) < 2:
+            raise _fail(f"{w}.reference_path.points", "must be a list of at least 2 points", pts)
+        ref = np.array([_vector(p, f"{w}.reference_path.points[{i}]", dim) for i, p in enumerate(pts)])
+        ref_src = _string(rp.get("source", ""), f"{w}.reference_path.source")
+
+    obstacles = Obstacles(dim, np.array(sc).reshape(-1, dim), np.array(sr), np.array(bc).reshape(-1, dim),
+                          np.array(bh).reshape(-1, dim))
+    for label, p in (("start", start), ("goal", goal)):
+        _check_point(p, f"{w}.{label}", lower, upper, obstacles, data["obstacles"])
+
+    extras = {k: v for k, v in data.items() if str(k).startswith("x-")}
+    s = scale
+    return World(name=name, description=description, dim=dim, units=units, scale=scale,
+                 lower=_ro(lower * s), upper=_ro(upper * s), start=_ro(start * s), goal=_ro(goal * s),
+                 obstacles=obstacles.scaled(s), robot=robot, frame=frame,
+                 reference_path=None if ref is None else _ro(ref * s), reference_source=ref_src,
+                 extras=extras, source=source)
+
+
+def _ro(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+def _check_point(p: np.ndarray, where: str, lower: np.ndarray, upper: np.ndarray, obs: Obstacles,
+                 raw: list) -> None:
+    if np.any(p < lower) or np.any(p > upper):
+        raise WorldError(f"{where}: {_fmt(p)} lies outside the bounds {_fmt(lower)}..{_fmt(upper)}")
+    si = 0
+    bi = 0
+    for i, o in enumerate(raw):
+        if o["type"] == "sphere":
+            c, r = obs.sphere_centers[si], obs.sphere_radii[si]
+            si += 1
+            if np.linalg.norm(p - c) < r:
+                raise WorldError(f"{where}: {_fmt(p)} lies inside obstacle {i} (sphere at {_fmt(c)}, radius {r:g})")
+        else:
+            c, h = obs.box_centers[bi], obs.box_half[bi]
+            bi += 1
+            if np.all(np.abs(p - c) < h):
+                raise WorldError(f"{where}: {_fmt(p)} lies inside obstacle {i} (box at {_fmt(c)}, size {_fmt(2 * h)})")
+
+
+# ----------------------------------------------------------------------------------------------
+# loading
+
+
+def bundled_worlds() -> list[str]:
+    """Names of the worlds shipped inside the package."""
+    d = resources.files("armplan") / "worlds"
+    return sorted(p.name[:-5] for p in d.iterdir() if p.name.endswith(".json"))
+
+
+def load_world(path_or_name: str | Path) -> World:
+    """Load and validate a world file, or a bundled world by name (see :func:`bundled_worlds`).
+
+    Raises
+    ------
+    WorldError
+        for an unreadable file, invalid JSON or any invalid field; the message names the field.
+    """
+    s = str(path_or_name)
+    p = Path(s)
+    if not p.exists() and "/" not in s and not s.endswith((".json", ".yaml", ".yml")):
+        names = bundled_worlds()
+        if s not in names:
+            raise WorldError(f"world '{s}': no such file and no bundled world of that name"
+                             f"{did_you_mean(s, names)}; bundled: {', '.join(names)}")
+        text = (resources.files("armplan") / "worlds" / f"{s}.json").read_text()
+        return _parse(text, f"bundled:{s}", yaml=False)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise WorldError(f"world '{s}': file not found") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise WorldError(f"world '{s}': cannot read file ({e.__class__.__name__}: {e})") from None
+    return _parse(text, s, yaml=p.suffix in (".yaml", ".yml"))
+
+
+def _parse(text: str, source: str, yaml: bool) -> World:
+    if yaml:
+        try:
+            import yaml as _yaml  # optional: the format allows YAML with the same structure
+        except ImportError:
+            raise WorldError(f"world '{source}': reading YAML needs PyYAML (pip install pyyaml)") from None
+        try:
+            data = _yaml.safe_load(text)
+        except _yaml.YAMLError as e:
+            raise WorldError(f"world '{source}': not valid YAML ({str(e).splitlines()[0]})") from None
+    else:
+        try:
+            data = json.loads(text, parse_constant=_reject_constant)
+        except json.JSONDecodeError as e:
+            raise WorldError(f"world '{source}': not valid JSON ({e.msg} at line {e.lineno} column {e.colno})") from None
+        except _ConstantError as e:
+            raise WorldError(f"world '{source}': not valid JSON ({e} is not a JSON number)") from None
+    return world_from_dict(data, source)
+
+
+class _ConstantError(Exception):
+    pass
+
+
+def _reject_constant(name: str) -> float:
+    # Python's json accepts NaN/Infinity, which JSON does not: report them instead.
+    raise _ConstantError(name)
