@@ -44,9 +44,9 @@ def _check_exact(w: World) -> None:
 class _Graph:
     """Tangent visibility graph of one world (all in the world's SI/dimensionless units)."""
 
-    def __init__(self, w: World) -> None:
+    def __init__(self, w: World, margin: float = 0.0) -> None:
         self.C = np.asarray(w.obstacles.sphere_centers, dtype=float)
-        self.R = np.asarray(w.obstacles.sphere_radii, dtype=float)
+        self.R = np.asarray(w.obstacles.sphere_radii, dtype=float) + margin
         self.lo = np.asarray(w.lower, dtype=float)
         self.hi = np.asarray(w.upper, dtype=float)
         self.scale = float(np.linalg.norm(self.hi - self.lo))
@@ -238,27 +238,35 @@ class _Graph:
         return dist[self.g], steps[::-1]
 
 
-def shortest_path(world: World | str, arc_step: float = 0.05) -> tuple[float, np.ndarray]:
+def shortest_path(world: World | str, arc_step: float = 0.05, margin: float = 1e-6) -> tuple[float, np.ndarray]:
     """Exact shortest path length and a polyline approximation of the path.
 
     Parameters
     ----------
     world : World or bundled name; a 2-D point world whose obstacles are all circles
     arc_step : maximal angle (radians) of one polyline chord along an arc
+    margin : clearance of the polyline, relative to the bounds diagonal
 
     Returns
     -------
     (length, polyline)
-        ``length`` is exact (``inf`` if start and goal are not connected). The polyline runs along
-        the circumscribed polygon of each arc (vertices at radius ``r / cos(step / 2)``), so its chords
-        stay outside the circle; it is a drawing aid, a little longer than ``length``.
+        ``length`` is exact (``inf`` if start and goal are not connected). The polyline is the
+        shortest path around the circles grown by ``margin`` (exact tangents touch their circle,
+        which a conservative validator rejects), along the circumscribed polygon of each arc
+        (vertices at radius ``r / cos(step / 2)``) so that its chords stay outside; it is a valid
+        path a little longer than ``length``.
     """
     w = _as_world(world)
     _check_exact(w)
-    g = _Graph(w)
-    length, steps = g.dijkstra()
+    length, steps = _Graph(w).dijkstra()
     if not steps:
         return length, np.zeros((0, 2))
+    g = _Graph(w, margin * float(np.linalg.norm(w.upper - w.lower)))
+    grown, steps_g = g.dijkstra()
+    if steps_g and grown <= length * (1 + 1e-4):  # the grown circles may close a gap that was open
+        steps = steps_g
+    else:
+        g = _Graph(w)
     pts = [g.pts[g.s]]
     for u, v, kind in steps:
         if kind[0] == "arc":

@@ -172,11 +172,15 @@ class PointProblem(Problem):
     """A point robot in a 2-D or 3-D world of spheres and boxes (paper sections 2-3).
 
     The start and goal are taken from the world; the collision model is exact (see
-    :mod:`armplan.geometry`).
+    :mod:`armplan.geometry`). ``backend`` selects the population kernel: ``"auto"`` (numba) or
+    ``"numpy"`` (the pure-numpy reference the tests compare it with).
     """
 
-    def __init__(self, world: World | str, **kw: Any) -> None:
+    def __init__(self, world: World | str, *, backend: str = "auto", **kw: Any) -> None:
         super().__init__(world, **kw)
+        if backend not in ("auto", "numba", "numpy"):
+            raise InputError(f"backend: must be one of auto, numba, numpy, got '{backend}'")
+        self.backend = backend
         if self.world.is_arm:
             raise InputError(f"world '{self.world.name}' is an arm world: use armplan.robot.problem.ArmProblem")
         w = self.world
@@ -190,7 +194,7 @@ class PointProblem(Problem):
 
     def path_costs(self, paths: np.ndarray) -> PathCosts:
         paths = np.asarray(paths, dtype=float)
-        length, pen, ncol = geo.path_costs(paths, self._obs)
+        length, pen, ncol = geo.path_costs(paths, self._obs, backend=self.backend)
         out = ~geo.points_in_bounds(paths, self.lower, self.upper).all(axis=-1)
         colliding = (ncol > 0) | out
         return PathCosts(length=length, violation=pen / self._char + out, colliding=colliding)

@@ -36,13 +36,16 @@ def reference_chain() -> SimpleNamespace:
                            gravity=np.array([0.0, 0.0, -9.81]))
 
 
+def get_model():
+    """The robot package's default model, or None when it is not available."""
+    try:
+        from armplan.robot.model import load_robot
+        return load_robot()
+    except Exception:
+        return None
+
+
 def get_chain():
     """The robot package's chain when it exists, else the reference-json chain."""
-    try:
-        from armplan.robot import load_robot  # type: ignore
-    except Exception:
-        return reference_chain()
-    try:
-        return load_robot("fanuc-r2000ic-165f").chain
-    except Exception:
-        return reference_chain()
+    m = get_model()
+    return m.chain if m is not None else reference_chain()

@@ -153,7 +153,7 @@ def _box_hit(a: np.ndarray, b: np.ndarray, obs: Obstacles, grow: bool = True) ->
     v = b - a
     lo_t = np.zeros((n, B))
     hi_t = np.ones((n, B))
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for k in range(obs.dim):
             lo = obs.box_centers[None, :, k] - obs.box_half[None, :, k] - tol
             hi = obs.box_centers[None, :, k] + obs.box_half[None, :, k] + tol
@@ -173,10 +173,6 @@ _PAIRS: dict[int, tuple[np.ndarray, np.ndarray]] = {
 }
 
 
-def _line(i: int, d: int) -> tuple[int, float]:
-    return i // 2, (1.0 if i % 2 == 0 else -1.0)
-
-
 def _box_gmin(a: np.ndarray, b: np.ndarray, obs: Obstacles) -> np.ndarray:
     """``min_t max_k (|a_k + t v_k - c_k| - h_k)`` over ``t`` in [0, 1], ``(n, B)``.
 
@@ -188,11 +184,12 @@ def _box_gmin(a: np.ndarray, b: np.ndarray, obs: Obstacles) -> np.ndarray:
     h = obs.box_half[None, :, :]
     n, B = len(a), obs.n_boxes
     lines = range(2 * d)
-    slope = np.stack([np.broadcast_to(_line(i, d)[1] * v[:, None, i // 2], (n, B)) for i in lines], -1)
-    icpt = np.stack([_line(i, d)[1] * u[:, :, i // 2] - h[:, :, i // 2] for i in lines], -1)
+    sign = [1.0 if i % 2 == 0 else -1.0 for i in lines]
+    slope = np.stack([np.broadcast_to(sign[i] * v[:, None, i // 2], (n, B)) for i in lines], -1)
+    icpt = np.stack([sign[i] * u[:, :, i // 2] - h[:, :, i // 2] for i in lines], -1)
     pi, pj = _PAIRS[d] if d in _PAIRS else tuple(np.array(x) for x in zip(*combinations(lines, 2)))
     den = slope[..., pi] - slope[..., pj]
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         tp = np.where(den != 0.0, (icpt[..., pj] - icpt[..., pi]) / np.where(den != 0.0, den, 1.0), 0.0)
     # candidates outside [0, 1] are clipped to the ends, which are candidates anyway
     t = np.concatenate([np.zeros((n, B, 1)), np.ones((n, B, 1)), np.clip(tp, 0.0, 1.0)], axis=-1)
@@ -211,7 +208,7 @@ def _box_outside(a: np.ndarray, b: np.ndarray, obs: Obstacles) -> np.ndarray:
     hi = obs.box_hi[None, :, :]
     A = a[:, None, :]
     V = np.broadcast_to(v[:, None, :], (n, B, d))
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         cross = np.concatenate([(lo - A) / V, (hi - A) / V], axis=-1)
     cross = np.where(np.isfinite(cross), np.clip(cross, 0.0, 1.0), 0.0)
     ts = np.sort(np.concatenate([np.zeros((n, B, 1)), cross, np.ones((n, B, 1))], axis=-1), axis=-1)
@@ -231,7 +228,7 @@ def _box_outside(a: np.ndarray, b: np.ndarray, obs: Obstacles) -> np.ndarray:
         den = den + sl * sl
         alpha.append(al)
         slope.append(sl)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         ts_ = np.where(den > 0.0, -num / np.where(den > 0.0, den, 1.0), t0)
     ts_ = np.clip(ts_, t0, t1)
     d2 = np.zeros(t0.shape)
@@ -414,7 +411,7 @@ def _path_costs_numpy(paths: np.ndarray, obs: Obstacles) -> tuple[np.ndarray, np
 
 
 def push_out(waypoints: np.ndarray, obs: Obstacles, lower: np.ndarray, upper: np.ndarray,
-             passes: int = 3) -> np.ndarray:
+             passes: int = 3, backend: str = "auto") -> np.ndarray:
     """Move waypoints that lie inside an obstacle to just outside its surface (repair step).
 
     A waypoint inside a sphere moves radially (from the exact centre: along the first axis)
@@ -439,6 +436,12 @@ def push_out(waypoints: np.ndarray, obs: Obstacles, lower: np.ndarray, upper: np
         raise InputError(f"waypoints: must have shape (P, K, {obs.dim}), got {w.shape}")
     lo, hi = _bounds(lower, upper, obs.dim)
     q = w.reshape(-1, obs.dim).copy()
+    if backend not in ("auto", "numba", "numpy"):
+        raise InputError(f"backend: must be one of auto, numba, numpy, got {backend!r}")
+    if backend != "numpy" and np.isfinite(q).all():
+        from . import fast  # the repair runs once per evaluation: the compiled loop is the fast path
+
+        return fast.push_out(q, obs, lo, hi, max(1, int(passes)), PUSH_MARGIN).reshape(w.shape)
     smag, bmag = sphere_mag(obs), box_mag(obs)
     for _ in range(max(1, int(passes))):
         moved = False

@@ -210,6 +210,7 @@ def rnea(
     qdd: np.ndarray,
     payload: float | Payload | None = None,
     friction: Friction | None = None,
+    backend: str = "auto",
 ) -> np.ndarray:
     """Inverse dynamics by the recursive Newton-Euler algorithm, URDF joint convention.
 
@@ -219,15 +220,17 @@ def rnea(
     q, qd, qdd : (n, 6) or (6,) joint positions (rad), velocities (rad/s), accelerations (rad/s^2)
     payload : kg point mass at the flange, a :class:`Payload`, or None / 0 for none
     friction : :class:`Friction` applied to these (URDF) joint velocities, or None
+    backend : ``"numba"`` (compiled, parallel over samples), ``"numpy"`` (vectorised reference) or
+        ``"auto"`` (numba from 64 samples on, when numba is importable)
 
     Returns
     -------
     tau : (n, 6) joint torques (N m) about the URDF joint axes, gravity included.
     """
-    q = _check_states("q", q)
+    q = np.ascontiguousarray(_check_states("q", q))
     n = q.shape[0]
-    qd = _check_states("qd", qd, n)
-    qdd = _check_states("qdd", qdd, n)
+    qd = np.ascontiguousarray(_check_states("qd", qd, n))
+    qdd = np.ascontiguousarray(_check_states("qdd", qdd, n))
     pl = _payload(payload)
 
     axes = np.asarray(chain.axes, float)
@@ -236,6 +239,23 @@ def rnea(
     coms = np.asarray(chain.coms, float)
     inertias = np.asarray(chain.inertias, float)
     g = np.asarray(chain.gravity, float)
+
+    if backend not in ("auto", "numba", "numpy"):
+        raise InputError(f"backend: must be one of auto, numba, numpy, got {backend!r}")
+    if backend != "numpy" and _rnea_kernel is not None and (backend == "numba" or n >= 64):
+        ms, cs, Is = masses.copy(), coms.copy(), inertias.copy()
+        if pl is not None:  # fold the payload into link 6 (parallel-axis theorem)
+            mp, cp, Ip = _payload_terms(chain, pl)
+            mt = ms[5] + mp
+            ct = (ms[5] * cs[5] + mp * cp) / mt
+            d6, dp = cs[5] - ct, cp - ct
+            Is[5] = (Is[5] + ms[5] * (d6 @ d6 * np.eye(3) - np.outer(d6, d6))
+                     + Ip + mp * (dp @ dp * np.eye(3) - np.outer(dp, dp)))
+            ms[5], cs[5] = mt, ct
+        tau = _rnea_kernel(q, qd, qdd, np.ascontiguousarray(origins[:, :3, :3]),
+                           np.ascontiguousarray(origins[:, :3, 3]), np.ascontiguousarray(axes),
+                           ms, np.ascontiguousarray(cs), np.ascontiguousarray(Is), g)
+        return tau + friction.torque(qd) if friction is not None else tau
 
     R = _joint_rotations(chain, q)
     w = np.zeros((n, 3))
@@ -289,6 +309,7 @@ def rnea_fanuc(
     qdd: np.ndarray,
     payload: float | Payload | None = None,
     friction: Friction | None = None,
+    backend: str = "auto",
 ) -> np.ndarray:
     """:func:`rnea` with FANUC joint values; returns torques about the FANUC joints.
 
@@ -301,7 +322,8 @@ def rnea_fanuc(
     n = q.shape[0]
     qd = _check_states("qd", qd, n)
     qdd = _check_states("qdd", qdd, n)
-    tau_u = rnea(chain, fanuc_to_urdf(q), fanuc_to_urdf(qd), fanuc_to_urdf(qdd), payload=payload)
+    tau_u = rnea(chain, fanuc_to_urdf(q), fanuc_to_urdf(qd), fanuc_to_urdf(qdd), payload=payload,
+                 backend=backend)
     tau = torque_urdf_to_fanuc(tau_u)
     if friction is not None:
         tau = tau + friction.torque(qd)
@@ -373,3 +395,114 @@ def potential_energy(chain: Any, q: np.ndarray, payload: float | Payload | None 
             pc = p0 + _mv(R0, np.broadcast_to(c, p0.shape))
             V -= m * (pc @ g)
     return V
+
+
+# ----------------------------------------------------------------------------- compiled kernel
+
+try:  # numba is a dependency of armplan; the numpy code above is the reference and fallback
+    import numba as _nb
+except Exception:  # pragma: no cover
+    _nb = None
+
+if _nb is not None:
+    @_nb.njit(cache=True, fastmath=False, parallel=False)
+    def _rnea_kernel(q, qd, qdd, Ro, po, ax, ms, cs, Is, g):  # pragma: no cover - compiled
+        n = q.shape[0]
+        tau = np.empty((n, 6))
+        nchunk = min(n, 64)
+        for ch in range(nchunk):
+          R = np.empty((6, 3, 3))
+          F = np.empty((6, 3))
+          N = np.empty((6, 3))
+          w = np.empty(3)
+          wd = np.empty(3)
+          vd = np.empty(3)
+          tmp = np.empty(3)
+          Rj = np.empty((3, 3))
+          win = np.empty(3)
+          wdn = np.empty(3)
+          f = np.empty(3)
+          nm = np.empty(3)
+          fc = np.empty(3)
+          nc = np.empty(3)
+          for s in range(ch * n // nchunk, (ch + 1) * n // nchunk):
+            for k in range(3):
+                vd[k] = -g[k]
+                w[k] = 0.0
+                wd[k] = 0.0
+            for i in range(6):
+                a0, a1, a2 = ax[i, 0], ax[i, 1], ax[i, 2]
+                c = np.cos(q[s, i])
+                sn = np.sin(q[s, i])
+                oc = 1.0 - c
+                Rj[0, 0] = c + a0 * a0 * oc
+                Rj[0, 1] = a0 * a1 * oc - a2 * sn
+                Rj[0, 2] = a0 * a2 * oc + a1 * sn
+                Rj[1, 0] = a1 * a0 * oc + a2 * sn
+                Rj[1, 1] = c + a1 * a1 * oc
+                Rj[1, 2] = a1 * a2 * oc - a0 * sn
+                Rj[2, 0] = a2 * a0 * oc - a1 * sn
+                Rj[2, 1] = a2 * a1 * oc + a0 * sn
+                Rj[2, 2] = c + a2 * a2 * oc
+                for r in range(3):
+                    for cc in range(3):
+                        R[i, r, cc] = Ro[i, r, 0] * Rj[0, cc] + Ro[i, r, 1] * Rj[1, cc] + Ro[i, r, 2] * Rj[2, cc]
+                p0, p1, p2 = po[i, 0], po[i, 1], po[i, 2]
+                # vd_prev + wd x p + w x (w x p)
+                wxp0 = w[1] * p2 - w[2] * p1
+                wxp1 = w[2] * p0 - w[0] * p2
+                wxp2 = w[0] * p1 - w[1] * p0
+                t0 = vd[0] + (wd[1] * p2 - wd[2] * p1) + (w[1] * wxp2 - w[2] * wxp1)
+                t1 = vd[1] + (wd[2] * p0 - wd[0] * p2) + (w[2] * wxp0 - w[0] * wxp2)
+                t2 = vd[2] + (wd[0] * p1 - wd[1] * p0) + (w[0] * wxp1 - w[1] * wxp0)
+                for k in range(3):
+                    vd[k] = R[i, 0, k] * t0 + R[i, 1, k] * t1 + R[i, 2, k] * t2
+                    win[k] = R[i, 0, k] * w[0] + R[i, 1, k] * w[1] + R[i, 2, k] * w[2]
+                    wdn[k] = R[i, 0, k] * wd[0] + R[i, 1, k] * wd[1] + R[i, 2, k] * wd[2]
+                u = qd[s, i]
+                ud = qdd[s, i]
+                w[0] = win[0] + a0 * u
+                w[1] = win[1] + a1 * u
+                w[2] = win[2] + a2 * u
+                # wd = R^T wd + a qdd + win x (a qd)
+                wd[0] = wdn[0] + a0 * ud + (win[1] * a2 - win[2] * a1) * u
+                wd[1] = wdn[1] + a1 * ud + (win[2] * a0 - win[0] * a2) * u
+                wd[2] = wdn[2] + a2 * ud + (win[0] * a1 - win[1] * a0) * u
+                m = ms[i]
+                c0, c1, c2 = cs[i, 0], cs[i, 1], cs[i, 2]
+                wxc0 = w[1] * c2 - w[2] * c1
+                wxc1 = w[2] * c0 - w[0] * c2
+                wxc2 = w[0] * c1 - w[1] * c0
+                f0 = m * (vd[0] + (wd[1] * c2 - wd[2] * c1) + (w[1] * wxc2 - w[2] * wxc1))
+                f1 = m * (vd[1] + (wd[2] * c0 - wd[0] * c2) + (w[2] * wxc0 - w[0] * wxc2))
+                f2 = m * (vd[2] + (wd[0] * c1 - wd[1] * c0) + (w[0] * wxc1 - w[1] * wxc0))
+                for k in range(3):
+                    tmp[k] = Is[i, k, 0] * w[0] + Is[i, k, 1] * w[1] + Is[i, k, 2] * w[2]
+                F[i, 0] = f0
+                F[i, 1] = f1
+                F[i, 2] = f2
+                N[i, 0] = (Is[i, 0, 0] * wd[0] + Is[i, 0, 1] * wd[1] + Is[i, 0, 2] * wd[2]
+                           + (w[1] * tmp[2] - w[2] * tmp[1]) + (c1 * f2 - c2 * f1))
+                N[i, 1] = (Is[i, 1, 0] * wd[0] + Is[i, 1, 1] * wd[1] + Is[i, 1, 2] * wd[2]
+                           + (w[2] * tmp[0] - w[0] * tmp[2]) + (c2 * f0 - c0 * f2))
+                N[i, 2] = (Is[i, 2, 0] * wd[0] + Is[i, 2, 1] * wd[1] + Is[i, 2, 2] * wd[2]
+                           + (w[0] * tmp[1] - w[1] * tmp[0]) + (c0 * f1 - c1 * f0))
+            for i in range(5, -1, -1):
+                if i < 5:
+                    for k in range(3):
+                        fc[k] = R[i + 1, k, 0] * f[0] + R[i + 1, k, 1] * f[1] + R[i + 1, k, 2] * f[2]
+                        nc[k] = R[i + 1, k, 0] * nm[0] + R[i + 1, k, 1] * nm[1] + R[i + 1, k, 2] * nm[2]
+                    p0, p1, p2 = po[i + 1, 0], po[i + 1, 1], po[i + 1, 2]
+                    nm[0] = N[i, 0] + nc[0] + (p1 * fc[2] - p2 * fc[1])
+                    nm[1] = N[i, 1] + nc[1] + (p2 * fc[0] - p0 * fc[2])
+                    nm[2] = N[i, 2] + nc[2] + (p0 * fc[1] - p1 * fc[0])
+                    for k in range(3):
+                        f[k] = F[i, k] + fc[k]
+                else:
+                    for k in range(3):
+                        f[k] = F[i, k]
+                        nm[k] = N[i, k]
+                tau[s, i] = nm[0] * ax[i, 0] + nm[1] * ax[i, 1] + nm[2] * ax[i, 2]
+        return tau
+else:  # pragma: no cover
+    _rnea_kernel = None

@@ -1,0 +1,52 @@
+"""Median wall time of one CC-AVOA run at the paper setting (N=50, T=500, K=20) on 2d-dense.
+
+Prints the numba fast path beside the pure-numpy reference backend, run in the same process,
+medians over repeats (these machines are shared: read the ratio, not the absolute figure).
+
+    .venv/bin/python benchmarks/speed.py [--runs 10]
+"""
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+import armplan
+from armplan.optimum import shortest_path_length
+from armplan.problem import PointProblem
+
+
+def timed_runs(problem: PointProblem, runs: int, planner: str = "ccavoa") -> tuple[list[float], list[float]]:
+    times, lengths = [], []
+    for seed in range(runs):
+        pl = armplan.planners.get(planner)
+        t = time.perf_counter()
+        r = pl.solve(problem, rng=seed)
+        times.append(time.perf_counter() - t)
+        lengths.append(r.length if r else float("nan"))
+    return times, lengths
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=10)
+    ap.add_argument("--world", default="2d-dense")
+    args = ap.parse_args()
+    fast = PointProblem(args.world)
+    ref = PointProblem(args.world, backend="numpy")
+    armplan.planners.get("ccavoa", iterations=2).solve(fast, rng=0)  # JIT compile outside the timing
+    tf, lf = timed_runs(fast, args.runs)
+    tr, _ = timed_runs(ref, max(3, args.runs // 3))
+    opt = shortest_path_length(armplan.load_world(args.world)) if fast.dim == 2 else float("nan")
+    print(f"world {args.world}, ccavoa N=50 T=500 K=20, {args.runs} seeded runs")
+    print(f"median time per run, numba backend : {statistics.median(tf) * 1e3:9.1f} ms")
+    print(f"median time per run, numpy backend : {statistics.median(tr) * 1e3:9.1f} ms  (reference, same process)")
+    print(f"ratio numpy / numba                : {statistics.median(tr) / statistics.median(tf):9.1f}")
+    print(f"median path length                 : {np.nanmedian(lf):9.3f}  (exact optimum {opt:.3f})")
+    print(f"success                            : {np.isfinite(lf).sum()}/{len(lf)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,389 @@
+"""Benchmark campaigns: every (world, planner, seed) combination, run locally or on Dask.
+
+A campaign is a list of :class:`Task` objects. Each task runs in a worker (a local process, or a
+Dask worker) through :func:`run_task`, which returns one plain dict; the coordinating process
+writes that row to the :class:`~armplan.bench.store.Store` as soon as it arrives. Seeds are
+``seed, seed + 1, ..., seed + runs - 1`` for every (world, planner), so planners are compared on
+the same seeds.
+
+Timing: each worker runs one untimed warm-up solve per (world, planner) before its first timed
+run, so just-in-time compilation (numba) and lazy imports are not charged to the first seed.
+With ``jobs > 1`` runs share the machine; keep ``jobs`` at or below the number of physical cores
+when wall times matter.
+"""
+from __future__ import annotations
+
+import importlib
+import math
+import os
+import socket
+import sys
+import time
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Sequence
+
+import numpy as np
+
+from ..errors import InputError
+from .store import Store, budget_key, dumps, now, params_hash
+from . import stats
+
+EXECUTORS = ("local", "dask")
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    """A planner in a campaign: registered ``name``, table ``label`` and its (user) parameters."""
+
+    name: str
+    label: str
+    params: dict[str, Any] = field(default_factory=dict)
+    module: str = ""            # module that registers the planner (imported by workers)
+    full_params: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run: everything a worker needs, all picklable."""
+
+    world: str          # world name or path, as given
+    world_name: str     # the world's own name (the storage key)
+    planner: PlannerSpec
+    seed: int
+    budget_s: float | None
+    optimum: float | None
+
+    @property
+    def key(self) -> tuple:
+        return (self.world_name, self.planner.name, params_hash(self.planner.full_params), self.seed,
+                budget_key(self.budget_s))
+
+
+# ------------------------------------------------------------------------------------------------
+# worker side
+
+_cache: dict[str, Any] = {}
+_warm: set[tuple] = set()
+
+
+def _problem(world: str) -> Any:
+    from ..problem import make_problem
+
+    if world not in _cache:
+        _cache[world] = make_problem(world)
+    return _cache[world]
+
+
+def _planner(spec: PlannerSpec) -> Any:
+    from .. import planners
+
+    if spec.module and spec.module not in sys.modules:
+        importlib.import_module(spec.module)  # plug-in planners register on import
+    return planners.get(spec.name, **spec.params)
+
+
+def _scalar_extras(extras: dict[str, Any]) -> dict[str, Any]:
+    out = {}
+    for k, v in extras.items():
+        if isinstance(v, (bool, int, float, str)) or v is None:
+            out[k] = v
+        elif isinstance(v, np.generic):
+            out[k] = v.item()
+    return out
+
+
+def run_task(task: Task, warmup: bool = True) -> dict[str, Any]:
+    """Run one task in this process and return its row (without the optimum-dependent gap)."""
+    problem = _problem(task.world)
+    planner = _planner(task.planner)
+    wkey = (task.world, task.planner.name, params_hash(task.planner.full_params))
+    if warmup and wkey not in _warm:
+        _warm.add(wkey)
+        # short untimed solve: compiles kernels; its result is discarded
+        planner.solve(problem, rng=task.seed, time_limit_s=min(0.05, task.budget_s or 0.05))
+    res = planner.solve(problem, rng=task.seed, time_limit_s=task.budget_s)
+    ok = bool(res.success)
+    length = float(res.length) if ok and math.isfinite(res.length) else None
+    gap = None
+    if length is not None and task.optimum is not None:
+        gap = 100.0 * (length / task.optimum - 1.0)
+    return {
+        "world": task.world_name, "planner": task.planner.name, "label": task.planner.label,
+        "params_hash": params_hash(task.planner.full_params), "seed": int(task.seed),
+        "budget_s": budget_key(task.budget_s), "params": dumps(task.planner.full_params),
+        "success": int(ok), "status": str(res.status), "message": res.message,
+        "length": length, "nodes": int(res.nodes) if ok else None,
+        "raw_nodes": int(res.raw_nodes) if ok else None,
+        "iterations": int(res.iterations), "evaluations": int(res.evaluations), "time_s": float(res.time_s),
+        "optimum": task.optimum, "gap_pct": gap,
+        "path": dumps(res.path.tolist()) if res.path is not None else None,
+        "history": dumps(np.asarray(res.history, dtype=float).tolist()),
+        "extras": dumps(_scalar_extras(res.extras)),
+        "host": socket.gethostname(), "finished_at": now(),
+    }
+
+
+def _run_task_remote(task: Task) -> dict[str, Any]:
+    return run_task(task)
+
+
+# ------------------------------------------------------------------------------------------------
+# coordinator side
+
+
+def resolve_planners(planners: Sequence[Any], planner_params: dict[str, dict[str, Any]] | None = None
+                     ) -> list[PlannerSpec]:
+    """Planner specs from names, ``(label, name, params)`` tuples or ``PlannerSpec`` objects.
+
+    Instantiates each planner once so that unknown names and parameters fail before any run.
+    """
+    from .. import planners as reg
+
+    planner_params = planner_params or {}
+    out: list[PlannerSpec] = []
+    for p in planners:
+        if isinstance(p, PlannerSpec):
+            name, label, params = p.name, p.label, dict(p.params)
+        elif isinstance(p, str):
+            name, label, params = p, p, {}
+        else:
+            label, name, params = p
+            params = dict(params)
+        # --set applies by registered name and, more specifically, by label
+        extra = planner_params.get(label, {}) if label != name else {}
+        params = {**planner_params.get(name, {}), **extra, **params}
+        inst = reg.get(name, **params)
+        full = dict(inst.params)
+        out.append(PlannerSpec(name=name, label=label, params=params, module=type(inst).__module__,
+                               full_params=full))
+    labels = [s.label for s in out]
+    dup = {x for x in labels if labels.count(x) > 1}
+    if dup:
+        raise InputError(f"planners: label(s) {', '.join(sorted(dup))} given twice; use (label, name, params)")
+    return out
+
+
+def make_tasks(worlds: Sequence[str], specs: Sequence[PlannerSpec], runs: int, seed: int,
+               budget_s: float | None) -> list[Task]:
+    from ..optimum import best_known_length
+    from ..world import load_world
+
+    tasks = []
+    for w in worlds:
+        world = load_world(w)
+        opt = best_known_length(world)
+        for s in specs:
+            for k in range(runs):
+                tasks.append(Task(world=w, world_name=world.name, planner=s, seed=seed + k,
+                                  budget_s=budget_s, optimum=opt))
+    return tasks
+
+
+class _Progress:
+    """tqdm on stderr when available and stderr is a terminal; else a one-line counter."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.enabled = enabled and total > 0 and sys.stderr.isatty()
+        self.n, self.total, self._bar = 0, total, None
+        if self.enabled:
+            try:
+                from tqdm import tqdm
+
+                self._bar = tqdm(total=total, file=sys.stderr, unit="run", dynamic_ncols=True)
+            except ImportError:
+                self._bar = None
+
+    def update(self, desc: str = "") -> None:
+        self.n += 1
+        if not self.enabled:
+            return
+        if self._bar is not None:
+            self._bar.set_postfix_str(desc, refresh=False)
+            self._bar.update(1)
+        else:
+            sys.stderr.write(f"\r{self.n}/{self.total} {desc[:60]:<60}")
+            sys.stderr.flush()
+
+    def close(self) -> None:
+        if not self.enabled:
+            return
+        if self._bar is not None:
+            self._bar.close()
+        else:
+            sys.stderr.write("\n")
+
+
+class Campaign:
+    """The runs of one campaign (stored and new), with summaries and tests.
+
+    Attributes
+    ----------
+    store : Store
+    tasks : list of Task
+    ran : int, runs executed by this call (the others were already stored)
+    """
+
+    def __init__(self, store: Store, tasks: list[Task], specs: list[PlannerSpec], ran: int) -> None:
+        self.store, self.tasks, self.specs, self.ran = store, tasks, specs, ran
+        self._keys = [t.key for t in tasks]
+
+    @property
+    def order(self) -> list[str]:
+        return [s.label for s in self.specs]
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One dict per run of this campaign (JSON columns decoded)."""
+        return self.store.rows(self._keys)
+
+    def summary(self) -> list[dict[str, Any]]:
+        """One dict per (world, planner): see :func:`armplan.bench.stats.summarize`."""
+        return stats.summarize(self.rows(), self.order)
+
+    def tests(self, metric: str = "length") -> list[dict[str, Any]]:
+        """Pairwise Mann-Whitney U tests per world (see :func:`~armplan.bench.stats.pairwise_tests`)."""
+        return stats.pairwise_tests(self.rows(), metric, self.order)
+
+
+def run_campaign(worlds: Sequence[str] | str, planners: Sequence[Any] | str, runs: int, seed: int = 0,
+                 jobs: int | None = None, budget_s: float | None = None, store: str | Store | None = None,
+                 resume: bool = False, executor: str = "local", scheduler: Any = None, progress: bool = False,
+                 planner_params: dict[str, dict[str, Any]] | None = None, warmup: bool = True,
+                 on_row: Callable[[dict[str, Any]], None] | None = None) -> Campaign:
+    """Run every (world, planner, seed) combination and store one row per run.
+
+    Parameters
+    ----------
+    worlds : world names or paths
+    planners : planner names, or ``(label, name, params)`` tuples to run one planner several ways
+    runs : runs per (world, planner); seeds ``seed .. seed + runs - 1``
+    jobs : local worker processes (default ``os.cpu_count()``; 1 runs in this process)
+    budget_s : wall-time budget of every run (``time_limit_s`` of :meth:`Planner.solve`)
+    store : SQLite file, a :class:`Store`, or None (in memory)
+    resume : run only the combinations missing from ``store``; without it, a store that already
+        holds some of these runs is an error (so that no run is ever doubled or silently reused)
+    executor : ``"local"`` or ``"dask"`` (then ``scheduler`` is the address ``tcp://host:port``, a
+        ``distributed.Client`` or a cluster object)
+    progress : show a progress bar on stderr (only when stderr is a terminal)
+    planner_params : ``{planner: {param: value}}`` applied to every run of that planner
+    warmup : one untimed solve per (world, planner) in each worker before the timed runs
+
+    Returns
+    -------
+    Campaign
+    """
+    if isinstance(worlds, str):
+        worlds = [worlds]
+    if isinstance(planners, str):
+        planners = [p for p in planners.split(",") if p]
+    if not worlds:
+        raise InputError("worlds: give at least one world")
+    if not planners:
+        raise InputError("planners: give at least one planner")
+    if not (isinstance(runs, (int, np.integer)) and runs >= 1):
+        raise InputError(f"runs: must be an integer >= 1, got {runs!r}")
+    if not (isinstance(seed, (int, np.integer)) and seed >= 0):
+        raise InputError(f"seed: must be an integer >= 0, got {seed!r}")
+    if budget_s is not None and not (np.isfinite(budget_s) and budget_s > 0):
+        raise InputError(f"budget_s: must be a finite number > 0, got {budget_s!r}")
+    if executor not in EXECUTORS:
+        raise InputError(f"executor: must be one of {', '.join(EXECUTORS)}, got '{executor}'")
+    if executor == "dask" and scheduler is None:
+        raise InputError("scheduler: the dask executor needs a scheduler address (tcp://host:port)")
+    jobs = (os.cpu_count() or 1) if jobs is None else int(jobs)
+    if jobs < 1:
+        raise InputError(f"jobs: must be >= 1, got {jobs}")
+
+    specs = resolve_planners(planners, planner_params)
+    tasks = make_tasks(list(worlds), specs, int(runs), int(seed), budget_s)
+    st = store if isinstance(store, Store) else Store(store or ":memory:")
+    have = st.existing_keys()
+    todo = [t for t in tasks if t.key not in have]
+    if len(todo) < len(tasks) and not resume:
+        raise InputError(f"store {st.path}: already holds {len(tasks) - len(todo)} of these {len(tasks)} runs; "
+                         "pass resume=True (--resume) to finish the campaign, or use another store")
+    bar = _Progress(len(todo), progress)
+
+    def done(row: dict[str, Any]) -> None:
+        st.insert(row)
+        if on_row is not None:
+            on_row(row)
+        bar.update(f"{row['world']} {row['label']} seed {row['seed']}")
+
+    try:
+        if not todo:
+            pass
+        elif executor == "dask":
+            _run_dask(todo, scheduler, done)
+        elif jobs == 1:
+            for t in todo:
+                done(run_task(t, warmup))
+        else:
+            _run_local(todo, jobs, warmup, done)
+    finally:
+        bar.close()
+    return Campaign(st, tasks, specs, len(todo))
+
+
+def _describe(t: Task) -> str:
+    return f"world '{t.world_name}', planner '{t.planner.label}', seed {t.seed}"
+
+
+def _run_local(todo: list[Task], jobs: int, warmup: bool, done: Callable[[dict[str, Any]], None]) -> None:
+    # Feed at most 2 x jobs tasks at a time: rows arrive in roughly task order and a kill leaves
+    # few runs in flight.
+    it = iter(todo)
+    with ProcessPoolExecutor(max_workers=jobs) as ex:
+        pending: dict[Future, Task] = {}
+
+        def top_up() -> None:
+            while len(pending) < 2 * jobs:
+                t = next(it, None)
+                if t is None:
+                    return
+                pending[ex.submit(run_task, t, warmup)] = t
+
+        top_up()
+        try:
+            while pending:
+                fin, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+                for f in fin:
+                    t = pending.pop(f)
+                    try:
+                        row = f.result()
+                    except Exception as e:
+                        raise RuntimeError(f"run failed ({_describe(t)}): {type(e).__name__}: {e}") from e
+                    done(row)
+                top_up()
+        except BaseException:
+            for f in pending:
+                f.cancel()
+            raise
+
+
+def _run_dask(todo: list[Task], scheduler: Any, done: Callable[[dict[str, Any]], None]) -> None:
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise InputError("executor 'dask' needs dask.distributed (pip install 'dask[distributed]')") from e
+    own = False
+    if isinstance(scheduler, Client):
+        client = scheduler
+    else:
+        addr = getattr(scheduler, "scheduler_address", scheduler)
+        client = Client(addr)
+        own = True
+    try:
+        futs = {}
+        for t in todo:
+            futs[client.submit(_run_task_remote, t, pure=False)] = t
+        for f in as_completed(list(futs)):
+            t = futs[f]
+            try:
+                row = f.result()
+            except Exception as e:
+                raise RuntimeError(f"run failed on dask ({_describe(t)}): {type(e).__name__}: {e}") from e
+            done(row)
+    finally:
+        if own:
+            client.close()

@@ -1,0 +1,282 @@
+"""Numba kernels for the hot path: :func:`path_costs` over a whole population.
+
+Same formulas, same tolerance and the same coordinate order as the numpy reference in
+:mod:`armplan.geometry.distance` (tests check that they agree). Explicit loops, no
+temporaries per segment; ``fastmath=False`` so IEEE rounding, and with it the safety
+argument of the tolerance, is kept. Kernels compile on first call and are cached on disk.
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .distance import REL_TOL, box_mag, sphere_mag
+from .obstacles import Obstacles
+
+_INF = math.inf
+
+
+@numba.njit(cache=True, fastmath=False)
+def _box_slab(a, v, bc, bh, j, tol):  # pragma: no cover - compiled
+    """Strict slab test of the segment a -> a + v against box j grown by tol."""
+    lo_t = 0.0
+    hi_t = 1.0
+    for k in range(v.shape[0]):
+        lo = bc[j, k] - bh[j, k] - tol
+        hi = bc[j, k] + bh[j, k] + tol
+        ak = a[k]
+        vk = v[k]
+        if vk == 0.0:
+            if not (lo < ak and ak < hi):
+                return False
+        else:
+            t1 = (lo - ak) / vk
+            t2 = (hi - ak) / vk
+            if t1 > t2:
+                t1, t2 = t2, t1
+            if t1 > lo_t:
+                lo_t = t1
+            if t2 < hi_t:
+                hi_t = t2
+            if not (lo_t < hi_t):
+                return False
+    return lo_t < hi_t
+
+
+@numba.njit(cache=True, fastmath=False)
+def _box_g(a, v, bc, bh, j, t):  # pragma: no cover - compiled
+    g = -_INF
+    for k in range(v.shape[0]):
+        x = abs((a[k] - bc[j, k]) + t * v[k]) - bh[j, k]
+        if x > g:
+            g = x
+    return g
+
+
+@numba.njit(cache=True, fastmath=False)
+def _box_gmin(a, v, bc, bh, j):  # pragma: no cover - compiled
+    """min over t in [0, 1] of max_k (|a_k + t v_k - c_k| - h_k): ends and line intersections."""
+    best = _box_g(a, v, bc, bh, j, 0.0)
+    g1 = _box_g(a, v, bc, bh, j, 1.0)
+    if g1 < best:
+        best = g1
+    n = 2 * v.shape[0]
+    for i in range(n):
+        ki = i // 2
+        si = 1.0 if i % 2 == 0 else -1.0
+        mi = si * v[ki]
+        qi = si * (a[ki] - bc[j, ki]) - bh[j, ki]
+        for jj in range(i + 1, n):
+            kj = jj // 2
+            sj = 1.0 if jj % 2 == 0 else -1.0
+            mj = sj * v[kj]
+            den = mi - mj
+            if den != 0.0:
+                qj = sj * (a[kj] - bc[j, kj]) - bh[j, kj]
+                t = (qj - qi) / den
+                if t > 0.0 and t < 1.0:
+                    g = _box_g(a, v, bc, bh, j, t)
+                    if g < best:
+                        best = g
+    return best
+
+
+@numba.njit(cache=True, fastmath=False)
+def _path_costs_kernel(paths, sx, sy, sz, sr, smag, bc, bh, bmag, rel,
+                       length, pen, ncol):  # pragma: no cover - compiled
+    """One pass over all segments of all paths; ``d <= 3``, missing coordinates are 0.
+
+    Coordinates live in scalars (x, y, z), not small arrays, so that LLVM keeps them in
+    registers; in 2-D the z terms are exact zeros, which leave every sum unchanged.
+    """
+    P, M, d = paths.shape
+    S = sr.shape[0]
+    B = bh.shape[0]
+    a = np.zeros(d)  # box helpers take small arrays
+    v = np.zeros(d)
+    for p in range(P):
+        lsum = 0.0
+        psum = 0.0
+        nc = 0
+        x0 = paths[p, 0, 0]
+        y0 = paths[p, 0, 1] if d > 1 else 0.0
+        z0 = paths[p, 0, 2] if d > 2 else 0.0
+        fin0 = x0 - x0 == 0.0 and y0 - y0 == 0.0 and z0 - z0 == 0.0  # False for NaN and inf
+        for m in range(M - 1):
+            x1 = paths[p, m + 1, 0]
+            y1 = paths[p, m + 1, 1] if d > 1 else 0.0
+            z1 = paths[p, m + 1, 2] if d > 2 else 0.0
+            fin1 = x1 - x1 == 0.0 and y1 - y1 == 0.0 and z1 - z1 == 0.0
+            if not (fin0 and fin1):
+                lsum += _INF
+                psum += _INF
+                nc += 1
+            else:
+                vx = x1 - x0
+                vy = y1 - y0
+                vz = z1 - z0
+                vv = vx * vx + vy * vy + vz * vz
+                amag = max(max(abs(x0), abs(y0), abs(z0)), max(abs(x1), abs(y1), abs(z1)))
+                lsum += math.sqrt(vv)
+                hit = False
+                ps = 0.0
+                for s in range(S):
+                    ux = x0 - sx[s]  # relative to the centre: less rounding
+                    uy = y0 - sy[s]
+                    uz = z0 - sz[s]
+                    t = 0.0
+                    if vv > 0.0:
+                        t = min(max(-(ux * vx + uy * vy + uz * vz) / vv, 0.0), 1.0)
+                    wx = ux + t * vx
+                    wy = uy + t * vy
+                    wz = uz + t * vz
+                    d2 = wx * wx + wy * wy + wz * wz
+                    r = sr[s]
+                    rt = r + rel * max(amag, smag[s])
+                    if d2 < rt * rt:
+                        hit = True
+                        if d2 < r * r:
+                            ps += r - math.sqrt(d2)
+                pb = 0.0
+                if B > 0:
+                    a[0] = x0
+                    v[0] = vx
+                    if d > 1:
+                        a[1] = y0
+                        v[1] = vy
+                    if d > 2:
+                        a[2] = z0
+                        v[2] = vz
+                    for j in range(B):
+                        if _box_slab(a, v, bc, bh, j, rel * max(amag, bmag[j])):
+                            hit = True
+                            g = _box_gmin(a, v, bc, bh, j)
+                            if g < 0.0:
+                                pb -= g
+                psum += ps + pb
+                if hit:
+                    nc += 1
+            x0 = x1
+            y0 = y1
+            z0 = z1
+            fin0 = fin1
+        length[p] = lsum
+        pen[p] = psum
+        ncol[p] = nc
+
+
+def path_costs(paths: np.ndarray, obs: Obstacles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Numba backend of :func:`armplan.geometry.path_costs` (arguments already checked)."""
+    P, M, d = paths.shape
+    if M < 2 or d > 3:
+        from .distance import _path_costs_numpy  # trivial, or a dimension the kernel has no slots for
+
+        return _path_costs_numpy(paths, obs)
+    paths = np.ascontiguousarray(paths, dtype=np.float64)
+    if not paths.flags.writeable:
+        paths = paths.copy()  # a read-only array is another numba type: one more compilation
+    length = np.empty(P)
+    pen = np.empty(P)
+    ncol = np.empty(P, dtype=np.int64)
+    sx, sy, sz, sr, smag, bc, bh, bmag = _prepared(obs)
+    _path_costs_kernel(paths, sx, sy, sz, sr, smag, bc, bh, bmag, REL_TOL, length, pen, ncol)
+    return length, pen, ncol
+
+
+# per obstacle set, computed once per Obstacles object (they are immutable): sphere centres as
+# separate coordinate arrays (zeros past d), radii, boxes and the tolerance magnitudes, all as
+# fresh writable C arrays, so that every call has the same numba signature (Obstacles holds
+# read-only arrays, and read-only is a distinct type that would compile a second kernel)
+_cache: dict[int, tuple[Obstacles, tuple[np.ndarray, ...]]] = {}
+
+
+def _prepared(obs: Obstacles) -> tuple[np.ndarray, ...]:
+    hit = _cache.get(id(obs))
+    if hit is not None and hit[0] is obs:
+        return hit[1]
+    c = obs.sphere_centers
+    cols = tuple(np.array(c[:, k], dtype=np.float64) if k < obs.dim else np.zeros(len(c)) for k in range(3))
+    fresh = [np.array(x, dtype=np.float64, order="C") for x in
+             (obs.sphere_radii, sphere_mag(obs), obs.box_centers, obs.box_half, box_mag(obs))]
+    prep = cols + (fresh[0], fresh[1], fresh[2], fresh[3], fresh[4])
+    if len(_cache) > 64:
+        _cache.clear()
+    _cache[id(obs)] = (obs, prep)
+    return prep
+
+
+@numba.njit(cache=True, fastmath=False)
+def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi):  # pragma: no cover
+    # Same sequence of moves as the numpy reference (obstacles in order, up to `passes` rounds),
+    # point by point: each point's moves depend only on itself, so the loop order is free.
+    n, d = q.shape
+    S = sr.shape[0]
+    B = bh.shape[0]
+    for i in range(n):
+        for _ in range(passes):
+            moved = False
+            for s in range(S):
+                m = smag[s]
+                dist2 = 0.0
+                for k in range(d):
+                    m = max(m, abs(q[i, k]))
+                    dk = q[i, k] - sc[s, k]
+                    dist2 += dk * dk
+                dist = math.sqrt(dist2)
+                if dist < sr[s] + rel * m:
+                    moved = True
+                    target = sr[s] + margin * m
+                    if dist > 0.0:
+                        f = target / dist
+                        for k in range(d):
+                            q[i, k] = sc[s, k] + (q[i, k] - sc[s, k]) * f
+                    else:
+                        for k in range(d):
+                            q[i, k] = sc[s, k]
+                        q[i, 0] = sc[s, 0] + target
+            for j in range(B):
+                m = bmag[j]
+                for k in range(d):
+                    m = max(m, abs(q[i, k]))
+                inside = True
+                for k in range(d):
+                    if not abs(q[i, k] - bc[j, k]) < bh[j, k] + rel * m:
+                        inside = False
+                        break
+                if inside:
+                    moved = True
+                    kk = 0
+                    best = np.inf
+                    for k in range(d):
+                        depth = bh[j, k] - abs(q[i, k] - bc[j, k])
+                        if depth < best:
+                            best = depth
+                            kk = k
+                    sign = 1.0 if q[i, kk] - bc[j, kk] >= 0.0 else -1.0
+                    q[i, kk] = bc[j, kk] + sign * (bh[j, kk] + margin * m)
+            if not moved:
+                break
+        for k in range(d):
+            q[i, k] = min(max(q[i, k], lo[k]), hi[k])
+
+
+def push_out(q: np.ndarray, obs: Obstacles, lo: np.ndarray, hi: np.ndarray, passes: int,
+             margin: float) -> np.ndarray:
+    """Numba backend of :func:`armplan.geometry.push_out` on ``(n, d)`` points (edited in place)."""
+    q = np.ascontiguousarray(q, dtype=np.float64)
+    hit = _push_cache.get(id(obs))
+    if hit is None or hit[0] is not obs:
+        if len(_push_cache) > 64:
+            _push_cache.clear()
+        hit = (obs, tuple(np.array(x, dtype=np.float64, order="C") for x in
+                          (obs.sphere_centers, obs.sphere_radii, sphere_mag(obs), obs.box_centers, obs.box_half,
+                           box_mag(obs))))
+        _push_cache[id(obs)] = hit
+    _push_out_kernel(q, *hit[1], REL_TOL, margin, int(passes), np.array(lo, dtype=np.float64),
+                     np.array(hi, dtype=np.float64))
+    return q
+
+
+_push_cache: dict[int, tuple[Obstacles, tuple[np.ndarray, ...]]] = {}

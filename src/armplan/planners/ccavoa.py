@@ -1,0 +1,141 @@
+"""CC-AVOA: AVOA with Logistic chaotic initialisation and Cauchy mutation (avoa-spec sec. 5).
+
+The AVOA core is *exactly* :class:`~armplan.planners.avoa.AVOA` with the same switches, so the
+two CC operators are the only difference between the arms of a comparison; each operator can be
+switched off (``chaotic_init``, ``cauchy``) for ablations. With both off, CC-AVOA is AVOA bit for
+bit (same seed, same draws).
+
+Resolved ambiguities (avoa-spec 5.1-5.2):
+
+* Logistic map ``s <- eta s (1 - s)`` with ``eta = 4`` (only eta = 4 covers (0, 1)); one orbit
+  per dimension over the N individuals, ``x0_j ~ U(0, 1)`` from the run's rng, redrawn near the
+  degenerate points {0, 1/4, 1/2, 3/4, 1} (and the fixed point ``1 - 1/eta``); an iterate that
+  reaches exactly 0 or 1 is redrawn. Mapped linearly to the box.
+* Cauchy mutation ``m = clamp(x' + sigma * C)``, ``C`` = D independent standard Cauchy draws,
+  ``sigma = cauchy_c * (ub - lb)``, applied to every vulture after its AVOA move, every iteration.
+  ``cauchy_mode='greedy'`` (default) evaluates ``x'`` and ``m`` and keeps ``m`` only if strictly
+  better (2N evaluations per iteration); ``'always'`` is the literal reading (``x' <- m``, N).
+"""
+from __future__ import annotations
+
+from typing import Any, Callable, ClassVar
+
+import numpy as np
+
+from ..errors import InputError, UnknownNameError, did_you_mean
+from .avoa import AVOA, _is_num
+from .base import PopulationState, register
+
+CAUCHY_MODES = ("greedy", "always")
+
+#: initial values of the Logistic map that lead to a fixed point or to 0 at eta = 4
+_DEGENERATE = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
+
+
+def logistic_population(rng: np.random.Generator, n: int, d: int, eta: float = 4.0,
+                        tol: float = 1e-6) -> np.ndarray:
+    """``(n, d)`` Logistic-map samples in (0, 1): one orbit of length ``n`` per dimension.
+
+    Row 0 is ``x0_j ~ U(0, 1)``, redrawn while within ``tol`` of a degenerate point; row ``i + 1``
+    is ``eta * row_i * (1 - row_i)``. An iterate equal to 0 or 1 (the orbit would stick at 0)
+    is replaced by a fresh non-degenerate draw. No burn-in.
+    """
+    bad_pts = np.append(_DEGENERATE, 1.0 - 1.0 / eta)
+
+    def fresh(k: int) -> np.ndarray:
+        v = rng.random(k)
+        while True:
+            redo = np.abs(v[:, None] - bad_pts[None, :]).min(axis=1) < tol
+            if not redo.any():
+                return v
+            v[redo] = rng.random(int(redo.sum()))
+
+    S = np.empty((n, d))
+    S[0] = fresh(d)
+    for i in range(1, n):  # the orbit is sequential in i; all d orbits advance at once
+        s = eta * S[i - 1] * (1.0 - S[i - 1])
+        stuck = (s <= 0.0) | (s >= 1.0)
+        if stuck.any():
+            s[stuck] = fresh(int(stuck.sum()))
+        S[i] = s
+    return S
+
+
+@register
+class CCAVOA(AVOA):
+    """CC-AVOA (Liang et al. 2026): AVOA + Logistic chaotic init + Cauchy mutation.
+
+    Parameters
+    ----------
+    chaotic_init : use the Logistic-map initialisation (else AVOA's uniform S1)
+    eta : Logistic control parameter, in (0, 4]; the paper asks for the chaotic regime >= 3.57
+    cauchy : apply the Cauchy mutation
+    cauchy_c : mutation scale as a fraction of each coordinate's range (``sigma_j = c (ub_j - lb_j)``)
+    cauchy_mode : ``'greedy'`` (keep the mutant only if strictly better; 2N evaluations per
+        iteration) or ``'always'`` (the literal reading; N evaluations per iteration)
+    All AVOA parameters and switches apply unchanged (see :class:`~armplan.planners.avoa.AVOA`).
+
+    ``state.data["cauchy_kept"]`` counts the mutants that were kept.
+    """
+
+    name: ClassVar[str] = "ccavoa"
+    description: ClassVar[str] = ("CC-AVOA: AVOA with Logistic chaotic initialisation and Cauchy mutation "
+                                  "(greedy by default)")
+    reference: ClassVar[str] = ("Liang et al. (2026), obstacle avoidance path planning for robotic arms based "
+                                "on the Cauchy Chaotic African Vulture Optimization Algorithm (CC-AVOA); "
+                                "core: " + AVOA.reference)
+    defaults: ClassVar[dict[str, Any]] = {
+        **AVOA.defaults,
+        "chaotic_init": True, "eta": 4.0,
+        "cauchy": True, "cauchy_c": 0.01, "cauchy_mode": "greedy",
+    }
+
+    def _check_params(self, p: dict[str, Any]) -> None:
+        super()._check_params(p)
+        for k in ("chaotic_init", "cauchy"):
+            if not isinstance(p[k], (bool, np.bool_)):
+                raise InputError(f"{k}: must be true or false, got {p[k]!r}")
+        if not (_is_num(p["eta"]) and 0 < p["eta"] <= 4):
+            raise InputError(f"eta: must be a number in (0, 4] (chaotic for >= 3.57), got {p['eta']!r}")
+        if not (_is_num(p["cauchy_c"]) and p["cauchy_c"] > 0):
+            raise InputError(f"cauchy_c: must be a finite number > 0, got {p['cauchy_c']!r}")
+        if p["cauchy_mode"] not in CAUCHY_MODES:
+            raise UnknownNameError(f"cauchy_mode: unknown value {p['cauchy_mode']!r}"
+                                   f"{did_you_mean(str(p['cauchy_mode']), CAUCHY_MODES)}; "
+                                   f"valid: {', '.join(CAUCHY_MODES)}")
+
+    def _greedy(self) -> bool:
+        return bool(self.params["cauchy"]) and self.params["cauchy_mode"] == "greedy"
+
+    def evals_per_iteration(self, n: int) -> int:
+        return 2 * n if self._greedy() else n
+
+    def initialize(self, rng: np.random.Generator, lb: np.ndarray, ub: np.ndarray, n: int) -> np.ndarray:
+        """Logistic-map population mapped linearly to the box (or AVOA's S1 when ablated)."""
+        if not self.params["chaotic_init"]:
+            return super().initialize(rng, lb, ub, n)
+        return lb + logistic_population(rng, n, len(lb), float(self.params["eta"])) * (ub - lb)
+
+    def setup(self, state: PopulationState) -> None:
+        super().setup(state)
+        state.data["cauchy_kept"] = 0
+
+    def _mutate(self, state: PopulationState, X: np.ndarray) -> np.ndarray:
+        sigma = self.params["cauchy_c"] * (state.ub - state.lb)
+        return np.clip(X + sigma * state.rng.standard_cauchy(X.shape), state.lb, state.ub)
+
+    def _evaluate_offspring(self, state: PopulationState, Xn: np.ndarray,
+                            evaluate: Callable[[np.ndarray], np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        if not self.params["cauchy"]:
+            return super()._evaluate_offspring(state, Xn, evaluate)
+        if self.params["cauchy_mode"] == "always":
+            Xm = self._mutate(state, Xn)
+            state.data["cauchy_kept"] += len(Xm)
+            return Xm, evaluate(Xm)
+        f = evaluate(Xn)  # evaluate() may repair Xn in place; the mutant starts from the repaired x'
+        Xm = self._mutate(state, Xn)
+        fm = evaluate(Xm)
+        keep = fm < f
+        state.data["cauchy_kept"] += int(keep.sum())
+        Xn[keep] = Xm[keep]
+        return Xn, np.where(keep, fm, f)

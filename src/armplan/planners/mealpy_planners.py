@@ -1,0 +1,139 @@
+"""Any mealpy optimiser as an armplan planner: ``mealpy:OriginalGWO``, ``mealpy:OriginalAVOA``, ...
+
+The optimiser runs on armplan's own path fitness with the same encoding as
+:meth:`PopulationPlanner._plan <armplan.planners.base.PopulationPlanner._plan>`: ``K`` waypoints
+between the fixed start and goal, in world coordinates, ``D = K * dim``. mealpy evaluates one
+candidate per call (its maintainers declined batch evaluation), so each call decodes one path and
+asks ``problem.fitness`` for a batch of one.
+
+Parameters: ``population`` (mealpy ``pop_size``), ``iterations`` (``epoch``), ``waypoints``,
+``max_evaluations`` and ``time_limit_s`` (mealpy termination ``max_fe`` / ``max_time``), ``repair``
+(Baldwinian: a candidate is evaluated as its repaired path, since mealpy offers no way to write a
+repaired position back into its population; off by default), plus every keyword the mealpy class's
+constructor takes (e.g. ``p1`` of ``OriginalAVOA``) with mealpy's defaults.
+"""
+from __future__ import annotations
+
+import inspect
+import time
+from typing import Any, ClassVar
+
+import numpy as np
+
+import mealpy
+from mealpy import FloatVar
+
+from ..errors import InputError, unknown
+from ..problem import Problem
+from ..result import Status
+from .base import Outcome, Planner, default_waypoints, registry
+
+_CLASSES: dict[str, type["MealpyPlanner"]] = {}
+
+
+_TABLE: dict[str, type] = {}
+
+
+def _all_optimizers() -> dict[str, type]:
+    # mealpy's own registry: {"OriginalGWO": class, ...} (verbose=False: it prints otherwise)
+    if not _TABLE:
+        _TABLE.update(mealpy.get_all_optimizers(verbose=False))
+    return _TABLE
+
+
+
+class MealpyPlanner(Planner):
+    """Base of the ``mealpy:*`` planners; :func:`make` builds one subclass per optimiser."""
+
+    mealpy_class: ClassVar[type | None] = None
+    reference: ClassVar[str] = "mealpy (Van Thieu & Mirjalili 2023), github.com/thieu1995/mealpy"
+    base_defaults: ClassVar[dict[str, Any]] = {
+        "population": 50, "iterations": 500, "waypoints": None, "max_evaluations": None,
+        "time_limit_s": None, "repair": False,
+    }
+
+    def _check_params(self, p: dict[str, Any]) -> None:
+        for k in ("population", "iterations"):
+            if not (isinstance(p[k], (int, np.integer)) and not isinstance(p[k], bool) and p[k] >= 2):
+                raise InputError(f"{k}: must be an integer >= 2, got {p[k]!r}")
+
+    def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
+        d = problem.dim
+        k = self.params["waypoints"] or default_waypoints(d)
+        lb, ub = np.tile(problem.lower, k), np.tile(problem.upper, k)
+        start, goal = problem.start[None, :], problem.goal[None, :]
+        repair = bool(self.params["repair"])
+
+        def decode(x: np.ndarray) -> np.ndarray:
+            w = np.asarray(x, dtype=float).reshape(1, k, d)
+            if repair:
+                w = problem.repair(w)
+            return np.concatenate([start[None], w, goal[None]], axis=1)
+
+        def obj(x: np.ndarray) -> float:
+            return float(problem.fitness(decode(x))[0])
+
+        own = {n: self.params[n] for n in self.defaults if n not in self.base_defaults}
+        model = self.mealpy_class(epoch=int(self.params["iterations"]), pop_size=int(self.params["population"]),
+                                  **own)
+        term: dict[str, Any] = {"max_epoch": int(self.params["iterations"])}
+        if self.params["max_evaluations"] is not None:
+            term["max_fe"] = int(self.params["max_evaluations"])
+        if deadline is not None:
+            term["max_time"] = max(1e-3, deadline - time.perf_counter())
+        spec = {"obj_func": obj, "bounds": FloatVar(lb=lb.tolist(), ub=ub.tolist()), "minmax": "min",
+                "log_to": None}
+        best = model.solve(spec, termination=term, seed=int(rng.integers(0, 2**31 - 1)))
+        hist = np.asarray(model.history.list_global_best_fit, dtype=float)
+        path = decode(best.solution)[0]
+        evals = int(getattr(model, "nfe_counter", 0))
+        stop = "iterations" if len(hist) >= self.params["iterations"] else "budget"
+        extras = {"best_fitness": float(best.target.fitness), "stop": stop}
+        if not problem.validate(path).valid:
+            st = Status.BUDGET_EXHAUSTED if stop == "budget" else Status.NO_SOLUTION
+            return Outcome(None, st, f"mealpy {self.mealpy_class.__name__}: best path still collides",
+                           len(hist), evals, hist, extras)
+        return Outcome(path, Status.EXACT, "", len(hist), evals, hist, extras)
+
+
+def _own_defaults(cls: type) -> dict[str, Any]:
+    out = {}
+    for n, prm in inspect.signature(cls.__init__).parameters.items():
+        if n in ("self", "epoch", "pop_size", "kwargs", "args") or prm.kind in (prm.VAR_KEYWORD, prm.VAR_POSITIONAL):
+            continue
+        if prm.default is not inspect.Parameter.empty:
+            out[n] = prm.default
+    return out
+
+
+def planner_class(name: str) -> type[MealpyPlanner]:
+    """The planner class of ``mealpy:NAME`` (built and registered on first use)."""
+    full = name if name.startswith("mealpy:") else f"mealpy:{name}"
+    if full in registry:
+        return registry[full]  # type: ignore[return-value]
+    opt = full.split(":", 1)[1]
+    table = _all_optimizers()
+    if opt not in table:
+        raise unknown("planner", full, [f"mealpy:{n}" for n in table])
+    cls = table[opt]
+    new = type(f"Mealpy{opt}", (MealpyPlanner,), {
+        "name": full, "mealpy_class": cls, "__module__": __name__,
+        "description": f"mealpy {opt} on armplan's path fitness (one candidate per call)",
+        "defaults": {**MealpyPlanner.base_defaults, **_own_defaults(cls)},
+    })
+    registry[full] = new  # dynamic family: registered on demand, never twice
+    _CLASSES[full] = new
+    return new
+
+
+def make(name: str, **params: Any) -> Planner:
+    """A ``mealpy:NAME`` planner; unknown names raise with a did-you-mean."""
+    return planner_class(name)(**params)
+
+
+# a few common ones are listed in armplan.planners.names() up front
+for _n in ("OriginalAVOA", "OriginalGWO", "OriginalPSO"):
+    try:
+        planner_class(_n)
+    except Exception:  # pragma: no cover - a mealpy version without one of them
+        pass

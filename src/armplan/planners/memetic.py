@@ -1,0 +1,263 @@
+"""Memetic planner: a global seed path, then an exact-collision-aware local refinement.
+
+Two stages, both inside the wall-time budget:
+
+1. **Seed** (global search, picks the homotopy class). ``seed="roadmap"`` (default): a random
+   roadmap (uniform free samples, k nearest neighbours, every edge checked with the exact
+   ``problem.segments_free``) searched with Dijkstra, grown until start and goal connect.
+   ``seed="ccavoa"``: a short CC-AVOA run (``armplan.planners.get("ccavoa")``, unchanged) on
+   ``seed_share`` of the budget.
+2. **Refinement** (local search, the "meme"): an elastic band with an exact line search. The
+   path is resampled to spacing ``h``; each interior point moves towards the chord of its two
+   neighbours (length is convex along that move, so every accepted move shortens the path); a
+   move is accepted only if both adjacent segments are free (exact ``segments_free``), else that
+   point's step halves (and doubles again after a success, up to the full move). Even and odd points alternate so that
+   the moves checked together never share a segment. After each round the redundant nodes are
+   removed (optimal pruning over the visibility DAG) and ``h`` shrinks, until the length stops
+   improving or the budget ends.
+
+Only the :class:`~armplan.problem.Problem` interface is used (``points_free``, ``segments_free``),
+so the planner works in any point world (spheres and boxes, 2-D and 3-D). The final path is
+validated exactly by the base class like every other planner's. ``nodes`` of the result is the
+pruned path: bends around an obstacle keep their arc samples (several nodes), which is the price
+of being within a small fraction of a percent of the optimum.
+"""
+from __future__ import annotations
+
+import time
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..errors import InputError
+from ..problem import Problem
+from ..result import Status
+from .base import Outcome, Planner, prune, register
+
+SEEDS = ("roadmap", "ccavoa")
+
+
+def _resample(path: np.ndarray, h: float) -> np.ndarray:
+    """Insert points so that no segment is longer than ``h`` (original vertices kept)."""
+    out = [path[:1]]
+    for a, b in zip(path[:-1], path[1:]):
+        n = max(1, int(np.ceil(np.linalg.norm(b - a) / h)))
+        t = (np.arange(1, n + 1) / n)[:, None]
+        out.append(a + t * (b - a))
+    return np.concatenate(out)
+
+
+def _resample_bends(path: np.ndarray, h: float, width: int = 4) -> np.ndarray:
+    """Insert points at spacing ``h`` within ``width * h`` of every interior vertex only.
+
+    After pruning, a path is long free chords meeting at bends near obstacles; only the bends
+    need resolution, so the straight middles of long segments get no points.
+    """
+    out = [path[:1]]
+    n = len(path)
+    for s, (a, b) in enumerate(zip(path[:-1], path[1:])):
+        L = float(np.linalg.norm(b - a))
+        u = (b - a) / L if L > 0 else b - a
+        ts: list[float] = []
+        w = width * h
+        near_a = s > 0          # a is a bend
+        near_b = s + 1 < n - 1  # b is a bend
+        if near_a:
+            ts += list(np.arange(h, min(w, L) + 1e-12, h))
+        if near_b:
+            ts += list(L - np.arange(h, min(w, L) + 1e-12, h))
+        ts = sorted(t for t in set(np.round(ts, 12)) if 0 < t < L)
+        if ts:
+            out.append(a + np.array(ts)[:, None] * u)
+        out.append(b[None])
+    return np.concatenate(out)
+
+
+def _length(p: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
+
+
+@register
+class Memetic(Planner):
+    """Roadmap (or CC-AVOA) seed + elastic-band refinement with exact collision checks."""
+
+    name: ClassVar[str] = "memetic"
+    description: ClassVar[str] = ("global seed (random roadmap or CC-AVOA) + exact-collision-aware "
+                                  "elastic-band refinement; anytime")
+    reference: ClassVar[str] = "armplan (memetic: global metaheuristic/roadmap + local refinement)"
+    defaults: ClassVar[dict[str, Any]] = {
+        "time_limit_s": None, "seed": "roadmap", "samples": None, "neighbors": 12,
+        "seed_share": 0.5, "sweeps": 30, "tol": 1e-7, "max_rounds": 12, "candidates": 4,
+        "probe_rounds": 2,
+    }
+
+    def _check_params(self, p: dict[str, Any]) -> None:
+        if p["seed"] not in SEEDS:
+            raise InputError(f"seed: must be one of {', '.join(SEEDS)}, got {p['seed']!r}")
+        if p["samples"] is not None and not (isinstance(p["samples"], int) and p["samples"] >= 10):
+            raise InputError(f"samples: must be an integer >= 10 or null, got {p['samples']!r}")
+        if not (isinstance(p["neighbors"], int) and p["neighbors"] >= 2):
+            raise InputError(f"neighbors: must be an integer >= 2, got {p['neighbors']!r}")
+        if not (0.0 < p["seed_share"] < 1.0):
+            raise InputError(f"seed_share: must be in (0, 1), got {p['seed_share']!r}")
+
+    # -- stage 1 ---------------------------------------------------------------------------------
+    def _roadmap(self, problem: Problem, rng: np.random.Generator, deadline: float | None
+                 ) -> tuple[np.ndarray | None, int]:
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import dijkstra
+        from scipy.spatial import cKDTree
+
+        d = problem.dim
+        n = self.params["samples"] or (400 if d == 2 else 800)
+        k = self.params["neighbors"]
+        lo, hi = problem.lower, problem.upper
+        pts = np.empty((0, d))
+        checks = 0
+        while True:
+            cand = lo + rng.random((n, d)) * (hi - lo)
+            pts = np.concatenate([pts, cand[problem.points_free(cand)]])
+            allp = np.concatenate([problem.start[None], problem.goal[None], pts])
+            m = len(allp)
+            kk = min(k + 1, m)
+            dist, idx = cKDTree(allp).query(allp, kk)
+            i = np.repeat(np.arange(m), kk - 1)
+            j = idx[:, 1:].ravel()
+            keep = i < j
+            # symmetric kNN graph: an edge once, whichever end found it
+            pairs = np.unique(np.stack([np.minimum(i, j), np.maximum(i, j)], 1)[keep | (i > j)], axis=0)
+            pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+            free = problem.segments_free(allp[pairs[:, 0]], allp[pairs[:, 1]])
+            checks += len(pairs)
+            e = pairs[free]
+            w = np.linalg.norm(allp[e[:, 0]] - allp[e[:, 1]], axis=1)
+            g = coo_matrix((w, (e[:, 0], e[:, 1])), shape=(m, m)).tocsr()
+            dist, pred = dijkstra(g, directed=False, indices=[0, 1], return_predecessors=True)
+            if np.isfinite(dist[0, 1]):
+                return self._alternatives(allp, dist, pred), checks
+            if deadline is not None and time.perf_counter() >= deadline:
+                return None, checks
+            if len(pts) > 200_000:
+                return None, checks
+
+    def _alternatives(self, allp: np.ndarray, dist: np.ndarray, pred: np.ndarray) -> list[np.ndarray]:
+        """The shortest roadmap path plus via-node alternatives in other homotopy classes.
+
+        A via node v gives the path start -> v -> goal of length ``d_s(v) + d_g(v)``. Nodes are
+        taken in order of that length; a node is a new candidate when it lies farther than a tenth
+        of the bounds diagonal from every candidate so far (a cheap proxy for "another class").
+        """
+        def chain(src: int, v: int) -> list[int]:
+            out = [v]
+            while out[-1] != src:
+                out.append(int(pred[src, out[-1]]))
+            return out
+
+        via = dist[0] + dist[1]
+        best = via[1]
+        sep = 0.1 * float(np.linalg.norm(allp.max(0) - allp.min(0)))
+        paths = [allp[chain(0, 1)[::-1]]]
+        for v in np.argsort(via):
+            if len(paths) >= int(self.params["candidates"]) or via[v] > 1.25 * best:
+                break
+            if not np.isfinite(via[v]):
+                break
+            far = all(np.min(np.linalg.norm(q - allp[v], axis=1)) > sep for q in paths)
+            if far:
+                idx = chain(0, int(v))[::-1] + chain(1, int(v))[1:]
+                paths.append(allp[idx])
+        return paths
+
+    def _ccavoa_seed(self, problem: Problem, rng: np.random.Generator, deadline: float | None
+                     ) -> tuple[np.ndarray | None, int]:
+        from . import get
+
+        sub = None if deadline is None else deadline - (1 - self.params["seed_share"]) * \
+            max(0.0, deadline - time.perf_counter())
+        res = get("ccavoa").solve(problem, rng=rng, time_limit_s=None if sub is None else
+                                  max(1e-3, sub - time.perf_counter()))
+        return ([res.path] if res else None), res.evaluations
+
+    # -- stage 2 ---------------------------------------------------------------------------------
+    def _refine(self, problem: Problem, path: np.ndarray, deadline: float | None, rounds: int,
+                h: float | None = None) -> tuple[np.ndarray, int, list, float]:
+        p = self.params
+        diag = float(np.linalg.norm(problem.upper - problem.lower))
+        h = _length(path) / 16.0 if h is None else h
+        best = prune(problem, path)
+        best_len = _length(best)
+        hist = [best_len]
+        checks = 0
+        for _ in range(rounds):
+            if deadline is not None and time.perf_counter() >= deadline:
+                break
+            q = _resample_bends(best, h)
+            step = np.ones(len(q))
+            for _sweep in range(int(p["sweeps"])):
+                if deadline is not None and time.perf_counter() >= deadline:
+                    break
+                moved_any = 0.0
+                for parity in (1, 2):
+                    ii = np.arange(parity, len(q) - 1, 2)
+                    if not len(ii):
+                        continue
+                    a, b, x = q[ii - 1], q[ii + 1], q[ii]
+                    ab = b - a
+                    L2 = np.maximum((ab * ab).sum(1), 1e-300)
+                    t = np.clip(((x - a) * ab).sum(1) / L2, 0.0, 1.0)
+                    proj = a + t[:, None] * ab
+                    # chord target: half projection (keeps spacing), half midpoint (evens it)
+                    target = 0.5 * proj + 0.25 * (a + b)
+                    cand = x + step[ii, None] * (target - x)
+                    ok = problem.segments_free(np.concatenate([a, cand]), np.concatenate([cand, b]))
+                    checks += 2 * len(ii)
+                    ok = ok[: len(ii)] & ok[len(ii):]
+                    moved_any += float(np.abs(cand[ok] - x[ok]).sum())
+                    q[ii[ok]] = cand[ok]
+                    # exact line search spread over sweeps: a blocked point halves its step
+                    step[ii[ok]] = np.minimum(1.0, 2.0 * step[ii[ok]])
+                    step[ii[~ok]] *= 0.5
+                if moved_any < 1e-12 * diag:
+                    break
+            cur = prune(problem, q)
+            cur_len = _length(cur)
+            if cur_len < best_len and problem.validate(cur).valid:
+                gain = best_len - cur_len
+                best, best_len = cur, cur_len
+                hist.append(best_len)
+                if gain < p["tol"] * best_len and h < 1e-3 * diag:
+                    break
+            h = max(h * 0.5, 2e-4 * diag)
+        return best, checks, hist, h
+
+    def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
+        t0 = time.perf_counter()
+        seed_deadline = None if deadline is None else t0 + self.params["seed_share"] * (deadline - t0)
+        if self.params["seed"] == "ccavoa":
+            paths, n0 = self._ccavoa_seed(problem, rng, seed_deadline)
+        else:
+            # the roadmap stops when connected; its deadline is the whole budget
+            paths, n0 = self._roadmap(problem, rng, deadline)
+        if not paths:
+            st = Status.BUDGET_EXHAUSTED if deadline is not None else Status.NO_SOLUTION
+            return Outcome(None, st, f"memetic: {self.params['seed']} seed found no path", evaluations=n0)
+        seed_len = _length(paths[0])
+        t_seed = time.perf_counter() - t0
+        checks = 0
+        # probe each candidate class with a few coarse rounds, then refine the best one fully
+        probed = []
+        for k, path in enumerate(paths):
+            if k and deadline is not None and time.perf_counter() >= deadline:
+                break
+            best, c, hist, h = self._refine(problem, np.asarray(path, float), deadline,
+                                            int(self.params["probe_rounds"]) if len(paths) > 1 else 0)
+            checks += c
+            probed.append((_length(best), k, best, hist, h))
+        probed.sort(key=lambda x: x[0])
+        _, k, best, hist, h = probed[0]
+        best, c, hist2, _ = self._refine(problem, best, deadline, int(self.params["max_rounds"]), h)
+        checks += c
+        hist = hist + hist2[1:]
+        return Outcome(best, Status.EXACT, "", iterations=len(hist), evaluations=n0 + checks,
+                       history=np.asarray(hist), extras={"seed_length": seed_len, "seed_s": t_seed,
+                                                         "candidates": len(paths), "chosen": k})

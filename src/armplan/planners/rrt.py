@@ -1,0 +1,192 @@
+"""RRT: a rapidly-exploring random tree with goal bias (LaValle 1998), the paper's sampling baseline.
+
+The tree grows in the problem's own planning space (any ``problem.dim``) by steering from the
+nearest node towards a uniform sample (or, with probability ``goal_bias``, the goal) by at most
+``step_size``. Every edge is checked exactly with ``problem.segments_free``; when a new node is
+within one step of the goal, the new edge and the edge to the goal are checked in one batched
+call and the search ends as soon as both are free. The raw path is the tree branch from start to
+goal, with its many short edges (the paper compares raw node counts); the base class prunes it.
+
+Counts: ``iterations`` is the number of samples drawn, ``evaluations`` the number of segments
+checked.
+"""
+from __future__ import annotations
+
+import time
+from typing import Any, ClassVar
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..errors import InputError
+from ..problem import Problem
+from ..result import Status
+from .base import Outcome, Planner, register
+
+#: default step as a fraction of the bounds diagonal: 1.41 units on the paper's 50 x 50 grids,
+#: 1.73 on 50 x 50 x 50; small enough to slip between the bundled worlds' obstacles
+STEP_FRACTION = 0.02
+#: rebuild the k-d tree after this many new nodes; newer nodes are searched by brute force
+_REBUILD_EVERY = 256
+#: random numbers are drawn in chunks (one Generator call per chunk, same stream for a seed)
+_CHUNK = 1024
+
+
+def _is_int(v: Any, lo: int) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= lo
+
+
+class _Nearest:
+    """Nearest neighbour over a growing array: a k-d tree of the old nodes + brute force over the new."""
+
+    def __init__(self, nodes: np.ndarray) -> None:
+        self.nodes = nodes
+        self.tree: cKDTree | None = None
+        self.built = 0  # nodes[:built] are in the tree
+
+    def query(self, x: np.ndarray, n: int) -> int:
+        if n - self.built >= _REBUILD_EVERY:
+            self.tree = cKDTree(self.nodes[:n])
+            self.built = n
+        best_i, best_d = -1, np.inf
+        if self.tree is not None:
+            d, i = self.tree.query(x)
+            best_i, best_d = int(i), float(d) ** 2
+        if n > self.built:
+            tail = self.nodes[self.built:n] - x
+            d2 = np.einsum("ij,ij->i", tail, tail)
+            j = int(np.argmin(d2))
+            if d2[j] < best_d:  # ties keep the older (tree) node: deterministic either way
+                best_i = self.built + j
+        return best_i
+
+
+@register
+class RRT(Planner):
+    """RRT with goal bias.
+
+    Parameters
+    ----------
+    step_size : float or None
+        Maximum edge length in world units; ``None``: 2 % of the bounds diagonal
+        (1.41 on a 50 x 50 world, 1.73 on 50 x 50 x 50).
+    goal_bias : float in [0, 1]
+        Probability of sampling the goal instead of a uniform point (default 0.05).
+    max_iterations : int
+        Samples to draw before giving up (status ``budget-exhausted``).
+    max_nodes : int
+        Tree size at which to give up (status ``budget-exhausted``).
+    time_limit_s : float or None
+        Wall-time budget (status ``budget-exhausted`` when it runs out without a path).
+    """
+
+    name: ClassVar[str] = "rrt"
+    description: ClassVar[str] = ("Rapidly-exploring random tree with goal bias; exact edge checks, "
+                                  "raw path = tree branch (many short edges)")
+    reference: ClassVar[str] = ("S. M. LaValle, Rapidly-exploring random trees: a new tool for path planning, "
+                                "Tech. Rep. TR 98-11, Iowa State University, 1998")
+    defaults: ClassVar[dict[str, Any]] = {
+        "step_size": None, "goal_bias": 0.05, "max_iterations": 20000, "max_nodes": 20000,
+        "time_limit_s": None,
+    }
+
+    def _check_params(self, p: dict[str, Any]) -> None:
+        s = p["step_size"]
+        if s is not None and not (isinstance(s, (int, float, np.floating)) and not isinstance(s, bool)
+                                  and np.isfinite(s) and s > 0):
+            raise InputError(f"step_size: must be a finite number > 0 or null, got {s!r}")
+        b = p["goal_bias"]
+        if not (isinstance(b, (int, float, np.floating)) and not isinstance(b, bool) and 0.0 <= b <= 1.0):
+            raise InputError(f"goal_bias: must be a number in [0, 1], got {b!r}")
+        if not _is_int(p["max_iterations"], 1):
+            raise InputError(f"max_iterations: must be an integer >= 1, got {p['max_iterations']!r}")
+        if not _is_int(p["max_nodes"], 2):
+            raise InputError(f"max_nodes: must be an integer >= 2 (start and one more node), "
+                             f"got {p['max_nodes']!r}")
+
+    def step_size(self, problem: Problem) -> float:
+        """The step size used on ``problem`` (the parameter, or 2 % of its bounds diagonal)."""
+        s = self.params["step_size"]
+        if s is not None:
+            return float(s)
+        return STEP_FRACTION * float(np.linalg.norm(problem.upper - problem.lower))
+
+    def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
+        p = self.params
+        lower = np.asarray(problem.lower, dtype=float)
+        span = np.asarray(problem.upper, dtype=float) - lower
+        start = np.array(problem.start, dtype=float)
+        goal = np.array(problem.goal, dtype=float)
+        d = len(start)
+        step = self.step_size(problem)
+        bias = float(p["goal_bias"])
+        max_it, max_nodes = int(p["max_iterations"]), int(p["max_nodes"])
+
+        nodes = np.empty((max_nodes, d))
+        parent = np.full(max_nodes, -1, dtype=np.int64)
+        nodes[0] = start
+        n = 1
+        evals = 0
+        nn = _Nearest(nodes)
+
+        def branch(leaf: int) -> np.ndarray:
+            idx = [leaf]
+            while parent[idx[-1]] >= 0:
+                idx.append(int(parent[idx[-1]]))
+            return nodes[idx[::-1]].copy()
+
+        def done(path: np.ndarray, it: int) -> Outcome:
+            return Outcome(path, Status.EXACT, "", it, evals, extras={"tree_nodes": n, "step_size": step})
+
+        # the start is a node too: try the goal from it when it is within one step
+        if np.linalg.norm(goal - start) <= step:
+            evals += 1
+            if problem.segments_free(start[None], goal[None])[0]:
+                return done(np.stack([start, goal]), 0)
+
+        U = B = None
+        why = "max_iterations reached"
+        it = 0
+        for it in range(1, max_it + 1):
+            if deadline is not None and time.perf_counter() >= deadline:
+                why = "time limit reached"
+                it -= 1
+                break
+            k = (it - 1) % _CHUNK
+            if k == 0:
+                U = rng.random((_CHUNK, d))
+                B = rng.random(_CHUNK)
+            x = goal if B[k] < bias else lower + U[k] * span
+            i = nn.query(x, n)
+            v = x - nodes[i]
+            dist = float(np.sqrt(v @ v))
+            if dist == 0.0:  # the sample is already a node (e.g. the goal sampled twice)
+                continue
+            new = x.copy() if dist <= step else nodes[i] + v * (step / dist)
+            dg = float(np.linalg.norm(goal - new))
+            try_goal = 0.0 < dg <= step
+            if try_goal:
+                # one batched call for the new edge and the edge on to the goal
+                free = problem.segments_free(np.stack([nodes[i], new]), np.stack([new, goal]))
+                evals += 2
+            else:
+                free = problem.segments_free(nodes[i][None], new[None])
+                evals += 1
+            if not free[0]:
+                continue
+            nodes[n], parent[n] = new, i
+            n += 1
+            if dg == 0.0:
+                return done(branch(n - 1), it)
+            if try_goal and free[1]:
+                if n < max_nodes:
+                    nodes[n], parent[n] = goal, n - 1
+                    n += 1
+                    return done(branch(n - 1), it)
+                return done(np.vstack([branch(n - 1), goal]), it)
+            if n >= max_nodes:
+                why = "max_nodes reached"
+                break
+        return Outcome(None, Status.BUDGET_EXHAUSTED,
+                       f"no path after {it} iterations ({n} tree nodes, step {step:g}): {why}",
+                       it, evals, extras={"tree_nodes": n, "step_size": step})

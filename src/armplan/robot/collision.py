@@ -1,0 +1,464 @@
+"""Whole-arm collision checking: link capsules against spheres and boxes, static and along motions.
+
+Envelope: the tight capsules of the model (fitted to FANUC's meshes) grown by a safety ``margin``
+(default 0.02 m, the low end of the reference's 0.02-0.05 m advice; no cable dress-out, no tool).
+A configuration is **free** when every capsule's clearance ``d(segment, obstacle) - radius -
+obstacle radius`` is ``>= margin`` for every obstacle. Self-collision is not checked (out of
+scope: the interference that matters for this arm, J2/J3, is covered by the coupled J2+J3
+limit); the base capsule is checked like any other (it does not move).
+
+Continuous checking of the joint-space line ``q(s) = q_a + s (q_b - q_a)``, ``s in [0, 1]``
+(:func:`motion_check`). Bound on how far any envelope point can move: a point ``x`` rigidly
+attached to link ``k`` has velocity ``sum_{j<=k} qdot_j a_j x (x - o_j)``, so
+``|dx/ds| <= sum_j |dq_j| r_jk`` with ``dq = q_b - q_a`` (URDF values; linear in the FANUC ones)
+and ``r_jk`` an upper bound of the distance of any point of capsule ``k`` from joint ``j``'s
+axis in every configuration: the sum of the chain's translation lengths from joint ``j`` to
+link ``k`` plus ``max(|p0|, |p1|) + radius`` (triangle inequality; distance to the axis <=
+distance to the joint origin). Between samples ``s_i < s_{i+1}`` every point of capsule ``k``
+stays within ``D_k (s - s_i)`` of its place at ``s_i`` and within ``D_k (s_{i+1} - s)`` of its
+place at ``s_{i+1}`` (``D_k = sum_j |dq_j| r_jk``), hence its clearance at ``s`` is at least
+``max(c_i - D_k (s - s_i), c_{i+1} - D_k (s_{i+1} - s)) >= (c_i + c_{i+1} - D_k (s_{i+1} - s_i)) / 2``
+(``c`` = clearance beyond the margin). An interval with ``c_i + c_{i+1} >= D_k Delta s`` for
+every capsule is therefore free; otherwise it is bisected. A motion is reported free only when
+all of ``[0, 1]`` is covered by such intervals (and colliding as soon as one sample has
+``c < 0``, or an interval shrinks below 1e-9 m of movement without a verdict). Joint limits
+need only the end points: the limits (box and J2+J3) are convex, so the joint-space line stays
+inside them.
+"""
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..geometry.obstacles import Obstacles
+from ..errors import InputError
+from .kinematics import as_configs, chain_arrays, fk_one
+from .model import RobotModel
+
+DEFAULT_MARGIN = 0.02  #: m, safety margin added to every capsule radius
+
+
+# ----------------------------------------------------------------------------------------------
+# distance kernels
+
+
+@nb.njit(cache=True)
+def seg_point_dist(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float,
+                   c0: float, c1: float, c2: float) -> float:
+    """Distance from point c to segment a-b (project, clamp, measure)."""
+    d0, d1, d2 = b0 - a0, b1 - a1, b2 - a2
+    dd = d0 * d0 + d1 * d1 + d2 * d2
+    t = 0.0
+    if dd > 0.0:
+        t = ((c0 - a0) * d0 + (c1 - a1) * d1 + (c2 - a2) * d2) / dd
+        t = min(1.0, max(0.0, t))
+    x, y, z = a0 + t * d0 - c0, a1 + t * d1 - c1, a2 + t * d2 - c2
+    return math.sqrt(x * x + y * y + z * z)
+
+
+@nb.njit(cache=True)
+def _box_sd(p0: float, p1: float, p2: float, c: np.ndarray, h: np.ndarray) -> float:
+    """Signed distance of a point to a box (negative inside)."""
+    q0, q1, q2 = abs(p0 - c[0]) - h[0], abs(p1 - c[1]) - h[1], abs(p2 - c[2]) - h[2]
+    o0, o1, o2 = max(q0, 0.0), max(q1, 0.0), max(q2, 0.0)
+    return math.sqrt(o0 * o0 + o1 * o1 + o2 * o2) + min(max(q0, max(q1, q2)), 0.0)
+
+
+@nb.njit(cache=True)
+def seg_box_dist(a: np.ndarray, b: np.ndarray, c: np.ndarray, h: np.ndarray) -> float:
+    """Signed distance from segment a-b to an axis-aligned box (centre c, half sizes h).
+
+    Outside: exact. The squared distance along the segment is a convex piecewise quadratic in
+    the segment parameter, with breaks where a coordinate crosses a face plane; each piece is
+    minimised in closed form. Inside (the segment enters the box): minus the deepest
+    penetration found among the end points, the face-plane crossings, the crossings of the
+    centre planes and the projection of the centre (a lower bound of the true depth).
+    """
+    d = b - a
+    ts = np.empty(10)
+    nt = 0
+    ts[nt] = 0.0
+    nt += 1
+    ts[nt] = 1.0
+    nt += 1
+    for k in range(3):
+        if d[k] != 0.0:
+            for bound in (c[k] - h[k], c[k] + h[k]):
+                t = (bound - a[k]) / d[k]
+                if 0.0 < t < 1.0:
+                    ts[nt] = t
+                    nt += 1
+    # sort the break points (insertion sort, <= 8 values)
+    for i in range(1, nt):
+        v = ts[i]
+        j = i - 1
+        while j >= 0 and ts[j] > v:
+            ts[j + 1] = ts[j]
+            j -= 1
+        ts[j + 1] = v
+    best = 1e300
+    for i in range(nt - 1):
+        t0, t1 = ts[i], ts[i + 1]
+        tm = 0.5 * (t0 + t1)
+        qa = 0.0
+        qb = 0.0
+        qc = 0.0
+        for k in range(3):
+            pk = a[k] + tm * d[k]
+            lo, hi = c[k] - h[k], c[k] + h[k]
+            if pk < lo:
+                al, be = a[k] - lo, d[k]
+            elif pk > hi:
+                al, be = a[k] - hi, d[k]
+            else:
+                continue
+            qa += be * be
+            qb += 2.0 * al * be
+            qc += al * al
+        t = t0
+        if qa > 0.0:
+            t = min(t1, max(t0, -qb / (2.0 * qa)))
+        v = qa * t * t + qb * t + qc
+        if v < best:
+            best = v
+    if nt == 1:
+        best = 0.0
+        for k in range(3):
+            e = max(c[k] - h[k] - a[k], 0.0, a[k] - c[k] - h[k])
+            best += e * e
+    if best > 0.0:
+        return math.sqrt(best)
+    # the segment touches or enters the box: estimate the penetration depth
+    sd = 0.0
+    for i in range(nt):
+        t = ts[i]
+        sd = min(sd, _box_sd(a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2], c, h))
+    dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+    for k in range(3):
+        if d[k] != 0.0:
+            t = (c[k] - a[k]) / d[k]
+            if 0.0 < t < 1.0:
+                sd = min(sd, _box_sd(a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2], c, h))
+    if dd > 0.0:
+        t = ((c[0] - a[0]) * d[0] + (c[1] - a[1]) * d[1] + (c[2] - a[2]) * d[2]) / dd
+        t = min(1.0, max(0.0, t))
+        sd = min(sd, _box_sd(a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2], c, h))
+    return sd
+
+
+@nb.njit(cache=True)
+def _capsule_world(frames: np.ndarray, base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray,
+                   out0: np.ndarray, out1: np.ndarray) -> None:
+    for c in range(link.shape[0]):
+        t = base if link[c] < 0 else frames[link[c]]
+        for r in range(3):
+            out0[c, r] = t[r, 0] * p0[c, 0] + t[r, 1] * p0[c, 1] + t[r, 2] * p0[c, 2] + t[r, 3]
+            out1[c, r] = t[r, 0] * p1[c, 0] + t[r, 1] * p1[c, 1] + t[r, 2] * p1[c, 2] + t[r, 3]
+
+
+@nb.njit(cache=True)
+def _clearances(w0: np.ndarray, w1: np.ndarray, rad: np.ndarray, sc: np.ndarray, sr: np.ndarray,
+                bc: np.ndarray, bh: np.ndarray, out: np.ndarray) -> None:
+    """Per capsule: min over obstacles of signed distance minus capsule radius (``inf`` without obstacles)."""
+    for c in range(w0.shape[0]):
+        best = 1e300
+        for s in range(sr.shape[0]):
+            v = seg_point_dist(w0[c, 0], w0[c, 1], w0[c, 2], w1[c, 0], w1[c, 1], w1[c, 2],
+                               sc[s, 0], sc[s, 1], sc[s, 2]) - sr[s]
+            if v < best:
+                best = v
+        for b in range(bh.shape[0]):
+            v = seg_box_dist(w0[c], w1[c], bc[b], bh[b])
+            if v < best:
+                best = v
+        out[c] = best - rad[c]
+
+
+@nb.njit(cache=True)
+def config_clearance_below(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray,
+                           base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray,
+                           sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray, frames: np.ndarray,
+                           w0: np.ndarray, w1: np.ndarray, margin: float) -> float:
+    """Smallest clearance of one configuration, stopping at the first capsule below ``margin``.
+
+    Exact when the result is ``>= margin``; otherwise some clearance ``< margin`` (an upper bound of
+    the minimum). Distal capsules first: they meet obstacles most often.
+    """
+    fk_one(qu, origins, axes, flange, base, frames)
+    _capsule_world(frames, base, link, p0, p1, w0, w1)
+    best = 1e300
+    for cc in range(w0.shape[0]):
+        c = w0.shape[0] - 1 - cc
+        for s in range(sr.shape[0]):
+            v = seg_point_dist(w0[c, 0], w0[c, 1], w0[c, 2], w1[c, 0], w1[c, 1], w1[c, 2],
+                               sc[s, 0], sc[s, 1], sc[s, 2]) - sr[s] - rad[c]
+            if v < best:
+                best = v
+                if best < margin:
+                    return best
+        for b in range(bh.shape[0]):
+            v = seg_box_dist(w0[c], w1[c], bc[b], bh[b]) - rad[c]
+            if v < best:
+                best = v
+                if best < margin:
+                    return best
+    return best
+
+
+@nb.njit(cache=True)
+def _config_clearances(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray,
+                       base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray,
+                       sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray,
+                       frames: np.ndarray, w0: np.ndarray, w1: np.ndarray, out: np.ndarray) -> None:
+    fk_one(qu, origins, axes, flange, base, frames)
+    _capsule_world(frames, base, link, p0, p1, w0, w1)
+    _clearances(w0, w1, rad, sc, sr, bc, bh, out)
+
+
+@nb.njit(cache=True)
+def batch_clearances(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray,
+                     base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray,
+                     sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray) -> np.ndarray:
+    """``(n, 6)`` URDF configurations -> ``(n, C)`` capsule clearances (without margin)."""
+    n = qu.shape[0]
+    nc = link.shape[0]
+    out = np.empty((n, nc))
+    frames = np.empty((7, 4, 4))
+    w0 = np.empty((nc, 3))
+    w1 = np.empty((nc, 3))
+    for i in range(n):
+        _config_clearances(qu[i], origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh,
+                           frames, w0, w1, out[i])
+    return out
+
+
+@nb.njit(cache=True)
+def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray,
+                  base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray,
+                  sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray, reach: np.ndarray,
+                  margin: float, tol: float, stop_at_collision: bool) -> tuple[bool, float, float, float, int]:
+    """Continuous check of the URDF joint line ``qa -> qb`` (see the module docstring).
+
+    Returns ``(free, min_clearance_sampled, clearance_lower_bound, s_first_collision, n_samples)``;
+    clearances are without the margin. With ``stop_at_collision=False`` the bisection continues
+    until the lower bound is within ``tol`` of the sampled minimum on every interval (clearance
+    mode).
+    """
+    nc = link.shape[0]
+    dq = np.abs(qb - qa)
+    dk = np.zeros(nc)  # displacement bound per capsule for the whole motion (s from 0 to 1)
+    for c in range(nc):
+        for j in range(6):
+            dk[c] += dq[j] * reach[j, c]
+    frames = np.empty((7, 4, 4))
+    w0 = np.empty((nc, 3))
+    w1 = np.empty((nc, 3))
+    q = np.empty(6)
+    maxdepth = 64
+    st_s0 = np.empty(maxdepth + 2)
+    st_s1 = np.empty(maxdepth + 2)
+    st_c0 = np.empty((maxdepth + 2, nc))
+    st_c1 = np.empty((maxdepth + 2, nc))
+    st_d = np.empty(maxdepth + 2, dtype=np.int64)
+    ca = np.empty(nc)
+    cb = np.empty(nc)
+    cm = np.empty(nc)
+    for j in range(6):
+        q[j] = qa[j]
+    _config_clearances(q, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, ca)
+    _config_clearances(qb, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, cb)
+    nsamp = 2
+    cmin = min(ca.min(), cb.min())
+    lower = 1e300
+    free = True
+    s_hit = -1.0
+    if ca.min() < margin:
+        free = False
+        s_hit = 0.0
+    elif cb.min() < margin:
+        free = False
+        s_hit = 1.0
+    if not free and stop_at_collision:
+        return False, cmin, cmin, s_hit, nsamp
+    top = 0
+    st_s0[0] = 0.0
+    st_s1[0] = 1.0
+    st_c0[0] = ca
+    st_c1[0] = cb
+    st_d[0] = 0
+    top = 1
+    while top > 0:
+        top -= 1
+        s0, s1, depth = st_s0[top], st_s1[top], st_d[top]
+        ds = s1 - s0
+        ok = True
+        lb = 1e300
+        maxmove = 0.0
+        for c in range(nc):
+            e0 = st_c0[top, c] - margin
+            e1 = st_c1[top, c] - margin
+            if e0 + e1 < dk[c] * ds:
+                ok = False
+            v = 0.5 * (st_c0[top, c] + st_c1[top, c] - dk[c] * ds)
+            if v < lb:
+                lb = v
+            maxmove = max(maxmove, dk[c] * ds)
+        if stop_at_collision:
+            accept = ok
+        else:
+            # clearance mode: refine until the bound is tight; the verdict still needs ``ok``
+            accept = (ok or not free) and lb >= cmin - tol
+        if accept:
+            lower = min(lower, lb)
+            continue
+        if maxmove < 1e-9 or depth >= maxdepth:
+            # no verdict at this resolution: conservatively colliding
+            if free:
+                free = False
+                s_hit = s0
+            if stop_at_collision:
+                return False, cmin, min(lower, lb), s_hit, nsamp
+            lower = min(lower, lb)
+            continue
+        sm = 0.5 * (s0 + s1)
+        for j in range(6):
+            q[j] = qa[j] + sm * (qb[j] - qa[j])
+        _config_clearances(q, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, cm)
+        nsamp += 1
+        m = cm.min()
+        if m < cmin:
+            cmin = m
+        if m < margin:
+            if free:
+                free = False
+                s_hit = sm
+            if stop_at_collision:
+                return False, cmin, min(lower, m), s_hit, nsamp
+        # push the right half first so that the left half is processed first (earliest hit)
+        c_left0 = st_c0[top].copy()
+        c_right1 = st_c1[top].copy()
+        st_s0[top] = sm
+        st_s1[top] = s1
+        st_c0[top] = cm
+        st_c1[top] = c_right1
+        st_d[top] = depth + 1
+        top += 1
+        st_s0[top] = s0
+        st_s1[top] = sm
+        st_c0[top] = c_left0
+        st_c1[top] = cm
+        st_d[top] = depth + 1
+        top += 1
+    lower = min(lower, cmin)
+    return free, cmin, lower, s_hit, nsamp
+
+
+# ----------------------------------------------------------------------------------------------
+# public API
+
+
+def reach_radii(model: RobotModel) -> np.ndarray:
+    """``(6, C)`` bound of the distance of any point of capsule ``c`` from joint ``j``'s axis (m).
+
+    0 where capsule ``c`` does not move with joint ``j`` (it is proximal to it). See the module
+    docstring for the bound.
+    """
+    caps = model.capsules
+    lens = np.linalg.norm(model.chain.origins[:, :3, 3], axis=1)  # |translation| of joint i's origin
+    out = np.zeros((6, len(caps)))
+    for c in range(len(caps)):
+        k = int(caps.link[c])
+        ext = max(np.linalg.norm(caps.p0[c]), np.linalg.norm(caps.p1[c])) + caps.radius[c]
+        for j in range(k + 1):
+            out[j, c] = lens[j + 1:k + 1].sum() + ext
+    return out
+
+
+def _obstacle_arrays(obs: Obstacles) -> tuple[np.ndarray, ...]:
+    if obs.dim != 3:
+        raise InputError(f"obstacles: arm worlds are 3-D, got dim {obs.dim}")
+    return (np.ascontiguousarray(obs.sphere_centers), np.ascontiguousarray(obs.sphere_radii),
+            np.ascontiguousarray(obs.box_centers), np.ascontiguousarray(obs.box_half))
+
+
+class ArmCollision:
+    """Collision checker of one model in one world frame against one obstacle set (prepared arrays).
+
+    Parameters
+    ----------
+    model : RobotModel
+    obstacles : Obstacles in the planning frame, metres
+    margin : safety margin (m) added to every capsule, default 0.02
+    frame : planning frame (default: the model's)
+    """
+
+    def __init__(self, model: RobotModel, obstacles: Obstacles, margin: float = DEFAULT_MARGIN,
+                 frame: str | None = None) -> None:
+        if not (np.isfinite(margin) and margin >= 0):
+            raise InputError(f"margin: must be a finite number >= 0, got {margin!r}")
+        self.model = model
+        self.obstacles = obstacles
+        self.margin = float(margin)
+        self.frame = frame
+        self._chain = chain_arrays(model, frame)
+        c = model.capsules
+        self._caps = (np.ascontiguousarray(c.link), np.ascontiguousarray(c.p0), np.ascontiguousarray(c.p1),
+                      np.ascontiguousarray(c.radius))
+        self._obs = _obstacle_arrays(obstacles)
+        self.reach = np.ascontiguousarray(reach_radii(model))
+
+    def clearances(self, q: np.ndarray) -> np.ndarray:
+        """``(n, 6)`` FANUC configurations -> ``(n, C)`` capsule-obstacle distances (m, tight capsules)."""
+        qa, single = as_configs(q)
+        out = batch_clearances(self.model.to_urdf(qa), *self._chain, *self._caps, *self._obs)
+        return out[0] if single else out
+
+    def clearance(self, q: np.ndarray) -> np.ndarray:
+        """Smallest capsule-obstacle distance per configuration (m; negative = penetration)."""
+        return self.clearances(np.atleast_2d(q)).min(axis=1)
+
+    def free(self, q: np.ndarray) -> np.ndarray:
+        """Configurations whose every capsule is at least ``margin`` from every obstacle."""
+        return self.clearance(q) >= self.margin
+
+    def motion(self, qa: np.ndarray, qb: np.ndarray, clearance: bool = False, tol: float = 1e-4
+               ) -> tuple[bool, float, float]:
+        """Continuous check of the joint line ``qa -> qb`` (FANUC values).
+
+        Returns ``(free, clearance_sampled, clearance_lower_bound)`` in metres (tight capsules).
+        With ``clearance=True`` the motion is refined until the lower bound is within ``tol`` of
+        the sampled minimum (so the true minimum clearance lies between the two); otherwise the
+        check stops at the first collision.
+        """
+        ua = self.model.to_urdf(np.asarray(qa, dtype=float))
+        ub = self.model.to_urdf(np.asarray(qb, dtype=float))
+        free, cmin, lb, _, _ = motion_kernel(ua, ub, *self._chain, *self._caps, *self._obs, self.reach,
+                                             self.margin, tol, not clearance)
+        return bool(free), float(cmin), float(lb)
+
+    def motions_free(self, qa: np.ndarray, qb: np.ndarray) -> np.ndarray:
+        """Batched :meth:`motion` verdicts for ``(n, 6)`` start and end configurations."""
+        qa, _ = as_configs(qa, "qa")
+        qb, _ = as_configs(qb, "qb")
+        ua, ub = self.model.to_urdf(qa), self.model.to_urdf(qb)
+        out = np.empty(len(qa), dtype=bool)
+        for i in range(len(qa)):
+            out[i] = motion_kernel(ua[i], ub[i], *self._chain, *self._caps, *self._obs, self.reach,
+                                   self.margin, 1e-4, True)[0]
+        return out
+
+
+def capsule_segments(model: RobotModel, q: np.ndarray, frame: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """World end points of every capsule, ``(n, C, 3)`` twice (for plots and cross-checks)."""
+    from .kinematics import fk
+
+    qa, single = as_configs(q)
+    fr = fk(model, qa, frame)
+    c = model.capsules
+    base = model.frame(frame)
+    t = np.where((c.link < 0)[None, :, None, None], base[None, None], fr[:, np.maximum(c.link, 0)])
+    a = np.einsum("ncij,cj->nci", t[..., :3, :3], c.p0) + t[..., :3, 3]
+    b = np.einsum("ncij,cj->nci", t[..., :3, :3], c.p1) + t[..., :3, 3]
+    return (a[0], b[0]) if single else (a, b)

@@ -1,0 +1,148 @@
+"""Batched forward kinematics and the geometric Jacobian of a :class:`~armplan.robot.model.RobotModel`.
+
+Inputs are joint values in **FANUC convention** (radians), shape ``(n, 6)`` or ``(6,)``.
+Frames are expressed in a planning frame (``fanuc_world`` by default, or ``base_link``).
+The kernel is a numba loop over configurations (one pass, no temporaries), which is what the
+planners call thousands of times per second.
+"""
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from ..errors import InputError
+from .model import RobotModel
+
+N_FRAMES = 7  #: J1_link .. J6_link and the flange
+
+
+def as_configs(q: np.ndarray, name: str = "q") -> tuple[np.ndarray, bool]:
+    """Validate joint values at the boundary: ``(n, 6)`` float array and whether the input was one ``(6,)``."""
+    a = np.asarray(q, dtype=float)
+    single = a.ndim == 1
+    a = np.atleast_2d(a)
+    if a.ndim != 2 or a.shape[1] != 6:
+        raise InputError(f"{name}: must have shape (n, 6) or (6,), got {np.shape(q)}")
+    if not np.all(np.isfinite(a)):
+        raise InputError(f"{name}: must be finite (got NaN or inf)")
+    return np.ascontiguousarray(a), single
+
+
+@nb.njit(cache=True, fastmath=False)
+def _rot_into(axis: np.ndarray, angle: float, out: np.ndarray) -> None:
+    """Rodrigues rotation matrix about a unit axis, written into ``out[:3, :3]``."""
+    c = np.cos(angle)
+    s = np.sin(angle)
+    t = 1.0 - c
+    x, y, z = axis[0], axis[1], axis[2]
+    out[0, 0] = c + x * x * t
+    out[0, 1] = x * y * t - z * s
+    out[0, 2] = x * z * t + y * s
+    out[1, 0] = y * x * t + z * s
+    out[1, 1] = c + y * y * t
+    out[1, 2] = y * z * t - x * s
+    out[2, 0] = z * x * t - y * s
+    out[2, 1] = z * y * t + x * s
+    out[2, 2] = c + z * z * t
+
+
+@nb.njit(cache=True)
+def fk_one(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray, base: np.ndarray,
+           out: np.ndarray) -> None:
+    """Frames of one configuration (URDF joint values) into ``out (7, 4, 4)``."""
+    cur = base.copy()
+    rot = np.eye(3)
+    tmp = np.empty((4, 4))
+    for j in range(6):
+        # cur = cur @ origins[j]
+        o = origins[j]
+        for r in range(3):
+            for k in range(4):
+                tmp[r, k] = cur[r, 0] * o[0, k] + cur[r, 1] * o[1, k] + cur[r, 2] * o[2, k] + cur[r, 3] * o[3, k]
+        _rot_into(axes[j], qu[j], rot)
+        # cur = tmp @ [rot 0; 0 1]
+        for r in range(3):
+            for k in range(3):
+                cur[r, k] = tmp[r, 0] * rot[0, k] + tmp[r, 1] * rot[1, k] + tmp[r, 2] * rot[2, k]
+            cur[r, 3] = tmp[r, 3]
+        out[j] = cur
+    for r in range(3):
+        for k in range(4):
+            out[6, r, k] = (cur[r, 0] * flange[0, k] + cur[r, 1] * flange[1, k] + cur[r, 2] * flange[2, k]
+                            + cur[r, 3] * flange[3, k])
+    out[6, 3, 0] = 0.0
+    out[6, 3, 1] = 0.0
+    out[6, 3, 2] = 0.0
+    out[6, 3, 3] = 1.0
+
+
+@nb.njit(cache=True)
+def _fk_batch(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray,
+              base: np.ndarray) -> np.ndarray:
+    n = qu.shape[0]
+    out = np.empty((n, 7, 4, 4))
+    for i in range(n):
+        fk_one(qu[i], origins, axes, flange, base, out[i])
+    return out
+
+
+def chain_arrays(model: RobotModel, frame: str | None = None) -> tuple[np.ndarray, ...]:
+    """Contiguous ``(origins, axes, flange, base)`` for the numba kernels, base for ``frame``."""
+    c = model.chain
+    return (np.ascontiguousarray(c.origins), np.ascontiguousarray(c.axes), np.ascontiguousarray(c.flange),
+            np.ascontiguousarray(model.frame(frame)))
+
+
+def fk(model: RobotModel, q: np.ndarray, frame: str | None = None) -> np.ndarray:
+    """Link frames of a batch of configurations.
+
+    Parameters
+    ----------
+    model : RobotModel
+    q : (n, 6) or (6,) FANUC joint values, rad
+    frame : planning frame (default: the model's, ``fanuc_world``)
+
+    Returns
+    -------
+    (n, 7, 4, 4) homogeneous transforms of J1_link .. J6_link and the flange in ``frame``
+    (``(7, 4, 4)`` for one configuration).
+    """
+    qa, single = as_configs(q)
+    out = _fk_batch(model.to_urdf(qa), *chain_arrays(model, frame))
+    return out[0] if single else out
+
+
+def flange_pose(model: RobotModel, q: np.ndarray, frame: str | None = None, fanuc: bool = False) -> np.ndarray:
+    """``(n, 4, 4)`` pose of the flange (URDF ``flange``, x out of the faceplate).
+
+    With ``fanuc=True`` the FANUC flange frame (UTOOL 0, z out of the faceplate) is returned.
+    """
+    t = fk(model, q, frame)[..., 6, :, :]
+    return t @ model.fanuc_flange if fanuc else t
+
+
+def jacobian(model: RobotModel, q: np.ndarray, frame: str | None = None) -> np.ndarray:
+    """Geometric Jacobian of the flange origin, ``(n, 6, 6)`` (``(6, 6)`` for one configuration).
+
+    Rows 0-2 are the linear velocity of the flange origin, rows 3-5 the angular velocity, both in
+    ``frame``; columns are the **FANUC** joint rates (so column J2 includes the effect of the
+    URDF elbow joint moving with J2: ``J_fanuc[:, 1] = J_urdf[:, 1] + J_urdf[:, 2]``).
+    """
+    qa, single = as_configs(q)
+    fr = _fk_batch(model.to_urdf(qa), *chain_arrays(model, frame))
+    z = np.einsum("nkij,kj->nki", fr[:, :6, :3, :3], model.chain.axes)  # joint axes in frame
+    o = fr[:, :6, :3, 3]  # joint j rotates about the origin of its child link frame
+    p = fr[:, 6, :3, 3]
+    jl = np.cross(z, p[:, None, :] - o)
+    jac = np.concatenate([jl, z], axis=2).transpose(0, 2, 1).copy()
+    jac[:, :, 1] += jac[:, :, 2]
+    return jac[0] if single else jac
+
+
+def sigma_min(model: RobotModel, q: np.ndarray) -> np.ndarray:
+    """Smallest singular value of the (FANUC-convention) Jacobian, ``(n,)``.
+
+    The Jacobian mixes m/rad (linear rows) and 1 (angular rows); for this arm (lengths ~1 m) the
+    two blocks have comparable scale, so the plain singular value is used as the paper does.
+    """
+    return np.linalg.svd(jacobian(model, np.atleast_2d(q)), compute_uv=False)[:, -1]

@@ -1,0 +1,18 @@
+"""Joint-space trajectories: quintic time parameterisation, QP smoothing, actuator limits and the
+batched dual-loop dynamic evaluation (paper secs. 4.4, 4.5.2-4.5.3). See ``docs/trajectory.md``."""
+from __future__ import annotations
+
+from .actuators import (ActuatorLimits, ActuatorReport, PROHIBITIVE_PENALTY, actuator_report,
+                        default_actuator_limits)
+from .dual_loop import DualLoopResult, dynamic_penalty_batch, evaluate_dynamics_batch
+from .limits import JointLimits, default_limits, model_limits
+from .quintic import JointTrajectory, TrajectorySamples, fit_quintic, quintic_trajectory
+from .smoothing import SmoothingResult, SmoothingStatus, smooth_waypoints
+
+__all__ = [
+    "JointTrajectory", "TrajectorySamples", "quintic_trajectory", "fit_quintic",
+    "SmoothingResult", "SmoothingStatus", "smooth_waypoints",
+    "ActuatorLimits", "ActuatorReport", "actuator_report", "default_actuator_limits", "PROHIBITIVE_PENALTY",
+    "DualLoopResult", "dynamic_penalty_batch", "evaluate_dynamics_batch",
+    "JointLimits", "default_limits", "model_limits",
+]

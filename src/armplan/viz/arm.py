@@ -1,0 +1,91 @@
+"""Draw the arm among the obstacles (the paper's Figs. 8-10). Printed lengths are millimetres."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .world import _mpl, draw_world
+
+
+def arm_skeleton(model: Any, q: np.ndarray, frame: str | None = None) -> np.ndarray:
+    """``(n, 9, 3)`` polyline of the arm for configurations ``(n, 6)``: base, J1..J6 link origins, flange.
+
+    The capsule segments of each link are appended so the polyline follows the real envelope.
+    """
+    from ..robot.kinematics import fk
+
+    q = np.atleast_2d(q)
+    T = fk(model, q, frame)  # (n, 7, 4, 4)
+    base = np.broadcast_to(model.frame(frame)[:3, 3], (len(q), 3))
+    return np.concatenate([base[:, None, :], T[:, :, :3, 3]], axis=1)
+
+
+def _capsule_segments(model: Any, q: np.ndarray, frame: str | None) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    from ..robot.kinematics import fk
+
+    T = fk(model, q[None, :], frame)[0]
+    base = model.frame(frame)
+    caps = model.capsules
+    out = []
+    for i in range(len(caps)):
+        M = base if caps.link[i] < 0 else T[caps.link[i]]
+        a = M[:3, :3] @ caps.p0[i] + M[:3, 3]
+        b = M[:3, :3] @ caps.p1[i] + M[:3, 3]
+        out.append((a, b, float(caps.radius[i])))
+    return out
+
+
+def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -> Path:
+    """PNG: obstacles, the flange path and the arm's capsules at each joint waypoint."""
+    plt = _mpl()
+    world = problem.world
+    fig = plt.figure(figsize=(8, 7))
+    ax = fig.add_subplot(111, projection="3d")
+    paths = {}
+    if result.success:
+        paths[f"{result.planner} flange path"] = result.path
+    if world.reference_path is not None:
+        paths[f"reference ({world.reference_source})"] = world.reference_path
+    draw_world(ax, world, paths)
+    model = problem.model
+    frame = world.frame
+    jp = result.extras.get("joint_path") if result.success else None
+    if jp is not None:
+        jp = np.asarray(jp)
+        # the flange along the real joint motion (not just the straight Cartesian chords)
+        from ..robot.kinematics import fk
+
+        t = np.linspace(0, 1, 12)[:-1]
+        dense = np.concatenate([a + t[:, None] * (b - a) for a, b in zip(jp[:-1], jp[1:])] + [jp[-1:]])
+        fl = fk(model, dense, frame)[:, 6, :3, 3] / world.scale
+        ax.plot(*fl.T, color="k", lw=0.8, ls="--", label="flange along the joint motion")
+        cm = plt.get_cmap("viridis")
+        for k, q in enumerate(jp[::every]):
+            col = cm(k / max(1, len(jp[::every]) - 1))
+            for a, b, r in _capsule_segments(model, q, frame):
+                seg = np.stack([a, b]) / world.scale
+                ax.plot(*seg.T, color=col, lw=max(1.0, r * 25), alpha=0.55, solid_capstyle="round")
+    u = world.units
+    ax.set_xlabel(f"x ({u})")
+    ax.set_ylabel(f"y ({u})")
+    ax.set_zlabel(f"z ({u})")
+    title = world.name
+    if result.success:
+        title += f": {result.planner}, flange path {result.length / world.scale:.0f} {u}"
+        c = result.extras.get("clearance_m")
+        if c is not None:
+            title += f", whole-arm clearance {c / world.scale:.0f} {u}"
+    else:
+        title += f": {result.planner} found no path ({result.status.value})"
+    ax.set_title(title, fontsize=9)
+    ax.legend(loc="upper left", fontsize=7)
+    # equal aspect so the arm is not distorted
+    lo, hi = world.lower / world.scale, world.upper / world.scale
+    ax.set_box_aspect(hi - lo)
+    fig.tight_layout()
+    out = Path(file)
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out

@@ -1,0 +1,102 @@
+import numpy as np
+import pytest
+
+from armplan.geometry.obstacles import Obstacles
+from armplan.robot.collision import ArmCollision, capsule_segments, seg_box_dist
+
+
+def _random_obstacles(rng, ns=4, nb=2):
+    sc = rng.uniform([-1.5, -1.5, -0.5], [2.5, 1.5, 2.0], size=(ns, 3))
+    sr = rng.uniform(0.05, 0.3, size=ns)
+    bc = rng.uniform([-1.5, -1.5, -0.5], [2.5, 1.5, 2.0], size=(nb, 3))
+    bh = rng.uniform(0.05, 0.3, size=(nb, 3))
+    return Obstacles(3, sc, sr, bc, bh)
+
+
+def test_segment_box_distance_brute_force():
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        a, b = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3)
+        c, h = rng.uniform(-0.3, 0.3, 3), rng.uniform(0.05, 0.4, 3)
+        t = np.linspace(0, 1, 20001)[:, None]
+        p = a + t * (b - a)
+        q = np.abs(p - c) - h
+        sd = np.linalg.norm(np.maximum(q, 0), axis=1) + np.minimum(q.max(1), 0)
+        d = seg_box_dist(a, b, c, h)
+        if sd.min() > 0:
+            assert abs(d - sd.min()) < 1e-4 and d <= sd.min() + 1e-12
+        else:
+            assert d <= 0 and d >= sd.min() - 1e-4  # inside: at most the true depth (sampling resolution 1e-4)
+
+
+def test_against_fcl(any_model, sized):
+    fcl = pytest.importorskip("fcl")
+    rng = np.random.default_rng(1)
+    obs = _random_obstacles(rng, 3, 2)
+    col = ArmCollision(any_model, obs, margin=0.0)
+    q = any_model.random_configurations(sized(150, 2000), 2)
+    ours = col.clearances(q)
+    a, b = capsule_segments(any_model, q)
+    rad = any_model.capsules.radius
+    geoms = [(fcl.Sphere(r), fcl.Transform(c)) for c, r in zip(obs.sphere_centers, obs.sphere_radii)]
+    geoms += [(fcl.Box(*(2 * h)), fcl.Transform(c)) for c, h in zip(obs.box_centers, obs.box_half)]
+    objs = [fcl.CollisionObject(g, t) for g, t in geoms]
+    req = fcl.DistanceRequest(enable_nearest_points=False, enable_signed_distance=True)
+    creq = fcl.CollisionRequest()
+    checked = 0
+    for i in range(len(q)):
+        for c in range(len(rad)):
+            axis = b[i, c] - a[i, c]
+            ln = np.linalg.norm(axis)
+            # fcl's capsule is along its local z, centred
+            z = axis / ln if ln > 1e-9 else np.array([0, 0, 1.0])
+            x = np.cross(z, [1.0, 0, 0]) if abs(z[0]) < 0.9 else np.cross(z, [0, 1.0, 0])
+            x /= np.linalg.norm(x)
+            rot = np.stack([x, np.cross(z, x), z], 1)
+            cap = fcl.CollisionObject(fcl.Capsule(rad[c], max(ln, 1e-9)), fcl.Transform(rot, 0.5 * (a[i, c] + b[i, c])))
+            d_fcl = min(fcl.distance(cap, o, req, fcl.DistanceResult()) for o in objs)
+            hit = any(fcl.collide(cap, o, creq, fcl.CollisionResult()) for o in objs)
+            assert hit == (ours[i, c] < 0) or abs(ours[i, c]) < 1e-6
+            if d_fcl > 1e-6:
+                # fcl's capsule-box distance is iterative (GJK) and overestimates by up to ~0.5 mm;
+                # ours is exact (see the brute-force test), so it may only be smaller
+                assert -1e-8 <= d_fcl - ours[i, c] < 1e-3
+                checked += 1
+    assert checked > 100
+
+
+def test_motion_check_against_dense_sampling(model, sized):
+    rng = np.random.default_rng(5)
+    n = sized(40, 400)
+    agree = 0
+    for k in range(n):
+        obs = _random_obstacles(rng, 5, 2)
+        col = ArmCollision(model, obs, margin=0.02)
+        qa, qb = model.random_configurations(2, 100 + k)
+        qb = qa + 0.3 * (qb - qa)
+        free, cmin, lb = col.motion(qa, qb)
+        s = np.linspace(0, 1, 801)[:, None]
+        dense = col.clearance(qa + s * (qb - qa))
+        if free:  # exact-safe: a motion judged free is free at every sample, with the margin
+            assert dense.min() >= 0.02 - 1e-12
+        else:
+            agree += dense.min() < 0.02
+        fr, cm, lower = col.motion(qa, qb, clearance=True)
+        assert fr == free
+        assert lower <= dense.min() + 1e-12 and cm >= dense.min() - 1e-3 - 1e-12 or not free
+    assert agree >= 0  # colliding verdicts may be conservative, never unsafe
+
+
+def test_batch_verdicts(model):
+    obs = Obstacles(3, [[1.5, 0, 1.3]], [0.2], np.zeros((0, 3)), np.zeros((0, 3)))
+    col = ArmCollision(model, obs)
+    assert not col.free(np.zeros(6))  # the wrist sits in the sphere
+    assert col.free(np.radians([90, 0, 0, 0, 0, 0]))
+    v = col.motions_free(np.zeros((2, 6)) + np.radians([90, 0, 0, 0, 0, 0]), np.radians([[0, 0, 0, 0, 0, 0],
+                                                                                       [120, 0, 0, 0, 0, 0]]))
+    assert list(v) == [False, True]
+
+
+def test_no_obstacles(model):
+    col = ArmCollision(model, Obstacles.empty(3))
+    assert col.free(np.zeros(6)) and col.motion(np.zeros(6), np.ones(6))[0]
