@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -146,6 +146,25 @@ class Problem(ABC):
         """Push waypoints ``(P, K, dim)`` that lie inside obstacles out to the surface (paper step 6)."""
         return waypoints
 
+    def decode(self, X: np.ndarray, k: int) -> np.ndarray:
+        """Flat vultures ``(N, k * dim)`` -> paths ``(N, k + 2, dim)`` with start and goal."""
+        X = np.asarray(X, dtype=float)
+        d = self.dim
+        paths = np.empty((len(X), k + 2, d))
+        paths[:, 0] = self.start
+        paths[:, -1] = self.goal
+        paths[:, 1:-1] = X.reshape(len(X), k, d)
+        return paths
+
+    def population_objective(self, k: int) -> Callable[[np.ndarray], np.ndarray]:
+        """``X (N, k * dim) -> fitness (N,)`` for flat vultures; subclasses may fuse the steps."""
+        return lambda X: self.fitness(self.decode(X, k))
+
+    def population_repair(self, k: int) -> Callable[[np.ndarray], np.ndarray]:
+        """``X (N, k * dim) -> repaired X`` (paper step 6) for flat vultures."""
+        d = self.dim
+        return lambda X: self.repair(np.asarray(X).reshape(len(X), k, d)).reshape(len(X), k * d)
+
     def check_endpoints(self) -> tuple[Status, str] | None:
         """``None`` when start and goal are valid, else the status and message to return."""
         ok = self.points_free(np.stack([self.start, self.goal]))
@@ -214,7 +233,54 @@ class PointProblem(Problem):
         return Validation(chk.valid, chk.reason, chk.segment)
 
     def repair(self, waypoints: np.ndarray) -> np.ndarray:
-        return geo.push_out(waypoints, self._obs, self.lower, self.upper)
+        return geo.push_out(waypoints, self._obs, self.lower, self.upper, backend=self.backend)
+
+    # The population fast path: one preallocated path buffer and the compiled kernels called
+    # directly (the public functions re-check shapes and finiteness on every call, which costs
+    # more than the kernels themselves at N = 50). Same numbers as fitness(decode(X)).
+    def population_objective(self, k: int) -> Callable[[np.ndarray], np.ndarray]:
+        if self.backend == "numpy":
+            return super().population_objective(k)
+        from .geometry import fast
+
+        d, lo, hi, obs = self.dim, self.lower, self.upper, self._obs
+        buf: dict[int, np.ndarray] = {}
+        binary, alpha, beta, big_m, char = self.penalty == "binary", self.alpha, self.beta, self.big_m, self._char
+
+        def objective(X: np.ndarray) -> np.ndarray:
+            n = len(X)
+            paths = buf.get(n)
+            if paths is None:
+                paths = buf[n] = self.decode(np.zeros((n, k * d)), k)
+            W = X.reshape(n, k, d)
+            paths[:, 1:-1] = W
+            length, pen, ncol = fast.path_costs(paths, obs)
+            finite = np.isfinite(X).all(axis=1)
+            out = ~(finite & ((W >= lo) & (W <= hi)).all(axis=(1, 2)))
+            colliding = (ncol > 0) | out
+            if binary:
+                penalty = np.where(colliding, big_m, 0.0)
+            else:
+                penalty = np.where(colliding, 1.0 + pen / char + out, 0.0)
+            return alpha * length + beta * penalty
+
+        return objective
+
+    def population_repair(self, k: int) -> Callable[[np.ndarray], np.ndarray]:
+        if self.backend == "numpy":
+            return super().population_repair(k)
+        from .geometry import fast
+        from .geometry.distance import PUSH_MARGIN
+
+        d, lo, hi, obs = self.dim, self.lower, self.upper, self._obs
+
+        def repair(X: np.ndarray) -> np.ndarray:
+            if not np.isfinite(X).all():
+                return super(PointProblem, self).population_repair(k)(X)
+            q = np.array(X, dtype=float).reshape(-1, d)
+            return fast.push_out(q, obs, lo, hi, 3, PUSH_MARGIN).reshape(X.shape)
+
+        return repair
 
 
 def make_problem(world: World | str, **kw: Any) -> Problem:

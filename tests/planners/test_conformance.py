@@ -25,7 +25,10 @@ from armplan.result import Status
 from armplan.world import World, bundled_worlds, load_world, world_from_dict
 
 POINT_WORLDS = [n for n in bundled_worlds() if not load_world(n).is_arm]
-PLANNERS = planners.names()
+# joint-space planners (requires_arm) are covered by tests/robot
+# (planners registered by the test suite itself, e.g. the bench toy planner, are not product planners)
+PLANNERS = [n for n in planners.names()
+            if not registry[n].requires_arm and registry[n].__module__.startswith("armplan.")]
 
 #: per-planner settings on top of the generic small budgets (raise a budget here rather than
 #: weaken a check when a planner legitimately needs more to succeed)
@@ -35,6 +38,13 @@ OVERRIDES: dict[str, dict[str, Any]] = {
     "ompl:FMT": {"time_limit_s": 1.0},
     "ompl:BFMT": {"time_limit_s": 1.0},
 }
+# OMPL planners run on wall time with a process-wide RNG that cannot be re-seeded per run, so their
+# outcome at the 0.1 s default depends on the machine's load (measured: BKPIECE1 and SORRTstar
+# missed 2d-sparse/2d-dense once each on a loaded 2-core machine). Give them a budget at which the
+# check is deterministic in practice; the equal-budget comparison lives in the benchmarks.
+for _n in registry:
+    if _n.startswith("ompl:"):
+        OVERRIDES.setdefault(_n, {"time_limit_s": 0.5})
 #: generic small budgets by parameter name
 SMALL = {"iterations": 60}
 #: tiny budgets for the budget test, by parameter name, and how each shows in the result
@@ -157,7 +167,8 @@ def test_counts_match_paths(name, world):
     assert res.nodes == len(res.path)
     assert res.raw_nodes == len(res.raw_path), (f"raw_nodes = {res.raw_nodes} but raw_path has "
                                                 f"{len(res.raw_path)} points")
-    assert len(res.raw_path) >= res.nodes  # pruning never adds nodes
+    # pruning never adds nodes to the path it prunes (the raw path, or the planner's own refinement)
+    assert res.extras.get("refined_nodes", len(res.raw_path)) >= res.nodes
 
 
 @pytest.mark.parametrize("world", POINT_WORLDS)

@@ -310,7 +310,13 @@ def segments_collide(a: np.ndarray, b: np.ndarray, obs: Obstacles) -> np.ndarray
     (n,) bool
     """
     a, b = _segments(a, b, obs)
-    return _collide_masks(a, b, obs).any(axis=1)
+    # RRT and A* call this per expansion with a handful of segments: skip empty obstacle kinds
+    hit = np.zeros(len(a), dtype=bool)
+    if obs.n_spheres:
+        hit |= _sphere_hit(a, b, obs).any(axis=1)
+    if obs.n_boxes:
+        hit |= _box_hit(a, b, obs).any(axis=1)
+    return hit
 
 
 def segment_signed_distances(a: np.ndarray, b: np.ndarray, obs: Obstacles) -> np.ndarray:

@@ -122,10 +122,21 @@ def _path_costs_kernel(paths, sx, sy, sz, sr, smag, bc, bh, bmag, rel,
                 lsum += math.sqrt(vv)
                 hit = False
                 ps = 0.0
+                xl, xh = min(x0, x1), max(x0, x1)
+                yl, yh = min(y0, y1), max(y0, y1)
+                zl, zh = min(z0, z1), max(z0, z1)
                 for s in range(S):
-                    ux = x0 - sx[s]  # relative to the centre: less rounding
-                    uy = y0 - sy[s]
-                    uz = z0 - sz[s]
+                    r = sr[s]
+                    rt = r + rel * max(amag, smag[s])
+                    # exact early reject: a centre farther than rt from the segment's bounding
+                    # box along one axis is farther than rt from the segment
+                    cx, cy, cz = sx[s], sy[s], sz[s]
+                    if (cx - xh > rt or xl - cx > rt or cy - yh > rt or yl - cy > rt
+                            or cz - zh > rt or zl - cz > rt):
+                        continue
+                    ux = x0 - cx  # relative to the centre: less rounding
+                    uy = y0 - cy
+                    uz = z0 - cz
                     t = 0.0
                     if vv > 0.0:
                         t = min(max(-(ux * vx + uy * vy + uz * vz) / vv, 0.0), 1.0)
@@ -133,8 +144,6 @@ def _path_costs_kernel(paths, sx, sy, sz, sr, smag, bc, bh, bmag, rel,
                     wy = uy + t * vy
                     wz = uz + t * vz
                     d2 = wx * wx + wy * wy + wz * wz
-                    r = sr[s]
-                    rt = r + rel * max(amag, smag[s])
                     if d2 < rt * rt:
                         hit = True
                         if d2 < r * r:
@@ -214,28 +223,47 @@ def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi)
     n, d = q.shape
     S = sr.shape[0]
     B = bh.shape[0]
+    scx = np.zeros(S)
+    scy = np.zeros(S)
+    scz = np.zeros(S)
+    for s in range(S):
+        scx[s] = sc[s, 0]
+        if d > 1:
+            scy[s] = sc[s, 1]
+        if d > 2:
+            scz[s] = sc[s, 2]
     for i in range(n):
         for _ in range(passes):
             moved = False
+            # coordinates in scalars (z = 0 in 2-D) so the sphere loop stays in registers
+            px = q[i, 0]
+            py = q[i, 1] if d > 1 else 0.0
+            pz = q[i, 2] if d > 2 else 0.0
+            pm = max(abs(px), abs(py), abs(pz))
             for s in range(S):
-                m = smag[s]
-                dist2 = 0.0
-                for k in range(d):
-                    m = max(m, abs(q[i, k]))
-                    dk = q[i, k] - sc[s, k]
-                    dist2 += dk * dk
-                dist = math.sqrt(dist2)
-                if dist < sr[s] + rel * m:
+                m = max(smag[s], pm)
+                dx = px - scx[s]
+                dy = py - scy[s]
+                dz = pz - scz[s]
+                dist2 = dx * dx + dy * dy + dz * dz
+                lim = sr[s] + rel * m
+                if dist2 < lim * lim:  # squared first: the sqrt only for the few points inside
+                    dist = math.sqrt(dist2)
                     moved = True
                     target = sr[s] + margin * m
                     if dist > 0.0:
                         f = target / dist
-                        for k in range(d):
-                            q[i, k] = sc[s, k] + (q[i, k] - sc[s, k]) * f
+                        px = scx[s] + dx * f
+                        py = scy[s] + dy * f
+                        pz = scz[s] + dz * f
                     else:
-                        for k in range(d):
-                            q[i, k] = sc[s, k]
-                        q[i, 0] = sc[s, 0] + target
+                        px, py, pz = scx[s] + target, scy[s], scz[s]
+                    pm = max(abs(px), abs(py), abs(pz))
+            q[i, 0] = px
+            if d > 1:
+                q[i, 1] = py
+            if d > 2:
+                q[i, 2] = pz
             for j in range(B):
                 m = bmag[j]
                 for k in range(d):

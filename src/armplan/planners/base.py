@@ -70,6 +70,9 @@ class Outcome:
     evaluations: int = 0
     history: np.ndarray = field(default_factory=lambda: np.zeros(0))
     extras: dict[str, Any] = field(default_factory=dict)
+    #: optional: the planner's own post-processed version of ``path`` (e.g. OMPL's simplifier);
+    #: ``path`` stays the raw path (``raw_path``, ``raw_nodes``) and this one is pruned and returned
+    refined: np.ndarray | None = None
 
 
 class Planner(ABC):
@@ -85,6 +88,8 @@ class Planner(ABC):
     defaults: ClassVar[dict[str, Any]] = {}
     #: population planners and anytime planners can stop at a wall-time budget
     supports_time_budget: ClassVar[bool] = True
+    #: planners that only make sense for an arm (joint-space planners) set this
+    requires_arm: ClassVar[bool] = False
 
     def __init__(self, **params: Any) -> None:
         for k in params:
@@ -122,6 +127,9 @@ class Planner(ABC):
             truthy when a valid path was found; never a colliding path marked as success.
         """
         t0 = time.perf_counter()
+        if self.requires_arm and not getattr(problem.world, "is_arm", False):
+            raise InputError(f"planner '{self.name}': plans in joint space and needs an arm world, "
+                             f"got point world '{problem.world.name}'")
         gen, seed = make_rng(rng)
         limit = time_limit_s if time_limit_s is not None else self.params.get("time_limit_s")
         if limit is not None and not (np.isfinite(limit) and limit > 0):
@@ -152,10 +160,16 @@ class Planner(ABC):
             msg = out.message or f"best path found is invalid: {raw_check.reason}"
             return PlanResult(False, status, msg, raw_path=raw, raw_nodes=len(raw),
                               time_s=time.perf_counter() - t0, extras=out.extras, **common)
-        path = prune(problem, raw)
+        base = raw
+        if out.refined is not None:
+            ref = np.asarray(out.refined, dtype=float)
+            if problem.validate(ref):
+                base = ref
+                out.extras["refined_nodes"] = len(ref)
+        path = prune(problem, base)
         check = problem.validate(path)
         if not check:  # cannot happen if segments_free and validate agree; never trust it silently
-            path, check = raw, raw_check
+            path, check = base, problem.validate(base)
         extras = {**out.extras, **problem.finalize(path)}
         return PlanResult(True, Status.EXACT, out.message or "found a valid path", path=path, raw_path=raw,
                           length=problem.length(path), nodes=len(path), raw_nodes=len(raw),
@@ -336,25 +350,16 @@ class PopulationPlanner(Planner):
 
     def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
         d = problem.dim
-        k = self.params["waypoints"] or default_waypoints(d)
+        # a problem may know a better default (the arm needs fewer waypoints than a grid world)
+        k = self.params["waypoints"] or getattr(problem, "default_waypoints", None) or default_waypoints(d)
         lb = np.tile(problem.lower, k)
         ub = np.tile(problem.upper, k)
-        start, goal = problem.start[None, None, :], problem.goal[None, None, :]
-
-        def decode(X: np.ndarray) -> np.ndarray:
-            w = X.reshape(len(X), k, d)
-            return np.concatenate([np.broadcast_to(start, (len(X), 1, d)), w,
-                                   np.broadcast_to(goal, (len(X), 1, d))], axis=1)
-
-        def objective(X: np.ndarray) -> np.ndarray:
-            return problem.fitness(decode(X))
-
-        def repair(X: np.ndarray) -> np.ndarray:
-            return problem.repair(X.reshape(len(X), k, d)).reshape(len(X), k * d)
+        objective = problem.population_objective(k)
+        repair = problem.population_repair(k)
 
         res = self.optimize(objective, lb, ub, rng, repair=repair if self.params["repair"] else None,
                             deadline=deadline)
-        path = decode(res.x[None, :])[0]
+        path = problem.decode(res.x[None, :], k)[0]
         budget = res.stop != "iterations"
         valid = problem.validate(path).valid
         if not valid:

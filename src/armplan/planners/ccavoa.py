@@ -76,14 +76,17 @@ class CCAVOA(AVOA):
     All AVOA parameters and switches apply unchanged (see :class:`~armplan.planners.avoa.AVOA`).
 
     ``state.data["cauchy_kept"]`` counts the mutants that were kept.
+
+    Defaults are the spec's (greedy, c = 0.01, eta = 4). On 2d-dense at N=50, T=500 (docs/avoa.md)
+    neither c = 0.001 nor c = 0.05 was better; ``'always'`` was clearly worse.
     """
 
     name: ClassVar[str] = "ccavoa"
     description: ClassVar[str] = ("CC-AVOA: AVOA with Logistic chaotic initialisation and Cauchy mutation "
                                   "(greedy by default)")
-    reference: ClassVar[str] = ("Liang et al. (2026), obstacle avoidance path planning for robotic arms based "
-                                "on the Cauchy Chaotic African Vulture Optimization Algorithm (CC-AVOA); "
-                                "core: " + AVOA.reference)
+    reference: ClassVar[str] = ("Liang et al., Path Planning for Robotic Arm Obstacle Avoidance Based on the "
+                                "Improved African Vulture Optimization Algorithm, Actuators 15(1) (2026) 43, "
+                                "doi:10.3390/act15010043; core: " + AVOA.reference)
     defaults: ClassVar[dict[str, Any]] = {
         **AVOA.defaults,
         "chaotic_init": True, "eta": 4.0,

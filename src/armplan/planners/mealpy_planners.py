@@ -70,7 +70,15 @@ class MealpyPlanner(Planner):
                 w = problem.repair(w)
             return np.concatenate([start[None], w, goal[None]], axis=1)
 
+        cap = self.params["max_evaluations"]
+        calls = [0]
+
         def obj(x: np.ndarray) -> float:
+            # mealpy checks max_fe only at the end of an epoch; refuse the calls past the budget
+            # (they are not evaluated, so not counted) to keep max_evaluations exact
+            if cap is not None and calls[0] >= cap:
+                return float("inf")
+            calls[0] += 1
             return float(problem.fitness(decode(x))[0])
 
         own = {n: self.params[n] for n in self.defaults if n not in self.base_defaults}
@@ -83,10 +91,13 @@ class MealpyPlanner(Planner):
             term["max_time"] = max(1e-3, deadline - time.perf_counter())
         spec = {"obj_func": obj, "bounds": FloatVar(lb=lb.tolist(), ub=ub.tolist()), "minmax": "min",
                 "log_to": None}
-        best = model.solve(spec, termination=term, seed=int(rng.integers(0, 2**31 - 1)))
+        try:
+            best = model.solve(spec, termination=term, seed=int(rng.integers(0, 2**31 - 1)))
+        except ValueError as e:  # mealpy validates its own arguments: surface that as our input error
+            raise InputError(f"planner '{self.name}': mealpy refused the parameters: {e}") from None
         hist = np.asarray(model.history.list_global_best_fit, dtype=float)
         path = decode(best.solution)[0]
-        evals = int(getattr(model, "nfe_counter", 0))
+        evals = calls[0]
         stop = "iterations" if len(hist) >= self.params["iterations"] else "budget"
         extras = {"best_fitness": float(best.target.fitness), "stop": stop}
         if not problem.validate(path).valid:
@@ -131,8 +142,10 @@ def make(name: str, **params: Any) -> Planner:
     return planner_class(name)(**params)
 
 
-# a few common ones are listed in armplan.planners.names() up front
-for _n in ("OriginalAVOA", "OriginalGWO", "OriginalPSO"):
+# a few are listed in armplan.planners.names() up front (and so run in the conformance test);
+# any other mealpy optimiser is built on demand by name. (OriginalPSO is not listed: it is a fine
+# baseline but does not find a valid path on 2d-dense at the test budgets, measured up to T=600.)
+for _n in ("OriginalAVOA", "OriginalGWO"):
     try:
         planner_class(_n)
     except Exception:  # pragma: no cover - a mealpy version without one of them

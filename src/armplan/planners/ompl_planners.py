@@ -26,7 +26,6 @@ by seed (the seed is still recorded).
 """
 from __future__ import annotations
 
-import dataclasses
 import time
 from typing import Any, ClassVar
 
@@ -136,22 +135,21 @@ class OmplPlanner(Planner):
                 return Outcome(None, Status.INVALID_GOAL, msg, extras=extras)
             return Outcome(None, Status.BUDGET_EXHAUSTED, msg, extras=extras)
         path = pdef.getSolutionPath()
-        raw = path.getStateCount()
+
+        def points() -> np.ndarray:
+            return np.array([[path.getState(k)[i] for i in range(d)] for k in range(path.getStateCount())])
+
+        raw_pts = points()
+        refined = None
         if self.params["simplify"]:
             t_simp = time.perf_counter()
             ps = og.PathSimplifier(si)
             ps.simplify(path, max(0.0, deadline - time.perf_counter()), True)
             extras["simplify_s"] = time.perf_counter() - t_simp
-        pts = np.array([[path.getState(k)[i] for i in range(d)] for k in range(path.getStateCount())])
-        extras["ompl_raw_states"] = int(raw)
-        return Outcome(pts, Status.EXACT, "", iterations=0, evaluations=checks[0] + mv.calls, extras=extras)
-
-    def _finish(self, problem: Problem, out: Outcome, seed: int | None, t0: float) -> PlanResult:
-        res = super()._finish(problem, out, seed, t0)
-        if res.success and "ompl_raw_states" in res.extras:
-            # raw nodes = the planner's own solution path, before OMPL's simplifier
-            res = dataclasses.replace(res, raw_nodes=int(res.extras["ompl_raw_states"]))
-        return res
+            refined = points()
+        # raw_path / raw_nodes: the planner's own solution; the simplified path is what is pruned
+        return Outcome(raw_pts, Status.EXACT, "", iterations=0, evaluations=checks[0] + mv.calls, extras=extras,
+                       refined=refined)
 
 
 def _make_class(name: str) -> type[OmplPlanner]:

@@ -462,3 +462,203 @@ def capsule_segments(model: RobotModel, q: np.ndarray, frame: str | None = None)
     a = np.einsum("ncij,cj->nci", t[..., :3, :3], c.p0) + t[..., :3, 3]
     b = np.einsum("ncij,cj->nci", t[..., :3, :3], c.p1) + t[..., :3, 3]
     return (a[0], b[0]) if single else (a, b)
+
+
+# ----------------------------------------------------------------------------------------------
+# population kernel: bounding-sphere pre-check, conservative bisection per joint motion
+
+
+def capsule_spheres(model: RobotModel) -> tuple[np.ndarray, np.ndarray]:
+    """Bounding sphere of every capsule in its link frame: centre ``(C, 3)`` (segment midpoint) and
+    radius ``(C,)`` (half the segment length + capsule radius)."""
+    c = model.capsules
+    cen = 0.5 * (c.p0 + c.p1)
+    return np.ascontiguousarray(cen), np.ascontiguousarray(0.5 * np.linalg.norm(c.p1 - c.p0, axis=1) + c.radius)
+
+
+@nb.njit(cache=True)
+def fk_fast(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray, base: np.ndarray,
+            out: np.ndarray) -> None:
+    """:func:`~armplan.robot.kinematics.fk_one` without temporaries (rows 0-2 of each frame only).
+
+    Same chain, same result to rounding; the bottom row of ``out`` is not written.
+    """
+    for j in range(7):
+        prev = base if j == 0 else out[j - 1]
+        o = origins[j] if j < 6 else flange
+        if j < 6:
+            ang = qu[j]
+            c = math.cos(ang)
+            s = math.sin(ang)
+            tt = 1.0 - c
+            x, y, z = axes[j, 0], axes[j, 1], axes[j, 2]
+            r00, r01, r02 = c + x * x * tt, x * y * tt - z * s, x * z * tt + y * s
+            r10, r11, r12 = y * x * tt + z * s, c + y * y * tt, y * z * tt - x * s
+            r20, r21, r22 = z * x * tt - y * s, z * y * tt + x * s, c + z * z * tt
+        else:
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+        for r in range(3):
+            a0 = prev[r, 0] * o[0, 0] + prev[r, 1] * o[1, 0] + prev[r, 2] * o[2, 0]
+            a1 = prev[r, 0] * o[0, 1] + prev[r, 1] * o[1, 1] + prev[r, 2] * o[2, 1]
+            a2 = prev[r, 0] * o[0, 2] + prev[r, 1] * o[1, 2] + prev[r, 2] * o[2, 2]
+            a3 = prev[r, 0] * o[0, 3] + prev[r, 1] * o[1, 3] + prev[r, 2] * o[2, 3] + prev[r, 3]
+            out[j, r, 0] = a0 * r00 + a1 * r10 + a2 * r20
+            out[j, r, 1] = a0 * r01 + a1 * r11 + a2 * r21
+            out[j, r, 2] = a0 * r02 + a1 * r12 + a2 * r22
+            out[j, r, 3] = a3
+
+
+@nb.njit(cache=True)
+def capsule_clear_fast(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray, base: np.ndarray,
+                       link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray, cen: np.ndarray,
+                       crad: np.ndarray, sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray,
+                       near: float, frames: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """Per capsule a **lower bound** of its clearance (bare capsule, no margin), exact when ``< near``.
+
+    The bounding sphere of the capsule is tested first (VAMP's order): its clearance bounds the
+    capsule's from below; only capsules whose sphere comes closer than ``near`` are measured exactly.
+    """
+    fk_fast(qu, origins, axes, flange, base, frames)
+    for c in range(link.shape[0]):
+        t = base if link[c] < 0 else frames[link[c]]
+        x = t[0, 0] * cen[c, 0] + t[0, 1] * cen[c, 1] + t[0, 2] * cen[c, 2] + t[0, 3]
+        y = t[1, 0] * cen[c, 0] + t[1, 1] * cen[c, 1] + t[1, 2] * cen[c, 2] + t[1, 3]
+        z = t[2, 0] * cen[c, 0] + t[2, 1] * cen[c, 1] + t[2, 2] * cen[c, 2] + t[2, 3]
+        lb = 1e300
+        for s in range(sr.shape[0]):
+            v = math.sqrt((x - sc[s, 0]) ** 2 + (y - sc[s, 1]) ** 2 + (z - sc[s, 2]) ** 2) - sr[s]
+            if v < lb:
+                lb = v
+        for k in range(bh.shape[0]):
+            v = _box_sd(x, y, z, bc[k], bh[k])
+            if v < lb:
+                lb = v
+        lb -= crad[c]
+        if lb >= near:
+            out[c] = lb
+            continue
+        for r in range(3):
+            a[r] = t[r, 0] * p0[c, 0] + t[r, 1] * p0[c, 1] + t[r, 2] * p0[c, 2] + t[r, 3]
+            b[r] = t[r, 0] * p1[c, 0] + t[r, 1] * p1[c, 1] + t[r, 2] * p1[c, 2] + t[r, 3]
+        best = 1e300
+        for s in range(sr.shape[0]):
+            v = seg_point_dist(a[0], a[1], a[2], b[0], b[1], b[2], sc[s, 0], sc[s, 1], sc[s, 2]) - sr[s]
+            if v < best:
+                best = v
+        for k in range(bh.shape[0]):
+            v = seg_box_dist(a, b, bc[k], bh[k])
+            if v < best:
+                best = v
+        out[c] = best - rad[c]
+
+
+@nb.njit(cache=True, parallel=True)
+def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray, base: np.ndarray,
+                     link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray, cen: np.ndarray,
+                     crad: np.ndarray, sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray,
+                     reach: np.ndarray, margin: float, near: float, maxdepth: int, coldepth: int,
+                     pen_out: np.ndarray, unres_out: np.ndarray, nbad_out: np.ndarray, nsamp_out: np.ndarray) -> None:
+    """Graded, conservative collision cost of the joint-space paths ``qu (P, M, 6)`` (URDF values).
+
+    Every waypoint and the joint line between consecutive waypoints. Each motion is bisected
+    like :func:`motion_kernel` (an interval is proven free when ``e0 + e1 >= D_k ds`` for every
+    capsule, ``e`` = clearance lower bound beyond the margin) down to ``maxdepth``; intervals
+    with a sample inside the margin are refined only to ``coldepth`` (enough to grade them).
+    Per path: ``pen`` = summed penetration into the margin-grown capsules over all samples (m),
+    ``unres`` = summed bound deficit of intervals left without a verdict (m), ``nbad`` = number
+    of bad samples and intervals. ``nbad == 0`` implies every motion is free (the same
+    argument as :func:`motion_kernel`; the bisection there accepts every interval accepted here).
+    """
+    npth, m = qu.shape[0], qu.shape[1]
+    nc = link.shape[0]
+    for p in nb.prange(npth):
+        frames = np.empty((7, 4, 4))
+        a = np.empty(3)
+        b = np.empty(3)
+        e = np.empty((m, nc))
+        dk = np.empty(nc)
+        q = np.empty(6)
+        cm = np.empty(nc)
+        st_s0 = np.empty(maxdepth + 2)
+        st_s1 = np.empty(maxdepth + 2)
+        st_d = np.empty(maxdepth + 2, dtype=np.int64)
+        st_c0 = np.empty((maxdepth + 2, nc))
+        st_c1 = np.empty((maxdepth + 2, nc))
+        pen = 0.0
+        unres = 0.0
+        nbad = 0
+        ns = m
+        for k in range(m):
+            capsule_clear_fast(qu[p, k], origins, axes, flange, base, link, p0, p1, rad, cen, crad, sc, sr, bc, bh,
+                               near, frames, a, b, e[k])
+            d = 0.0
+            for c in range(nc):
+                if e[k, c] < margin:
+                    d += margin - e[k, c]
+            if d > 0.0:
+                pen += d
+                nbad += 1
+        for k in range(m - 1):
+            for c in range(nc):
+                v = 0.0
+                for j in range(6):
+                    v += abs(qu[p, k + 1, j] - qu[p, k, j]) * reach[j, c]
+                dk[c] = v
+            st_s0[0] = 0.0
+            st_s1[0] = 1.0
+            st_d[0] = 0
+            st_c0[0] = e[k]
+            st_c1[0] = e[k + 1]
+            top = 1
+            while top > 0:
+                top -= 1
+                s0, s1, depth = st_s0[top], st_s1[top], st_d[top]
+                ds = s1 - s0
+                ok = True
+                col = False
+                deficit = 0.0
+                for c in range(nc):
+                    e0 = st_c0[top, c] - margin
+                    e1 = st_c1[top, c] - margin
+                    if e0 < 0.0 or e1 < 0.0:
+                        col = True
+                    g = dk[c] * ds - e0 - e1
+                    if g > 0.0:
+                        ok = False
+                        deficit += g
+                if ok:
+                    continue
+                if depth >= (coldepth if col else maxdepth):
+                    if not col:
+                        unres += deficit
+                        nbad += 1
+                    continue
+                sm = 0.5 * (s0 + s1)
+                for j in range(6):
+                    q[j] = qu[p, k, j] + sm * (qu[p, k + 1, j] - qu[p, k, j])
+                capsule_clear_fast(q, origins, axes, flange, base, link, p0, p1, rad, cen, crad, sc, sr, bc, bh,
+                                   near, frames, a, b, cm)
+                ns += 1
+                d = 0.0
+                for c in range(nc):
+                    if cm[c] < margin:
+                        d += margin - cm[c]
+                if d > 0.0:
+                    pen += d
+                    nbad += 1
+                # right half below the left half: the left half is processed first
+                for c in range(nc):
+                    st_c0[top + 1, c] = st_c0[top, c]
+                    st_c1[top + 1, c] = cm[c]
+                    st_c0[top, c] = cm[c]
+                st_s0[top + 1] = s0
+                st_s1[top + 1] = sm
+                st_d[top + 1] = depth + 1
+                st_s0[top] = sm
+                st_s1[top] = s1
+                st_d[top] = depth + 1
+                top += 2
+        pen_out[p] = pen
+        unres_out[p] = unres
+        nbad_out[p] = nbad
+        nsamp_out[p] = ns

@@ -3,28 +3,29 @@
 :class:`ArmProblem` answers the :class:`~armplan.problem.Problem` questions through inverse
 kinematics and link capsules.
 
-Cartesian point -> configuration (:class:`ArmIK`): a deterministic function of the position
-(and of the world), no history, so segment checks do not depend on the order of queries.
-The approach direction (flange x axis) is taken from a fixed, ordered family in the frame of
-the point's azimuth: tier 0 keeps it in the arm's vertical plane (J4 = 0) with pitch from
--90 deg (pointing down, preferred) up to +90 deg; tiers 1-6 turn it out of the plane by
-+-45, +-90, +-135 deg with pitches -60..+60 deg. Within a tier, the grid pitches are tried
-nearest the preferred first; the first one that is reachable with every joint >= 5 deg inside
-its limits **and** whose whole arm is >= ``margin`` clear of every obstacle is kept and then
-refined by bisection towards the preferred pitch, so the configuration moves continuously with
-the point as long as the same tier is used. J6 = 0 (the roll about the approach is free), the
-shoulder is in front, the elbow up and the wrist not flipped (|J4| <= 90 deg): one consistent
-branch, so consecutive waypoints never flip branch. The pitch or the tier can still jump
-between nearby points (where the free set of directions splits); that is safe because every
-joint motion between waypoints is checked as such.
+Cartesian point -> configuration, default ``orientation="fixed"``: a **closed-form,
+deterministic, continuous** map. The wrist is fixed by an approach direction (flange x axis)
+given by a pitch (angle above the horizontal) and a yaw (angle out of the arm's vertical plane),
+J6 = 0, shoulder in front, elbow up, wrist not flipped (|J4| <= 90 deg). The approach is chosen
+**once per problem**: on a grid (pitch -90..90 deg by 10, yaw -90..90 deg by 15) the one that
+maximises the smaller whole-arm clearance of the start and the goal (joints >= 5 deg inside
+their limits). When that common approach leaves less than ``margin + 0.01 m`` at an end point,
+start and goal each get the approach maximising their own clearance, and a point ``p`` between
+uses the blend ``(1 - w) o_start + w o_goal`` with ``w = |p - s| / (|p - s| + |p - g|)``
+(continuous in ``p``). IK of a point is then the 3-DOF position solution of that wrist: one
+numba call for all P x M waypoints of a population. See docs/robot.md for why.
+
+``orientation="search"`` keeps the previous collision-aware family (:class:`ArmIK`, up to 73
+approach directions per point, first collision-free one kept): slower and discontinuous.
 
 Motion between waypoints: the joint-space line between their configurations (a FANUC ``J``
 move); the flange leaves the straight Cartesian segment in between, by at most
 ``finalize()["flange_deviation_m"]``.
 
-``path_costs`` samples each joint motion at ``samples`` interior points (graded fitness);
-``segments_free`` / ``validate`` use the rigorous continuous check of
-:mod:`armplan.robot.collision`.
+``path_costs`` bisects every joint motion with the displacement bound of
+:mod:`armplan.robot.collision` down to a fixed depth (bounding-sphere pre-check per capsule), so
+a path it scores as valid is valid; ``segments_free`` / ``validate`` use the full rigorous
+continuous check (:func:`~armplan.robot.collision.motion_kernel`).
 """
 from __future__ import annotations
 
@@ -38,7 +39,8 @@ from ..errors import InputError
 from ..problem import PathCosts, Problem, Validation
 from ..result import Status
 from ..world import World
-from .collision import DEFAULT_MARGIN, _box_sd, _config_clearances, config_clearance_below, motion_kernel, reach_radii
+from .collision import (DEFAULT_MARGIN, _box_sd, _config_clearances, capsule_spheres, config_clearance_below,
+                        motion_kernel, path_cost_kernel, reach_radii)
 from .ik import _geometry
 from .kinematics import chain_arrays, fk
 from .model import RobotModel, load_robot
@@ -312,6 +314,44 @@ class ArmIK:
         return q, code, inf, clr
 
 
+
+
+# ----------------------------------------------------------------------------------------------
+# the default map: one approach per problem (blended between start and goal), closed form
+
+SLACK = 0.01  #: m; a common start/goal approach must leave margin + SLACK at both end points
+PITCH_GRID = np.radians(np.arange(-90.0, 90.1, 10.0))
+YAW_GRID = np.radians(np.arange(-90.0, 90.1, 15.0))
+NEAR = 0.05  #: m beyond the margin: capsules whose bounding sphere is farther are not measured exactly
+MAX_DEPTH = 6  #: bisection depth of a motion in path_costs (up to 2^6 intervals)
+COL_DEPTH = 2  #: depth of a motion interval that already has a sample inside the margin
+ORIENTATIONS = ("fixed", "search")
+
+
+@nb.njit(cache=True)
+def _fixed_ik_kernel(pts: np.ndarray, loc: np.ndarray, s: np.ndarray, g: np.ndarray, os_: np.ndarray,
+                     og: np.ndarray, prm: np.ndarray, signs: np.ndarray, lo: np.ndarray, hi: np.ndarray, clo: float,
+                     chi: float, lmargin: float, qu_out: np.ndarray, infeas_out: np.ndarray) -> None:
+    """Closed-form IK of points (``pts`` planning frame, ``loc`` J1 frame) with the blended approach.
+
+    ``qu_out`` URDF values; ``infeas_out`` reach excess (m) + limit excess (rad) with ``lmargin``.
+    """
+    t = np.empty(7)
+    qf = np.empty(6)
+    qu = np.empty(6)
+    for i in range(pts.shape[0]):
+        ds = math.sqrt((pts[i, 0] - s[0]) ** 2 + (pts[i, 1] - s[1]) ** 2 + (pts[i, 2] - s[2]) ** 2)
+        dg = math.sqrt((pts[i, 0] - g[0]) ** 2 + (pts[i, 1] - g[1]) ** 2 + (pts[i, 2] - g[2]) ** 2)
+        w = ds / (ds + dg) if ds + dg > 0.0 else 0.0
+        th = (1.0 - w) * os_[0] + w * og[0]
+        yaw = (1.0 - w) * os_[1] + w * og[1]
+        ex = _approach_q(loc[i, 0], loc[i, 1], loc[i, 2], th, yaw, prm, t)
+        v = _limit_excess(t, signs, lo, hi, clo, chi, lmargin, qf, qu)
+        for j in range(6):
+            qu_out[i, j] = qu[j]
+        infeas_out[i] = ex + v
+
+
 class ArmProblem(Problem):
     """Whole-arm planning problem: flange path in Cartesian space, IK + capsules for validity.
 
@@ -320,12 +360,24 @@ class ArmProblem(Problem):
     world : World or str, an arm world (``robot`` set)
     robot : RobotModel, model name or path; default ``world.robot``
     margin : safety margin (m) added to every capsule, default 0.02
-    samples : interior joint-space samples per motion in :meth:`path_costs` (graded fitness)
+    orientation : ``"fixed"`` (default: one closed-form wrist per problem, see the module
+        docstring), ``"search"`` (the collision-aware family :class:`ArmIK`), or an explicit
+        approach ``(pitch, yaw)`` in rad, or ``{"start": (pitch, yaw), "goal": (pitch, yaw)}``
+    depth : bisection depth of each joint motion in :meth:`path_costs` (default 6)
     **kw : :class:`~armplan.problem.Problem` arguments (alpha, beta, penalty, big_m)
+
+    Attributes
+    ----------
+    default_waypoints : int, the number of intermediate waypoints population planners should
+        use on this problem (4; 13 is too many for a 6-joint arm through a few obstacles, see
+        docs/robot.md)
+    approach : dict with the chosen start and goal approach ``(pitch, yaw)`` in rad
     """
 
+    default_waypoints = 4
+
     def __init__(self, world: World | str, robot: RobotModel | str | None = None, margin: float = DEFAULT_MARGIN,
-                 samples: int = 3, **kw: Any) -> None:
+                 orientation: Any = "fixed", depth: int = MAX_DEPTH, samples: int | None = None, **kw: Any) -> None:
         super().__init__(world, **kw)
         w = self.world
         if not w.is_arm and robot is None:
@@ -334,35 +386,124 @@ class ArmProblem(Problem):
             raise InputError(f"world '{w.name}': arm worlds are 3-D")
         if not (isinstance(margin, (int, float)) and np.isfinite(margin) and margin >= 0):
             raise InputError(f"margin: must be a finite number >= 0, got {margin!r}")
-        if not (isinstance(samples, int) and samples >= 0):
-            raise InputError(f"samples: must be an integer >= 0, got {samples!r}")
+        if not (isinstance(depth, (int, np.integer)) and not isinstance(depth, bool) and 1 <= depth <= 20):
+            raise InputError(f"depth: must be an integer in 1..20, got {depth!r}")
         self.robot = load_robot(robot if robot is not None else w.robot)
         self.frame = w.frame
         self.margin = float(margin)
-        self.samples = samples
+        self.depth = int(depth)
+        self.samples = samples  # accepted for compatibility; path_costs bisects instead (``depth``)
         self._obs = w.obstacles
-        self._ik = ArmIK(self.robot, self._obs, self.margin, self.frame)
         self._chain = chain_arrays(self.robot, self.frame)
         c = self.robot.capsules
         self._caps = (np.ascontiguousarray(c.link), np.ascontiguousarray(c.p0), np.ascontiguousarray(c.p1),
                       np.ascontiguousarray(c.radius))
-        self._obsa = self._ik._obs
+        self._spheres = capsule_spheres(self.robot)
+        o = self._obs
+        self._obsa = (np.ascontiguousarray(o.sphere_centers), np.ascontiguousarray(o.sphere_radii),
+                      np.ascontiguousarray(o.box_centers), np.ascontiguousarray(o.box_half))
         self._reach = np.ascontiguousarray(reach_radii(self.robot))
         self._char = float(np.linalg.norm(w.upper - w.lower))
+        g = _geometry(self.robot, self.frame)
+        if not g.flange_is_x or abs(g.pre[0, 1]) + abs(g.pre[1, 0]) > 1e-12:
+            raise InputError("the arm IK needs the flange along J6 and a planning frame aligned with base_link")
+        self._pre = g.pre
+        gsign = 1.0 if math.sin(g.be0 - g.al0) >= 0 else -1.0
+        self._prm = np.array([g.a1, g.c1, g.b, g.l2, g.al0, g.l3, g.be0, g.c4, gsign])
+        self._signs = g.signs.copy()
+        m = self.robot
+        self._lim = (np.ascontiguousarray(m.lower), np.ascontiguousarray(m.upper), float(m.coupled_lower[0]),
+                     float(m.coupled_upper[0]))
+        self._ik: ArmIK | None = None
+        if isinstance(orientation, str):
+            if orientation not in ORIENTATIONS:
+                raise InputError(f"orientation: must be one of {', '.join(ORIENTATIONS)}, a (pitch, yaw) pair or "
+                                 f"a dict with 'start' and 'goal', got {orientation!r}")
+            self.orientation = orientation
+            if orientation == "search":
+                self._ik = ArmIK(self.robot, self._obs, self.margin, self.frame)
+                self.approach = {}
+            else:
+                self.approach = self._choose_approach()
+        else:
+            self.orientation = "fixed"
+            if isinstance(orientation, dict) and set(orientation) == {"start", "goal"}:
+                a = {k: tuple(float(x) for x in orientation[k]) for k in ("start", "goal")}
+            else:
+                try:
+                    pair = tuple(float(x) for x in orientation)
+                except TypeError:
+                    pair = ()
+                if len(pair) != 2:
+                    raise InputError(f"orientation: must be 'fixed', 'search', (pitch, yaw) or "
+                                     f"{{'start': ..., 'goal': ...}}, got {orientation!r}")
+                a = {"start": pair, "goal": pair}
+            if not all(np.isfinite(a["start"] + a["goal"])):
+                raise InputError(f"orientation: angles must be finite, got {orientation!r}")
+            self.approach = a
+        if self.orientation == "fixed":
+            self._os = np.array(self.approach["start"], dtype=float)
+            self._og = np.array(self.approach["goal"], dtype=float)
 
     def describe(self) -> dict[str, Any]:
         d = super().describe()
-        d.update(robot=self.robot.name, margin=self.margin, samples=self.samples, frame=self.frame)
+        d.update(robot=self.robot.name, margin=self.margin, frame=self.frame, orientation=self.orientation,
+                 depth=self.depth, approach_deg={k: [math.degrees(x) for x in v] for k, v in self.approach.items()})
         return d
 
-    # -- configurations ------------------------------------------------------------------------
+    # -- IK ------------------------------------------------------------------------------------------
+    def _choose_approach(self) -> dict[str, tuple[float, float]]:
+        """The per-problem approach (module docstring): max-min end-point clearance on the grid."""
+        th, yw = np.meshgrid(PITCH_GRID, YAW_GRID, indexing="ij")
+        cand = np.stack([th.ravel(), yw.ravel()], 1)
+        # in-plane approaches first, so ties (e.g. yaw at pitch +-90 deg) keep J4 = 0
+        cand = cand[np.argsort(np.abs(cand[:, 1]), kind="stable")]
+        clr = np.empty((2, len(cand)))
+        for k, p in enumerate((self.start, self.goal)):
+            pts = np.repeat(p[None], len(cand), 0)
+            qu, inf = self._ik_fixed(pts, cand, cand, LIMIT_MARGIN)
+            c = self._clearance_urdf(qu)
+            clr[k] = np.where(inf == 0.0, c, -np.inf)
+        both = clr.min(axis=0)
+        i = int(np.argmax(both))
+        if both[i] >= self.margin + SLACK:
+            return {"start": tuple(cand[i]), "goal": tuple(cand[i])}
+        return {"start": tuple(cand[int(np.argmax(clr[0]))]), "goal": tuple(cand[int(np.argmax(clr[1]))])}
+
+    def _ik_fixed(self, p: np.ndarray, os_: np.ndarray | None = None, og: np.ndarray | None = None,
+                  lmargin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """``(n, 3)`` -> URDF ``q (n, 6)`` and infeasibility ``(n,)``; per-point approaches if given ``(n, 2)``."""
+        p = np.ascontiguousarray(p, dtype=float)
+        n = len(p)
+        loc = np.ascontiguousarray(p + self._pre[:3, 3])
+        qu = np.empty((n, 6))
+        inf = np.empty(n)
+        if os_ is None:
+            _fixed_ik_kernel(p, loc, self.start, self.goal, self._os, self._og, self._prm, self._signs, *self._lim,
+                             lmargin, qu, inf)
+        else:  # explicit approach per point (w = 0 by passing the point itself as "start")
+            for i in range(n):
+                _fixed_ik_kernel(p[i:i + 1], loc[i:i + 1], p[i], p[i], os_[i], og[i], self._prm, self._signs,
+                                 *self._lim, lmargin, qu[i:i + 1], inf[i:i + 1])
+        return qu, inf
+
+    def _clearance_urdf(self, qu: np.ndarray) -> np.ndarray:
+        from .collision import batch_clearances
+
+        return batch_clearances(np.ascontiguousarray(qu), *self._chain, *self._caps, *self._obsa).min(axis=1)
+
     def configurations(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """IK of flange positions ``(n, 3)``: ``q`` (FANUC), ``code`` (0 free, 1 arm collides, 2 unreachable),
-        ``infeasibility``, ``clearance`` (see :class:`ArmIK`)."""
+        ``infeasibility`` (m + rad, 0 unless unreachable), ``clearance`` (m, bare capsules, no margin)."""
         p = np.asarray(p, dtype=float)
         if p.ndim != 2 or p.shape[1] != 3 or not np.all(np.isfinite(p)):
             raise InputError(f"points: must be a finite (n, 3) array, got shape {p.shape}")
-        return self._ik.solve(p)
+        if self._ik is not None:
+            return self._ik.solve(p)
+        qu, inf = self._ik_fixed(p)
+        clr = self._clearance_urdf(qu)
+        code = np.where(inf > 0.0, 2, np.where(clr < self.margin, 1, 0))
+        return self.robot.from_urdf(qu), code, np.where(inf > 0.0, inf, 0.0), clr
 
     def _inb(self, p: np.ndarray) -> np.ndarray:
         return np.all((p >= self.lower) & (p <= self.upper), axis=-1)
@@ -381,19 +522,24 @@ class ArmProblem(Problem):
         npth, m, _ = paths.shape
         length = np.linalg.norm(np.diff(paths, axis=1), axis=2).sum(axis=1)
         flat = np.ascontiguousarray(paths.reshape(-1, 3))
-        q, code, infeas, clr = self._ik.solve(flat)
-        q3 = self.robot.to_urdf(q).reshape(npth, m, 6)
+        if self._ik is None:
+            qu, infeas = self._ik_fixed(flat)
+        else:
+            q, _, infeas, _ = self._ik.solve(flat)
+            qu = self.robot.to_urdf(q)
         pen = np.empty(npth)
+        unres = np.empty(npth)
         nbad = np.empty(npth, dtype=np.int64)
-        _path_samples(np.ascontiguousarray(q3), self.samples, *self._chain, *self._caps, *self._obsa, self.margin,
-                      pen, nbad)
-        code = code.reshape(npth, m)
+        ns = np.empty(npth, dtype=np.int64)
+        path_cost_kernel(np.ascontiguousarray(qu.reshape(npth, m, 6)), *self._chain, *self._caps, *self._spheres,
+                         *self._obsa, self._reach, self.margin, self.margin + NEAR, self.depth, COL_DEPTH,
+                         pen, unres, nbad, ns)
+        infeas = infeas.reshape(npth, m)
+        unreach = infeas > 0.0
         out = ~self._inb(paths)
-        unreach = code == 2
-        wp_pen = np.maximum(0.0, self.margin - clr).reshape(npth, m)
-        colliding = (nbad > 0) | (code > 0).any(axis=1) | out.any(axis=1)
-        violation = ((pen + wp_pen.sum(axis=1)) / self._char + unreach.sum(axis=1) + infeas.reshape(npth, m).sum(axis=1)
-                     + out.sum(axis=1) + 0.01 * (nbad + (code == 1).sum(axis=1)))
+        colliding = (nbad > 0) | unreach.any(axis=1) | out.any(axis=1)
+        violation = ((pen + unres) / self._char + unreach.sum(axis=1) + infeas.sum(axis=1) + out.sum(axis=1)
+                     + 0.001 * nbad)
         return PathCosts(length=length, violation=violation, colliding=colliding)
 
     def points_free(self, p: np.ndarray) -> np.ndarray:
@@ -413,30 +559,55 @@ class ArmProblem(Problem):
             ok[i] = self._motion(qa[i], qb[i])[0]
         return ok
 
-    def validate(self, path: np.ndarray) -> Validation:
+    def validate(self, path: np.ndarray, joint_path: np.ndarray | None = None) -> Validation:
+        """Exact check of a flange path; with ``joint_path`` (FANUC, one row per waypoint) the given
+        configurations are checked instead of the IK of the waypoints (they must reach the waypoints)."""
         path = np.asarray(path, dtype=float)
         if path.ndim != 2 or path.shape[1] != 3 or len(path) < 2:
             return Validation(False, "path must be an (n >= 2, 3) array")
         if not np.allclose(path[0], self.start) or not np.allclose(path[-1], self.goal):
             return Validation(False, "path does not start at the start and end at the goal")
-        q, code, infeas, clr = self.configurations(path)
         inb = self._inb(path)
+        for i in np.flatnonzero(~inb)[:1]:
+            return Validation(False, f"waypoint {i} {self._fmt(path[i])} lies outside the bounds", max(i - 1, 0))
+        if joint_path is not None:
+            q = np.asarray(joint_path, dtype=float)
+            if q.shape != (len(path), 6):
+                return Validation(False, f"joint_path must have shape ({len(path)}, 6), got {q.shape}")
+            fl = fk(self.robot, q, self.frame)[:, 6, :3, 3]
+            err = np.linalg.norm(fl - path, axis=1)
+            if err.max() > 1e-6:
+                i = int(np.argmax(err))
+                return Validation(False, f"joint_path[{i}] puts the flange {err[i]:.3g} m from waypoint {i}", i)
+            return self.validate_joint_path(q)
+        q, code, infeas, clr = self.configurations(path)
         for i in range(len(path)):
-            if not inb[i]:
-                return Validation(False, f"waypoint {i} {self._fmt(path[i])} lies outside the bounds",
-                                  max(i - 1, 0))
             if code[i] == 2:
                 return Validation(False, f"waypoint {i} {self._fmt(path[i])} is out of reach", max(i - 1, 0))
             if code[i] == 1:
                 return Validation(False, f"waypoint {i}: the arm collides (clearance {clr[i]:.4f} m < margin "
                                          f"{self.margin:g} m)", max(i - 1, 0))
-        if not self.robot.within_limits(q).all():  # the IK family never leaves the limits; check anyway
-            return Validation(False, "joint limits violated")
-        for i in range(len(path) - 1):
+        return self.validate_joint_path(q)
+
+    def validate_joint_path(self, q: np.ndarray) -> Validation:
+        """Exact check of a joint path ``(n, 6)`` (FANUC): limits, every node free, every joint-space
+        line between consecutive nodes free (rigorous continuous check). Start and goal must be the
+        flange's end points."""
+        q = np.asarray(q, dtype=float)
+        if q.ndim != 2 or q.shape[1] != 6 or len(q) < 2 or not np.all(np.isfinite(q)):
+            return Validation(False, "joint path must be a finite (n >= 2, 6) array")
+        fl = fk(self.robot, q[[0, -1]], self.frame)[:, 6, :3, 3]
+        if not (np.allclose(fl[0], self.start, atol=1e-6) and np.allclose(fl[1], self.goal, atol=1e-6)):
+            return Validation(False, "joint path does not put the flange at the start and the goal")
+        inl = self.robot.within_limits(q)
+        if not inl.all():
+            i = int(np.flatnonzero(~inl)[0])
+            return Validation(False, f"node {i}: joint limits violated", max(i - 1, 0))
+        for i in range(len(q) - 1):
             free, cmin, _, s_hit = self._motion(q[i], q[i + 1])
             if not free:
-                return Validation(False, f"segment {i}: the arm collides along the joint motion (at s = {s_hit:.3f})",
-                                  i, {"clearance_m": cmin})
+                return Validation(False, f"segment {i}: the arm collides along the joint motion (at s = {s_hit:.3f}, "
+                                         f"clearance {cmin:.4f} m, margin {self.margin:g} m)", i, {"clearance_m": cmin})
         return Validation(True)
 
     def check_endpoints(self) -> tuple[Status, str] | None:
@@ -450,8 +621,10 @@ class ArmProblem(Problem):
                 why = self._why_unreachable(pts[k])
                 return status, f"{where} is out of reach of {self.robot.name}: {why}"
             if code[k] == 1:
-                return status, (f"{where}: the arm collides in every IK orientation tried (best clearance "
-                                f"{clr[k]:.3f} m, margin {self.margin:g} m)")
+                how = ("in every IK orientation tried" if self.orientation == "search"
+                       else "with every approach direction of the fixed-wrist grid")
+                return status, (f"{where}: the arm collides {how} (best clearance {clr[k]:.3f} m, "
+                                f"margin {self.margin:g} m)")
         return None
 
     def _why_unreachable(self, p: np.ndarray) -> str:
@@ -462,15 +635,21 @@ class ArmProblem(Problem):
         reach = g.l2 + g.l3 + g.c4
         if d > reach:
             return f"{d - reach:.3f} m beyond the flange reach ({reach:.3f} m from the J2 axis)"
-        return "no flange orientation of the IK family satisfies the joint limits (with a 5 deg margin)"
+        return "no flange approach direction of the IK family satisfies the joint limits"
 
-    def finalize(self, path: np.ndarray) -> dict[str, Any]:
+    def finalize(self, path: np.ndarray, joint_path: np.ndarray | None = None) -> dict[str, Any]:
+        """Outputs of a valid path: ``joint_path`` (FANUC, rad), ``clearance_m`` (smallest distance of the
+        **bare** capsules to the obstacles along the whole motion, margin not subtracted), ``margin_m``,
+        ``clearance_beyond_margin_m`` (= clearance - margin, >= 0 for a valid path), ``flange_deviation_m``."""
         path = np.asarray(path, dtype=float)
-        q, code, _, clr = self.configurations(path)
-        cmin = float(clr.min())
+        if joint_path is None:
+            q = self.configurations(path)[0]
+        else:
+            q = np.asarray(joint_path, dtype=float)
+        cmin = float(self.robot_clearance(q).min())
         dev = 0.0
         for i in range(len(path) - 1):
-            _, c, _, _ = self._motion(q[i], q[i + 1], clearance=True)
+            _, c, lb, _ = self._motion(q[i], q[i + 1], clearance=True)
             cmin = min(cmin, c)
             s = np.linspace(0.0, 1.0, 17)[1:-1, None]
             fl = fk(self.robot, q[i] + s * (q[i + 1] - q[i]), self.frame)[:, 6, :3, 3]
@@ -478,5 +657,32 @@ class ArmProblem(Problem):
             ab = b - a
             tt = np.clip(((fl - a) @ ab) / max(ab @ ab, 1e-300), 0.0, 1.0)
             dev = max(dev, float(np.linalg.norm(fl - (a + tt[:, None] * ab), axis=1).max()))
-        return {"joint_path": q.tolist(), "clearance_m": cmin, "robot": self.robot.name, "margin_m": self.margin,
-                "joint_convention": "FANUC, rad", "flange_deviation_m": dev}
+        return {"joint_path": q.tolist(), "clearance_m": cmin, "margin_m": self.margin,
+                "clearance_beyond_margin_m": cmin - self.margin, "robot": self.robot.name,
+                "joint_convention": "FANUC, rad", "flange_deviation_m": dev, "orientation": self.orientation}
+
+    def robot_clearance(self, q: np.ndarray) -> np.ndarray:
+        """Smallest bare-capsule clearance (m, no margin) of configurations ``(n, 6)`` (FANUC)."""
+        return self._clearance_urdf(self.robot.to_urdf(np.atleast_2d(np.asarray(q, dtype=float))))
+
+    def evaluate_reference(self) -> dict[str, Any]:
+        """The world's reference path (e.g. the paper's P[1]..P[8]) under this problem's IK and margin.
+
+        Returns ``dict(length_m, clearance_m, margin_m, valid, reason)``: flange path length; the
+        smallest distance of the **bare** capsules to the obstacles along the joint motions (the
+        margin is *not* included: the path is valid only if ``clearance_m >= margin_m``).
+        """
+        ref = self.world.reference_path
+        if ref is None:
+            raise InputError(f"world '{self.world.name}' has no reference_path")
+        ref = np.asarray(ref, dtype=float)
+        v = self.validate(ref)
+        q, code, _, clr = self.configurations(ref)
+        cmin = float(clr.min())
+        if (code < 2).all():
+            for i in range(len(ref) - 1):
+                cmin = min(cmin, self._motion(q[i], q[i + 1], clearance=True)[1])
+        else:
+            cmin = float("nan")
+        return {"length_m": self.length(ref), "clearance_m": cmin, "margin_m": self.margin, "valid": bool(v.valid),
+                "reason": v.reason}

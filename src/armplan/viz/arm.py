@@ -49,7 +49,7 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
     if world.reference_path is not None:
         paths[f"reference ({world.reference_source})"] = world.reference_path
     draw_world(ax, world, paths)
-    model = problem.model
+    model = problem.robot
     frame = world.frame
     jp = result.extras.get("joint_path") if result.success else None
     if jp is not None:

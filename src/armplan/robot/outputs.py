@@ -1,0 +1,111 @@
+"""What an arm plan hands to a controller: the joint path, the timed trajectory, torques.
+
+Pipeline after a valid flange path (paper sec. 4.5): the problem's IK gives the joint path
+(FANUC convention, rad); QP smoothing (OSQP) polishes it inside a trust region, kept only when the
+smoothed joint motion passes the exact whole-arm check; the quintic C4 spline is timed from the
+joint limits; RNEA gives the torques with the payload.
+
+Why a fallback: a C4 spline through joint waypoints leaves the straight joint-space chords that
+were checked for collision. The sampled trajectory is therefore checked again, as a chain of joint
+motions between samples 10 ms apart; if it touches anything the spline is refitted through a
+denser joint path, and as a last resort the trajectory stops at each waypoint (rest-to-rest
+quintics, which move along exactly the checked chords). ``trajectory_mode`` says which was used.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+DT = 0.01  #: s, trajectory sample period (the issue asks for <= 10 ms)
+
+
+def _densify(q: np.ndarray, factor: int) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, factor + 1)[:-1]
+    parts = [a + t[:, None] * (b - a) for a, b in zip(q[:-1], q[1:])]
+    return np.concatenate(parts + [q[-1:]])
+
+
+def _rest_to_rest(q: np.ndarray, model: Any):
+    from ..trajectory import fit_quintic, quintic_trajectory
+
+    # a quintic per chord with v = a = 0 at both ends moves every joint on the same normalised
+    # profile, i.e. exactly along the straight chord; timing from the limits per chord
+    segs = [quintic_trajectory(q[i:i + 2], model=model) for i in range(len(q) - 1)]
+    times = np.concatenate([[0.0], np.cumsum([s.duration for s in segs])])
+    return segs, times
+
+
+def build_trajectory(problem: Any, joint_path: np.ndarray, payload_kg: float = 165.0,
+                     smoothing: bool = True) -> dict[str, Any]:
+    """Timed, checked joint trajectory of a valid joint path; see the module docstring.
+
+    Returns a JSON-ready dict ``{"t", "q", "qd", "qdd", "tau", "jerk", "mode", "smoothing",
+    "duration_s", "waypoints"}`` (s, rad, rad/s, rad/s^2, N m; FANUC convention).
+    """
+    from ..trajectory import quintic_trajectory, smooth_waypoints
+    from .dynamics import DEFAULT_FRICTION, rnea_fanuc
+
+    model = problem.robot
+    q = np.asarray(joint_path, dtype=float)
+    check = problem.validate_joint_path
+    smooth_info = "off"
+    if smoothing and len(q) > 2:
+        sm = smooth_waypoints(q, model=model, collision_check=lambda Q: bool(check(Q)))
+        smooth_info = str(getattr(sm.status, "value", sm.status))
+        if sm:
+            q = np.asarray(sm.waypoints, dtype=float)
+    mode, samples = None, None
+    for factor in (1, 2, 4):
+        traj = quintic_trajectory(_densify(q, factor) if factor > 1 else q, model=model)
+        s = traj.sample_uniform(DT)
+        if check(s.q):
+            mode, samples = ("spline" if factor == 1 else f"spline-densified-x{factor}"), s
+            break
+    if samples is None:
+        segs, times = _rest_to_rest(q, model)
+        parts = []
+        for k, seg in enumerate(segs):
+            ss = seg.sample_uniform(DT)
+            sl = slice(1, None) if k else slice(None)
+            parts.append((ss.t[sl] + times[k], ss.q[sl], ss.qd[sl], ss.qdd[sl], ss.jerk[sl]))
+        t, qq, qd, qdd, jerk = (np.concatenate([p[i] for p in parts]) for i in range(5))
+        from ..trajectory.quintic import TrajectorySamples
+
+        samples = TrajectorySamples(t, qq, qd, qdd, jerk)
+        mode = "rest-to-rest"
+        if not check(samples.q):  # cannot happen: the chords were checked; never hand it out
+            raise RuntimeError("rest-to-rest trajectory failed the whole-arm check")
+    tau = rnea_fanuc(model.chain, samples.q, samples.qd, samples.qdd, payload=payload_kg or None,
+                     friction=DEFAULT_FRICTION)
+    out = samples.with_tau(tau).to_dict()
+    out.update({"mode": mode, "smoothing": smooth_info, "duration_s": float(samples.t[-1]),
+                "waypoints": q.tolist(), "payload_kg": payload_kg, "dt_s": DT,
+                "units": {"t": "s", "q": "rad", "qd": "rad/s", "qdd": "rad/s^2", "jerk": "rad/s^3",
+                          "tau": "N m"}, "convention": "FANUC (J3 from the horizontal)"})
+    return out
+
+
+def arm_outputs(problem: Any, result: Any, trajectory: bool = True, payload_kg: float = 165.0) -> dict[str, Any]:
+    """The arm keys of ``armplan plan --json``: ``joint_path``, ``clearance_mm``, ``robot``,
+    ``margin_mm``, ``trajectory`` and, where the world has one, ``reference_path`` figures."""
+    w = problem.world
+    out: dict[str, Any] = {"robot": problem.robot.name, "margin_mm": problem.margin * 1e3}
+    if result.success:
+        ex = result.extras
+        out["joint_path"] = np.asarray(ex["joint_path"]).tolist()
+        c = ex.get("clearance_m")
+        out["clearance_mm"] = None if c is None else c * 1e3
+        if trajectory:
+            out["trajectory"] = build_trajectory(problem, np.asarray(ex["joint_path"]), payload_kg=payload_kg)
+    else:
+        out["joint_path"] = None
+        out["clearance_mm"] = None
+    if w.reference_path is not None and hasattr(problem, "evaluate_reference"):
+        ref = problem.evaluate_reference()
+        out["reference_path"] = {k: (v * 1e3 if k.endswith("_m") and v is not None else v)
+                                 for k, v in ref.items()}
+        out["reference_path"] = {(k[:-2] + "_mm" if k.endswith("_m") else k): v
+                                 for k, v in out["reference_path"].items()}
+        out["reference_path"]["source"] = w.reference_source
+    return out
