@@ -68,17 +68,29 @@ def main() -> None:
         paths[:, 0], paths[:, -1] = pr.start, pr.goal
         t_pc = median_time(lambda: pr.path_costs(paths), 15)
         print(f"path_costs 50 x 10, {label:28s}: {1e3 * t_pc:7.2f} ms")
-    try:
-        from armplan import planners
+    from armplan import planners
 
-        planner = planners.get("ccavoa")
-    except Exception as e:  # planners are written by others; report and go on
-        print(f"ccavoa not available ({e.__class__.__name__}: {e})")
-        return
-    t = time.perf_counter()
-    res = planner.solve(ArmProblem("arm-seed"), rng=0)
-    print(f"ccavoa on arm-seed: {time.perf_counter() - t:.2f} s, success {bool(res)}, status {res.status}, "
-          f"length {res.length:.3f} m")
+    for world in ("arm-seed", "arm-workcell"):
+        prob = ArmProblem(world)
+        k = prob.default_waypoints  # passed explicitly: PopulationPlanner does not read it (yet)
+        planners.get("ccavoa", waypoints=k, iterations=2).solve(prob, rng=0)  # warm-up
+        ts, ok, lens = [], 0, []
+        for seed in range(10):
+            t = time.perf_counter()
+            res = planners.get("ccavoa", waypoints=k).solve(prob, rng=seed)
+            ts.append(time.perf_counter() - t)
+            ok += bool(res)
+            if res:
+                lens.append(res.length)
+        print(f"ccavoa whole-arm on {world:13s} (N=50, T=500, K={k}): median {np.median(ts):5.2f} s, "
+              f"success {ok}/10, median flange length {np.median(lens) if lens else float('nan'):.3f} m")
+        t = time.perf_counter()
+        res = planners.get("rrt_connect_joint").solve(prob, rng=0)
+        print(f"rrt_connect_joint on {world:13s}: {time.perf_counter() - t:5.2f} s, success {bool(res)}")
+        if prob.world.reference_path is not None:
+            e = prob.evaluate_reference()
+            print(f"reference path of {world}: length {e['length_m']:.3f} m, bare-capsule clearance "
+                  f"{e['clearance_m']:.4f} m (margin {e['margin_m']} m, not included), valid {e['valid']}: {e['reason']}")
 
 
 if __name__ == "__main__":

@@ -10,7 +10,8 @@ from scipy.stats import mannwhitneyu
 
 from armplan.errors import InputError, UnknownNameError
 from armplan.planners import describe, get
-from armplan.planners.avoa import AVOA, MATLAB_SWITCHES, MEALPY_SWITCHES, MOVES, hunger_g, levy_sigma
+from armplan.planners.avoa import (AVOA, MATLAB_SWITCHES, MEALPY_SWITCHES, MOVES, N_UNIFORM, U_BRANCH, Draws,
+                                   hunger_g, hunger_rates, levy_sigma, move_codes)
 from armplan.planners.base import PopulationState
 
 
@@ -21,12 +22,13 @@ from armplan.planners.base import PopulationState
 class ConstRng:
     """A stand-in Generator whose every draw is a fixed value, so single moves can be hand-checked.
 
-    ``random`` returns ``r``; ``uniform(a, b)`` returns ``a + u (b - a)``; ``normal(loc, s)`` returns
-    ``loc + s`` (so a Levy step is ``sigma_u / 1``); ``standard_cauchy`` returns ``cauchy``.
+    ``random`` returns ``r`` (for the Cauchy uniforms ``xi`` too); ``uniform(a, b)`` returns
+    ``a + u (b - a)``; ``standard_normal`` returns ``normal`` (so a Levy step is ``levy_c * 1 / 1``).
+    Not a ``numpy.random.Generator``: the numba backend draws through the numpy calls with it.
     """
 
-    def __init__(self, r: float = 0.5, u: float = 0.5, cauchy: float = 1.0) -> None:
-        self.r, self.u, self.cauchy = r, u, cauchy
+    def __init__(self, r: float = 0.5, u: float = 0.5, normal: float = 1.0) -> None:
+        self.r, self.u, self.n = r, u, normal
 
     def random(self, size=None):
         return self.r if size is None else np.full(size, self.r)
@@ -35,35 +37,31 @@ class ConstRng:
         v = low + self.u * (high - low)
         return v if size is None else np.full(size, v)
 
-    def normal(self, loc=0.0, scale=1.0, size=None):
-        return loc + scale if size is None else np.full(size, loc + scale)
-
-    def standard_cauchy(self, size=None):
-        return self.cauchy if size is None else np.full(size, self.cauchy)
-
-
-class FixedF(AVOA):
-    """AVOA with the hunger rate pinned, to select a phase by hand."""
-
-    F = 0.0
-
-    def hunger_rate(self, state, z):
-        return np.full(len(z), self.F)
+    def standard_normal(self, size=None):
+        return self.n if size is None else np.full(size, self.n)
 
 
 LB = np.array([0.0, 0.0])
 UB = np.array([10.0, 10.0])
+BACKENDS = ["numpy", "numba"]
 
 
-def one_move(F: float, x, b1, b2=(0.0, 0.0), r: float = 0.5, **params) -> tuple[np.ndarray, PopulationState]:
-    """x' of a single vulture at ``x`` with guide archive ``b1, b2``, pinned ``F`` and draws ``r``."""
-    pl = FixedF(**params)
-    pl.F = F
+def one_move(F: float, x, b1, b2=(0.0, 0.0), r: float = 0.5, backend: str = "numpy",
+             **params) -> tuple[np.ndarray, PopulationState]:
+    """x' of a single vulture at ``x`` with guide archive ``b1, b2``, pinned ``F`` and every uniform
+    draw ``r`` (Levy normals 1), through :meth:`AVOA.move` with hand-made draws."""
+    pl = AVOA(backend=backend, **params)
     X = np.array([x], dtype=float)
     st = PopulationState(X=X, fit=np.zeros(1), lb=LB, ub=UB, rng=ConstRng(r), t=0, T=10)
     st.data.update(best1_x=np.array(b1, float), best1_f=0.0, best2_x=np.array(b2, float), best2_f=1.0,
                    nan_repairs=0, moves=np.zeros(6, dtype=np.int64))
-    return pl.move(st)[0], st
+    run = pl._run(st)
+    U = np.full((1, N_UNIFORM), r)
+    Fa = np.array([F])
+    code = move_codes(Fa, U[:, U_BRANCH], run.p1, run.pa, run.pb)
+    st.data["moves"] += np.bincount(code, minlength=6)
+    G = np.ones((int((code == MOVES.index("X4")).sum()), 2 * X.shape[1]))
+    return pl.move(st, Draws(0.0, r, U, Fa, code, G, None))[0], st
 
 
 def shifted_sphere(shift: float):
@@ -94,70 +92,81 @@ def test_hunger_disturbance_range():
 
 
 def test_hunger_rate_code_and_paper_forms():
-    # h = -2 + 4u, r1 = r, z given; t = 3 of T = 10
-    z = np.array([-1.0, 0.5])
+    # h = -2 + 4u, r1 = u, z = -1 + 2u from the uniform block; u = 0.75 -> h = 1, r1 = 0.75, z = 0.5
     for t_index, tau in (("zero_based", 0.3), ("one_based", 0.4)):
-        st = PopulationState(X=np.zeros((2, 2)), fit=np.zeros(2), lb=LB, ub=UB, rng=ConstRng(r=0.25, u=0.75),
-                             t=3, T=10)
-        h, r1, g = 1.0, 0.25, hunger_g(tau, 2.5)
-        code = AVOA(t_index=t_index).hunger_rate(st, z)
-        np.testing.assert_allclose(code, ((2 * r1 + 1) * (1 - tau) + h * g) * z, rtol=1e-15)
-        paper = AVOA(t_index=t_index, hunger="paper").hunger_rate(st, z)
-        np.testing.assert_allclose(paper, (2 * r1 + 1) * z * (1 - tau) + h * g, rtol=1e-15)
+        h, r1, z, g = 1.0, 0.75, 0.5, hunger_g(tau, 2.5)
+        for hunger, want in (("code", ((2 * r1 + 1) * (1 - tau) + h * g) * z),
+                             ("paper", (2 * r1 + 1) * z * (1 - tau) + h * g)):
+            for backend in BACKENDS:
+                st = PopulationState(X=np.zeros((2, 2)), fit=np.zeros(2), lb=LB, ub=UB, rng=ConstRng(r=0.75),
+                                     t=3, T=10)
+                st.data["moves"] = np.zeros(6, dtype=np.int64)
+                dr = AVOA(t_index=t_index, hunger=hunger, backend=backend).draw(st)
+                assert (dr.h, dr.r1) == (h, r1)
+                np.testing.assert_allclose(dr.F, [want, want], rtol=1e-15)
+    zs = np.array([-1.0, 0.5])
+    np.testing.assert_allclose(hunger_rates(zs, 1.0, 0.25, 0.3, 0.1), ((1.5 * 0.7) + 0.1) * zs, rtol=1e-15)
+    np.testing.assert_allclose(hunger_rates(zs, 1.0, 0.25, 0.3, 0.1, paper=True), 1.5 * zs * 0.7 + 0.1, rtol=1e-15)
 
 
 # ------------------------------------------------------------------------------------------------
 # the six moves on hand cases (r = 0.5 for every uniform draw, so c = 2r = 1; guide = Best1)
 
 
-def test_move_E1():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_move_E1(backend):
     # R - |c R - x| F = (5, 6) - |(4, -3)| 1.5 = (-1, 1.5) -> clamped to (0, 1.5)
-    xn, st = one_move(1.5, (1, 9), (5, 6), p1=1.0)
+    xn, st = one_move(1.5, (1, 9), (5, 6), p1=1.0, backend=backend)
     np.testing.assert_allclose(xn, [0.0, 1.5])
     assert st.data["moves"].tolist() == [1, 0, 0, 0, 0, 0]
 
 
-def test_move_E2_subtracts_scalar_F_and_adds_a_diagonal_vector():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_move_E2_subtracts_scalar_F_and_adds_a_diagonal_vector(backend):
     # R - F + r2 (lb + r3 (ub - lb)) = (5, 6) - 1.5 + 0.5 (0 + 0.5 * 10) = (6, 7)
-    xn, st = one_move(1.5, (1, 9), (5, 6), p1=0.0)
+    xn, st = one_move(1.5, (1, 9), (5, 6), p1=0.0, backend=backend)
     np.testing.assert_allclose(xn, [6.0, 7.0])
     assert st.data["moves"][MOVES.index("E2")] == 1
     # negative F counts as exploration too (|F| >= 1)
-    xn, _ = one_move(-1.0, (1, 9), (5, 6), p1=0.0)
+    xn, _ = one_move(-1.0, (1, 9), (5, 6), p1=0.0, backend=backend)
     np.testing.assert_allclose(xn, [8.5, 9.5])
 
 
-def test_move_X1_siege():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_move_X1_siege(backend):
     # |c R - x| (F + r4) - (R - x) = (4, 3) 1.25 - (4, -3) = (1, 6.75); code map: P3 picks X1
-    xn, st = one_move(0.75, (1, 9), (5, 6), p3=1.0, p2=0.0)
+    xn, st = one_move(0.75, (1, 9), (5, 6), p3=1.0, p2=0.0, backend=backend)
     np.testing.assert_allclose(xn, [1.0, 6.75])
     assert st.data["moves"][MOVES.index("X1")] == 1
 
 
-def test_move_X2_rotational_flight():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_move_X2_rotational_flight(backend):
     x, R = np.array([1.0, 9.0]), np.array([5.0, 6.0])
     s1 = R * (0.5 * x / (2 * np.pi)) * np.cos(x)
     s2 = R * (0.5 * x / (2 * np.pi)) * np.sin(x)
-    xn, st = one_move(0.75, x, R, p3=0.0, p2=1.0)
+    xn, st = one_move(0.75, x, R, p3=0.0, p2=1.0, backend=backend)
     np.testing.assert_allclose(xn, np.clip(R - (s1 + s2), LB, UB))
     assert st.data["moves"][MOVES.index("X2")] == 1
 
 
-def test_move_X3_accumulation_uses_both_bests():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_move_X3_accumulation_uses_both_bests(backend):
     x, b1, b2, F = np.array([1.0, 2.0]), np.array([5.0, 6.0]), np.array([3.0, 7.0]), 0.25
     a1 = b1 - (b1 * x) / (b1 - x * x) * F
     a2 = b2 - (b2 * x) / (b2 - x * x) * F
-    xn, st = one_move(F, x, b1, b2, p2=1.0)  # code map: P2 picks X3 in stage 2
+    xn, st = one_move(F, x, b1, b2, p2=1.0, backend=backend)  # code map: P2 picks X3 in stage 2
     np.testing.assert_allclose(xn, np.clip((a1 + a2) / 2, LB, UB))
     assert st.data["moves"][MOVES.index("X3")] == 1
 
 
-def test_move_X4_levy():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_move_X4_levy(backend):
     # R - |R - x| * Levy * F with Levy = sigma_u * u / |v|^(2/3) = sigma_u (u = sigma, v = 1)
     x, R, F = np.array([1.0, 9.0]), np.array([5.0, 6.0]), 0.25
-    xn, _ = one_move(F, x, R, p2=0.0)
+    xn, _ = one_move(F, x, R, p2=0.0, backend=backend)
     np.testing.assert_allclose(xn, R - np.abs(R - x) * levy_sigma() * F)
-    xn, _ = one_move(F, x, R, p2=0.0, levy_std="sigma2", levy_scale=0.01)
+    xn, _ = one_move(F, x, R, p2=0.0, levy_std="sigma2", levy_scale=0.01, backend=backend)
     np.testing.assert_allclose(xn, R - np.abs(R - x) * 0.01 * levy_sigma() ** 2 * F)
 
 
@@ -171,20 +180,22 @@ def test_prob_map_swaps_the_exploitation_probabilities():
         assert st.data["moves"][MOVES.index(s2_move)] == 1
 
 
-def test_guide_roulette_uses_best2_with_probability_1_minus_l1():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_guide_roulette_uses_best2_with_probability_1_minus_l1(backend):
     # r = 0.9 > l1 = 0.8: Best2 guides, whatever l2 says ([M]: l2 has no effect)
-    xn, _ = one_move(1.5, (1, 9), (5, 6), (2, 3), r=0.9, p1=1.0, l2=0.0)
+    xn, _ = one_move(1.5, (1, 9), (5, 6), (2, 3), r=0.9, p1=1.0, l2=0.0, backend=backend)
     R, x = np.array([2.0, 3.0]), np.array([1.0, 9.0])
     np.testing.assert_allclose(xn, np.clip(R - np.abs(1.8 * R - x) * 1.5, LB, UB))
 
 
-def test_nan_guard_replaces_nan_coordinates_and_counts_them():
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_nan_guard_replaces_nan_coordinates_and_counts_them(backend):
     # X3 with Best1 = Best2 = x = 0: 0/0 -> NaN in both coordinates -> U(lb, ub) = 0.5 * 10
-    xn, st = one_move(0.25, (0, 0), (0, 0), (0, 0), p2=1.0)
+    xn, st = one_move(0.25, (0, 0), (0, 0), (0, 0), p2=1.0, backend=backend)
     np.testing.assert_allclose(xn, [5.0, 5.0])
     assert st.data["nan_repairs"] == 2
     # mealpy's epsilon removes the 0/0
-    xn, st = one_move(0.25, (0, 0), (0, 0), (0, 0), p2=1.0, denominator_eps=1e-9)
+    xn, st = one_move(0.25, (0, 0), (0, 0), (0, 0), p2=1.0, denominator_eps=1e-9, backend=backend)
     np.testing.assert_allclose(xn, [0.0, 0.0])
     assert st.data["nan_repairs"] == 0
 
@@ -375,8 +386,8 @@ def test_same_seed_same_result_and_pinned_regression():
     assert AVOA(population=20, iterations=50).optimize(f, lb, ub, 8).fun != a.fun
 
 
-PINNED_AVOA = 13.562716467231084
-PINNED_AVOA_MEALPY = 5.066274716072961
+PINNED_AVOA = 5.953532044212628  # re-pinned: draws restructured (avoa module docstring, draw order)
+PINNED_AVOA_MEALPY = 4.997800763040512
 
 
 def test_solve_on_a_geometry_free_problem(sphere_problem):

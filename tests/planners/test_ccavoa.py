@@ -92,7 +92,8 @@ def test_cauchy_scale_is_a_fraction_of_the_range_and_clamped():
     lb, ub = np.array([0.0, -1.0]), np.array([10.0, 1.0])
     X = np.array([[5.0, 0.0], [9.99, 0.99]])
     pl = CCAVOA(cauchy_c=0.01)
-    m = pl._mutate(_state(X, lb, ub, ConstRng(cauchy=2.0)), X)
+    xi = 0.5 + np.arctan(2.0) / np.pi  # C = tan((xi - 1/2) pi) = 2
+    m = pl._mutate(_state(X, lb, ub, ConstRng(r=xi)), X)
     np.testing.assert_allclose(m, [[5.2, 0.04], [10.0, 1.0]])  # x + 0.01 * range * 2, then clamped
     big = CCAVOA(cauchy_c=50.0)._mutate(_state(X, lb, ub, np.random.default_rng(0)), np.repeat(X, 500, 0))
     assert np.all((big >= lb) & (big <= ub)) and np.mean((big == lb) | (big == ub)) > 0.9
@@ -200,8 +201,8 @@ def test_same_seed_same_result_and_pinned_regression():
     assert c.fun == pytest.approx(PINNED_CCAVOA_ALWAYS, rel=1e-12)
 
 
-PINNED_CCAVOA = 0.47276368513087375
-PINNED_CCAVOA_ALWAYS = 21.328139972173588
+PINNED_CCAVOA = 14.347940571806514  # re-pinned: draws restructured, Cauchy as tan((xi - 1/2) pi)
+PINNED_CCAVOA_ALWAYS = 33.70526761960864
 
 
 def test_always_mode_cannot_refine_below_its_kick_size():

@@ -1,9 +1,17 @@
 import numpy as np
 import pytest
 
+from armplan.planners import get
 from armplan.result import Status
+from armplan.robot.collision import dense_path_clearance
 from armplan.robot.problem import ArmProblem
 from armplan.world import load_world, world_from_dict
+
+
+def dense_check(pr, q):
+    """Independent plain check (numpy, dense sampling of every joint motion): clearance >= margin - 1 mm."""
+    best = dense_path_clearance(pr.robot, pr.world.obstacles, q, pr.frame)
+    assert best >= pr.margin - 1e-3, f"dense check: clearance {best:.4f} m < margin {pr.margin}"
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +44,12 @@ def test_reference_path_of_workcell(workcell):
     fin = workcell.finalize(ref)
     # reported in the docs: the published path (flange only) brings the arm into the margin / obstacles
     assert isinstance(fin["clearance_m"], float) and len(fin["joint_path"]) == len(ref)
-    assert v.valid == (fin["clearance_m"] >= workcell.margin - 1e-4) or not v.valid
+    assert fin["margin_m"] == workcell.margin
+    assert fin["clearance_beyond_margin_m"] == pytest.approx(fin["clearance_m"] - workcell.margin)
+    e = workcell.evaluate_reference()
+    assert set(e) >= {"length_m", "clearance_m", "valid", "reason"}
+    assert e["length_m"] == pytest.approx(workcell.length(ref)) and e["valid"] == v.valid
+    assert e["valid"] == (e["clearance_m"] >= workcell.margin) or not e["valid"]
 
 
 def test_unreachable_goal_gives_invalid_goal():
@@ -56,6 +69,48 @@ def test_colliding_start_gives_invalid_start():
     pr = ArmProblem(world_from_dict(d))
     status, msg = pr.check_endpoints()
     assert status == Status.INVALID_START and "collides" in msg
+
+
+def test_boxed_in_goal_gives_failure_never_a_path():
+    w = load_world("arm-seed")
+    g = w.goal
+    d = {"format": "armplan-world/1", "name": "boxed", "units": "m", "robot": "fanuc_r2000ic_165f",
+         "bounds": {"lower": [-2.5, -2.5, 0], "upper": [2.5, 2.5, 3]}, "start": w.start.tolist(), "goal": g.tolist(),
+         "obstacles": [{"type": "sphere", "center": (g + [0.15, 0, 0]).tolist(), "radius": 0.1},
+                       {"type": "sphere", "center": (g - [0.15, 0, 0]).tolist(), "radius": 0.1},
+                       {"type": "sphere", "center": (g + [0, 0.15, 0]).tolist(), "radius": 0.1},
+                       {"type": "sphere", "center": (g - [0, 0.15, 0]).tolist(), "radius": 0.1},
+                       {"type": "sphere", "center": (g + [0, 0, 0.15]).tolist(), "radius": 0.1},
+                       {"type": "sphere", "center": (g - [0, 0, 0.15]).tolist(), "radius": 0.1}]}
+    pr = ArmProblem(world_from_dict(d))
+    for name, kw in (("ccavoa", {"population": 10, "iterations": 5, "waypoints": 3}), ("rrt_connect_joint", {})):
+        r = get(name, **kw).solve(pr, rng=0)
+        assert not r and r.status == Status.INVALID_GOAL and "collides" in r.message and r.path is None
+
+
+@pytest.mark.parametrize("world", ["arm-seed", "arm-workcell"])
+def test_ccavoa_plans_whole_arm(world):
+    pr = ArmProblem(world)
+    r = get("ccavoa", population=30, iterations=150, waypoints=pr.default_waypoints).solve(pr, rng=0)
+    assert r, r.message
+    q = np.array(r.extras["joint_path"])
+    assert np.allclose(pr.flange_positions(q), r.path, atol=1e-9)
+    assert r.extras["clearance_m"] >= pr.margin
+    dense_check(pr, q)
+
+
+def test_path_costs_zero_violation_implies_valid(seed):
+    rng = np.random.default_rng(3)
+    base = seed.start + (seed.goal - seed.start) * np.linspace(0, 1, 6)[None, :, None]
+    mids = np.array([[-0.2, 1.3, 1.6], [0.3, 0.9, 2.4]])
+    paths = np.concatenate([base + rng.normal(scale=0.3, size=(40, 6, 3)),
+                            np.stack([seed.start, mids[0], mids[1], seed.goal])[None].repeat(20, 0)[:, [0, 1, 1, 2, 2, 3]]
+                            + np.r_[0, 1, 1, 1, 1, 0][None, :, None] * rng.normal(scale=0.05, size=(20, 6, 3))])
+    paths[:, 0], paths[:, -1] = seed.start, seed.goal
+    c = seed.path_costs(paths)
+    for p, col in zip(paths, c.colliding):
+        if not col:
+            assert seed.validate(p), "path_costs said valid, the exact check disagrees"
 
 
 def test_path_costs_batch_and_consistency(seed):

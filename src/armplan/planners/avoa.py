@@ -18,9 +18,32 @@ parameter                 default ([M])      meaning of the alternatives
 
 :data:`MEALPY_SWITCHES` (or ``AVOA(preset="mealpy")``) sets all seven to mealpy's values.
 
-The whole population moves in one vectorised update per iteration: every per-vulture draw
-(``z``, the guide roulette, the branch draw, the scalar coefficients) is an ``(N,)`` array and
-each of the six moves is applied to its rows through a boolean mask.
+**Structure of one iteration.** Every random number the iteration needs is drawn first (:func:`draw`),
+then the move is a pure function of the population, the draws and the guides (:func:`plan_moves`
+turns the uniforms into hunger rates and move codes, :func:`apply_moves` moves every vulture).
+Both exist twice: the vectorised numpy reference here (boolean masks per move) and numba loops in
+:mod:`armplan.planners._avoa_kernels`; ``backend`` picks one (``'auto'``: numba when it imports).
+Both backends consume the same random stream, so they follow the same trajectory up to the ulp
+differences of ``cos``/``sin``/``pow`` (which chaos amplifies over long runs).
+
+**Draw order** (per iteration; one Generator call each, always in this order):
+
+1. ``rng.random(2 + 5 N)``: ``h = -2 + 4 u[0]`` and ``r1 = u[1]`` (S3, shared by all vultures),
+   then the per-vulture block ``U = u[2:].reshape(N, 5)``, columns
+   ``[z', guide, branch, q1, q2]``: ``z = -1 + 2 z'`` (S4), the guide roulette (Best1 iff
+   ``guide <= l1``), the branch draw against P1 / P2 / P3, and the two coefficient draws
+   ``c = 2 q1`` (E1, X1), ``(r2, r3) = (q1, q2)`` (E2), ``r4 = q2`` (X1), ``(r5, r6) = (q1, q2)``
+   (X2). Each vulture takes one move, so every scalar it uses is a fresh independent draw.
+2. ``rng.standard_normal((K4, 2 D))``: ``K4`` is the number of vultures whose move is X4, which
+   block 1 alone determines; one row per X4 vulture in index order, ``[n_1..n_D, m_1..m_D]``, Levy
+   step ``levy_scale * std * n_j / |m_j|^(1/beta)`` (S8).
+3. CC-AVOA with ``cauchy=True`` only: ``rng.random((N, D))``, the Cauchy uniforms ``xi``
+   (:mod:`armplan.planners.ccavoa`).
+4. Only if the move produced NaN coordinates (S12, rare): ``rng.random(k)`` for the ``k`` NaN
+   coordinates in row-major order, ``x = lb_j + u (ub_j - lb_j)``.
+
+Per-run constants (the ``tau`` and ``g(tau)`` schedules, probabilities, the Levy factor, the switches
+as ints, work arrays) are computed once in :meth:`AVOA.setup` (``state.data["_run"]``).
 
 Coordinate frame: AVOA is neither translation- nor scale-invariant (it multiplies and takes the
 sine of raw coordinates), so results depend on the frame of the search box; see
@@ -29,11 +52,13 @@ sine of raw coordinates), so results depend on the frame of the search box; see
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, ClassVar
+from dataclasses import dataclass
+from typing import Any, Callable, ClassVar, NamedTuple
 
 import numpy as np
 
 from ..errors import InputError, UnknownNameError, did_you_mean
+from . import _avoa_kernels as _K
 from .base import PopulationPlanner, PopulationState, register
 
 #: The switch values under which AVOA reproduces mealpy 3.0.2 ``OriginalAVOA`` statistically
@@ -59,10 +84,18 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "best_update": ("matlab", "current_top2", "top2_elitist"),
 }
 
+#: ``'auto'``: the numba kernels when numba imports, else numpy; ``'numba'`` requires numba
+BACKENDS = ("auto", "numba", "numpy")
+
 LEVY_BETA = 1.5
 
-#: names of the six moves, in the order of ``state.data["moves"]``
+#: names of the six moves, in the order of ``state.data["moves"]`` (and of the move codes 0..5)
 MOVES = ("E1", "E2", "X1", "X2", "X3", "X4")
+E1, E2, X1, X2, X3, X4 = range(6)
+
+#: columns of the per-vulture uniform block ``U`` (draw order item 1)
+U_Z, U_GUIDE, U_BRANCH, U_Q1, U_Q2 = range(5)
+N_UNIFORM = 5
 
 
 def levy_sigma(beta: float = LEVY_BETA) -> float:
@@ -78,8 +111,177 @@ def hunger_g(tau: float | np.ndarray, w: float) -> float | np.ndarray:
     return np.sin(a) ** w + np.cos(a) - 1
 
 
+def hunger_rates(z: np.ndarray, h: float, r1: float, tau: float, g: float, paper: bool = False) -> np.ndarray:
+    """S3-S4: ``F`` for every vulture. Code form ``((2 r1 + 1)(1 - tau) + h g) z``; paper form
+    ``(2 r1 + 1) z (1 - tau) + h g`` (``h ~ U(-2, 2)``, ``r1 ~ U(0, 1)`` shared, ``z ~ U(-1, 1)``)."""
+    if paper:
+        return (2.0 * r1 + 1.0) * z * (1.0 - tau) + h * g
+    return ((2.0 * r1 + 1.0) * (1.0 - tau) + h * g) * z
+
+
+def move_codes(F: np.ndarray, branch: np.ndarray, p1: float, pa: float, pb: float) -> np.ndarray:
+    """Move code (0..5, see :data:`MOVES`) of every vulture from its hunger rate and branch draw.
+
+    ``|F| >= 1``: E1 if ``branch < p1`` else E2; ``0.5 <= |F| < 1``: X1 if ``branch < pa`` else
+    X2; ``|F| < 0.5``: X3 if ``branch < pb`` else X4. ``(pa, pb)`` is ``(p3, p2)`` under
+    ``prob_map='code'`` and ``(p2, p3)`` under ``'paper'``.
+    """
+    a = np.abs(F)
+    code = np.where(a >= 1.0, np.where(branch < p1, E1, E2),
+                    np.where(a >= 0.5, np.where(branch < pa, X1, X2), np.where(branch < pb, X3, X4)))
+    return code.astype(np.int64)
+
+
+def plan_moves(U: np.ndarray, h: float, r1: float, tau: float, g: float, hunger_paper: bool,
+               p1: float, pa: float, pb: float) -> tuple[np.ndarray, np.ndarray]:
+    """Hunger rates ``F`` (:func:`hunger_rates`) and move codes (:func:`move_codes`) from the
+    uniform block ``U`` and the iteration's ``h``, ``r1``."""
+    F = hunger_rates(-1.0 + 2.0 * U[:, U_Z], h, r1, tau, g, hunger_paper)
+    return F, move_codes(F, U[:, U_BRANCH], p1, pa, pb)
+
+
+class Draws(NamedTuple):
+    """The random numbers of one iteration (see the module docstring for the draw order)."""
+
+    h: float
+    r1: float
+    U: np.ndarray  # (N, 5) per-vulture uniforms
+    F: np.ndarray  # (N,) hunger rates (derived from h, r1, U)
+    code: np.ndarray  # (N,) move codes (derived from F and U)
+    G: np.ndarray  # (K4, 2D) Levy normals of the X4 vultures
+    xi: np.ndarray | None  # (N, D) Cauchy uniforms, CC-AVOA only
+
+
+def draw(rng: np.random.Generator, n: int, d: int, tau: float, g: float, hunger_paper: bool,
+         p1: float, pa: float, pb: float, cauchy: bool = False) -> Draws:
+    """Items 1-3 of the draw order with numpy Generator calls (the reference)."""
+    u = rng.random(2 + N_UNIFORM * n)
+    h, r1 = -2.0 + 4.0 * float(u[0]), float(u[1])
+    U = u[2:].reshape(n, N_UNIFORM)
+    F, code = plan_moves(U, h, r1, tau, g, hunger_paper, p1, pa, pb)
+    G = rng.standard_normal((int(np.count_nonzero(code == X4)), 2 * d))
+    xi = rng.random((n, d)) if cauchy else None
+    return Draws(h, r1, U, F, code, G, xi)
+
+
+def levy_steps(G: np.ndarray, levy_c: float) -> np.ndarray:
+    """S8: the ``(K4, D)`` Levy steps ``levy_c * n / |m|^(1/beta)`` from the normals ``G = [n | m]``;
+    ``levy_c = levy_scale * std`` (``std`` = sigma_u or sigma_u**2, ``levy_std``). Both backends."""
+    d = G.shape[1] // 2
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return levy_c * G[:, :d] / np.abs(G[:, d:]) ** (1.0 / LEVY_BETA)
+
+
+def apply_moves(X: np.ndarray, F: np.ndarray, code: np.ndarray, U: np.ndarray, L: np.ndarray,
+                b1: np.ndarray, b2: np.ndarray, lb: np.ndarray, ub: np.ndarray, l1: float,
+                eps: float) -> tuple[np.ndarray, int]:
+    """S4-S9 for the whole population, a pure function (numpy reference, masks per move).
+
+    ``L`` holds the Levy steps (:func:`levy_steps`) of the X4 vultures in index order; ``eps`` is
+    ``denominator_eps``. Returns ``(x', n_nan)``: ``x'`` clamped to ``[lb, ub]`` except for NaN
+    coordinates, which are left in place for the S12 guard (it needs draw item 4) and counted.
+    """
+    n, d = X.shape
+    q1, q2 = U[:, U_Q1, None], U[:, U_Q2, None]
+    R = np.where((U[:, U_GUIDE] <= l1)[:, None], b1, b2)  # [M] roulette: first u <= cumsum([L1, L2])
+    Fc = F[:, None]
+    Xn = np.empty_like(X)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        m = code == E1
+        if m.any():
+            Xn[m] = R[m] - np.abs(2.0 * q1[m] * R[m] - X[m]) * Fc[m]
+        m = code == E2  # the scalar F is subtracted from every coordinate
+        if m.any():
+            Xn[m] = R[m] - Fc[m] + q1[m] * (lb + q2[m] * (ub - lb))
+        m = code == X1  # siege
+        if m.any():
+            Xn[m] = np.abs(2.0 * q1[m] * R[m] - X[m]) * (Fc[m] + q2[m]) - (R[m] - X[m])
+        m = code == X2  # rotational flight; trig of the raw coordinates (radians)
+        if m.any():
+            xm, Rm = X[m], R[m]
+            s1 = Rm * (q1[m] * xm / (2.0 * np.pi)) * np.cos(xm)
+            s2 = Rm * (q2[m] * xm / (2.0 * np.pi)) * np.sin(xm)
+            Xn[m] = Rm - (s1 + s2)
+        m = code == X3  # accumulation: both bests, F multiplies the whole quotient
+        if m.any():
+            xm = X[m]
+            A1 = b1 - (b1 * xm) / (b1 - xm * xm + eps) * Fc[m]
+            A2 = b2 - (b2 * xm) / (b2 - xm * xm + eps) * Fc[m]
+            Xn[m] = (A1 + A2) / 2.0
+        m = code == X4  # aggressive Levy flight, a D-vector per vulture
+        if m.any():
+            Rm = R[m]
+            Xn[m] = Rm - np.abs(Rm - X[m]) * L[: len(Rm)] * Fc[m]
+    n_nan = int(np.count_nonzero(np.isnan(Xn)))
+    np.clip(Xn, lb, ub, out=Xn)  # S9; also maps +-inf to the bounds; NaN stays NaN
+    return Xn, n_nan
+
+
+def archive_update(X: np.ndarray, f: np.ndarray, best1: tuple[np.ndarray, float],
+                   best2: tuple[np.ndarray, float], mode: str) -> tuple[tuple[np.ndarray, float],
+                                                                         tuple[np.ndarray, float]]:
+    """S2 guide archive update, numpy reference; returns the new ``(Best1, Best2)`` as (x, f) pairs.
+
+    ``'matlab'`` is [M]'s sequential rule (index order, strict comparisons, the old Best1 is
+    discarded, not demoted), computed in closed form: Best1 is the first minimiser if it beats
+    the old Best1; Best2 is the first minimiser among the vultures that were strictly worse than
+    the running Best1 when they were visited, if it beats the old Best2. ``'current_top2'``: the
+    two best of ``f`` (mealpy); ``'top2_elitist'``: the best two ever seen (a demoting archive).
+    Ties go to the lower index, as in a sequential scan.
+    """
+    (x1, f1), (x2, f2) = best1, best2
+    if mode == "matlab":
+        run = np.minimum.accumulate(np.concatenate(([f1], f)))[:-1]  # Best1 before visiting i
+        cand = np.where(f > run, f, np.inf)
+        j = int(np.argmin(cand))
+        if cand[j] < f2:
+            x2, f2 = X[j].copy(), float(cand[j])
+        i = int(np.argmin(f))
+        if f[i] < f1:
+            x1, f1 = X[i].copy(), float(f[i])
+        return (x1, f1), (x2, f2)
+    if mode == "current_top2":
+        pool_x, pool_f = X, f
+    else:
+        pool_x = np.vstack([x1[None], x2[None], X])
+        pool_f = np.concatenate(([f1, f2], f))
+    o = np.argsort(pool_f, kind="stable")[:2]  # stable = index order on ties, as a sequential scan
+    return (pool_x[o[0]].copy(), float(pool_f[o[0]])), (pool_x[o[1]].copy(), float(pool_f[o[1]]))
+
+
 def _is_num(v: Any) -> bool:
     return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+@dataclass
+class _Run:
+    """Per-run constants and work arrays (built once in ``setup``; ``state.data["_run"]``)."""
+
+    key: tuple  # (N, D, planner, T, lb, ub) it was built for
+    numba: bool
+    cauchy: bool
+    tau: np.ndarray  # (T,) tau_t
+    g: np.ndarray  # (T,) g(tau_t)
+    hunger_paper: bool
+    p1: float
+    pa: float
+    pb: float
+    l1: float
+    levy_c: float
+    eps: float
+    mode: int  # 0 matlab, 1 current_top2, 2 top2_elitist
+    lb: np.ndarray
+    ub: np.ndarray
+    sigma: np.ndarray | None  # Cauchy scale (CC-AVOA)
+    u: np.ndarray  # (2 + 5N,) work arrays of the numba path
+    U: np.ndarray
+    F: np.ndarray
+    code: np.ndarray
+    G: np.ndarray
+    xi: np.ndarray
+
+
+_MODES = {"matlab": 0, "current_top2": 1, "top2_elitist": 2}
 
 
 @register
@@ -95,6 +297,8 @@ class AVOA(PopulationPlanner):
     p2, p3 : exploitation branch probabilities; which stage each belongs to is ``prob_map``
     hunger, t_index, prob_map, levy_scale, levy_std, best_update, denominator_eps :
         the switches of avoa-spec sec. 4 (see the module docstring); defaults are [M]
+    backend : ``'auto'`` (numba kernels when numba imports, else numpy), ``'numba'`` or
+        ``'numpy'`` (the vectorised reference). Same random stream either way.
     preset : optional ``"matlab"`` or ``"mealpy"``; fills in the seven switches (explicit
         keyword arguments win). Not stored: ``params`` always holds the expanded values.
     population, iterations, waypoints, max_evaluations, time_limit_s, repair :
@@ -117,6 +321,7 @@ class AVOA(PopulationPlanner):
         **PopulationPlanner.defaults,
         "l1": 0.8, "l2": 0.2, "w": 2.5, "p1": 0.6, "p2": 0.4, "p3": 0.6,
         **MATLAB_SWITCHES,
+        "backend": "auto",
     }
 
     def __init__(self, preset: str | None = None, **params: Any) -> None:
@@ -138,10 +343,51 @@ class AVOA(PopulationPlanner):
             raise InputError(f"levy_scale: must be a finite number > 0, got {p['levy_scale']!r}")
         if not (_is_num(p["denominator_eps"]) and p["denominator_eps"] >= 0):
             raise InputError(f"denominator_eps: must be a finite number >= 0, got {p['denominator_eps']!r}")
-        for k, valid in _CHOICES.items():
+        for k, valid in {**_CHOICES, "backend": BACKENDS}.items():
             if p[k] not in valid:
                 raise UnknownNameError(f"{k}: unknown value {p[k]!r}{did_you_mean(str(p[k]), valid)}; "
                                        f"valid: {', '.join(valid)}")
+
+    def uses_numba(self) -> bool:
+        """Whether this planner runs the numba kernels (``backend`` and numba's availability)."""
+        b = self.params["backend"]
+        if b == "numba" and not _K.AVAILABLE:
+            raise InputError("backend: 'numba' was asked for but numba does not import; use 'auto' or 'numpy'")
+        return b != "numpy" and _K.AVAILABLE
+
+    # -- per-run constants -----------------------------------------------------------------------
+    def _draws_cauchy(self) -> bool:
+        """Whether an iteration draws the Cauchy uniforms (draw item 3); CC-AVOA overrides."""
+        return False
+
+    def _cauchy_sigma(self, lb: np.ndarray, ub: np.ndarray) -> np.ndarray | None:
+        return None
+
+    def _make_run(self, state: PopulationState) -> _Run:
+        p = self.params
+        n, d = state.X.shape
+        T = int(state.T)
+        tau = (np.arange(T) + (1 if p["t_index"] == "one_based" else 0)) / T
+        pa, pb = (p["p3"], p["p2"]) if p["prob_map"] == "code" else (p["p2"], p["p3"])
+        sig = levy_sigma(LEVY_BETA)
+        lb = np.ascontiguousarray(state.lb, dtype=float)
+        ub = np.ascontiguousarray(state.ub, dtype=float)
+        u = np.empty(2 + N_UNIFORM * n)
+        return _Run(key=(n, d, self, T, state.lb, state.ub), numba=self.uses_numba(),
+                    cauchy=self._draws_cauchy(), tau=tau, g=np.asarray(hunger_g(tau, float(p["w"])), dtype=float),
+                    hunger_paper=p["hunger"] == "paper", p1=float(p["p1"]), pa=float(pa), pb=float(pb),
+                    l1=float(p["l1"]), levy_c=float(p["levy_scale"]) * (sig if p["levy_std"] == "sigma" else sig ** 2),
+                    eps=float(p["denominator_eps"]), mode=_MODES[p["best_update"]], lb=lb, ub=ub,
+                    sigma=self._cauchy_sigma(lb, ub), u=u, U=u[2:].reshape(n, N_UNIFORM), F=np.empty(n),
+                    code=np.empty(n, dtype=np.int64), G=np.empty((n, 2 * d)), xi=np.empty((n, d)))
+
+    def _run(self, state: PopulationState) -> _Run:
+        """The run constants of ``state`` (rebuilt if the state's shape, T or box changed)."""
+        r = state.data.get("_run")
+        if r is None or r.key[4] is not state.lb or r.key[5] is not state.ub or r.key[3] != state.T \
+                or r.key[:2] != state.X.shape[:2] or r.key[2] is not self:
+            r = state.data["_run"] = self._make_run(state)
+        return r
 
     # -- population -----------------------------------------------------------------------------
     def initialize(self, rng: np.random.Generator, lb: np.ndarray, ub: np.ndarray, n: int) -> np.ndarray:
@@ -153,129 +399,90 @@ class AVOA(PopulationPlanner):
         d = state.X.shape[1]
         state.data.update(best1_x=np.zeros(d), best1_f=np.inf, best2_x=np.zeros(d), best2_f=np.inf,
                           nan_repairs=0, moves=np.zeros(len(MOVES), dtype=np.int64))
+        state.data["_run"] = self._make_run(state)
         self._update_bests(state)
 
     def step(self, state: PopulationState, evaluate: Callable[[np.ndarray], np.ndarray]) -> None:
-        """One iteration: move all N vultures (S3-S9, S12), evaluate, replace (S10), update bests (S2)."""
-        Xn = self.move(state)
-        state.X, state.fit = self._evaluate_offspring(state, Xn, evaluate)
+        """One iteration: draw, move all N vultures (S3-S9, S12), evaluate, replace (S10), bests (S2)."""
+        dr = self.draw(state)
+        Xn = self.move(state, dr)
+        state.X, state.fit = self._evaluate_offspring(state, Xn, evaluate, dr.xi)
         self._update_bests(state)
 
     def _evaluate_offspring(self, state: PopulationState, Xn: np.ndarray,
-                            evaluate: Callable[[np.ndarray], np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+                            evaluate: Callable[[np.ndarray], np.ndarray],
+                            xi: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The new population and its fitness; AVOA replaces unconditionally (S10)."""
         return Xn, evaluate(Xn)
 
     # -- S2: the guide archive ---------------------------------------------------------------
     def _update_bests(self, state: PopulationState) -> None:
-        """Update Best1/Best2 from the evaluated population ``state.X, state.fit``.
-
-        ``'matlab'`` is [M]'s sequential rule (index order, strict comparisons, the old Best1 is
-        discarded, not demoted), computed in closed form: Best1 is the first minimiser if it beats
-        the old Best1; Best2 is the first minimiser among the vultures that were strictly worse than
-        the running Best1 when they were visited, if it beats the old Best2.
-        """
-        d, X, f = state.data, state.X, state.fit
-        mode = self.params["best_update"]
-        if mode == "matlab":
-            run = np.minimum.accumulate(np.concatenate(([d["best1_f"]], f)))[:-1]  # Best1 before visiting i
-            cand = np.where(f > run, f, np.inf)
-            j = int(np.argmin(cand))
-            if cand[j] < d["best2_f"]:
-                d["best2_x"], d["best2_f"] = X[j].copy(), float(cand[j])
-            i = int(np.argmin(f))
-            if f[i] < d["best1_f"]:
-                d["best1_x"], d["best1_f"] = X[i].copy(), float(f[i])
+        """Update Best1/Best2 from the evaluated population ``state.X, state.fit`` (see
+        :func:`archive_update`; the numba backend runs the sequential scan)."""
+        d, X = state.data, state.X
+        r = self._run(state)
+        if not r.numba:
+            (d["best1_x"], d["best1_f"]), (d["best2_x"], d["best2_f"]) = archive_update(
+                X, state.fit, (d["best1_x"], d["best1_f"]), (d["best2_x"], d["best2_f"]), self.params["best_update"])
             return
-        if mode == "current_top2":  # mealpy: the two best of the current population, no memory
-            pool_x, pool_f = X, f
-        else:  # top2_elitist: the best two ever seen (a demoting archive)
-            pool_x = np.vstack([d["best1_x"][None], d["best2_x"][None], X])
-            pool_f = np.concatenate(([d["best1_f"], d["best2_f"]], f))
-        o = np.argsort(pool_f, kind="stable")[:2]  # stable = index order on ties, as a sequential scan
-        d["best1_x"], d["best1_f"] = pool_x[o[0]].copy(), float(pool_f[o[0]])
-        d["best2_x"], d["best2_f"] = pool_x[o[1]].copy(), float(pool_f[o[1]])
+        f = np.ascontiguousarray(state.fit, dtype=float)
+        if r.mode == 0:
+            i1, i2 = _K.archive_matlab(f, float(d["best1_f"]), float(d["best2_f"]))
+            if i2 >= 0:
+                d["best2_x"], d["best2_f"] = X[i2].copy(), float(f[i2])
+            if i1 >= 0:
+                d["best1_x"], d["best1_f"] = X[i1].copy(), float(f[i1])
+            return
+        i1, i2 = _K.archive_top2(f, float(d["best1_f"]), float(d["best2_f"]), r.mode == 2)
+        old = {-1: (d["best1_x"], d["best1_f"]), -2: (d["best2_x"], d["best2_f"])}
+        (d["best1_x"], d["best1_f"]), (d["best2_x"], d["best2_f"]) = (
+            old[i] if i < 0 else (X[i].copy(), float(f[i])) for i in (i1, i2))
 
-    # -- S3-S9: the vectorised move ----------------------------------------------------------
-    def hunger_rate(self, state: PopulationState, z: np.ndarray) -> np.ndarray:
-        """S3-S4: ``F`` for every vulture; ``h`` and ``r1`` are drawn once per iteration."""
-        p, rng = self.params, state.rng
-        t = state.t + (1 if p["t_index"] == "one_based" else 0)
-        tau = t / state.T
-        h = rng.uniform(-2.0, 2.0)
-        r1 = rng.random()
-        g = float(hunger_g(tau, p["w"]))
-        if p["hunger"] == "code":
-            return ((2 * r1 + 1) * (1 - tau) + h * g) * z
-        return (2 * r1 + 1) * z * (1 - tau) + h * g
+    # -- S3-S9: draws, then the pure move ------------------------------------------------------
+    def draw(self, state: PopulationState) -> Draws:
+        """Draw items 1-3 of the module docstring for iteration ``state.t``.
 
-    def levy(self, rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
-        """S8: Mantegna Levy steps ``levy_scale * u / |v|^(1/beta)``."""
-        sig = levy_sigma(LEVY_BETA)
-        std = sig if self.params["levy_std"] == "sigma" else sig ** 2
-        u = rng.normal(0.0, std, shape)
-        v = rng.normal(0.0, 1.0, shape)
-        return self.params["levy_scale"] * u / np.abs(v) ** (1 / LEVY_BETA)
+        The numba backend draws the same numbers with one compiled call (needs a real
+        ``numpy.random.Generator``; any other rng object goes through the numpy calls).
+        """
+        r, rng = self._run(state), state.rng
+        n, d = state.X.shape
+        t = int(state.t)
+        if 0 <= t < len(r.tau):
+            tau, g = float(r.tau[t]), float(r.g[t])
+        else:
+            tau = (t + (1 if self.params["t_index"] == "one_based" else 0)) / state.T
+            g = float(hunger_g(tau, float(self.params["w"])))
+        if r.numba and type(rng) is np.random.Generator:
+            k4 = _K.draw_iteration(rng, r.u, tau, g, r.hunger_paper, r.p1, r.pa, r.pb, r.cauchy, r.F, r.code,
+                                   state.data["moves"], r.G, r.xi)
+            return Draws(-2.0 + 4.0 * float(r.u[0]), float(r.u[1]), r.U, r.F, r.code, r.G[:k4],
+                         r.xi if r.cauchy else None)
+        dr = draw(rng, n, d, tau, g, r.hunger_paper, r.p1, r.pa, r.pb, r.cauchy)
+        state.data["moves"] += np.bincount(dr.code, minlength=len(MOVES))
+        return dr
 
-    def move(self, state: PopulationState) -> np.ndarray:
-        """S3-S9 and the S12 NaN guard for the whole population; returns the clamped ``x'``."""
-        p, rng = self.params, state.rng
-        X, lb, ub = state.X, state.lb, state.ub
-        n, _ = X.shape
+    def move(self, state: PopulationState, draws: Draws | None = None) -> np.ndarray:
+        """S3-S9 and the S12 NaN guard for the whole population; returns the clamped ``x'``.
+
+        ``draws`` defaults to :meth:`draw` (which also counts the moves in ``state.data``).
+        """
+        r = self._run(state)
+        dr = self.draw(state) if draws is None else draws
         d = state.data
-        b1, b2 = d["best1_x"], d["best2_x"]
-
-        # per-vulture draws (arrays, one entry per vulture; entries of unused branches are discarded)
-        z = rng.uniform(-1.0, 1.0, n)
-        F = self.hunger_rate(state, z)
-        use_b1 = rng.random(n) <= p["l1"]  # [M] roulette: first index with u <= cumsum([L1, L2])
-        branch = rng.random(n)
-        q1 = rng.random(n)  # c = 2 q1 (E1, X1); r2 (E2); r5 (X2)
-        q2 = rng.random(n)  # r3 (E2); r4 (X1); r6 (X2) -- independent of q1: "a fresh draw at each use"
-        R = np.where(use_b1[:, None], b1, b2)
-
-        a = np.abs(F)
-        explore = a >= 1
-        stage1 = (a >= 0.5) & ~explore
-        stage2 = a < 0.5
-        pa, pb = (p["p3"], p["p2"]) if p["prob_map"] == "code" else (p["p2"], p["p3"])
-        masks = (explore & (branch < p["p1"]), explore & (branch >= p["p1"]),
-                 stage1 & (branch < pa), stage1 & (branch >= pa),
-                 stage2 & (branch < pb), stage2 & (branch >= pb))
-        d["moves"] += [int(m.sum()) for m in masks]
-        Fc = F[:, None]
-        Xn = np.empty_like(X)
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            m = masks[0]  # E1
-            if m.any():
-                Xn[m] = R[m] - np.abs(2 * q1[m, None] * R[m] - X[m]) * Fc[m]
-            m = masks[1]  # E2: the scalar F is subtracted from every coordinate
-            if m.any():
-                Xn[m] = R[m] - Fc[m] + q1[m, None] * (lb + q2[m, None] * (ub - lb))
-            m = masks[2]  # X1 siege
-            if m.any():
-                Xn[m] = np.abs(2 * q1[m, None] * R[m] - X[m]) * (Fc[m] + q2[m, None]) - (R[m] - X[m])
-            m = masks[3]  # X2 rotational flight; trig of the raw coordinates (radians)
-            if m.any():
-                xm, Rm = X[m], R[m]
-                s1 = Rm * (q1[m, None] * xm / (2 * np.pi)) * np.cos(xm)
-                s2 = Rm * (q2[m, None] * xm / (2 * np.pi)) * np.sin(xm)
-                Xn[m] = Rm - (s1 + s2)
-            m = masks[4]  # X3 accumulation: both bests, F multiplies the whole quotient
-            if m.any():
-                xm, eps = X[m], p["denominator_eps"]
-                A1 = b1 - (b1 * xm) / (b1 - xm * xm + eps) * Fc[m]
-                A2 = b2 - (b2 * xm) / (b2 - xm * xm + eps) * Fc[m]
-                Xn[m] = (A1 + A2) / 2
-            m = masks[5]  # X4 aggressive Levy flight, a D-vector per vulture
-            if m.any():
-                Rm = R[m]
-                Xn[m] = Rm - np.abs(Rm - X[m]) * self.levy(rng, Rm.shape) * Fc[m]
-
-        # S12: 0/0 in X3 (or inf - inf) gives NaN, which a clamp would not remove
-        bad = np.isnan(Xn)
-        if bad.any():
+        X = state.X
+        L = levy_steps(dr.G, r.levy_c)
+        if r.numba:
+            Xn = np.empty(X.shape)
+            n_nan = _K.apply_moves(np.ascontiguousarray(X, dtype=float), dr.F, dr.code, dr.U, L,
+                                   np.ascontiguousarray(d["best1_x"], dtype=float),
+                                   np.ascontiguousarray(d["best2_x"], dtype=float), r.lb, r.ub, r.l1, r.eps, Xn)
+        else:
+            Xn, n_nan = apply_moves(X, dr.F, dr.code, dr.U, L, d["best1_x"], d["best2_x"], r.lb, r.ub, r.l1, r.eps)
+        if n_nan:  # S12 (draw item 4): 0/0 in X3 (or inf - inf) gives NaN, which a clamp would not remove
+            bad = np.isnan(Xn)
             cols = np.nonzero(bad)[1]
-            Xn[bad] = lb[cols] + rng.random(len(cols)) * (ub[cols] - lb[cols])
-            d["nan_repairs"] += int(bad.sum())
-        return np.clip(Xn, lb, ub)  # S9; also maps +-inf to the bounds
+            lo, hi = r.lb[cols], r.ub[cols]
+            Xn[bad] = np.clip(lo + state.rng.random(len(cols)) * (hi - lo), lo, hi)
+            d["nan_repairs"] += int(n_nan)
+        return Xn

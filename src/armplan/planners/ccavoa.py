@@ -11,8 +11,12 @@ Resolved ambiguities (avoa-spec 5.1-5.2):
   per dimension over the N individuals, ``x0_j ~ U(0, 1)`` from the run's rng, redrawn near the
   degenerate points {0, 1/4, 1/2, 3/4, 1} (and the fixed point ``1 - 1/eta``); an iterate that
   reaches exactly 0 or 1 is redrawn. Mapped linearly to the box.
-* Cauchy mutation ``m = clamp(x' + sigma * C)``, ``C`` = D independent standard Cauchy draws,
-  ``sigma = cauchy_c * (ub - lb)``, applied to every vulture after its AVOA move, every iteration.
+* Cauchy mutation ``m = clamp(x' + sigma * C)``, ``C = tan((xi - 1/2) pi)`` with ``xi ~ U(0, 1)``
+  (the paper's Eq. 24; D independent standard Cauchy draws), ``sigma = cauchy_c * (ub - lb)``,
+  applied to every vulture after its AVOA move, every iteration. The ``(N, D)`` uniforms ``xi``
+  are item 3 of the draw order of :mod:`armplan.planners.avoa` (drawn with the AVOA draws, before
+  the move; the mutant starts from the evaluated, possibly repaired ``x'``). ``xi = 0`` would give
+  ``C ~ -1.6e16``, which the clamp maps to the bound.
   ``cauchy_mode='greedy'`` (default) evaluates ``x'`` and ``m`` and keeps ``m`` only if strictly
   better (2N evaluations per iteration); ``'always'`` is the literal reading (``x' <- m``, N).
 """
@@ -23,6 +27,7 @@ from typing import Any, Callable, ClassVar
 import numpy as np
 
 from ..errors import InputError, UnknownNameError, did_you_mean
+from . import _avoa_kernels as _K
 from .avoa import AVOA, _is_num
 from .base import PopulationState, register
 
@@ -59,6 +64,23 @@ def logistic_population(rng: np.random.Generator, n: int, d: int, eta: float = 4
             s[stuck] = fresh(int(stuck.sum()))
         S[i] = s
     return S
+
+
+def cauchy_variates(xi: np.ndarray) -> np.ndarray:
+    """Standard Cauchy variates ``tan((xi - 1/2) pi)`` from uniforms (the paper's Eq. 24; both backends)."""
+    return np.tan(np.pi * (xi - 0.5))
+
+
+def cauchy_mutant(X: np.ndarray, C: np.ndarray, sigma: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> np.ndarray:
+    """``clamp(X + sigma * C)``, a pure function (numpy reference)."""
+    return np.clip(X + sigma * C, lb, ub)
+
+
+def greedy_select(Xn: np.ndarray, f: np.ndarray, Xm: np.ndarray, fm: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """Keep the mutant row where strictly better (numpy reference); returns ``(X, f, kept)``."""
+    keep = fm < f
+    Xn[keep] = Xm[keep]
+    return Xn, np.where(keep, fm, f), int(keep.sum())
 
 
 @register
@@ -123,22 +145,40 @@ class CCAVOA(AVOA):
         super().setup(state)
         state.data["cauchy_kept"] = 0
 
-    def _mutate(self, state: PopulationState, X: np.ndarray) -> np.ndarray:
-        sigma = self.params["cauchy_c"] * (state.ub - state.lb)
-        return np.clip(X + sigma * state.rng.standard_cauchy(X.shape), state.lb, state.ub)
+    def _draws_cauchy(self) -> bool:
+        return bool(self.params["cauchy"])
+
+    def _cauchy_sigma(self, lb: np.ndarray, ub: np.ndarray) -> np.ndarray:
+        return self.params["cauchy_c"] * (ub - lb)
+
+    def _mutate(self, state: PopulationState, X: np.ndarray, xi: np.ndarray | None = None) -> np.ndarray:
+        """The clamped Cauchy mutant of ``X`` from the uniforms ``xi`` (drawn here if not given)."""
+        r = self._run(state)
+        if xi is None:
+            xi = state.rng.random(X.shape)
+        C = cauchy_variates(xi)
+        if not r.numba:
+            return cauchy_mutant(X, C, r.sigma, r.lb, r.ub)
+        out = np.empty(X.shape)
+        _K.cauchy_mutant(np.ascontiguousarray(X, dtype=float), C, r.sigma, r.lb, r.ub, out)
+        return out
 
     def _evaluate_offspring(self, state: PopulationState, Xn: np.ndarray,
-                            evaluate: Callable[[np.ndarray], np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+                            evaluate: Callable[[np.ndarray], np.ndarray],
+                            xi: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         if not self.params["cauchy"]:
-            return super()._evaluate_offspring(state, Xn, evaluate)
+            return super()._evaluate_offspring(state, Xn, evaluate, xi)
         if self.params["cauchy_mode"] == "always":
-            Xm = self._mutate(state, Xn)
+            Xm = self._mutate(state, Xn, xi)
             state.data["cauchy_kept"] += len(Xm)
             return Xm, evaluate(Xm)
         f = evaluate(Xn)  # evaluate() may repair Xn in place; the mutant starts from the repaired x'
-        Xm = self._mutate(state, Xn)
+        Xm = self._mutate(state, Xn, xi)
         fm = evaluate(Xm)
-        keep = fm < f
-        state.data["cauchy_kept"] += int(keep.sum())
-        Xn[keep] = Xm[keep]
-        return Xn, np.where(keep, fm, f)
+        if self._run(state).numba and Xn.flags.c_contiguous and Xn.dtype == np.float64:
+            f = np.array(f, dtype=float)  # own, writable copy: selected in place
+            kept = _K.greedy_select(Xn, f, Xm, np.ascontiguousarray(fm, dtype=float))
+        else:
+            Xn, f, kept = greedy_select(Xn, f, Xm, fm)
+        state.data["cauchy_kept"] += int(kept)
+        return Xn, f

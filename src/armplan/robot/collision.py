@@ -662,3 +662,33 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
         unres_out[p] = unres
         nbad_out[p] = nbad
         nsamp_out[p] = ns
+
+
+def dense_path_clearance(model: RobotModel, obstacles: Obstacles, q: np.ndarray, frame: str | None = None,
+                         step: float = 0.004, box_points: int = 200) -> float:
+    """Plain reference check for tests: smallest bare-capsule clearance (m) along a joint path ``(n, 6)``.
+
+    Every joint line sampled so that no joint moves more than ``step`` rad between samples; FK, then
+    numpy distances (spheres exact; boxes by ``box_points`` points along each capsule axis, which
+    over-estimates by at most half their spacing). Independent of the numba kernels; slow.
+    """
+    q = np.asarray(q, dtype=float)
+    qs = []
+    for a, b in zip(q[:-1], q[1:]):
+        n = max(2, int(np.ceil(np.abs(b - a).max() / step)) + 1)
+        qs.append(a + np.linspace(0, 1, n)[:, None] * (b - a))
+    qs = np.concatenate(qs) if qs else q
+    p0, p1 = capsule_segments(model, qs, frame)
+    rad = model.capsules.radius
+    best = np.inf
+    d = p1 - p0
+    dd = np.maximum(np.einsum("ncj,ncj->nc", d, d), 1e-300)
+    for c, r in zip(obstacles.sphere_centers, obstacles.sphere_radii):
+        t = np.clip(np.einsum("ncj,ncj->nc", c - p0, d) / dd, 0, 1)
+        best = min(best, float((np.linalg.norm(p0 + t[..., None] * d - c, axis=2) - r - rad).min()))
+    for c, h in zip(obstacles.box_centers, obstacles.box_half):
+        for t in np.linspace(0, 1, box_points):
+            qd = np.abs(p0 + t * d - c) - h
+            sd = np.linalg.norm(np.maximum(qd, 0), axis=2) + np.minimum(qd.max(axis=2), 0)
+            best = min(best, float((sd - rad).min()))
+    return best

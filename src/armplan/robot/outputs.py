@@ -54,7 +54,7 @@ def build_trajectory(problem: Any, joint_path: np.ndarray, payload_kg: float = 1
         sm = smooth_waypoints(q, model=model, collision_check=lambda Q: bool(check(Q)))
         smooth_info = str(getattr(sm.status, "value", sm.status))
         if sm:
-            q = np.asarray(sm.waypoints, dtype=float)
+            q = np.asarray(sm.path, dtype=float)
     mode, samples = None, None
     for factor in (1, 2, 4):
         traj = quintic_trajectory(_densify(q, factor) if factor > 1 else q, model=model)

@@ -661,6 +661,10 @@ class ArmProblem(Problem):
                 "clearance_beyond_margin_m": cmin - self.margin, "robot": self.robot.name,
                 "joint_convention": "FANUC, rad", "flange_deviation_m": dev, "orientation": self.orientation}
 
+    def flange_positions(self, q: np.ndarray) -> np.ndarray:
+        """Flange positions ``(n, 3)`` in the planning frame of configurations ``(n, 6)`` (FANUC)."""
+        return fk(self.robot, np.atleast_2d(np.asarray(q, dtype=float)), self.frame)[:, 6, :3, 3]
+
     def robot_clearance(self, q: np.ndarray) -> np.ndarray:
         """Smallest bare-capsule clearance (m, no margin) of configurations ``(n, 6)`` (FANUC)."""
         return self._clearance_urdf(self.robot.to_urdf(np.atleast_2d(np.asarray(q, dtype=float))))

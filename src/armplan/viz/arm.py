@@ -62,11 +62,22 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
         fl = fk(model, dense, frame)[:, 6, :3, 3] / world.scale
         ax.plot(*fl.T, color="k", lw=0.8, ls="--", label="flange along the joint motion")
         cm = plt.get_cmap("viridis")
+        pts = [world.lower / world.scale, world.upper / world.scale]
         for k, q in enumerate(jp[::every]):
             col = cm(k / max(1, len(jp[::every]) - 1))
+            sk = arm_skeleton(model, q, frame)[0] / world.scale
+            ax.plot(*sk.T, color=col, lw=1.0, marker=".", ms=3)  # joint origins, base to flange
             for a, b, r in _capsule_segments(model, q, frame):
                 seg = np.stack([a, b]) / world.scale
+                pts.extend(seg)
                 ax.plot(*seg.T, color=col, lw=max(1.0, r * 25), alpha=0.55, solid_capstyle="round")
+        # the arm's base sits below the planning region of fanuc_world worlds: show all of it
+        pts = np.array(pts)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_zlim(lo[2], hi[2])
+        ax.set_box_aspect(hi - lo)
     u = world.units
     ax.set_xlabel(f"x ({u})")
     ax.set_ylabel(f"y ({u})")
@@ -81,9 +92,8 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
         title += f": {result.planner} found no path ({result.status.value})"
     ax.set_title(title, fontsize=9)
     ax.legend(loc="upper left", fontsize=7)
-    # equal aspect so the arm is not distorted
-    lo, hi = world.lower / world.scale, world.upper / world.scale
-    ax.set_box_aspect(hi - lo)
+    if jp is None:  # equal aspect so the scene is not distorted
+        ax.set_box_aspect(world.upper - world.lower)
     fig.tight_layout()
     out = Path(file)
     fig.savefig(out, dpi=120)

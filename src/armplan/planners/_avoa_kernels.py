@@ -1,0 +1,224 @@
+"""Compiled (numba) kernels of the AVOA / CC-AVOA update, the fast path of ``backend='auto'``.
+
+The numpy functions in :mod:`armplan.planners.avoa` and :mod:`armplan.planners.ccavoa` are the
+reference; these loops compute the same formulas in the same operation order (basic arithmetic is
+bit-identical; ``cos`` and ``sin`` may differ from numpy's by an ulp), and
+``tests/planners/test_avoa_fast.py`` compares the two. The Levy steps (``pow``) and the Cauchy
+variates (``tan``) are computed by the shared numpy functions in both backends: numpy's SIMD
+``power``/``tan`` are 3-4x faster than the scalar libm calls a numba loop makes here.
+
+``draw_iteration`` takes the run's ``numpy.random.Generator`` and produces exactly the numbers the
+numpy reference draws with ``rng.random`` / ``rng.standard_normal`` (numba implements the same
+algorithms on the same bit-generator state), in the order documented in :mod:`armplan.planners.avoa`.
+
+Every name below is ``None`` when numba does not import (``AVAILABLE`` is then false).
+Floating-point division follows IEEE (``error_model='numpy'``): ``x / 0`` gives ``+-inf`` or NaN
+as in numpy, never ``ZeroDivisionError``.
+"""
+from __future__ import annotations
+
+import math
+
+try:
+    import numba as nb
+except Exception:  # pragma: no cover - numba is a dependency; the numpy code is the fallback
+    nb = None
+
+AVAILABLE = nb is not None
+
+#: move codes, in the order of ``armplan.planners.avoa.MOVES``
+E1, E2, X1, X2, X3, X4 = range(6)
+_TWO_PI = 2.0 * math.pi
+
+plan_moves = draw_iteration = apply_moves = cauchy_mutant = greedy_select = None
+archive_matlab = archive_top2 = None
+
+if nb is not None:
+    def _jit(f=None, **kw):
+        opts = dict(cache=True, error_model="numpy", **kw)
+        return nb.njit(**opts)(f) if f is not None else nb.njit(**opts)
+
+    @_jit
+    def plan_moves(U, h, r1, tau, g, hunger_paper, p1, pa, pb, F, code, moves):  # pragma: no cover
+        """Hunger rate ``F`` (S3-S4) and move code of every vulture from the uniform block ``U``.
+
+        Writes ``F`` and ``code``, adds the move counts to ``moves``; returns the number of X4
+        vultures (the rows of Levy normals the iteration needs).
+        """
+        n = U.shape[0]
+        s = (2.0 * r1 + 1.0) * (1.0 - tau) + h * g  # code form: F = s z
+        a0 = 2.0 * r1 + 1.0
+        hg = h * g
+        k4 = 0
+        for i in range(n):
+            z = -1.0 + 2.0 * U[i, 0]
+            if hunger_paper:
+                f = a0 * z * (1.0 - tau) + hg
+            else:
+                f = s * z
+            F[i] = f
+            a = abs(f)
+            b = U[i, 2]
+            if a >= 1.0:
+                c = E1 if b < p1 else E2
+            elif a >= 0.5:
+                c = X1 if b < pa else X2
+            else:
+                c = X3 if b < pb else X4
+            code[i] = c
+            moves[c] += 1
+            if c == X4:
+                k4 += 1
+        return k4
+
+    @_jit
+    def draw_iteration(rng, u, tau, g, hunger_paper, p1, pa, pb, cauchy, F, code, moves, G, XI):  # pragma: no cover
+        """All random numbers of one iteration, in the documented order; returns ``k4``.
+
+        ``u`` (length ``2 + 5 N``) receives the uniform block, ``G[:k4]`` the Levy normals and,
+        if ``cauchy``, ``XI`` (N, D) the Cauchy uniforms. ``F``, ``code``, ``moves`` as in
+        :func:`plan_moves`.
+        """
+        for k in range(u.shape[0]):
+            u[k] = rng.random()
+        n = F.shape[0]
+        U = u[2:].reshape((n, 5))
+        k4 = plan_moves(U, -2.0 + 4.0 * u[0], u[1], tau, g, hunger_paper, p1, pa, pb, F, code, moves)
+        for r in range(k4):
+            for j in range(G.shape[1]):
+                G[r, j] = rng.standard_normal()
+        if cauchy:
+            for i in range(XI.shape[0]):
+                for j in range(XI.shape[1]):
+                    XI[i, j] = rng.random()
+        return k4
+
+    @_jit(inline="always")
+    def _clamp(v, lo, hi):  # pragma: no cover - np.clip for one value; NaN passes through
+        w = lo if v < lo else v
+        return hi if w > hi else w
+
+    @_jit
+    def apply_moves(X, F, code, U, L, b1, b2, lb, ub, l1, eps, out):  # pragma: no cover
+        """S4-S9 for every vulture into ``out`` (clamped; NaN left in place); returns the NaN count.
+
+        ``L`` holds the Levy steps of the X4 vultures in index order. One loop over the
+        coordinates per move, without branches inside, so that LLVM can vectorise it.
+        """
+        n, d = X.shape
+        n_nan = 0
+        k = 0  # next row of L
+        for i in range(n):
+            R = b1 if U[i, 1] <= l1 else b2
+            f = F[i]
+            q1 = U[i, 3]
+            q2 = U[i, 4]
+            c = code[i]
+            nn = 0
+            if c == E1:
+                for j in range(d):
+                    v = R[j] - abs(2.0 * q1 * R[j] - X[i, j]) * f
+                    nn += v != v
+                    out[i, j] = _clamp(v, lb[j], ub[j])
+            elif c == E2:  # the scalar F is subtracted from every coordinate
+                for j in range(d):
+                    v = R[j] - f + q1 * (lb[j] + q2 * (ub[j] - lb[j]))
+                    nn += v != v
+                    out[i, j] = _clamp(v, lb[j], ub[j])
+            elif c == X1:
+                for j in range(d):
+                    x = X[i, j]
+                    v = abs(2.0 * q1 * R[j] - x) * (f + q2) - (R[j] - x)
+                    nn += v != v
+                    out[i, j] = _clamp(v, lb[j], ub[j])
+            elif c == X2:
+                for j in range(d):
+                    x = X[i, j]
+                    s1 = R[j] * (q1 * x / _TWO_PI) * math.cos(x)
+                    s2 = R[j] * (q2 * x / _TWO_PI) * math.sin(x)
+                    v = R[j] - (s1 + s2)
+                    nn += v != v
+                    out[i, j] = _clamp(v, lb[j], ub[j])
+            elif c == X3:
+                for j in range(d):
+                    x = X[i, j]
+                    a1 = b1[j] - (b1[j] * x) / (b1[j] - x * x + eps) * f
+                    a2 = b2[j] - (b2[j] * x) / (b2[j] - x * x + eps) * f
+                    v = (a1 + a2) / 2.0
+                    nn += v != v
+                    out[i, j] = _clamp(v, lb[j], ub[j])
+            else:
+                for j in range(d):
+                    v = R[j] - abs(R[j] - X[i, j]) * L[k, j] * f
+                    nn += v != v
+                    out[i, j] = _clamp(v, lb[j], ub[j])
+                k += 1
+            n_nan += nn
+        return n_nan
+
+    @_jit
+    def cauchy_mutant(X, C, sigma, lb, ub, out):  # pragma: no cover
+        """``out = clamp(X + sigma * C)`` (avoa-spec 5.2; ``C`` the Cauchy variates)."""
+        n, d = X.shape
+        for i in range(n):
+            for j in range(d):
+                out[i, j] = _clamp(X[i, j] + sigma[j] * C[i, j], lb[j], ub[j])
+
+    @_jit
+    def greedy_select(Xn, f, Xm, fm):  # pragma: no cover
+        """In place: rows of ``Xn``/``f`` replaced by the mutant where strictly better; returns the count."""
+        kept = 0
+        for i in range(f.shape[0]):
+            if fm[i] < f[i]:
+                f[i] = fm[i]
+                for j in range(Xn.shape[1]):
+                    Xn[i, j] = Xm[i, j]
+                kept += 1
+        return kept
+
+    @_jit
+    def archive_matlab(f, f1, f2):  # pragma: no cover
+        """[M]'s S2 scan in index order; returns the rows that become Best1 / Best2 (-1: unchanged)."""
+        i1 = -1
+        i2 = -1
+        for i in range(f.shape[0]):
+            fi = f[i]
+            if fi < f1:
+                f1 = fi
+                i1 = i
+            elif f1 < fi and fi < f2:
+                f2 = fi
+                i2 = i
+        return i1, i2
+
+    @_jit
+    def archive_top2(f, f1, f2, elitist):  # pragma: no cover
+        """The two smallest of a pool in (value, index) order, as a stable argsort would pick them.
+
+        ``elitist``: the pool is (old Best1, old Best2, f...), else f alone. Returns two codes:
+        ``>= 0`` a row of f, ``-1`` the old Best1, ``-2`` the old Best2.
+        """
+        n = f.shape[0]
+        m = n + 2 if elitist else n
+        i1 = -3
+        i2 = -3
+        v1 = 0.0
+        v2 = 0.0
+        for k in range(m):
+            if elitist:
+                if k == 0:
+                    idx, v = -1, f1
+                elif k == 1:
+                    idx, v = -2, f2
+                else:
+                    idx, v = k - 2, f[k - 2]
+            else:
+                idx, v = k, f[k]
+            if i1 == -3:
+                i1, v1 = idx, v
+            elif v < v1:
+                i2, v2 = i1, v1
+                i1, v1 = idx, v
+            elif i2 == -3 or v < v2:
+                i2, v2 = idx, v
+        return i1, i2
