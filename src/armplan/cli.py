@@ -147,6 +147,11 @@ def cmd_plan(args: argparse.Namespace) -> int:
                       f"configurations")
         else:
             print(f"{world.name}: {planner.name} found no valid path ({result.status.value}): {result.message}")
+        ref = out.get("reference_path")
+        if ref:
+            verdict = "valid" if ref["valid"] else f"not valid for the whole arm ({ref['reason']})"
+            print(f"  published path ({ref['source']}): flange path {ref['length_mm']:.0f} mm, flange clearance "
+                  f"{ref['flange_clearance_mm']:.1f} mm, whole-arm clearance {ref['clearance_mm']:.1f} mm: {verdict}")
         if args.plot:
             print(f"  picture written to {args.plot}")
     return 0 if result.success else 1

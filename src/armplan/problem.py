@@ -286,8 +286,18 @@ class PointProblem(Problem):
 def make_problem(world: World | str, **kw: Any) -> Problem:
     """The right problem class for a world: :class:`PointProblem` or ``ArmProblem``."""
     w = world if isinstance(world, World) else load_world(world)
+    arm_only = [k for k in ("dual_loop", "gamma", "payload_kg", "margin", "robot", "orientation") if k in kw]
     if w.is_arm:
+        if kw.pop("dual_loop", False):
+            from .robot.dual_loop import DualLoopArmProblem
+
+            return DualLoopArmProblem(w, **kw)
+        for k in ("gamma", "payload_kg"):
+            if k in kw:
+                raise InputError(f"{k}: only used by the dual loop (--dual-loop / dual_loop=true)")
         from .robot.problem import ArmProblem  # the arm stack is only imported when needed
 
         return ArmProblem(w, **kw)
+    if arm_only:
+        raise InputError(f"{arm_only[0]}: only for arm worlds, and '{w.name}' is a point world")
     return PointProblem(w, **kw)

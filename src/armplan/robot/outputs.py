@@ -55,30 +55,43 @@ def build_trajectory(problem: Any, joint_path: np.ndarray, payload_kg: float = 1
         smooth_info = str(getattr(sm.status, "value", sm.status))
         if sm:
             q = np.asarray(sm.path, dtype=float)
+    from ..trajectory.quintic import TrajectorySamples
+
+    def uniform(duration: float) -> np.ndarray:
+        # a uniform grid with step <= DT that ends exactly at the end (the actuator report integrates on it)
+        return np.linspace(0.0, duration, int(np.ceil(duration / DT - 1e-9)) + 1)
+
     mode, samples = None, None
     for factor in (1, 2, 4):
         traj = quintic_trajectory(_densify(q, factor) if factor > 1 else q, model=model)
-        s = traj.sample_uniform(DT)
-        if check(s.q):
-            mode, samples = ("spline" if factor == 1 else f"spline-densified-x{factor}"), s
+        t = uniform(traj.duration)
+        qq, qd, qdd = traj.sample(t)
+        if check(qq):
+            mode = "spline" if factor == 1 else f"spline-densified-x{factor}"
+            samples = TrajectorySamples(t, qq, qd, qdd, traj.jerk(t))
             break
     if samples is None:
         segs, times = _rest_to_rest(q, model)
-        parts = []
-        for k, seg in enumerate(segs):
-            ss = seg.sample_uniform(DT)
-            sl = slice(1, None) if k else slice(None)
-            parts.append((ss.t[sl] + times[k], ss.q[sl], ss.qd[sl], ss.qdd[sl], ss.jerk[sl]))
-        t, qq, qd, qdd, jerk = (np.concatenate([p[i] for p in parts]) for i in range(5))
-        from ..trajectory.quintic import TrajectorySamples
-
+        t = uniform(float(times[-1]))
+        k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(segs) - 1)
+        qq, qd, qdd, jerk = (np.empty((len(t), q.shape[1])) for _ in range(4))
+        for i, seg in enumerate(segs):
+            m = k == i
+            if m.any():
+                tl = np.minimum(t[m] - times[i], seg.duration)
+                qq[m], qd[m], qdd[m] = seg.sample(tl)
+                jerk[m] = seg.jerk(tl)
         samples = TrajectorySamples(t, qq, qd, qdd, jerk)
         mode = "rest-to-rest"
         if not check(samples.q):  # cannot happen: the chords were checked; never hand it out
             raise RuntimeError("rest-to-rest trajectory failed the whole-arm check")
     tau = rnea_fanuc(model.chain, samples.q, samples.qd, samples.qdd, payload=payload_kg or None,
                      friction=DEFAULT_FRICTION)
+    from ..trajectory import actuator_report, default_actuator_limits
+
+    report = actuator_report(samples.t, samples.qd, samples.qdd, tau, default_actuator_limits(model))
     out = samples.with_tau(tau).to_dict()
+    out["actuators"] = report.to_dict()
     out.update({"mode": mode, "smoothing": smooth_info, "duration_s": float(samples.t[-1]),
                 "waypoints": q.tolist(), "payload_kg": payload_kg, "dt_s": DT,
                 "units": {"t": "s", "q": "rad", "qd": "rad/s", "qdd": "rad/s^2", "jerk": "rad/s^3",
@@ -96,6 +109,9 @@ def arm_outputs(problem: Any, result: Any, trajectory: bool = True, payload_kg: 
         out["joint_path"] = np.asarray(ex["joint_path"]).tolist()
         c = ex.get("clearance_m")
         out["clearance_mm"] = None if c is None else c * 1e3
+        for k in ("dynamic_penalty", "hard_actuator_violation", "orientation"):
+            if k in ex:
+                out[k] = ex[k]
         if trajectory:
             out["trajectory"] = build_trajectory(problem, np.asarray(ex["joint_path"]), payload_kg=payload_kg)
     else:
@@ -108,4 +124,15 @@ def arm_outputs(problem: Any, result: Any, trajectory: bool = True, payload_kg: 
         out["reference_path"] = {(k[:-2] + "_mm" if k.endswith("_m") else k): v
                                  for k, v in out["reference_path"].items()}
         out["reference_path"]["source"] = w.reference_source
+        # the flange polyline alone (a point robot), the way the paper checked its waypoints
+        out["reference_path"]["flange_clearance_mm"] = _polyline_clearance(w, w.reference_path) * 1e3
+    if result.success:
+        out["flange_clearance_mm"] = _polyline_clearance(w, result.path) * 1e3
     return out
+
+
+def _polyline_clearance(world: Any, path: np.ndarray) -> float:
+    from ..geometry import segment_clearance
+
+    p = np.asarray(path, dtype=float)
+    return float(segment_clearance(p[:-1], p[1:], world.obstacles).min())
