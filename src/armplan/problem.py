@@ -156,14 +156,20 @@ class Problem(ABC):
         paths[:, 1:-1] = X.reshape(len(X), k, d)
         return paths
 
-    def population_objective(self, k: int) -> Callable[[np.ndarray], np.ndarray]:
-        """``X (N, k * dim) -> fitness (N,)`` for flat vultures; subclasses may fuse the steps."""
-        return lambda X: self.fitness(self.decode(X, k))
+    def population_objective(self, k: int, repair: bool = False) -> Callable[[np.ndarray], np.ndarray]:
+        """``X (N, k * dim) -> fitness (N,)`` for flat vultures.
 
-    def population_repair(self, k: int) -> Callable[[np.ndarray], np.ndarray]:
-        """``X (N, k * dim) -> repaired X`` (paper step 6) for flat vultures."""
+        With ``repair`` the returned function first repairs ``X`` **in place** (paper step 6,
+        Lamarckian: the population keeps the repaired positions). Subclasses may fuse the steps.
+        """
         d = self.dim
-        return lambda X: self.repair(np.asarray(X).reshape(len(X), k, d)).reshape(len(X), k * d)
+
+        def objective(X: np.ndarray) -> np.ndarray:
+            if repair:
+                X[...] = self.repair(np.asarray(X).reshape(len(X), k, d)).reshape(len(X), k * d)
+            return self.fitness(self.decode(X, k))
+
+        return objective
 
     def check_endpoints(self) -> tuple[Status, str] | None:
         """``None`` when start and goal are valid, else the status and message to return."""
@@ -235,52 +241,30 @@ class PointProblem(Problem):
     def repair(self, waypoints: np.ndarray) -> np.ndarray:
         return geo.push_out(waypoints, self._obs, self.lower, self.upper, backend=self.backend)
 
-    # The population fast path: one preallocated path buffer and the compiled kernels called
-    # directly (the public functions re-check shapes and finiteness on every call, which costs
-    # more than the kernels themselves at N = 50). Same numbers as fitness(decode(X)).
-    def population_objective(self, k: int) -> Callable[[np.ndarray], np.ndarray]:
+    # The population fast path: repair, decode and score in one compiled call (the public
+    # functions re-check shapes and finiteness on every call, which costs more than the kernels
+    # themselves at N = 50). Same numbers as repair + fitness(decode(X)); tests compare them.
+    def population_objective(self, k: int, repair: bool = False) -> Callable[[np.ndarray], np.ndarray]:
         if self.backend == "numpy":
-            return super().population_objective(k)
-        from .geometry import fast
-
-        d, lo, hi, obs = self.dim, self.lower, self.upper, self._obs
-        buf: dict[int, np.ndarray] = {}
-        binary, alpha, beta, big_m, char = self.penalty == "binary", self.alpha, self.beta, self.big_m, self._char
-
-        def objective(X: np.ndarray) -> np.ndarray:
-            n = len(X)
-            paths = buf.get(n)
-            if paths is None:
-                paths = buf[n] = self.decode(np.zeros((n, k * d)), k)
-            W = X.reshape(n, k, d)
-            paths[:, 1:-1] = W
-            length, pen, ncol = fast.path_costs(paths, obs)
-            finite = np.isfinite(X).all(axis=1)
-            out = ~(finite & ((W >= lo) & (W <= hi)).all(axis=(1, 2)))
-            colliding = (ncol > 0) | out
-            if binary:
-                penalty = np.where(colliding, big_m, 0.0)
-            else:
-                penalty = np.where(colliding, 1.0 + pen / char + out, 0.0)
-            return alpha * length + beta * penalty
-
-        return objective
-
-    def population_repair(self, k: int) -> Callable[[np.ndarray], np.ndarray]:
-        if self.backend == "numpy":
-            return super().population_repair(k)
+            return super().population_objective(k, repair)
         from .geometry import fast
         from .geometry.distance import PUSH_MARGIN
 
-        d, lo, hi, obs = self.dim, self.lower, self.upper, self._obs
+        lo, hi = np.array(self.lower, dtype=float), np.array(self.upper, dtype=float)
+        start, goal = np.array(self.start, dtype=float), np.array(self.goal, dtype=float)
+        args = (self._obs, lo, hi, repair, self.alpha, self.beta, self.penalty == "binary", self.big_m, self._char,
+                3, PUSH_MARGIN)
 
-        def repair(X: np.ndarray) -> np.ndarray:
-            if not np.isfinite(X).all():
-                return super(PointProblem, self).population_repair(k)(X)
-            q = np.array(X, dtype=float).reshape(-1, d)
-            return fast.push_out(q, obs, lo, hi, 3, PUSH_MARGIN).reshape(X.shape)
+        def objective(X: np.ndarray) -> np.ndarray:
+            if X.dtype == np.float64 and X.flags.c_contiguous and X.flags.writeable:
+                return fast.fused_fitness(X, k, start, goal, *args)
+            Y = np.ascontiguousarray(X, dtype=np.float64).copy()
+            f = fast.fused_fitness(Y, k, start, goal, *args)
+            if repair:
+                X[...] = Y
+            return f
 
-        return repair
+        return objective
 
 
 def make_problem(world: World | str, **kw: Any) -> Problem:

@@ -18,7 +18,7 @@ from .obstacles import Obstacles
 _INF = math.inf
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, fastmath=False, inline="always")
 def _box_slab(a, v, bc, bh, j, tol):  # pragma: no cover - compiled
     """Strict slab test of the segment a -> a + v against box j grown by tol."""
     lo_t = 0.0
@@ -45,7 +45,7 @@ def _box_slab(a, v, bc, bh, j, tol):  # pragma: no cover - compiled
     return lo_t < hi_t
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, fastmath=False, inline="always")
 def _box_g(a, v, bc, bh, j, t):  # pragma: no cover - compiled
     g = -_INF
     for k in range(v.shape[0]):
@@ -55,7 +55,7 @@ def _box_g(a, v, bc, bh, j, t):  # pragma: no cover - compiled
     return g
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, fastmath=False, inline="always")
 def _box_gmin(a, v, bc, bh, j):  # pragma: no cover - compiled
     """min over t in [0, 1] of max_k (|a_k + t v_k - c_k| - h_k): ends and line intersections."""
     best = _box_g(a, v, bc, bh, j, 0.0)
@@ -83,17 +83,70 @@ def _box_gmin(a, v, bc, bh, j):  # pragma: no cover - compiled
     return best
 
 
-@numba.njit(cache=True, fastmath=False)
-def _path_costs_kernel(paths, sx, sy, sz, sr, smag, bc, bh, bmag, rel,
-                       length, pen, ncol):  # pragma: no cover - compiled
-    """One pass over all segments of all paths; ``d <= 3``, missing coordinates are 0.
+@numba.njit(cache=True, fastmath=False, inline="always")
+def _segment_cost(x0, y0, z0, x1, y1, z1, d, sx, sy, sz, sr, smag, bc, bh, bmag, rel, a, v):  # pragma: no cover
+    """(collides, penetration) of one finite segment against all obstacles; ``a``, ``v`` are (d,) scratch.
 
     Coordinates live in scalars (x, y, z), not small arrays, so that LLVM keeps them in
     registers; in 2-D the z terms are exact zeros, which leave every sum unchanged.
     """
-    P, M, d = paths.shape
     S = sr.shape[0]
     B = bh.shape[0]
+    vx = x1 - x0
+    vy = y1 - y0
+    vz = z1 - z0
+    vv = vx * vx + vy * vy + vz * vz
+    amag = max(max(abs(x0), abs(y0), abs(z0)), max(abs(x1), abs(y1), abs(z1)))
+    hit = False
+    ps = 0.0
+    xl, xh = min(x0, x1), max(x0, x1)
+    yl, yh = min(y0, y1), max(y0, y1)
+    zl, zh = min(z0, z1), max(z0, z1)
+    for s in range(S):
+        r = sr[s]
+        rt = r + rel * max(amag, smag[s])
+        # exact early reject: a centre farther than rt from the segment's bounding box along
+        # one axis is farther than rt from the segment
+        cx, cy, cz = sx[s], sy[s], sz[s]
+        if cx - xh > rt or xl - cx > rt or cy - yh > rt or yl - cy > rt or cz - zh > rt or zl - cz > rt:
+            continue
+        ux = x0 - cx  # relative to the centre: less rounding
+        uy = y0 - cy
+        uz = z0 - cz
+        t = 0.0
+        if vv > 0.0:
+            t = min(max(-(ux * vx + uy * vy + uz * vz) / vv, 0.0), 1.0)
+        wx = ux + t * vx
+        wy = uy + t * vy
+        wz = uz + t * vz
+        d2 = wx * wx + wy * wy + wz * wz
+        if d2 < rt * rt:
+            hit = True
+            if d2 < r * r:
+                ps += r - math.sqrt(d2)
+    if B > 0:
+        a[0] = x0
+        v[0] = vx
+        if d > 1:
+            a[1] = y0
+            v[1] = vy
+        if d > 2:
+            a[2] = z0
+            v[2] = vz
+        for j in range(B):
+            if _box_slab(a, v, bc, bh, j, rel * max(amag, bmag[j])):
+                hit = True
+                g = _box_gmin(a, v, bc, bh, j)
+                if g < 0.0:
+                    ps -= g
+    return hit, ps
+
+
+@numba.njit(cache=True, fastmath=False)
+def _path_costs_kernel(paths, sx, sy, sz, sr, smag, bc, bh, bmag, rel,
+                       length, pen, ncol):  # pragma: no cover - compiled
+    """One pass over all segments of all paths; ``d <= 3``, missing coordinates are 0."""
+    P, M, d = paths.shape
     a = np.zeros(d)  # box helpers take small arrays
     v = np.zeros(d)
     for p in range(P):
@@ -114,57 +167,9 @@ def _path_costs_kernel(paths, sx, sy, sz, sr, smag, bc, bh, bmag, rel,
                 psum += _INF
                 nc += 1
             else:
-                vx = x1 - x0
-                vy = y1 - y0
-                vz = z1 - z0
-                vv = vx * vx + vy * vy + vz * vz
-                amag = max(max(abs(x0), abs(y0), abs(z0)), max(abs(x1), abs(y1), abs(z1)))
-                lsum += math.sqrt(vv)
-                hit = False
-                ps = 0.0
-                xl, xh = min(x0, x1), max(x0, x1)
-                yl, yh = min(y0, y1), max(y0, y1)
-                zl, zh = min(z0, z1), max(z0, z1)
-                for s in range(S):
-                    r = sr[s]
-                    rt = r + rel * max(amag, smag[s])
-                    # exact early reject: a centre farther than rt from the segment's bounding
-                    # box along one axis is farther than rt from the segment
-                    cx, cy, cz = sx[s], sy[s], sz[s]
-                    if (cx - xh > rt or xl - cx > rt or cy - yh > rt or yl - cy > rt
-                            or cz - zh > rt or zl - cz > rt):
-                        continue
-                    ux = x0 - cx  # relative to the centre: less rounding
-                    uy = y0 - cy
-                    uz = z0 - cz
-                    t = 0.0
-                    if vv > 0.0:
-                        t = min(max(-(ux * vx + uy * vy + uz * vz) / vv, 0.0), 1.0)
-                    wx = ux + t * vx
-                    wy = uy + t * vy
-                    wz = uz + t * vz
-                    d2 = wx * wx + wy * wy + wz * wz
-                    if d2 < rt * rt:
-                        hit = True
-                        if d2 < r * r:
-                            ps += r - math.sqrt(d2)
-                pb = 0.0
-                if B > 0:
-                    a[0] = x0
-                    v[0] = vx
-                    if d > 1:
-                        a[1] = y0
-                        v[1] = vy
-                    if d > 2:
-                        a[2] = z0
-                        v[2] = vz
-                    for j in range(B):
-                        if _box_slab(a, v, bc, bh, j, rel * max(amag, bmag[j])):
-                            hit = True
-                            g = _box_gmin(a, v, bc, bh, j)
-                            if g < 0.0:
-                                pb -= g
-                psum += ps + pb
+                lsum += math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
+                hit, ps = _segment_cost(x0, y0, z0, x1, y1, z1, d, sx, sy, sz, sr, smag, bc, bh, bmag, rel, a, v)
+                psum += ps
                 if hit:
                     nc += 1
             x0 = x1
@@ -290,10 +295,94 @@ def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi)
             q[i, k] = min(max(q[i, k], lo[k]), hi[k])
 
 
+@numba.njit(cache=True, fastmath=False)
+def _columns(sc, d):  # pragma: no cover - compiled
+    S = sc.shape[0]
+    scx = np.zeros(S)
+    scy = np.zeros(S)
+    scz = np.zeros(S)
+    for s in range(S):
+        scx[s] = sc[s, 0]
+        if d > 1:
+            scy[s] = sc[s, 1]
+        if d > 2:
+            scz[s] = sc[s, 2]
+    return scx, scy, scz
+
+
+@numba.njit(cache=True, fastmath=False)
+def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, lo, hi,
+                  alpha, beta, binary, big_m, char, out):  # pragma: no cover - compiled
+    """Decode and score a population of flat vultures ``X (N, k * d)``.
+
+    Per vulture: the path start -> waypoints -> goal costed exactly as :func:`_path_costs_kernel`,
+    then the fitness ``alpha L + beta C`` of :meth:`armplan.problem.Problem.fitness`.
+    """
+    N = X.shape[0]
+    d = start.shape[0]
+    scx, scy, scz = _columns(sc, d)
+    a = np.zeros(d)
+    v = np.zeros(d)
+    for p in range(N):
+        finite = True
+        inb = True
+        for j in range(k):
+            base = j * d
+            for c in range(d):
+                x = X[p, base + c]
+                if not (x - x == 0.0):
+                    finite = False
+                elif x < lo[c] or x > hi[c]:
+                    inb = False
+        if not finite:
+            out[p] = _INF
+            continue
+        lsum = 0.0
+        psum = 0.0
+        nc = 0
+        x0 = start[0]
+        y0 = start[1] if d > 1 else 0.0
+        z0 = start[2] if d > 2 else 0.0
+        for m in range(k + 1):
+            if m < k:
+                x1 = X[p, m * d]
+                y1 = X[p, m * d + 1] if d > 1 else 0.0
+                z1 = X[p, m * d + 2] if d > 2 else 0.0
+            else:
+                x1 = goal[0]
+                y1 = goal[1] if d > 1 else 0.0
+                z1 = goal[2] if d > 2 else 0.0
+            lsum += math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
+            hit, ps = _segment_cost(x0, y0, z0, x1, y1, z1, d, scx, scy, scz, sr, smag, bc, bh, bmag, rel, a, v)
+            psum += ps
+            if hit:
+                nc += 1
+            x0 = x1
+            y0 = y1
+            z0 = z1
+        colliding = nc > 0 or not inb
+        pen = 0.0
+        if colliding:
+            if binary:
+                pen = big_m
+            else:
+                pen = 1.0 + psum / char + (0.0 if inb else 1.0)
+        out[p] = alpha * lsum + beta * pen
+
+
 def push_out(q: np.ndarray, obs: Obstacles, lo: np.ndarray, hi: np.ndarray, passes: int,
              margin: float) -> np.ndarray:
     """Numba backend of :func:`armplan.geometry.push_out` on ``(n, d)`` points (edited in place)."""
     q = np.ascontiguousarray(q, dtype=np.float64)
+    _push_out_kernel(q, *_push_args(obs), REL_TOL, margin, int(passes), np.array(lo, dtype=np.float64),
+                     np.array(hi, dtype=np.float64))
+    return q
+
+
+_push_cache: dict[int, tuple[Obstacles, tuple[np.ndarray, ...]]] = {}
+
+
+def _push_args(obs: Obstacles) -> tuple[np.ndarray, ...]:
     hit = _push_cache.get(id(obs))
     if hit is None or hit[0] is not obs:
         if len(_push_cache) > 64:
@@ -302,9 +391,21 @@ def push_out(q: np.ndarray, obs: Obstacles, lo: np.ndarray, hi: np.ndarray, pass
                           (obs.sphere_centers, obs.sphere_radii, sphere_mag(obs), obs.box_centers, obs.box_half,
                            box_mag(obs))))
         _push_cache[id(obs)] = hit
-    _push_out_kernel(q, *hit[1], REL_TOL, margin, int(passes), np.array(lo, dtype=np.float64),
-                     np.array(hi, dtype=np.float64))
-    return q
+    return hit[1]
 
 
-_push_cache: dict[int, tuple[Obstacles, tuple[np.ndarray, ...]]] = {}
+def fused_fitness(X: np.ndarray, k: int, start: np.ndarray, goal: np.ndarray, obs: Obstacles, lo: np.ndarray,
+                  hi: np.ndarray, repair: bool, alpha: float, beta: float, binary: bool, big_m: float,
+                  char: float, passes: int, margin: float) -> np.ndarray:
+    """Repair ``X (N, k * d)`` in place (if ``repair``) and return its fitness ``(N,)`` in one kernel call.
+
+    ``X`` must be a C-contiguous float64 array (it is edited in place); ``lo``, ``hi``, ``start``,
+    ``goal`` float64 ``(d,)``.
+    """
+    out = np.empty(len(X))
+    pa = _push_args(obs)
+    if repair:  # two compiled calls: the repair kernel is fastest as its own loop (measured 2-4x)
+        _push_out_kernel(X.reshape(-1, len(start)), *pa, REL_TOL, margin, int(passes), lo, hi)
+    _fused_kernel(X, int(k), start, goal, *pa, REL_TOL, lo, hi, float(alpha), float(beta), bool(binary),
+                  float(big_m), float(char), out)
+    return out

@@ -354,11 +354,10 @@ class PopulationPlanner(Planner):
         k = self.params["waypoints"] or getattr(problem, "default_waypoints", None) or default_waypoints(d)
         lb = np.tile(problem.lower, k)
         ub = np.tile(problem.upper, k)
-        objective = problem.population_objective(k)
-        repair = problem.population_repair(k)
+        # the repair (paper step 6) is fused into the objective: it edits the population in place
+        objective = problem.population_objective(k, repair=bool(self.params["repair"]))
 
-        res = self.optimize(objective, lb, ub, rng, repair=repair if self.params["repair"] else None,
-                            deadline=deadline)
+        res = self.optimize(objective, lb, ub, rng, deadline=deadline)
         path = problem.decode(res.x[None, :], k)[0]
         budget = res.stop != "iterations"
         valid = problem.validate(path).valid

@@ -77,9 +77,11 @@ class DualLoopArmProblem(ArmProblem):
         D, _ = self.dynamic_penalty(paths)
         return f + self.gamma * D
 
-    def population_objective(self, k: int):
-        # the base class's fused fast path (if any) knows nothing of D: go through fitness()
-        return lambda X: self.fitness(self.decode(X, k))
+    def population_objective(self, k: int, repair: bool = False):
+        # a fused fast path of the parent (if any) knows nothing of D: go through fitness()
+        from ..problem import Problem
+
+        return Problem.population_objective(self, k, repair)
 
     def finalize(self, path: np.ndarray, joint_path: np.ndarray | None = None) -> dict[str, Any]:
         out = super().finalize(path, joint_path) if joint_path is not None else super().finalize(path)
