@@ -134,6 +134,14 @@ def cmd_plan(args: argparse.Namespace) -> int:
         out.update(arm_outputs(problem, result, trajectory=not args.no_trajectory))
     if args.plot:
         _plot(world, problem, result, args.plot)
+        if out.get("trajectory"):
+            from .viz.trajectory import plot_trajectory
+
+            p = Path(args.plot)
+            out["trajectory_plot"] = str(p.with_name(p.stem + "-trajectory" + p.suffix))
+            plot_trajectory(out["trajectory"], out["trajectory_plot"],
+                            title=f"{world.name}: {planner.name} joint trajectory "
+                                  f"({out['trajectory']['mode']}, payload {out['trajectory']['payload_kg']:g} kg)")
     if args.json:
         print(json.dumps(_jsonable(out)))
     else:
@@ -153,7 +161,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
             print(f"  published path ({ref['source']}): flange path {ref['length_mm']:.0f} mm, flange clearance "
                   f"{ref['flange_clearance_mm']:.1f} mm, whole-arm clearance {ref['clearance_mm']:.1f} mm: {verdict}")
         if args.plot:
-            print(f"  picture written to {args.plot}")
+            print(f"  picture written to {args.plot}"
+                  + (f" and {out['trajectory_plot']}" if out.get("trajectory_plot") else ""))
     return 0 if result.success else 1
 
 
