@@ -222,12 +222,8 @@ def _prepared(obs: Obstacles) -> tuple[np.ndarray, ...]:
 
 
 @numba.njit(cache=True, fastmath=False)
-def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi):  # pragma: no cover
-    # Same sequence of moves as the numpy reference (obstacles in order, up to `passes` rounds),
-    # point by point: each point's moves depend only on itself, so the loop order is free.
-    n, d = q.shape
-    S = sr.shape[0]
-    B = bh.shape[0]
+def _columns(sc, d):  # pragma: no cover - compiled
+    S = sc.shape[0]
     scx = np.zeros(S)
     scy = np.zeros(S)
     scz = np.zeros(S)
@@ -237,6 +233,17 @@ def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi)
             scy[s] = sc[s, 1]
         if d > 2:
             scz[s] = sc[s, 2]
+    return scx, scy, scz
+
+
+@numba.njit(cache=True, fastmath=False)
+def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi):  # pragma: no cover
+    # Same sequence of moves as the numpy reference (obstacles in order, up to `passes` rounds),
+    # point by point: each point's moves depend only on itself, so the loop order is free.
+    n, d = q.shape
+    S = sr.shape[0]
+    B = bh.shape[0]
+    scx, scy, scz = _columns(sc, d)
     for i in range(n):
         for _ in range(passes):
             moved = False
@@ -293,21 +300,6 @@ def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi)
                 break
         for k in range(d):
             q[i, k] = min(max(q[i, k], lo[k]), hi[k])
-
-
-@numba.njit(cache=True, fastmath=False)
-def _columns(sc, d):  # pragma: no cover - compiled
-    S = sc.shape[0]
-    scx = np.zeros(S)
-    scy = np.zeros(S)
-    scz = np.zeros(S)
-    for s in range(S):
-        scx[s] = sc[s, 0]
-        if d > 1:
-            scy[s] = sc[s, 1]
-        if d > 2:
-            scz[s] = sc[s, 2]
-    return scx, scy, scz
 
 
 @numba.njit(cache=True, fastmath=False)

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from .model import RobotModel
 
 __all__ = [
     "DEFAULT_PAYLOAD_KG",
@@ -98,18 +99,9 @@ DEFAULT_FRICTION = Friction(
 
 # ----------------------------------------------------------------------------- conventions
 
-def fanuc_to_urdf(q: np.ndarray) -> np.ndarray:
-    """FANUC joint values (or rates) ``(..., 6)`` -> URDF (``j3 = J2 + J3``); linear, so also for qd, qdd."""
-    q = np.array(q, dtype=float, copy=True)
-    q[..., 2] += q[..., 1]
-    return q
-
-
-def urdf_to_fanuc(q: np.ndarray) -> np.ndarray:
-    """URDF joint values (or rates) ``(..., 6)`` -> FANUC (``J3 = j3 - j2``)."""
-    q = np.array(q, dtype=float, copy=True)
-    q[..., 2] -= q[..., 1]
-    return q
+# joint values and rates map linearly (j3 = J2 + J3): the model's conversions serve both
+fanuc_to_urdf = RobotModel.to_urdf
+urdf_to_fanuc = RobotModel.from_urdf
 
 
 def torque_urdf_to_fanuc(tau: np.ndarray) -> np.ndarray:
