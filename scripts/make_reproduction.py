@@ -4,6 +4,8 @@ One command (about 10 minutes on 2 cores)::
 
     .venv/bin/python scripts/make_reproduction.py --jobs 2
 
+The arm section is included from ``docs/arm-jerk.md``, written by ``scripts/arm_jerk.py``.
+
 Campaigns (one SQLite store, ``--store``, default ``docs/reproduction.sqlite``; ``--resume``
 finishes an interrupted run):
 
@@ -159,9 +161,14 @@ def main() -> int:
             w(f"| {world} | {me['gap_median_pct']:.4f} | {b['planner']} ({b['gap_median_pct']:.4f}) | "
               f"{me['success_rate']:.0%} | {b['success_rate']:.0%} |")
     w("")
-    w("## Arm: peak joint jerk, CC-AVOA vs AVOA")
-    w("")
-    w("_To be filled by the lead (the paper claims about 35 % lower peak joint jerk for CC-AVOA)._")
+    # the arm measurement is its own script (minutes of whole-arm plans); its output is included as is
+    jerk = Path(a.out).with_name("arm-jerk.md")
+    if jerk.exists():
+        L.append(jerk.read_text().rstrip())
+    else:
+        w("## Arm: peak joint jerk, CC-AVOA vs AVOA")
+        w("")
+        w("Not measured yet: run `.venv/bin/python scripts/arm_jerk.py --seeds 10 --jobs 2 > docs/arm-jerk.md`.")
     w("")
     Path(a.out).parent.mkdir(parents=True, exist_ok=True)
     Path(a.out).write_text("\n".join(L))

@@ -333,7 +333,7 @@ def _run_local(todo: list[Task], jobs: int, warmup: bool, done: Callable[[dict[s
     # Feed at most 2 x jobs tasks at a time: rows arrive in roughly task order and a kill leaves
     # few runs in flight.
     it = iter(todo)
-    with ProcessPoolExecutor(max_workers=jobs) as ex:
+    with ProcessPoolExecutor(max_workers=jobs, initializer=_one_thread_per_worker) as ex:
         pending: dict[Future, Task] = {}
 
         def top_up() -> None:
@@ -387,3 +387,14 @@ def _run_dask(todo: list[Task], scheduler: Any, done: Callable[[dict[str, Any]],
     finally:
         if own:
             client.close()
+
+
+def _one_thread_per_worker() -> None:
+    """Worker processes already use the cores: keep numba's parallel kernels to one thread each,
+    so that ``--jobs`` = cores does not oversubscribe the machine and skew the timings."""
+    try:
+        import numba
+
+        numba.set_num_threads(1)
+    except Exception:  # pragma: no cover - numba missing or threading layer unavailable
+        pass

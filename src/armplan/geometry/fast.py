@@ -236,7 +236,7 @@ def _columns(sc, d):  # pragma: no cover - compiled
     return scx, scy, scz
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, fastmath=False, parallel=True)
 def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi):  # pragma: no cover
     # Same sequence of moves as the numpy reference (obstacles in order, up to `passes` rounds),
     # point by point: each point's moves depend only on itself, so the loop order is free.
@@ -244,7 +244,7 @@ def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi)
     S = sr.shape[0]
     B = bh.shape[0]
     scx, scy, scz = _columns(sc, d)
-    for i in range(n):
+    for i in numba.prange(n):  # points are independent
         for _ in range(passes):
             moved = False
             # coordinates in scalars (z = 0 in 2-D) so the sphere loop stays in registers
@@ -302,7 +302,7 @@ def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi)
             q[i, k] = min(max(q[i, k], lo[k]), hi[k])
 
 
-@numba.njit(cache=True, fastmath=False)
+@numba.njit(cache=True, fastmath=False, parallel=True)
 def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, lo, hi,
                   alpha, beta, binary, big_m, char, out):  # pragma: no cover - compiled
     """Decode and score a population of flat vultures ``X (N, k * d)``.
@@ -313,9 +313,9 @@ def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, lo, hi,
     N = X.shape[0]
     d = start.shape[0]
     scx, scy, scz = _columns(sc, d)
-    a = np.zeros(d)
-    v = np.zeros(d)
-    for p in range(N):
+    for p in numba.prange(N):  # vultures are independent: one thread each half of the population
+        a = np.zeros(d)  # box scratch, per vulture (threads must not share it)
+        v = np.zeros(d)
         finite = True
         inb = True
         for j in range(k):

@@ -109,7 +109,9 @@ class Memetic(Planner):
         from scipy.spatial import cKDTree
 
         d = problem.dim
-        n = self.params["samples"] or (400 if d == 2 else 800)
+        # 3-D: 1200 samples pick the right side of the spheres more often (measured over 24 seeds at
+        # 0.1 s: median gap 0.11 % with 1200, 0.16 % with 800; docs/benchmarks.md)
+        n = self.params["samples"] or (400 if d == 2 else 1200)
         k = self.params["neighbors"]
         lo, hi = problem.lower, problem.upper
         pts = np.empty((0, d))
