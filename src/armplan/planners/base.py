@@ -153,10 +153,8 @@ class Planner(ABC):
                               extras=out.extras, **common)
         raw = np.asarray(out.path, dtype=float)
         raw_check = problem.validate(raw)
-        if not raw_check:
-            status = out.status if out.status not in (Status.EXACT,) else Status.NO_SOLUTION
-            if status == Status.EXACT:
-                status = Status.NO_SOLUTION
+        if not raw_check:  # a planner's "found" path that fails the exact check is a failure
+            status = Status.NO_SOLUTION if out.status == Status.EXACT else out.status
             msg = out.message or f"best path found is invalid: {raw_check.reason}"
             return PlanResult(False, status, msg, raw_path=raw, raw_nodes=len(raw),
                               time_s=time.perf_counter() - t0, extras=out.extras, **common)
@@ -360,11 +358,11 @@ class PopulationPlanner(Planner):
         res = self.optimize(objective, lb, ub, rng, deadline=deadline)
         path = problem.decode(res.x[None, :], k)[0]
         budget = res.stop != "iterations"
-        valid = problem.validate(path).valid
-        if not valid:
+        check = problem.validate(path)
+        if not check:
             status = Status.BUDGET_EXHAUSTED if budget else Status.NO_SOLUTION
             return Outcome(None, status, f"best path after {res.iterations} iterations "
-                           f"({res.evaluations} evaluations) still collides: {problem.validate(path).reason}",
+                           f"({res.evaluations} evaluations) still collides: {check.reason}",
                            res.iterations, res.evaluations, res.history, {"best_fitness": res.fun,
                                                                            "best_invalid_path": path})
         return Outcome(path, Status.EXACT, "", res.iterations, res.evaluations, res.history,
