@@ -100,3 +100,56 @@ def test_batch_verdicts(model):
 def test_no_obstacles(model):
     col = ArmCollision(model, Obstacles.empty(3))
     assert col.free(np.zeros(6)) and col.motion(np.zeros(6), np.ones(6))[0]
+
+
+def test_interval_speed_bound_against_dense_sampling(any_model, sized):
+    """The per-interval speed bound V_c (geometry of the end samples, ``interval_speeds``) bounds the
+    displacement of densely sampled points of every capsule segment, from both interval ends."""
+    from armplan.robot.collision import axis_radii, interval_speeds, motion_rates, reach_radii
+    from armplan.robot.kinematics import fk_one
+
+    m = any_model
+    rng = np.random.default_rng(7)
+    reach = np.ascontiguousarray(reach_radii(m))
+    c = m.capsules
+    link, p0, p1 = np.ascontiguousarray(c.link), np.ascontiguousarray(c.p0), np.ascontiguousarray(c.p1)
+    ch = m.chain
+    origins, axes, flange, base = (np.ascontiguousarray(x) for x in (ch.origins, ch.axes, ch.flange, np.eye(4)))
+    nc = len(link)
+    frames = np.empty((7, 4, 4))
+    tt = np.linspace(0, 1, 5)[:, None]
+    worst = 0.0
+    for k in range(sized(60, 600)):
+        qa, qb = m.to_urdf(m.random_configurations(2, 1000 + k))
+        qb = qa + rng.uniform(0.05, 1.0) * (qb - qa)
+        adq = np.abs(qb - qa)
+        amov = np.empty((6, nc))
+        motion_rates(adq, reach, link, amov)
+        s0 = rng.uniform(0, 0.8)
+        s1 = min(1.0, s0 + rng.choice([0.01, 0.05, 0.2, 1.0]))
+        u = np.linspace(s0, s1, 201)
+        pts = []
+        for s in u:
+            fk_one(qa + s * (qb - qa), origins, axes, flange, base, frames)
+            t = np.where((link < 0)[:, None, None], base[None], frames[np.maximum(link, 0)])
+            a = np.einsum("cij,cj->ci", t[:, :3, :3], p0) + t[:, :3, 3]
+            b = np.einsum("cij,cj->ci", t[:, :3, :3], p1) + t[:, :3, 3]
+            pts.append(a[:, None] + tt[None] * (b - a)[:, None])  # (C, 5, 3) points along each segment
+        pts = np.array(pts)  # (U, C, 5, 3)
+        r = []
+        for s in (s0, s1):
+            fk_one(qa + s * (qb - qa), origins, axes, flange, base, frames)
+            rr = np.empty((6, nc))
+            axis_radii(frames, base, link, p0, p1, axes, rr)
+            r.append(rr)
+        v = np.empty(nc)
+        interval_speeds(adq, reach, amov, r[0], r[1], s1 - s0, v)
+        # the old global bound is never tighter than the new one
+        assert np.all(v <= (adq[:, None] * reach).sum(0) + 1e-12)
+        d0 = np.linalg.norm(pts - pts[0], axis=3).max(axis=2)  # (U, C) displacement from s0
+        d1 = np.linalg.norm(pts - pts[-1], axis=3).max(axis=2)
+        assert np.all(d0 <= v[None] * (u - s0)[:, None] + 1e-12)
+        assert np.all(d1 <= v[None] * (s1 - u)[:, None] + 1e-12)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            worst = max(worst, float(np.nanmax(d0[-1] / (v * (s1 - s0)))))
+    assert 0.2 < worst <= 1.0  # not vacuous

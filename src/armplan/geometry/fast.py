@@ -236,15 +236,14 @@ def _columns(sc, d):  # pragma: no cover - compiled
     return scx, scy, scz
 
 
-@numba.njit(cache=True, fastmath=False, parallel=True)
-def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi):  # pragma: no cover
-    # Same sequence of moves as the numpy reference (obstacles in order, up to `passes` rounds),
-    # point by point: each point's moves depend only on itself, so the loop order is free.
+@numba.njit(cache=True, fastmath=False)
+def _push_rows(q, scx, scy, scz, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi):  # pragma: no cover
+    """Repair the points ``q (n, d)`` in place: the numpy reference's sequence of moves (obstacles in
+    order, up to ``passes`` rounds), then the clip to the bounds. Serial; callers parallelise."""
     n, d = q.shape
     S = sr.shape[0]
     B = bh.shape[0]
-    scx, scy, scz = _columns(sc, d)
-    for i in numba.prange(n):  # points are independent
+    for i in range(n):
         for _ in range(passes):
             moved = False
             # coordinates in scalars (z = 0 in 2-D) so the sphere loop stays in registers
@@ -302,20 +301,36 @@ def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi)
             q[i, k] = min(max(q[i, k], lo[k]), hi[k])
 
 
-@numba.njit(cache=True, fastmath=False, parallel=True)
-def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, lo, hi,
-                  alpha, beta, binary, big_m, char, out):  # pragma: no cover - compiled
-    """Decode and score a population of flat vultures ``X (N, k * d)``.
+@numba.njit(cache=True, fastmath=False)
+def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi):  # pragma: no cover
+    _push_rows(q, *_columns(sc, q.shape[1]), sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi)
 
-    Per vulture: the path start -> waypoints -> goal costed exactly as :func:`_path_costs_kernel`,
-    then the fitness ``alpha L + beta C`` of :meth:`armplan.problem.Problem.fitness`.
+
+@numba.njit(cache=True, fastmath=False)
+def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
+                  alpha, beta, binary, big_m, char, out):  # pragma: no cover - compiled
+    """Repair (in place, if ``do_repair``), decode and score a population of flat vultures ``X (N, k * d)``.
+
+    Per vulture: its waypoints repaired as :func:`_push_rows`, the path start -> waypoints -> goal
+    costed exactly as :func:`_path_costs_kernel`, then the fitness ``alpha L + beta C`` of
+    :meth:`armplan.problem.Problem.fitness`.
     """
     N = X.shape[0]
     d = start.shape[0]
     scx, scy, scz = _columns(sc, d)
-    for p in numba.prange(N):  # vultures are independent: one thread each half of the population
-        a = np.zeros(d)  # box scratch, per vulture (threads must not share it)
-        v = np.zeros(d)
+    # serial on purpose: at N = 50 a call is ~20-40 us, and numba's thread pool made it slower and
+    # erratic (up to 100x) whenever the other core was busy (measured); callers parallelise runs
+    a = np.zeros(d)  # box scratch
+    v = np.zeros(d)
+    for p in range(N):
+        if do_repair:
+            W = X[p].reshape((k, d))
+            fin = True
+            for c in range(k * d):
+                if not (X[p, c] - X[p, c] == 0.0):
+                    fin = False
+            if fin:  # a vulture with NaN is left as it is and scores +inf below
+                _push_rows(W, scx, scy, scz, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi)
         finite = True
         inb = True
         for j in range(k):
@@ -395,9 +410,6 @@ def fused_fitness(X: np.ndarray, k: int, start: np.ndarray, goal: np.ndarray, ob
     ``goal`` float64 ``(d,)``.
     """
     out = np.empty(len(X))
-    pa = _push_args(obs)
-    if repair:  # two compiled calls: the repair kernel is fastest as its own loop (measured 2-4x)
-        _push_out_kernel(X.reshape(-1, len(start)), *pa, REL_TOL, margin, int(passes), lo, hi)
-    _fused_kernel(X, int(k), start, goal, *pa, REL_TOL, lo, hi, float(alpha), float(beta), bool(binary),
-                  float(big_m), float(char), out)
+    _fused_kernel(X, int(k), start, goal, *_push_args(obs), REL_TOL, margin, int(passes), lo, hi, bool(repair),
+                  float(alpha), float(beta), bool(binary), float(big_m), float(char), out)
     return out

@@ -234,6 +234,74 @@ def batch_clearances(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
     return out
 
 
+# ----------------------------------------------------------------------------------------------
+# displacement bound from the current geometry (see the module docstring, "Tighter bound")
+
+AXIS_SLACK = 1e-12  #: m, added to measured axis distances (rounding of the cross products)
+
+
+@nb.njit(cache=True)
+def axis_radii(frames: np.ndarray, base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray,
+               axes: np.ndarray, out: np.ndarray) -> None:
+    """``out (6, C)``: distance of capsule ``c``'s **segment** from joint ``j``'s axis in the configuration
+    whose frames are ``frames`` (max over the two end points: the distance to a line is convex along a
+    segment), rounded up; 0 where ``c`` does not move with ``j``."""
+    for c in range(link.shape[0]):
+        k = link[c]
+        t = base if k < 0 else frames[k]
+        x0 = t[0, 0] * p0[c, 0] + t[0, 1] * p0[c, 1] + t[0, 2] * p0[c, 2] + t[0, 3]
+        y0 = t[1, 0] * p0[c, 0] + t[1, 1] * p0[c, 1] + t[1, 2] * p0[c, 2] + t[1, 3]
+        z0 = t[2, 0] * p0[c, 0] + t[2, 1] * p0[c, 1] + t[2, 2] * p0[c, 2] + t[2, 3]
+        x1 = t[0, 0] * p1[c, 0] + t[0, 1] * p1[c, 1] + t[0, 2] * p1[c, 2] + t[0, 3]
+        y1 = t[1, 0] * p1[c, 0] + t[1, 1] * p1[c, 1] + t[1, 2] * p1[c, 2] + t[1, 3]
+        z1 = t[2, 0] * p1[c, 0] + t[2, 1] * p1[c, 1] + t[2, 2] * p1[c, 2] + t[2, 3]
+        for j in range(6):
+            if j > k:
+                out[j, c] = 0.0
+                continue
+            f = frames[j]
+            ax = f[0, 0] * axes[j, 0] + f[0, 1] * axes[j, 1] + f[0, 2] * axes[j, 2]
+            ay = f[1, 0] * axes[j, 0] + f[1, 1] * axes[j, 1] + f[1, 2] * axes[j, 2]
+            az = f[2, 0] * axes[j, 0] + f[2, 1] * axes[j, 1] + f[2, 2] * axes[j, 2]
+            na = math.sqrt(ax * ax + ay * ay + az * az)
+            vx, vy, vz = x0 - f[0, 3], y0 - f[1, 3], z0 - f[2, 3]
+            cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
+            d0 = math.sqrt(cx * cx + cy * cy + cz * cz)
+            vx, vy, vz = x1 - f[0, 3], y1 - f[1, 3], z1 - f[2, 3]
+            cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
+            d1 = math.sqrt(cx * cx + cy * cy + cz * cz)
+            out[j, c] = max(d0, d1) / na * (1.0 + 1e-12) + AXIS_SLACK
+
+
+@nb.njit(cache=True)
+def motion_rates(adq: np.ndarray, reach: np.ndarray, link: np.ndarray, amov: np.ndarray) -> None:
+    """``amov (6, C)``: rate bound ``A_jc = sum_{j < j' <= link[c]} |dq_j'| reach[j', c]`` at which the
+    distance of capsule ``c`` from joint ``j``'s axis can change along the motion (per unit of ``s``)."""
+    for c in range(link.shape[0]):
+        acc = 0.0
+        for jj in range(6):
+            j = 5 - jj
+            amov[j, c] = acc
+            if j <= link[c]:
+                acc += adq[j] * reach[j, c]
+
+
+@nb.njit(cache=True)
+def interval_speeds(adq: np.ndarray, reach: np.ndarray, amov: np.ndarray, r0: np.ndarray, r1: np.ndarray,
+                    ds: float, out: np.ndarray) -> None:
+    """``out (C,)``: bound ``V_c`` of the speed ``|dx/ds|`` of every point of capsule ``c``'s segment on an
+    interval of length ``ds`` whose end configurations have axis distances ``r0``, ``r1`` (module docstring):
+    ``V_c = sum_j |dq_j| min(reach[j, c], (r0[j, c] + r1[j, c] + ds A_jc) / 2)``."""
+    for c in range(out.shape[0]):
+        v = 0.0
+        for j in range(6):
+            if adq[j] > 0.0:
+                g = reach[j, c]
+                h = 0.5 * (r0[j, c] + r1[j, c] + ds * amov[j, c])
+                v += adq[j] * (h if h < g else g)
+        out[c] = v
+
+
 @nb.njit(cache=True)
 def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray,
                   base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray,
@@ -244,14 +312,13 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.
     Returns ``(free, min_clearance_sampled, clearance_lower_bound, s_first_collision, n_samples)``;
     clearances are without the margin. With ``stop_at_collision=False`` the bisection continues
     until the lower bound is within ``tol`` of the sampled minimum on every interval (clearance
-    mode).
+    mode). The speed bound of an interval is :func:`interval_speeds` (geometry of its end samples).
     """
     nc = link.shape[0]
-    dq = np.abs(qb - qa)
-    dk = np.zeros(nc)  # displacement bound per capsule for the whole motion (s from 0 to 1)
-    for c in range(nc):
-        for j in range(6):
-            dk[c] += dq[j] * reach[j, c]
+    adq = np.abs(qb - qa)
+    amov = np.empty((6, nc))
+    motion_rates(adq, reach, link, amov)
+    vk = np.empty(nc)
     frames = np.empty((7, 4, 4))
     w0 = np.empty((nc, 3))
     w1 = np.empty((nc, 3))
@@ -261,14 +328,19 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.
     st_s1 = np.empty(maxdepth + 2)
     st_c0 = np.empty((maxdepth + 2, nc))
     st_c1 = np.empty((maxdepth + 2, nc))
+    st_r0 = np.empty((maxdepth + 2, 6, nc))
+    st_r1 = np.empty((maxdepth + 2, 6, nc))
     st_d = np.empty(maxdepth + 2, dtype=np.int64)
     ca = np.empty(nc)
     cb = np.empty(nc)
     cm = np.empty(nc)
+    rm = np.empty((6, nc))
     for j in range(6):
         q[j] = qa[j]
     _config_clearances(q, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, ca)
+    axis_radii(frames, base, link, p0, p1, axes, st_r0[0])
     _config_clearances(qb, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, cb)
+    axis_radii(frames, base, link, p0, p1, axes, st_r1[0])
     nsamp = 2
     cmin = min(ca.min(), cb.min())
     lower = 1e300
@@ -282,7 +354,6 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.
         s_hit = 1.0
     if not free and stop_at_collision:
         return False, cmin, cmin, s_hit, nsamp
-    top = 0
     st_s0[0] = 0.0
     st_s1[0] = 1.0
     st_c0[0] = ca
@@ -293,18 +364,19 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.
         top -= 1
         s0, s1, depth = st_s0[top], st_s1[top], st_d[top]
         ds = s1 - s0
+        interval_speeds(adq, reach, amov, st_r0[top], st_r1[top], ds, vk)
         ok = True
         lb = 1e300
         maxmove = 0.0
         for c in range(nc):
             e0 = st_c0[top, c] - margin
             e1 = st_c1[top, c] - margin
-            if e0 + e1 < dk[c] * ds:
+            if e0 + e1 < vk[c] * ds:
                 ok = False
-            v = 0.5 * (st_c0[top, c] + st_c1[top, c] - dk[c] * ds)
+            v = 0.5 * (st_c0[top, c] + st_c1[top, c] - vk[c] * ds)
             if v < lb:
                 lb = v
-            maxmove = max(maxmove, dk[c] * ds)
+            maxmove = max(maxmove, vk[c] * ds)
         if stop_at_collision:
             accept = ok
         else:
@@ -326,6 +398,7 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.
         for j in range(6):
             q[j] = qa[j] + sm * (qb[j] - qa[j])
         _config_clearances(q, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, cm)
+        axis_radii(frames, base, link, p0, p1, axes, rm)
         nsamp += 1
         m = cm.min()
         if m < cmin:
@@ -336,21 +409,19 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.
                 s_hit = sm
             if stop_at_collision:
                 return False, cmin, min(lower, m), s_hit, nsamp
-        # push the right half first so that the left half is processed first (earliest hit)
-        c_left0 = st_c0[top].copy()
-        c_right1 = st_c1[top].copy()
+        # right half [sm, s1] stays at ``top``, left half [s0, sm] goes above it (processed first)
+        st_s0[top + 1] = s0
+        st_s1[top + 1] = sm
+        st_d[top + 1] = depth + 1
+        st_c0[top + 1] = st_c0[top]
+        st_c1[top + 1] = cm
+        st_r0[top + 1] = st_r0[top]
+        st_r1[top + 1] = rm
         st_s0[top] = sm
-        st_s1[top] = s1
         st_c0[top] = cm
-        st_c1[top] = c_right1
+        st_r0[top] = rm
         st_d[top] = depth + 1
-        top += 1
-        st_s0[top] = s0
-        st_s1[top] = sm
-        st_c0[top] = c_left0
-        st_c1[top] = cm
-        st_d[top] = depth + 1
-        top += 1
+        top += 2
     lower = min(lower, cmin)
     return free, cmin, lower, s_hit, nsamp
 
@@ -561,13 +632,15 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
     """Graded, conservative collision cost of the joint-space paths ``qu (P, M, 6)`` (URDF values).
 
     Every waypoint and the joint line between consecutive waypoints. Each motion is bisected
-    like :func:`motion_kernel` (an interval is proven free when ``e0 + e1 >= D_k ds`` for every
-    capsule, ``e`` = clearance lower bound beyond the margin) down to ``maxdepth``; intervals
-    with a sample inside the margin are refined only to ``coldepth`` (enough to grade them).
-    Per path: ``pen`` = summed penetration into the margin-grown capsules over all samples (m),
-    ``unres`` = summed bound deficit of intervals left without a verdict (m), ``nbad`` = number
-    of bad samples and intervals. ``nbad == 0`` implies every motion is free (the same
-    argument as :func:`motion_kernel`; the bisection there accepts every interval accepted here).
+    like :func:`motion_kernel` (an interval is proven free when ``e0 + e1 >= V_c ds`` for every
+    capsule, ``e`` = clearance lower bound beyond the margin, ``V_c`` = :func:`interval_speeds`)
+    down to ``maxdepth``; intervals with a sample inside the margin are refined only to
+    ``coldepth`` (enough to grade them). Per path: ``pen`` = summed penetration into the
+    margin-grown capsules over all samples (m), ``unres`` = summed bound deficit of intervals left
+    without a verdict (m), ``nbad`` = number of bad samples and intervals. ``nbad == 0`` implies
+    every motion is free (the same argument as :func:`motion_kernel`; the bisection there accepts
+    every interval accepted here: same midpoints, exact clearances >= the lower bounds used here, and
+    the acceptance test here is stricter by a relative 1e-9 and 1e-12 m against rounding).
     """
     npth, m = qu.shape[0], qu.shape[1]
     nc = link.shape[0]
@@ -576,7 +649,10 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
         a = np.empty(3)
         b = np.empty(3)
         e = np.empty((m, nc))
-        dk = np.empty(nc)
+        rw = np.empty((m, 6, nc))
+        adq = np.empty(6)
+        amov = np.empty((6, nc))
+        vk = np.empty(nc)
         q = np.empty(6)
         cm = np.empty(nc)
         st_s0 = np.empty(maxdepth + 2)
@@ -584,6 +660,8 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
         st_d = np.empty(maxdepth + 2, dtype=np.int64)
         st_c0 = np.empty((maxdepth + 2, nc))
         st_c1 = np.empty((maxdepth + 2, nc))
+        st_r0 = np.empty((maxdepth + 2, 6, nc))
+        st_r1 = np.empty((maxdepth + 2, 6, nc))
         pen = 0.0
         unres = 0.0
         nbad = 0
@@ -591,6 +669,7 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
         for k in range(m):
             capsule_clear_fast(qu[p, k], origins, axes, flange, base, link, p0, p1, rad, cen, crad, sc, sr, bc, bh,
                                near, frames, a, b, e[k])
+            axis_radii(frames, base, link, p0, p1, axes, rw[k])
             d = 0.0
             for c in range(nc):
                 if e[k, c] < margin:
@@ -599,21 +678,22 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
                 pen += d
                 nbad += 1
         for k in range(m - 1):
-            for c in range(nc):
-                v = 0.0
-                for j in range(6):
-                    v += abs(qu[p, k + 1, j] - qu[p, k, j]) * reach[j, c]
-                dk[c] = v
+            for j in range(6):
+                adq[j] = abs(qu[p, k + 1, j] - qu[p, k, j])
+            motion_rates(adq, reach, link, amov)
             st_s0[0] = 0.0
             st_s1[0] = 1.0
             st_d[0] = 0
             st_c0[0] = e[k]
             st_c1[0] = e[k + 1]
+            st_r0[0] = rw[k]
+            st_r1[0] = rw[k + 1]
             top = 1
             while top > 0:
                 top -= 1
                 s0, s1, depth = st_s0[top], st_s1[top], st_d[top]
                 ds = s1 - s0
+                interval_speeds(adq, reach, amov, st_r0[top], st_r1[top], ds, vk)
                 ok = True
                 col = False
                 deficit = 0.0
@@ -622,7 +702,7 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
                     e1 = st_c1[top, c] - margin
                     if e0 < 0.0 or e1 < 0.0:
                         col = True
-                    g = dk[c] * ds - e0 - e1
+                    g = vk[c] * ds * (1.0 + 1e-9) + 1e-12 - e0 - e1
                     if g > 0.0:
                         ok = False
                         deficit += g
@@ -646,11 +726,14 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
                 if d > 0.0:
                     pen += d
                     nbad += 1
-                # right half below the left half: the left half is processed first
+                # right half [sm, s1] stays at ``top``, left half [s0, sm] above it (processed first)
                 for c in range(nc):
                     st_c0[top + 1, c] = st_c0[top, c]
                     st_c1[top + 1, c] = cm[c]
                     st_c0[top, c] = cm[c]
+                st_r0[top + 1] = st_r0[top]
+                axis_radii(frames, base, link, p0, p1, axes, st_r1[top + 1])
+                st_r0[top] = st_r1[top + 1]
                 st_s0[top + 1] = s0
                 st_s1[top + 1] = sm
                 st_d[top + 1] = depth + 1
