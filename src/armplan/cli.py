@@ -101,7 +101,7 @@ def _planner_params(args: argparse.Namespace, planner_name: str) -> dict[str, An
     return params
 
 
-_PROBLEM_KEYS = ("alpha", "beta", "penalty", "big_m", "margin", "payload_kg", "dual_loop", "gamma")
+_PROBLEM_KEYS = ("alpha", "beta", "penalty", "big_m", "margin", "payload_kg", "dual_loop", "gamma", "orientation")
 
 
 def cmd_plan(args: argparse.Namespace) -> int:

@@ -18,25 +18,24 @@ from .base import Planner, PopulationPlanner, registry
 # Built-in planners register themselves on import.
 _BUILTIN = ("avoa", "ccavoa", "rrt", "astar", "memetic", "rrt_connect_joint")
 _OPTIONAL = ("ompl_planners", "mealpy_planners")  # register only when their library is installed
-_loaded = False
+_loaded: set[str] = set()
 
 
-def _load() -> None:
-    global _loaded
-    if _loaded:
-        return
-    _loaded = True
-    for mod in _BUILTIN:
-        try:
+def _load(optional: bool = True) -> None:
+    """Import the planner modules (they register themselves). The optional families (OMPL, mealpy)
+    are imported only when a listing or one of their names asks for them: importing mealpy alone
+    takes about a second."""
+    if "builtin" not in _loaded:
+        _loaded.add("builtin")
+        for mod in _BUILTIN:
             importlib.import_module(f"{__name__}.{mod}")
-        except ModuleNotFoundError as e:  # a module not written yet must not break the others
-            if e.name != f"{__name__}.{mod}":
-                raise
-    for mod in _OPTIONAL:
-        try:
-            importlib.import_module(f"{__name__}.{mod}")
-        except ImportError:
-            pass
+    if optional and "optional" not in _loaded:
+        _loaded.add("optional")
+        for mod in _OPTIONAL:
+            try:
+                importlib.import_module(f"{__name__}.{mod}")
+            except ImportError:
+                pass
 
 
 def names() -> list[str]:
@@ -47,7 +46,9 @@ def names() -> list[str]:
 
 def get(name: str, **params: Any) -> Planner:
     """A planner instance by registered name with the given hyperparameters."""
-    _load()
+    _load(optional=False)
+    if name not in registry:
+        _load()
     if name not in registry:
         if name.startswith("mealpy:") or name.startswith("ompl:"):
             # dynamic families: resolved by their module
