@@ -75,6 +75,17 @@ def main() -> None:
         k = prob.default_waypoints  # passed explicitly: PopulationPlanner does not read it (yet)
         planners.get("ccavoa", waypoints=k, iterations=2).solve(prob, rng=0)  # warm-up
         ts, ok, lens = [], 0, []
+        pc_time = [0.0, 0]
+        orig = prob.path_costs
+
+        def timed(paths, orig=orig, acc=pc_time):  # path_costs time per call inside the plans
+            t0 = time.perf_counter()
+            out = orig(paths)
+            acc[0] += time.perf_counter() - t0
+            acc[1] += 1
+            return out
+
+        prob.path_costs = timed
         for seed in range(10):
             t = time.perf_counter()
             res = planners.get("ccavoa", waypoints=k).solve(prob, rng=seed)
@@ -82,8 +93,10 @@ def main() -> None:
             ok += bool(res)
             if res:
                 lens.append(res.length)
+        del prob.path_costs
         print(f"ccavoa whole-arm on {world:13s} (N=50, T=500, K={k}): median {np.median(ts):5.2f} s, "
-              f"success {ok}/10, median flange length {np.median(lens) if lens else float('nan'):.3f} m")
+              f"success {ok}/10, median flange length {np.median(lens) if lens else float('nan'):.3f} m, "
+              f"path_costs {1e3 * pc_time[0] / max(pc_time[1], 1):.2f} ms/call ({pc_time[1] // 10} calls/plan)")
         t = time.perf_counter()
         res = planners.get("rrt_connect_joint").solve(prob, rng=0)
         print(f"rrt_connect_joint on {world:13s}: {time.perf_counter() - t:5.2f} s, success {bool(res)}")

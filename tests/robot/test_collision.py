@@ -140,7 +140,7 @@ def test_interval_speed_bound_against_dense_sampling(any_model, sized):
         for s in (s0, s1):
             fk_one(qa + s * (qb - qa), origins, axes, flange, base, frames)
             rr = np.empty((6, nc))
-            axis_radii(frames, base, link, p0, p1, axes, rr)
+            axis_radii(frames, base, link, p0, p1, axes, rr, np.empty((6, 7)))
             r.append(rr)
         v = np.empty(nc)
         interval_speeds(adq, reach, amov, r[0], r[1], s1 - s0, v)

@@ -144,3 +144,27 @@ def test_finalize_joint_path(workcell):
         q = np.array(f["joint_path"])
         assert q.shape == (3, 6) and f["clearance_m"] >= workcell.margin - 1e-4
         assert f["robot"] == "fanuc_r2000ic_165f"
+
+
+
+@pytest.mark.parametrize("world", ["arm-seed", "arm-workcell"])
+def test_path_costs_valid_in_late_populations_is_valid(world):
+    """Late CC-AVOA populations hold many paths proven free by the tight per-interval bound: every
+    one scored valid must pass the exact check and an independent dense check."""
+    pr = ArmProblem(world)
+    seen = []
+    orig = pr.path_costs
+
+    def record(paths):
+        seen.append(np.array(paths))
+        return orig(paths)
+
+    pr.path_costs = record
+    assert get("ccavoa", population=30, iterations=150, waypoints=pr.default_waypoints).solve(pr, rng=1)
+    paths = np.concatenate(seen[-20::4])
+    c = orig(paths)
+    ok = np.flatnonzero(~c.colliding)
+    assert len(ok) >= 5
+    for i in ok[:: max(1, len(ok) // 15)]:
+        assert pr.validate(paths[i]), "path_costs said valid, the exact check disagrees"
+        dense_check(pr, pr.configurations(paths[i])[0])

@@ -24,6 +24,27 @@ all of ``[0, 1]`` is covered by such intervals (and colliding as soon as one sam
 ``c < 0``, or an interval shrinks below 1e-9 m of movement without a verdict). Joint limits
 need only the end points: the limits (box and J2+J3) are convex, so the joint-space line stays
 inside them.
+
+Tighter bound (per interval, from the current geometry; :func:`interval_speeds`). Only the points
+of each capsule's **segment** need bounding: if every segment point moves at most ``d``, the
+clearance (distance of the segment minus the radius) drops by at most ``d``. Let
+``r_jc(s) = max_{x in segment c} dist(x(s), axis_j(s))``; it equals the larger of the two end
+points' distances (the distance to a line is convex along a segment) and is measured at every
+sample (:func:`axis_radii`, rounded up). (1) ``|dx/ds| <= sum_j |dq_j| r_jc(s)`` (the velocity
+formula above). (2) ``r_jc`` depends only on ``q_{j+1..k}``: it is measured in link ``j``'s frame,
+where axis ``j`` is fixed, and there a segment point moves with speed
+``<= sum_{j < j' <= k} |dq_j'| dist(x, axis_j') <= A_jc := sum_{j < j' <= k} |dq_j'| reach[j', c]``;
+the distance to a fixed line is 1-Lipschitz and a max of ``A``-Lipschitz functions is
+``A``-Lipschitz, so ``|r_jc(u) - r_jc(v)| <= A_jc |u - v|``. (3) On ``[s0, s1]`` (``ds = s1 - s0``),
+``r_jc(u) <= min(r_jc(s0) + A_jc (u - s0), r_jc(s1) + A_jc (s1 - u)) <= (r_jc(s0) + r_jc(s1) + A_jc ds) / 2``
+(a minimum is at most the mean), and ``r_jc(u) <= reach[j, c]`` always. Hence every segment point of
+capsule ``c`` moves with speed at most ``V_c = sum_j |dq_j| min(reach[j, c], (r_jc(s0) + r_jc(s1) +
+A_jc ds) / 2)`` on the interval, ``V_c <= D_c``, and the interval test above holds with ``V_c`` in
+place of ``D_k``: ``e0 + e1 >= V_c ds`` proves the interval free. Any value ``>= r_jc`` (e.g.
+``reach``) may stand in for an unmeasured ``r_jc``. Tested against dense sampling of the segment
+points (``test_interval_speed_bound_against_dense_sampling``). Typical gain: the J1/J2 terms use
+the actual lever arm instead of the chain length, and the J4 terms of the forearm/wrist capsules
+(near the J4 axis) almost vanish; about half the samples of the global bound.
 """
 from __future__ import annotations
 
@@ -241,36 +262,53 @@ AXIS_SLACK = 1e-12  #: m, added to measured axis distances (rounding of the cros
 
 
 @nb.njit(cache=True)
+def _axes_world(frames: np.ndarray, axes: np.ndarray, aw: np.ndarray) -> None:
+    """``aw (6, 7)``: per joint the world axis direction (3), origin (3) and ``(1 + 1e-12) / |axis|``."""
+    for j in range(6):
+        f = frames[j]
+        ax = f[0, 0] * axes[j, 0] + f[0, 1] * axes[j, 1] + f[0, 2] * axes[j, 2]
+        ay = f[1, 0] * axes[j, 0] + f[1, 1] * axes[j, 1] + f[1, 2] * axes[j, 2]
+        az = f[2, 0] * axes[j, 0] + f[2, 1] * axes[j, 1] + f[2, 2] * axes[j, 2]
+        aw[j, 0], aw[j, 1], aw[j, 2] = ax, ay, az
+        aw[j, 3], aw[j, 4], aw[j, 5] = f[0, 3], f[1, 3], f[2, 3]
+        aw[j, 6] = (1.0 + 1e-12) / math.sqrt(ax * ax + ay * ay + az * az)
+
+
+@nb.njit(cache=True)
+def _capsule_axis_radii(frames: np.ndarray, base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray,
+                        c: int, aw: np.ndarray, out: np.ndarray) -> None:
+    """Column ``c`` of :func:`axis_radii` (``aw`` from :func:`_axes_world` of the same frames)."""
+    k = link[c]
+    t = base if k < 0 else frames[k]
+    x0 = t[0, 0] * p0[c, 0] + t[0, 1] * p0[c, 1] + t[0, 2] * p0[c, 2] + t[0, 3]
+    y0 = t[1, 0] * p0[c, 0] + t[1, 1] * p0[c, 1] + t[1, 2] * p0[c, 2] + t[1, 3]
+    z0 = t[2, 0] * p0[c, 0] + t[2, 1] * p0[c, 1] + t[2, 2] * p0[c, 2] + t[2, 3]
+    x1 = t[0, 0] * p1[c, 0] + t[0, 1] * p1[c, 1] + t[0, 2] * p1[c, 2] + t[0, 3]
+    y1 = t[1, 0] * p1[c, 0] + t[1, 1] * p1[c, 1] + t[1, 2] * p1[c, 2] + t[1, 3]
+    z1 = t[2, 0] * p1[c, 0] + t[2, 1] * p1[c, 1] + t[2, 2] * p1[c, 2] + t[2, 3]
+    for j in range(6):
+        if j > k:
+            out[j, c] = 0.0
+            continue
+        ax, ay, az, ox, oy, oz = aw[j, 0], aw[j, 1], aw[j, 2], aw[j, 3], aw[j, 4], aw[j, 5]
+        vx, vy, vz = x0 - ox, y0 - oy, z0 - oz
+        cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
+        d0 = cx * cx + cy * cy + cz * cz
+        vx, vy, vz = x1 - ox, y1 - oy, z1 - oz
+        cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
+        d1 = cx * cx + cy * cy + cz * cz
+        out[j, c] = math.sqrt(max(d0, d1)) * aw[j, 6] + AXIS_SLACK
+
+
+@nb.njit(cache=True)
 def axis_radii(frames: np.ndarray, base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray,
-               axes: np.ndarray, out: np.ndarray) -> None:
+               axes: np.ndarray, out: np.ndarray, aw: np.ndarray) -> None:
     """``out (6, C)``: distance of capsule ``c``'s **segment** from joint ``j``'s axis in the configuration
     whose frames are ``frames`` (max over the two end points: the distance to a line is convex along a
-    segment), rounded up; 0 where ``c`` does not move with ``j``."""
+    segment), rounded up; 0 where ``c`` does not move with ``j``. ``aw (6, 7)`` is a work buffer."""
+    _axes_world(frames, axes, aw)
     for c in range(link.shape[0]):
-        k = link[c]
-        t = base if k < 0 else frames[k]
-        x0 = t[0, 0] * p0[c, 0] + t[0, 1] * p0[c, 1] + t[0, 2] * p0[c, 2] + t[0, 3]
-        y0 = t[1, 0] * p0[c, 0] + t[1, 1] * p0[c, 1] + t[1, 2] * p0[c, 2] + t[1, 3]
-        z0 = t[2, 0] * p0[c, 0] + t[2, 1] * p0[c, 1] + t[2, 2] * p0[c, 2] + t[2, 3]
-        x1 = t[0, 0] * p1[c, 0] + t[0, 1] * p1[c, 1] + t[0, 2] * p1[c, 2] + t[0, 3]
-        y1 = t[1, 0] * p1[c, 0] + t[1, 1] * p1[c, 1] + t[1, 2] * p1[c, 2] + t[1, 3]
-        z1 = t[2, 0] * p1[c, 0] + t[2, 1] * p1[c, 1] + t[2, 2] * p1[c, 2] + t[2, 3]
-        for j in range(6):
-            if j > k:
-                out[j, c] = 0.0
-                continue
-            f = frames[j]
-            ax = f[0, 0] * axes[j, 0] + f[0, 1] * axes[j, 1] + f[0, 2] * axes[j, 2]
-            ay = f[1, 0] * axes[j, 0] + f[1, 1] * axes[j, 1] + f[1, 2] * axes[j, 2]
-            az = f[2, 0] * axes[j, 0] + f[2, 1] * axes[j, 1] + f[2, 2] * axes[j, 2]
-            na = math.sqrt(ax * ax + ay * ay + az * az)
-            vx, vy, vz = x0 - f[0, 3], y0 - f[1, 3], z0 - f[2, 3]
-            cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
-            d0 = math.sqrt(cx * cx + cy * cy + cz * cz)
-            vx, vy, vz = x1 - f[0, 3], y1 - f[1, 3], z1 - f[2, 3]
-            cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
-            d1 = math.sqrt(cx * cx + cy * cy + cz * cz)
-            out[j, c] = max(d0, d1) / na * (1.0 + 1e-12) + AXIS_SLACK
+        _capsule_axis_radii(frames, base, link, p0, p1, c, aw, out)
 
 
 @nb.njit(cache=True)
@@ -335,12 +373,13 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.
     cb = np.empty(nc)
     cm = np.empty(nc)
     rm = np.empty((6, nc))
+    pts = np.empty((6, 7))
     for j in range(6):
         q[j] = qa[j]
     _config_clearances(q, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, ca)
-    axis_radii(frames, base, link, p0, p1, axes, st_r0[0])
+    axis_radii(frames, base, link, p0, p1, axes, st_r0[0], pts)
     _config_clearances(qb, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, cb)
-    axis_radii(frames, base, link, p0, p1, axes, st_r1[0])
+    axis_radii(frames, base, link, p0, p1, axes, st_r1[0], pts)
     nsamp = 2
     cmin = min(ca.min(), cb.min())
     lower = 1e300
@@ -398,7 +437,7 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.
         for j in range(6):
             q[j] = qa[j] + sm * (qb[j] - qa[j])
         _config_clearances(q, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, cm)
-        axis_radii(frames, base, link, p0, p1, axes, rm)
+        axis_radii(frames, base, link, p0, p1, axes, rm, pts)
         nsamp += 1
         m = cm.min()
         if m < cmin:
@@ -628,40 +667,52 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
                      link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray, cen: np.ndarray,
                      crad: np.ndarray, sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray,
                      reach: np.ndarray, margin: float, near: float, maxdepth: int, coldepth: int,
-                     pen_out: np.ndarray, unres_out: np.ndarray, nbad_out: np.ndarray, nsamp_out: np.ndarray) -> None:
+                     pen_out: np.ndarray, unres_out: np.ndarray, nbad_out: np.ndarray, nsamp_out: np.ndarray,
+                     known: np.ndarray, pathdepth: int = 64) -> None:
     """Graded, conservative collision cost of the joint-space paths ``qu (P, M, 6)`` (URDF values).
 
     Every waypoint and the joint line between consecutive waypoints. Each motion is bisected
-    like :func:`motion_kernel` (an interval is proven free when ``e0 + e1 >= V_c ds`` for every
-    capsule, ``e`` = clearance lower bound beyond the margin, ``V_c`` = :func:`interval_speeds`)
-    down to ``maxdepth``; intervals with a sample inside the margin are refined only to
-    ``coldepth`` (enough to grade them). Per path: ``pen`` = summed penetration into the
-    margin-grown capsules over all samples (m), ``unres`` = summed bound deficit of intervals left
-    without a verdict (m), ``nbad`` = number of bad samples and intervals. ``nbad == 0`` implies
-    every motion is free (the same argument as :func:`motion_kernel`; the bisection there accepts
-    every interval accepted here: same midpoints, exact clearances >= the lower bounds used here, and
-    the acceptance test here is stricter by a relative 1e-9 and 1e-12 m against rounding).
+    like :func:`motion_kernel`: an interval is proven free when ``e0 + e1 >= V_c ds`` for every
+    capsule (``e`` = clearance lower bound beyond the margin), tested first with the global
+    ``D_c = sum_j |dq_j| reach[j, c]`` and, only for the capsules that fail it, with the tighter
+    :func:`interval_speeds` bound. The axis distances of a sample are measured only for the capsules
+    that fail the global test on one of its two child intervals; the others get ``reach`` (a valid
+    upper bound), so the bound used here is never tighter than :func:`motion_kernel`'s. Down to
+    ``maxdepth``; intervals with a sample inside the margin are refined only to ``coldepth`` (enough
+    to grade them). Once a path is known to be invalid (a waypoint or sample inside the margin, an
+    interval left unresolved at ``maxdepth``, or from the start when ``known[p]``: the caller knows it
+    invalid, e.g. unreachable or out-of-bounds waypoints), its remaining intervals are refined only
+    to ``min(maxdepth, pathdepth)`` and their unresolved ones are not graded: the verdict is already
+    "colliding", only the grade gets coarser (mostly the penetration found so far). Per path: ``pen`` = summed penetration into the margin-grown capsules over all
+    samples (m), ``unres`` = summed bound deficit of intervals left without a verdict (m), ``nbad`` =
+    number of bad samples and intervals. ``nbad == 0`` implies every motion is free (the argument of
+    :func:`motion_kernel`; the bisection there accepts every interval accepted here: same midpoints,
+    exact clearances >= the lower bounds used here, a bound at most this one, and the test here is
+    stricter by a relative 1e-9 and 1e-12 m against rounding).
     """
     npth, m = qu.shape[0], qu.shape[1]
     nc = link.shape[0]
+    npool = maxdepth + 4  # live samples <= stack entries + 1 <= maxdepth + 3
+    pdepth = min(maxdepth, pathdepth)
     for p in nb.prange(npth):
         frames = np.empty((7, 4, 4))
         a = np.empty(3)
         b = np.empty(3)
+        aw = np.empty((6, 7))
         e = np.empty((m, nc))
         rw = np.empty((m, 6, nc))
         adq = np.empty(6)
         amov = np.empty((6, nc))
-        vk = np.empty(nc)
+        dk = np.empty(nc)
         q = np.empty(6)
-        cm = np.empty(nc)
-        st_s0 = np.empty(maxdepth + 2)
-        st_s1 = np.empty(maxdepth + 2)
+        pc = np.empty((npool, nc))
+        pr = np.empty((npool, 6, nc))
+        ps = np.empty(npool)
+        ref = np.zeros(npool, dtype=np.int64)
+        fl = np.empty(npool, dtype=np.int64)
+        st_i0 = np.empty(maxdepth + 2, dtype=np.int64)
+        st_i1 = np.empty(maxdepth + 2, dtype=np.int64)
         st_d = np.empty(maxdepth + 2, dtype=np.int64)
-        st_c0 = np.empty((maxdepth + 2, nc))
-        st_c1 = np.empty((maxdepth + 2, nc))
-        st_r0 = np.empty((maxdepth + 2, 6, nc))
-        st_r1 = np.empty((maxdepth + 2, 6, nc))
         pen = 0.0
         unres = 0.0
         nbad = 0
@@ -669,7 +720,7 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
         for k in range(m):
             capsule_clear_fast(qu[p, k], origins, axes, flange, base, link, p0, p1, rad, cen, crad, sc, sr, bc, bh,
                                near, frames, a, b, e[k])
-            axis_radii(frames, base, link, p0, p1, axes, rw[k])
+            axis_radii(frames, base, link, p0, p1, axes, rw[k], aw)
             d = 0.0
             for c in range(nc):
                 if e[k, c] < margin:
@@ -681,65 +732,104 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
             for j in range(6):
                 adq[j] = abs(qu[p, k + 1, j] - qu[p, k, j])
             motion_rates(adq, reach, link, amov)
-            st_s0[0] = 0.0
-            st_s1[0] = 1.0
+            for c in range(nc):
+                v = 0.0
+                for j in range(6):
+                    v += adq[j] * reach[j, c]
+                dk[c] = v
+            # sample pool: slots 0, 1 = the motion's end points; free list = the rest
+            pc[0] = e[k]
+            pc[1] = e[k + 1]
+            pr[0] = rw[k]
+            pr[1] = rw[k + 1]
+            ps[0] = 0.0
+            ps[1] = 1.0
+            ref[0] = 1
+            ref[1] = 1
+            nfree = 0
+            for i in range(npool - 1, 1, -1):
+                fl[nfree] = i
+                nfree += 1
+            st_i0[0] = 0
+            st_i1[0] = 1
             st_d[0] = 0
-            st_c0[0] = e[k]
-            st_c1[0] = e[k + 1]
-            st_r0[0] = rw[k]
-            st_r1[0] = rw[k + 1]
             top = 1
             while top > 0:
                 top -= 1
-                s0, s1, depth = st_s0[top], st_s1[top], st_d[top]
-                ds = s1 - s0
-                interval_speeds(adq, reach, amov, st_r0[top], st_r1[top], ds, vk)
+                i0, i1, depth = st_i0[top], st_i1[top], st_d[top]
+                ds = ps[i1] - ps[i0]
                 ok = True
                 col = False
                 deficit = 0.0
                 for c in range(nc):
-                    e0 = st_c0[top, c] - margin
-                    e1 = st_c1[top, c] - margin
+                    e0 = pc[i0, c] - margin
+                    e1 = pc[i1, c] - margin
                     if e0 < 0.0 or e1 < 0.0:
                         col = True
-                    g = vk[c] * ds * (1.0 + 1e-9) + 1e-12 - e0 - e1
-                    if g > 0.0:
-                        ok = False
-                        deficit += g
-                if ok:
-                    continue
-                if depth >= (coldepth if col else maxdepth):
-                    if not col:
+                    have = e0 + e1
+                    need = dk[c] * ds * (1.0 + 1e-9) + 1e-12
+                    if have < need:
+                        v = 0.0
+                        for j in range(6):
+                            if adq[j] > 0.0:
+                                h = 0.5 * (pr[i0, j, c] + pr[i1, j, c] + ds * amov[j, c])
+                                g = reach[j, c]
+                                v += adq[j] * (h if h < g else g)
+                        need = v * ds * (1.0 + 1e-9) + 1e-12
+                        if have < need:
+                            ok = False
+                            deficit += need - have
+                done = ok
+                coarse = known[p] or nbad > 0
+                if not ok and depth >= (coldepth if col else (pdepth if coarse else maxdepth)):
+                    if not col and not coarse:
                         unres += deficit
                         nbad += 1
+                    done = True
+                if done:
+                    for i in (i0, i1):
+                        ref[i] -= 1
+                        if ref[i] == 0:
+                            fl[nfree] = i
+                            nfree += 1
                     continue
-                sm = 0.5 * (s0 + s1)
+                nfree -= 1
+                im = fl[nfree]
+                sm = 0.5 * (ps[i0] + ps[i1])
+                ps[im] = sm
+                ref[im] = 2
                 for j in range(6):
                     q[j] = qu[p, k, j] + sm * (qu[p, k + 1, j] - qu[p, k, j])
                 capsule_clear_fast(q, origins, axes, flange, base, link, p0, p1, rad, cen, crad, sc, sr, bc, bh,
-                                   near, frames, a, b, cm)
+                                   near, frames, a, b, pc[im])
                 ns += 1
                 d = 0.0
                 for c in range(nc):
-                    if cm[c] < margin:
-                        d += margin - cm[c]
+                    if pc[im, c] < margin:
+                        d += margin - pc[im, c]
                 if d > 0.0:
                     pen += d
                     nbad += 1
-                # right half [sm, s1] stays at ``top``, left half [s0, sm] above it (processed first)
+                # axis distances only where a child interval fails the global test
+                have_aw = False
+                half = 0.5 * ds
                 for c in range(nc):
-                    st_c0[top + 1, c] = st_c0[top, c]
-                    st_c1[top + 1, c] = cm[c]
-                    st_c0[top, c] = cm[c]
-                st_r0[top + 1] = st_r0[top]
-                axis_radii(frames, base, link, p0, p1, axes, st_r1[top + 1])
-                st_r0[top] = st_r1[top + 1]
-                st_s0[top + 1] = s0
-                st_s1[top + 1] = sm
-                st_d[top + 1] = depth + 1
-                st_s0[top] = sm
-                st_s1[top] = s1
+                    thr = dk[c] * half * (1.0 + 1e-9) + 1e-12 + 2.0 * margin
+                    if pc[i0, c] + pc[im, c] < thr or pc[im, c] + pc[i1, c] < thr:
+                        if not have_aw:
+                            _axes_world(frames, axes, aw)
+                            have_aw = True
+                        _capsule_axis_radii(frames, base, link, p0, p1, c, aw, pr[im])
+                    else:
+                        for j in range(6):
+                            pr[im, j, c] = reach[j, c]
+                # right half [sm, s1] at ``top``, left half [s0, sm] above it (processed first)
+                st_i0[top] = im
+                st_i1[top] = i1
                 st_d[top] = depth + 1
+                st_i0[top + 1] = i0
+                st_i1[top + 1] = im
+                st_d[top + 1] = depth + 1
                 top += 2
         pen_out[p] = pen
         unres_out[p] = unres

@@ -23,8 +23,12 @@ move); the flange leaves the straight Cartesian segment in between, by at most
 ``finalize()["flange_deviation_m"]``.
 
 ``path_costs`` bisects every joint motion with the displacement bound of
-:mod:`armplan.robot.collision` down to a fixed depth (bounding-sphere pre-check per capsule), so
-a path it scores as valid is valid; ``segments_free`` / ``validate`` use the full rigorous
+:mod:`armplan.robot.collision` (global bound first, the per-interval bound from the current
+geometry where that fails) down to a fixed depth (bounding-sphere pre-check per capsule); once a
+path is known to be invalid (unreachable or out-of-bounds waypoint, a sample inside the margin, an
+unresolved interval) its remaining motions are refined only to ``PATH_DEPTH`` (0: not at all;
+only its grade gets coarser). A path it
+scores as valid is valid; ``segments_free`` / ``validate`` use the full rigorous
 continuous check (:func:`~armplan.robot.collision.motion_kernel`).
 """
 from __future__ import annotations
@@ -325,6 +329,7 @@ YAW_GRID = np.radians(np.arange(-90.0, 90.1, 15.0))
 NEAR = 0.05  #: m beyond the margin: capsules whose bounding sphere is farther are not measured exactly
 MAX_DEPTH = 6  #: bisection depth of a motion in path_costs (up to 2^6 intervals)
 COL_DEPTH = 2  #: depth of a motion interval that already has a sample inside the margin
+PATH_DEPTH = 0  #: depth of the remaining motion intervals of a path already known to be invalid
 ORIENTATIONS = ("fixed", "search")
 
 
@@ -531,12 +536,13 @@ class ArmProblem(Problem):
         unres = np.empty(npth)
         nbad = np.empty(npth, dtype=np.int64)
         ns = np.empty(npth, dtype=np.int64)
-        path_cost_kernel(np.ascontiguousarray(qu.reshape(npth, m, 6)), *self._chain, *self._caps, *self._spheres,
-                         *self._obsa, self._reach, self.margin, self.margin + NEAR, self.depth, COL_DEPTH,
-                         pen, unres, nbad, ns)
         infeas = infeas.reshape(npth, m)
         unreach = infeas > 0.0
         out = ~self._inb(paths)
+        known = np.ascontiguousarray(unreach.any(axis=1) | out.any(axis=1))  # invalid anyway: coarse grade
+        path_cost_kernel(np.ascontiguousarray(qu.reshape(npth, m, 6)), *self._chain, *self._caps, *self._spheres,
+                         *self._obsa, self._reach, self.margin, self.margin + NEAR, self.depth, COL_DEPTH,
+                         pen, unres, nbad, ns, known, PATH_DEPTH)
         colliding = (nbad > 0) | unreach.any(axis=1) | out.any(axis=1)
         violation = ((pen + unres) / self._char + unreach.sum(axis=1) + infeas.sum(axis=1) + out.sum(axis=1)
                      + 0.001 * nbad)
