@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..problem import Validation
 from ..trajectory import PROHIBITIVE_PENALTY, dynamic_penalty_batch
 from .problem import ArmProblem
 
@@ -69,6 +70,25 @@ class DualLoopArmProblem(ArmProblem):
             D[idx], hard[idx] = d, h
             self.dynamic_evaluations += len(idx)
         return D, hard
+
+    def validate(self, path: np.ndarray, joint_path: np.ndarray | None = None) -> Validation:
+        """Geometric validity (as :class:`ArmProblem`) **and** no hard actuator limit broken.
+
+        The hard limits are part of validity here (paper sec. 4.4.3: such paths are eliminated).
+        This also guards the redundant-node removal, which only sees geometry: a pruned path with
+        fewer waypoints has another joint trajectory, and is refused if that one breaks a limit.
+        """
+        v = super().validate(path, joint_path) if joint_path is not None else super().validate(path)
+        if not v:
+            return v
+        from ..trajectory import evaluate_dynamics_batch
+
+        q = self.configurations(np.asarray(path, dtype=float))[0] if joint_path is None else np.asarray(joint_path)
+        r = evaluate_dynamics_batch(self.robot, q[None], payload=self.payload_kg or None, smoothing=self.smoothing)
+        if bool(r.hard_violation[0]):
+            broken = [k for k, m in r.violations.items() if np.any(m)]
+            return Validation(False, f"the joint trajectory breaks a hard actuator limit ({', '.join(broken)})")
+        return v
 
     def fitness(self, paths: np.ndarray) -> np.ndarray:
         f = super().fitness(paths)

@@ -9,7 +9,10 @@ Why a fallback: a C4 spline through joint waypoints leaves the straight joint-sp
 were checked for collision. The sampled trajectory is therefore checked again, as a chain of joint
 motions between samples 10 ms apart; if it touches anything the spline is refitted through a
 denser joint path, and as a last resort the trajectory stops at each waypoint (rest-to-rest
-quintics, which move along exactly the checked chords). ``trajectory_mode`` says which was used.
+quintics, which move along exactly the checked chords). ``trajectory.mode`` says which was used.
+The check includes the joint limits, so a spline overshoot past a limit is refused the same way.
+If the actuator report shows a torque limit broken, the trajectory is slowed down (up to 3x,
+``trajectory.slowdown``); a violation that slowing cannot cure (gravity) stays in the report.
 """
 from __future__ import annotations
 
@@ -26,12 +29,12 @@ def _densify(q: np.ndarray, factor: int) -> np.ndarray:
     return np.concatenate(parts + [q[-1:]])
 
 
-def _rest_to_rest(q: np.ndarray, model: Any):
-    from ..trajectory import fit_quintic, quintic_trajectory
+def _rest_to_rest(q: np.ndarray, model: Any, slowdown: float = 1.0):
+    from ..trajectory import quintic_trajectory
 
     # a quintic per chord with v = a = 0 at both ends moves every joint on the same normalised
     # profile, i.e. exactly along the straight chord; timing from the limits per chord
-    segs = [quintic_trajectory(q[i:i + 2], model=model) for i in range(len(q) - 1)]
+    segs = [quintic_trajectory(q[i:i + 2], model=model, slowdown=slowdown) for i in range(len(q) - 1)]
     times = np.concatenate([[0.0], np.cumsum([s.duration for s in segs])])
     return segs, times
 
@@ -61,17 +64,19 @@ def build_trajectory(problem: Any, joint_path: np.ndarray, payload_kg: float = 1
         # a uniform grid with step <= DT that ends exactly at the end (the actuator report integrates on it)
         return np.linspace(0.0, duration, int(np.ceil(duration / DT - 1e-9)) + 1)
 
-    mode, samples = None, None
-    for factor in (1, 2, 4):
-        traj = quintic_trajectory(_densify(q, factor) if factor > 1 else q, model=model)
-        t = uniform(traj.duration)
-        qq, qd, qdd = traj.sample(t)
-        if check(qq):
-            mode = "spline" if factor == 1 else f"spline-densified-x{factor}"
-            samples = TrajectorySamples(t, qq, qd, qdd, traj.jerk(t))
-            break
-    if samples is None:
-        segs, times = _rest_to_rest(q, model)
+    from ..trajectory import actuator_report, default_actuator_limits
+
+    limits = default_actuator_limits(model)
+
+    def timed(slowdown: float) -> tuple[str, TrajectorySamples]:
+        for factor in (1, 2, 4):
+            traj = quintic_trajectory(_densify(q, factor) if factor > 1 else q, model=model, slowdown=slowdown)
+            t = uniform(traj.duration)
+            qq, qd, qdd = traj.sample(t)
+            if check(qq):  # limits and whole-arm collision along the sampled motion
+                return ("spline" if factor == 1 else f"spline-densified-x{factor}",
+                        TrajectorySamples(t, qq, qd, qdd, traj.jerk(t)))
+        segs, times = _rest_to_rest(q, model, slowdown)
         t = uniform(float(times[-1]))
         k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(segs) - 1)
         qq, qd, qdd, jerk = (np.empty((len(t), q.shape[1])) for _ in range(4))
@@ -81,18 +86,22 @@ def build_trajectory(problem: Any, joint_path: np.ndarray, payload_kg: float = 1
                 tl = np.minimum(t[m] - times[i], seg.duration)
                 qq[m], qd[m], qdd[m] = seg.sample(tl)
                 jerk[m] = seg.jerk(tl)
-        samples = TrajectorySamples(t, qq, qd, qdd, jerk)
-        mode = "rest-to-rest"
-        if not check(samples.q):  # cannot happen: the chords were checked; never hand it out
+        if not check(qq):  # cannot happen: the chords were checked; never hand it out
             raise RuntimeError("rest-to-rest trajectory failed the whole-arm check")
-    tau = rnea_fanuc(model.chain, samples.q, samples.qd, samples.qdd, payload=payload_kg or None,
-                     friction=DEFAULT_FRICTION)
-    from ..trajectory import actuator_report, default_actuator_limits
+        return "rest-to-rest", TrajectorySamples(t, qq, qd, qdd, jerk)
 
-    report = actuator_report(samples.t, samples.qd, samples.qdd, tau, default_actuator_limits(model))
+    # the timing meets the velocity and acceleration limits; torque limits are met by slowing down
+    # (inertial torques fall with the square of the time scale; gravity does not)
+    for slowdown in (1.0, 1.25, 1.5, 2.0, 3.0):
+        mode, samples = timed(slowdown)
+        tau = rnea_fanuc(model.chain, samples.q, samples.qd, samples.qdd, payload=payload_kg or None,
+                         friction=DEFAULT_FRICTION)
+        report = actuator_report(samples.t, samples.qd, samples.qdd, tau, limits)
+        if not report.violations:
+            break
     out = samples.with_tau(tau).to_dict()
     out["actuators"] = report.to_dict()
-    out.update({"mode": mode, "smoothing": smooth_info, "duration_s": float(samples.t[-1]),
+    out.update({"mode": mode, "smoothing": smooth_info, "duration_s": float(samples.t[-1]), "slowdown": slowdown,
                 "waypoints": q.tolist(), "payload_kg": payload_kg, "dt_s": DT,
                 "units": {"t": "s", "q": "rad", "qd": "rad/s", "qdd": "rad/s^2", "jerk": "rad/s^3",
                           "tau": "N m"}, "convention": "FANUC (J3 from the horizontal)"})
