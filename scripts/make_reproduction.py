@@ -23,7 +23,6 @@ import platform
 import sys
 from pathlib import Path
 
-import numpy as np
 
 import armplan
 from armplan import planners

@@ -89,15 +89,13 @@ def cmd_planners(args: argparse.Namespace) -> int:
     return 0
 
 
-def _planner_params(args: argparse.Namespace, planner_name: str) -> dict[str, Any]:
-    from . import planners
-
+def _planner_params(args: argparse.Namespace) -> dict[str, Any]:
+    """``--set`` pairs plus the ``--iterations/--population/--waypoints`` shortcuts."""
     params = parse_sets(args.set)
-    for flag, key in (("iterations", "iterations"), ("population", "population"), ("waypoints", "waypoints")):
-        v = getattr(args, flag)
+    for key in ("iterations", "population", "waypoints"):
+        v = getattr(args, key)
         if v is not None:
             params[key] = v
-    # problem-level keys given with --set go to the problem, not the planner
     return params
 
 
@@ -110,7 +108,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from .world import load_world
 
     world = load_world(args.world)
-    params = _planner_params(args, args.planner)
+    params = _planner_params(args)
+    # problem-level keys given with --set go to the problem, not the planner
     prob_kw = {k: params.pop(k) for k in list(params) if k in _PROBLEM_KEYS}
     if args.dual_loop:
         if not world.is_arm:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 
 from ..robot.dynamics import fanuc_to_urdf, torque_fanuc_to_urdf
 from ._common import trajectory

@@ -126,6 +126,19 @@ class Planner(ABC):
         PlanResult
             truthy when a valid path was found; never a colliding path marked as success.
         """
+        t0, gen, seed, deadline, early = self._begin(problem, rng, time_limit_s)
+        if early is not None:
+            return early
+        out = self._plan(problem, gen, deadline)
+        return self._finish(problem, out, seed, t0)
+
+    def _begin(self, problem: Problem, rng: RngLike, time_limit_s: float | None
+               ) -> tuple[float, np.random.Generator, int | None, float | None, PlanResult | None]:
+        """Common start of every ``solve``: clock, seed, deadline, and the endpoint check.
+
+        Returns ``(t0, generator, seed, deadline, early)``; ``early`` is the finished result when
+        the start or the goal is invalid (a status, not an exception).
+        """
         t0 = time.perf_counter()
         if self.requires_arm and not getattr(problem.world, "is_arm", False):
             raise InputError(f"planner '{self.name}': plans in joint space and needs an arm world, "
@@ -136,12 +149,11 @@ class Planner(ABC):
             raise InputError(f"time_limit_s: must be a finite number > 0, got {limit!r}")
         deadline = None if limit is None else t0 + float(limit)
         bad = problem.check_endpoints()
+        early = None
         if bad is not None:
-            status, msg = bad
-            return PlanResult(False, status, msg, self.name, dict(self.params), seed=seed,
-                              time_s=time.perf_counter() - t0)
-        out = self._plan(problem, gen, deadline)
-        return self._finish(problem, out, seed, t0)
+            early = PlanResult(False, bad[0], bad[1], self.name, dict(self.params), seed=seed,
+                               time_s=time.perf_counter() - t0)
+        return t0, gen, seed, deadline, early
 
     # -- turning a raw path into a trustworthy result ----------------------------------------
     def _finish(self, problem: Problem, out: Outcome, seed: int | None, t0: float) -> PlanResult:

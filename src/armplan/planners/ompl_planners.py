@@ -37,7 +37,7 @@ from ompl import util as ou
 
 from ..errors import InputError, unknown
 from ..problem import Problem
-from ..result import PlanResult, Status
+from ..result import Status
 from .base import Outcome, Planner, register, registry
 
 ou.setLogLevel(ou.LOG_NONE)  # library code never prints

@@ -25,7 +25,7 @@ import numpy as np
 from ..errors import InputError
 from ..problem import PathCosts, Problem, Validation
 from ..result import PlanResult, Status
-from .base import Outcome, Planner, make_rng, register
+from .base import Outcome, Planner, register
 
 
 def _is_int(v: Any, lo: int) -> bool:
@@ -108,16 +108,9 @@ class RRTConnectJoint(Planner):
         """As :meth:`Planner.solve`, but the result is validated as a joint path (module docstring)."""
         if not hasattr(problem, "validate_joint_path"):
             raise InputError(f"planner '{self.name}' needs an arm problem (armplan.robot.problem.ArmProblem)")
-        t0 = time.perf_counter()
-        gen, seed = make_rng(rng)
-        limit = time_limit_s if time_limit_s is not None else self.params.get("time_limit_s")
-        if limit is not None and not (np.isfinite(limit) and limit > 0):
-            raise InputError(f"time_limit_s: must be a finite number > 0, got {limit!r}")
-        deadline = None if limit is None else t0 + float(limit)
-        bad = problem.check_endpoints()
-        if bad is not None:
-            return PlanResult(False, bad[0], bad[1], self.name, dict(self.params), seed=seed,
-                              time_s=time.perf_counter() - t0)
+        t0, gen, seed, deadline, early = self._begin(problem, rng, time_limit_s)
+        if early is not None:
+            return early
         out = self._plan(problem, gen, deadline)
         qpath = out.extras.get("joint_path")
         if out.path is not None:

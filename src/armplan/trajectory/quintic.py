@@ -220,8 +220,7 @@ def _cubic_roots_unit(E: np.ndarray) -> list[np.ndarray]:
     e0, e1, e2, e3 = E[..., 0], E[..., 1], E[..., 2], E[..., 3]
     scale = np.abs(E).max(axis=-1) + 1e-300
     cub = np.abs(e3) > 1e-9 * scale
-    quad = ~cub & (np.abs(e2) > 1e-12 * scale)
-    lin = ~cub & ~quad
+    quad = ~cub & (np.abs(e2) > 1e-12 * scale)  # the remaining rows are linear
     roots = []
     with np.errstate(all="ignore"):
         a3 = np.where(cub, e3, 1.0)
