@@ -11,7 +11,6 @@ The format is described in ``docs/world-format.md``.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -19,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _validate as V
 from .errors import WorldError, did_you_mean
 from .geometry.obstacles import Obstacles
 
@@ -93,20 +93,12 @@ def _fmt(v: np.ndarray) -> str:
 # validation helpers: each raises WorldError("<path>: <problem>, got <value>")
 
 
-def _short(v: Any) -> str:
-    s = json.dumps(v) if not isinstance(v, float) or math.isfinite(v) else repr(v)
-    return s if len(s) <= 60 else s[:57] + "..."
-
-
 def _fail(where: str, problem: str, got: Any = None, show_got: bool = True) -> WorldError:
-    return WorldError(f"{where}: {problem}" + (f", got {_short(got)}" if show_got else ""))
+    return V.fail(WorldError, where, problem, got, show_got)
 
 
 def _number(v: Any, where: str, positive: bool = False) -> float:
-    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-    if not ok or (positive and v <= 0):
-        raise _fail(where, "must be a finite number" + (" > 0" if positive else ""), v)
-    return float(v)
+    return V.number(WorldError, v, where, positive)
 
 
 def _vector(v: Any, where: str, dim: int | None, positive: bool = False) -> np.ndarray:
@@ -120,20 +112,11 @@ def _vector(v: Any, where: str, dim: int | None, positive: bool = False) -> np.n
 
 
 def _string(v: Any, where: str) -> str:
-    if not isinstance(v, str):
-        raise _fail(where, "must be a string", v)
-    return v
+    return V.string(WorldError, v, where)
 
 
 def _keys(obj: dict, where: str, required: tuple, optional: tuple = ()) -> None:
-    for k in required:
-        if k not in obj:
-            raise WorldError(f"{where}.{k}: missing required key")
-    allowed = set(required) | set(optional)
-    for k in obj:
-        if k not in allowed and not str(k).startswith("x-"):
-            raise WorldError(f"{where}.{k}: unknown key{did_you_mean(k, allowed)}; "
-                             f"allowed: {', '.join(sorted(allowed))} (or an 'x-' extension)")
+    V.keys(WorldError, obj, where, required, optional)
 
 
 def _choice(v: Any, where: str, valid: tuple) -> str:

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _validate as V
 from ..errors import RobotModelError, did_you_mean, unknown
 
 FORMAT = "armplan-robot/1"
@@ -239,17 +240,11 @@ class RobotModel:
 
 
 def _fail(where: str, problem: str, got: Any = None, show: bool = True) -> RobotModelError:
-    g = json.dumps(got) if show else ""
-    if show and len(g) > 60:
-        g = g[:57] + "..."
-    return RobotModelError(f"{where}: {problem}" + (f", got {g}" if show else ""))
+    return V.fail(RobotModelError, where, problem, got, show)
 
 
 def _num(v: Any, where: str, positive: bool = False, nonneg: bool = False) -> float:
-    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-    if not ok or (positive and v <= 0) or (nonneg and v < 0):
-        raise _fail(where, "must be a finite number" + (" > 0" if positive else " >= 0" if nonneg else ""), v)
-    return float(v)
+    return V.number(RobotModelError, v, where, positive, nonneg)
 
 
 def _vec(v: Any, where: str, n: int = 3) -> np.ndarray:
@@ -261,21 +256,12 @@ def _vec(v: Any, where: str, n: int = 3) -> np.ndarray:
 def _obj(d: Any, where: str, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict:
     if not isinstance(d, dict):
         raise _fail(where, "must be an object", d)
-    for k in required:
-        if k not in d:
-            raise RobotModelError(f"{where}.{k}: missing required key")
-    allowed = set(required) | set(optional)
-    for k in d:
-        if k not in allowed and not str(k).startswith("x-"):
-            raise RobotModelError(f"{where}.{k}: unknown key{did_you_mean(k, allowed)}; "
-                                  f"allowed: {', '.join(sorted(allowed))} (or an 'x-' extension)")
+    V.keys(RobotModelError, d, where, required, optional)
     return d
 
 
 def _str(v: Any, where: str) -> str:
-    if not isinstance(v, str):
-        raise _fail(where, "must be a string", v)
-    return v
+    return V.string(RobotModelError, v, where)
 
 
 def _origin(d: Any, where: str) -> np.ndarray:
