@@ -253,11 +253,13 @@ def _push_rows(q, scx, scy, scz, sr, smag, bc, bh, bmag, rel, margin, passes, lo
             pm = max(abs(px), abs(py), abs(pz))
             for s in range(S):
                 m = max(smag[s], pm)
+                lim = sr[s] + rel * m
                 dx = px - scx[s]
+                if dx >= lim or -dx >= lim:  # exact early reject on one axis (most pairs)
+                    continue
                 dy = py - scy[s]
                 dz = pz - scz[s]
                 dist2 = dx * dx + dy * dy + dz * dz
-                lim = sr[s] + rel * m
                 if dist2 < lim * lim:  # squared first: the sqrt only for the few points inside
                     dist = math.sqrt(dist2)
                     moved = True
