@@ -9,7 +9,9 @@ import json
 import math
 from typing import Any
 
-from .errors import ArmplanError, did_you_mean
+import numpy as np
+
+from .errors import ArmplanError, InputError, did_you_mean
 
 
 def short(v: Any) -> str:
@@ -48,3 +50,31 @@ def keys(err: type[ArmplanError], obj: dict, where: str, required: tuple, option
         if k not in allowed and not str(k).startswith("x-"):
             raise err(f"{where}.{k}: unknown key{did_you_mean(k, allowed)}; "
                       f"allowed: {', '.join(sorted(allowed))} (or an 'x-' extension)")
+
+
+class _Constant(Exception):
+    pass
+
+
+def _reject_constant(name: str) -> float:
+    # Python's json accepts NaN/Infinity, which JSON does not: report them instead
+    raise _Constant(name)
+
+
+def loads_json(err: type[ArmplanError], text: str, label: str) -> Any:
+    """Parse strict JSON (no NaN/Infinity); errors name ``label`` and the position."""
+    try:
+        return json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as e:
+        raise err(f"{label}: not valid JSON ({e.msg} at line {e.lineno} column {e.colno})") from None
+    except _Constant as e:
+        raise err(f"{label}: not valid JSON ({e} is not a JSON number)") from None
+
+
+def require_finite(a: np.ndarray, name: str) -> np.ndarray:
+    """Raise ``InputError`` naming the first non-finite entry, e.g. ``q[3][2]: must be finite, got nan``."""
+    bad = ~np.isfinite(a)
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise InputError(f"{name}{''.join(f'[{i}]' for i in idx)}: must be finite, got {a[idx]}")
+    return a

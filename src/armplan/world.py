@@ -10,7 +10,6 @@ The format is described in ``docs/world-format.md``.
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -292,19 +291,5 @@ def _parse(text: str, source: str, yaml: bool) -> World:
         except _yaml.YAMLError as e:
             raise WorldError(f"world '{source}': not valid YAML ({str(e).splitlines()[0]})") from None
     else:
-        try:
-            data = json.loads(text, parse_constant=_reject_constant)
-        except json.JSONDecodeError as e:
-            raise WorldError(f"world '{source}': not valid JSON ({e.msg} at line {e.lineno} column {e.colno})") from None
-        except _ConstantError as e:
-            raise WorldError(f"world '{source}': not valid JSON ({e} is not a JSON number)") from None
+        data = V.loads_json(WorldError, text, f"world '{source}'")
     return world_from_dict(data, source)
-
-
-class _ConstantError(Exception):
-    pass
-
-
-def _reject_constant(name: str) -> float:
-    # Python's json accepts NaN/Infinity, which JSON does not: report them instead.
-    raise _ConstantError(name)

@@ -6,6 +6,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from .. import _validate as V
 
 TRAJ_KEYS = ("t", "q", "qd", "qdd", "tau")
 
@@ -20,10 +21,7 @@ def joint_path(result: Any) -> np.ndarray:
         raise InputError("result.joint_path: must be a list of 6 numbers per waypoint") from None
     if Q.ndim != 2 or Q.shape[1] != 6 or len(Q) < 1:
         raise InputError(f"result.joint_path: must have shape (n, 6), got {Q.shape}")
-    bad = ~np.isfinite(Q)
-    if bad.any():
-        i, j = np.argwhere(bad)[0]
-        raise InputError(f"result.joint_path[{i}][{j}]: must be finite, got {Q[i, j]}")
+    V.require_finite(Q, "result.joint_path")
     return Q
 
 
@@ -50,8 +48,5 @@ def trajectory(result: Any, required: tuple[str, ...] = ("t", "q")) -> dict[str,
             continue
         if a.shape != (len(t), 6):
             raise InputError(f"result.trajectory.{k}: must have shape ({len(t)}, 6), got {a.shape}")
-        bad = ~np.isfinite(a)
-        if bad.any():
-            i, j = np.argwhere(bad)[0]
-            raise InputError(f"result.trajectory.{k}[{i}][{j}]: must be finite, got {a[i, j]}")
+        V.require_finite(a, f"result.trajectory.{k}")
     return out

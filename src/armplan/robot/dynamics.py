@@ -27,7 +27,9 @@ from typing import Any
 
 import numpy as np
 
+from .. import _validate as V
 from ..errors import InputError
+from .kinematics import _rot_into
 from .model import RobotModel
 
 __all__ = [
@@ -128,10 +130,7 @@ def _check_states(name: str, x: Any, n: int | None = None) -> np.ndarray:
         raise InputError(f"{name}: must have shape (n, 6) or (6,), got {np.shape(x)}")
     if n is not None and a.shape[0] != n:
         raise InputError(f"{name}: must have {n} rows like q, got {a.shape[0]}")
-    bad = ~np.isfinite(a)
-    if bad.any():
-        i, j = np.argwhere(bad)[0]
-        raise InputError(f"{name}[{i}][{j}]: must be finite, got {a[i, j]}")
+    V.require_finite(a, f"{name}")
     return a
 
 
@@ -424,18 +423,7 @@ if _nb is not None:
                 wd[k] = 0.0
             for i in range(6):
                 a0, a1, a2 = ax[i, 0], ax[i, 1], ax[i, 2]
-                c = np.cos(q[s, i])
-                sn = np.sin(q[s, i])
-                oc = 1.0 - c
-                Rj[0, 0] = c + a0 * a0 * oc
-                Rj[0, 1] = a0 * a1 * oc - a2 * sn
-                Rj[0, 2] = a0 * a2 * oc + a1 * sn
-                Rj[1, 0] = a1 * a0 * oc + a2 * sn
-                Rj[1, 1] = c + a1 * a1 * oc
-                Rj[1, 2] = a1 * a2 * oc - a0 * sn
-                Rj[2, 0] = a2 * a0 * oc - a1 * sn
-                Rj[2, 1] = a2 * a1 * oc + a0 * sn
-                Rj[2, 2] = c + a2 * a2 * oc
+                _rot_into(ax[i], q[s, i], Rj)  # the joint rotation, as in the FK kernel
                 for r in range(3):
                     for cc in range(3):
                         R[i, r, cc] = Ro[i, r, 0] * Rj[0, cc] + Ro[i, r, 1] * Rj[1, cc] + Ro[i, r, 2] * Rj[2, cc]

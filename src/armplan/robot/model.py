@@ -12,7 +12,6 @@ convert.
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from importlib import resources
@@ -458,14 +457,4 @@ def load_robot(name_or_path: str | Path | RobotModel | None = None) -> RobotMode
 
 
 def _parse(text: str, source: str) -> RobotModel:
-    try:
-        data = json.loads(text, parse_constant=_reject)
-    except json.JSONDecodeError as e:
-        raise RobotModelError(f"robot '{source}': not valid JSON ({e.msg} at line {e.lineno} column {e.colno})") from None
-    except ValueError as e:
-        raise RobotModelError(f"robot '{source}': not valid JSON ({e})") from None
-    return robot_from_dict(data, source)
-
-
-def _reject(name: str) -> float:
-    raise ValueError(f"{name} is not a JSON number")
+    return robot_from_dict(V.loads_json(RobotModelError, text, f"robot '{source}'"), source)

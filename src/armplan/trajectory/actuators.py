@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _validate as V
 from ..errors import InputError
 from .limits import model_limits
 
@@ -185,9 +186,7 @@ def actuator_report(
         a = np.asarray(a, float)
         if a.shape != (len(t), 6):
             raise InputError(f"{name}: must have shape ({len(t)}, 6) like t, got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            i, j = np.argwhere(~np.isfinite(a))[0]
-            raise InputError(f"{name}[{i}][{j}]: must be finite, got {a[i, j]}")
+        V.require_finite(a, name)
         arrs.append(a)
     if len(t) < 2:
         raise InputError(f"t: must have at least 2 samples, got {len(t)}")

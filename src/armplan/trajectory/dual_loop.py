@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _validate as V
 from ..errors import InputError
 from ..robot.dynamics import DEFAULT_FRICTION, DEFAULT_PAYLOAD_KG, Friction, Payload, rnea_fanuc
 from .actuators import ActuatorLimits, PROHIBITIVE_PENALTY, WEIGHTS, default_actuator_limits, penalty_terms
@@ -91,9 +92,7 @@ def evaluate_dynamics_batch(
         Q = Q[None]
     if Q.ndim != 3 or Q.shape[2] != 6 or Q.shape[1] < 2 or Q.shape[0] < 1:
         raise InputError(f"joint_paths: must have shape (P, m+1, 6) with m >= 1, got {np.shape(joint_paths)}")
-    if not np.all(np.isfinite(Q)):
-        p, k, j = np.argwhere(~np.isfinite(Q))[0]
-        raise InputError(f"joint_paths[{p}][{k}][{j}]: must be finite, got {Q[p, k, j]}")
+    V.require_finite(Q, "joint_paths")
     if int(samples_per_segment) < 1:
         raise InputError(f"samples_per_segment: must be >= 1, got {samples_per_segment}")
     P, m1, _ = Q.shape

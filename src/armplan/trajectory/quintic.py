@@ -44,6 +44,7 @@ from scipy.linalg import solve_banded
 from ..errors import InputError
 from . import _kernels
 from .limits import check_limit_vector, model_limits
+from .. import _validate as V
 
 __all__ = ["JointTrajectory", "TrajectorySamples", "quintic_trajectory", "fit_quintic",
            "time_parameterize_batch", "sample_batch", "spline_coefficients"]
@@ -62,10 +63,7 @@ def _check_waypoints(waypoints: Any, name: str = "waypoints") -> np.ndarray:
     if Q.ndim != 2 or Q.shape[0] < 2 or Q.shape[1] < 1:
         raise InputError(f"{name}: must have shape (m+1, n_joints) with at least 2 waypoints, "
                          f"got {np.shape(waypoints)}")
-    bad = ~np.isfinite(Q)
-    if bad.any():
-        i, j = np.argwhere(bad)[0]
-        raise InputError(f"{name}[{i}][{j}]: must be finite, got {Q[i, j]}")
+    V.require_finite(Q, f"{name}")
     return Q
 
 

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
+from .. import _validate as V
 from ..errors import InputError
 from .limits import model_limits
 
@@ -150,9 +151,7 @@ def smooth_waypoints(
     Q = np.asarray(waypoints, dtype=float)
     if Q.ndim != 2 or Q.shape[1] != 6 or Q.shape[0] < 2:
         raise InputError(f"waypoints: must have shape (m+1, 6) with m >= 1, got {np.shape(waypoints)}")
-    if not np.all(np.isfinite(Q)):
-        i, j = np.argwhere(~np.isfinite(Q))[0]
-        raise InputError(f"waypoints[{i}][{j}]: must be finite, got {Q[i, j]}")
+    V.require_finite(Q, "waypoints")
     if not (np.isfinite(lam) and lam >= 0):
         raise InputError(f"lam: must be a finite number >= 0, got {lam}")
     d = np.broadcast_to(np.asarray(delta, float), (6,)).copy() if np.ndim(delta) <= 1 else None
