@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from armplan import planners
+from armplan.errors import InputError
 from armplan.planners.base import registry
 from armplan.problem import PointProblem
 from armplan.result import Status
@@ -70,8 +71,16 @@ def count_budgeted(name: str) -> bool:
     return any(k in d for k in (*TINY, "max_nodes")) or d.get("time_limit_s") is None
 
 
+def skip_if_not_applicable(name: str, world: str | World) -> None:
+    """Skip the pairs a planner declares it does not apply to (e.g. the exact 2-D planner on 3-D)."""
+    reason = planners.get(name, **params_for(name)).not_applicable(PointProblem(world))
+    if reason is not None:
+        pytest.skip(reason)
+
+
 @functools.lru_cache(maxsize=None)
 def solved(name: str, world: str, seed: int = 0):
+    skip_if_not_applicable(name, world)
     prob = PointProblem(world)
     return prob, planners.get(name, **params_for(name)).solve(prob, rng=seed)
 
@@ -126,6 +135,11 @@ def test_reference_check_catches_collisions():
                                                              [[1.0, 1.0]]))
     assert not dense_valid(np.array([[0.0, 5.0], [10.0, 5.0]]), box, 0.01)[0]
     assert dense_valid(np.array([[0.0, 6.0], [10.0, 6.0]]), box, 0.01)[0]  # touching a face is allowed
+
+
+def test_not_applicable_raises_one_line():
+    with pytest.raises(InputError, match="visibility.*2-D"):
+        planners.get("visibility").solve(PointProblem("3d-moderate"), rng=0)
 
 
 def test_there_is_something_to_test():
@@ -203,6 +217,7 @@ def test_budgets_respected(name, world):
     budgets = [k for k in TINY if k in defaults]
     if not budgets:
         pytest.skip(f"{name} has no iteration or evaluation budget")
+    skip_if_not_applicable(name, world)
     for k in budgets:
         field, limit = TINY[k]
         res = planners.get(name, **{**params_for(name), k: limit}).solve(PointProblem(world), rng=0)
@@ -257,6 +272,7 @@ def _bad_endpoint(world: World, which: str, how: str) -> World:
 @pytest.mark.parametrize("world", POINT_WORLDS)
 @pytest.mark.parametrize("name", PLANNERS)
 def test_invalid_endpoint_gives_status(name, world, which, how):
+    skip_if_not_applicable(name, world)
     prob = PointProblem(_bad_endpoint(load_world(world), which, how))
     res = planners.get(name, **params_for(name)).solve(prob, rng=0)
     assert not res and res.path is None

@@ -108,6 +108,14 @@ class Planner(ABC):
         changed = {k: v for k, v in self.params.items() if self.defaults.get(k) != v}
         return f"{type(self).__name__}({', '.join(f'{k}={v!r}' for k, v in changed.items())})"
 
+    def not_applicable(self, problem: Problem) -> str | None:
+        """``None`` when this planner can plan on ``problem``, else the one-line reason (which
+        :meth:`solve` raises as an :class:`~armplan.errors.InputError`; campaigns can skip the pair)."""
+        if self.requires_arm and not getattr(problem.world, "is_arm", False):
+            return (f"planner '{self.name}': plans in joint space and needs an arm world, "
+                    f"got point world '{problem.world.name}'")
+        return None
+
     @abstractmethod
     def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
         """Run the algorithm; return the raw path (start ... goal) or None with a status."""
@@ -140,9 +148,9 @@ class Planner(ABC):
         the start or the goal is invalid (a status, not an exception).
         """
         t0 = time.perf_counter()
-        if self.requires_arm and not getattr(problem.world, "is_arm", False):
-            raise InputError(f"planner '{self.name}': plans in joint space and needs an arm world, "
-                             f"got point world '{problem.world.name}'")
+        reason = self.not_applicable(problem)
+        if reason is not None:
+            raise InputError(reason)
         gen, seed = make_rng(rng)
         limit = time_limit_s if time_limit_s is not None else self.params.get("time_limit_s")
         if limit is not None and not (np.isfinite(limit) and limit > 0):

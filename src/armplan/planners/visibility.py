@@ -1,0 +1,61 @@
+"""Exact planner for 2-D point worlds: the tangent visibility graph of :mod:`armplan.optimum`.
+
+The optimum among circles and axis-aligned boxes is computed exactly (Dijkstra over tangent
+segments, box corners and arcs). The returned path is the optimum around the obstacles grown by
+``margin`` (relative to the bounds diagonal), with every arc replaced by its circumscribed polygon
+(``arc_step`` radians per chord), so that it passes the conservative validator like every other
+planner's path; ``extras["exact_length"]`` is the exact optimum, ``length`` the returned polyline's
+(a few 1e-6 relative longer). A world without a path is answered ``no-solution`` with the reason.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..errors import InputError
+from ..problem import Problem
+from ..result import Status
+from .base import Outcome, Planner, register
+
+
+@register
+class Visibility(Planner):
+    """Exact 2-D shortest path (tangent visibility graph with arcs)."""
+
+    name: ClassVar[str] = "visibility"
+    description: ClassVar[str] = ("exact 2-D shortest path among circles and boxes (tangent visibility graph "
+                                  "with arcs); 2-D point worlds only")
+    reference: ClassVar[str] = ("Lozano-Perez & Wesley 1979 (visibility graphs); tangent graphs with arcs, e.g. "
+                                "Liu & Arimoto 1992")
+    defaults: ClassVar[dict[str, Any]] = {"arc_step": 0.05, "margin": 1e-6, "time_limit_s": None}
+    supports_time_budget: ClassVar[bool] = False
+
+    def _check_params(self, p: dict[str, Any]) -> None:
+        for k, hi in (("arc_step", 1.0), ("margin", 1e-3)):
+            v = p[k]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (0 < v <= hi):
+                raise InputError(f"{k}: must be a number in (0, {hi:g}], got {v!r}")
+
+    def not_applicable(self, problem: Problem) -> str | None:
+        from ..optimum import exact_applies
+
+        w = problem.world
+        if exact_applies(w):
+            return None
+        return (f"planner '{self.name}': exact only for 2-D point worlds, got "
+                f"{'an arm world' if w.is_arm else f'a {w.dim}-D world'} '{w.name}'")
+
+    def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
+        from ..optimum import shortest_path
+
+        w = problem.world
+        length, poly = shortest_path(w, arc_step=float(self.params["arc_step"]),
+                                     margin=float(self.params["margin"]))
+        if not math.isfinite(length):
+            return Outcome(None, Status.NO_SOLUTION,
+                           "no path exists: the exact visibility graph does not connect start and goal",
+                           extras={"exact_length": math.inf})
+        return Outcome(poly, Status.EXACT, "exact optimum (tangent visibility graph)", iterations=1,
+                       extras={"exact_length": float(length)})
