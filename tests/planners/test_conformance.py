@@ -35,9 +35,10 @@ PLANNERS = [n for n in planners.names()
 #: weaken a check when a planner legitimately needs more to succeed)
 OVERRIDES: dict[str, dict[str, Any]] = {
     "astar": {"resolution": 2.0},  # 25 x 25 (x 25) cells: quick, still finds the passages
-    # FMT/BFMT draw all their samples before searching: 0.1 s (the default) is too little
-    "ompl:FMT": {"time_limit_s": 1.0},
-    "ompl:BFMT": {"time_limit_s": 1.0},
+    # FMT/BFMT draw all their samples before searching: 0.1 s (the default) is too little, and 1 s
+    # was too little on the shared 2-core machine with 8 sessions busy (they stop when done anyway)
+    "ompl:FMT": {"time_limit_s": 3.0},
+    "ompl:BFMT": {"time_limit_s": 3.0},
 }
 # OMPL planners run on wall time with a process-wide RNG that cannot be re-seeded per run, so their
 # outcome at the 0.1 s default depends on the machine's load (measured: BKPIECE1 and SORRTstar
