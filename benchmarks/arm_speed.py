@@ -10,7 +10,7 @@ import numpy as np
 
 from armplan.robot import fk, load_robot
 from armplan.robot.collision import ArmCollision
-from armplan.robot.problem import ArmProblem
+from armplan.problems import ArmProblem
 
 
 def median_time(f, repeats: int = 7) -> float:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from . import planners
 from .errors import ArmplanError, InputError, RobotModelError, UnknownNameError, WorldError
-from .problem import PointProblem, Problem, make_problem
+from .problems import PointProblem, Problem, make_problem
 from .result import PlanResult, Status
 from .world import World, bundled_worlds, load_world
 

@@ -104,7 +104,7 @@ _PROBLEM_KEYS = ("alpha", "beta", "penalty", "big_m", "margin", "payload_kg", "d
 
 def cmd_plan(args: argparse.Namespace) -> int:
     from . import planners
-    from .problem import make_problem
+    from .problems import make_problem
     from .world import load_world
 
     world = load_world(args.world)
@@ -128,7 +128,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         "evaluations": result.evaluations, "iterations": result.iterations,
     }
     if world.is_arm:
-        from .robot.outputs import arm_outputs
+        from .outputs import arm_outputs
 
         out.update(arm_outputs(problem, result, trajectory=not args.no_trajectory))
     if args.plot:

@@ -30,7 +30,7 @@ def _densify(q: np.ndarray, factor: int) -> np.ndarray:
 
 
 def _rest_to_rest(q: np.ndarray, model: Any, slowdown: float = 1.0):
-    from ..trajectory import quintic_trajectory
+    from .trajectory import quintic_trajectory
 
     # a quintic per chord with v = a = 0 at both ends moves every joint on the same normalised
     # profile, i.e. exactly along the straight chord; timing from the limits per chord
@@ -46,8 +46,8 @@ def build_trajectory(problem: Any, joint_path: np.ndarray, payload_kg: float = 1
     Returns a JSON-ready dict ``{"t", "q", "qd", "qdd", "tau", "jerk", "mode", "smoothing",
     "duration_s", "waypoints"}`` (s, rad, rad/s, rad/s^2, N m; FANUC convention).
     """
-    from ..trajectory import quintic_trajectory, smooth_waypoints
-    from .dynamics import DEFAULT_FRICTION, rnea_fanuc
+    from .trajectory import quintic_trajectory, smooth_waypoints
+    from .robot.dynamics import DEFAULT_FRICTION, rnea_fanuc
 
     model = problem.robot
     q = np.asarray(joint_path, dtype=float)
@@ -58,13 +58,13 @@ def build_trajectory(problem: Any, joint_path: np.ndarray, payload_kg: float = 1
         smooth_info = str(getattr(sm.status, "value", sm.status))
         if sm:
             q = np.asarray(sm.path, dtype=float)
-    from ..trajectory.quintic import TrajectorySamples
+    from .trajectory.quintic import TrajectorySamples
 
     def uniform(duration: float) -> np.ndarray:
         # a uniform grid with step <= DT that ends exactly at the end (the actuator report integrates on it)
         return np.linspace(0.0, duration, int(np.ceil(duration / DT - 1e-9)) + 1)
 
-    from ..trajectory import actuator_report, default_actuator_limits
+    from .trajectory import actuator_report, default_actuator_limits
 
     limits = default_actuator_limits(model)
 
@@ -141,7 +141,7 @@ def arm_outputs(problem: Any, result: Any, trajectory: bool = True, payload_kg: 
 
 
 def _polyline_clearance(world: Any, path: np.ndarray) -> float:
-    from ..geometry import segment_clearance
+    from .geometry import segment_clearance
 
     p = np.asarray(path, dtype=float)
     return float(segment_clearance(p[:-1], p[1:], world.obstacles).min())

@@ -105,8 +105,8 @@ def test_no_obstacles(model):
 def test_interval_speed_bound_against_dense_sampling(any_model, sized):
     """The per-interval speed bound V_c (geometry of the end samples, ``interval_speeds``) bounds the
     displacement of densely sampled points of every capsule segment, from both interval ends."""
-    from armplan.robot.collision import axis_radii, interval_speeds, motion_rates, reach_radii
-    from armplan.robot.kinematics import fk_one
+    from armplan.robot.collision import axis_radii, capsule_arrays, interval_speeds, motion_rates, reach_radii
+    from armplan.robot.kinematics import ChainArrays, fk_one
 
     m = any_model
     rng = np.random.default_rng(7)
@@ -115,6 +115,8 @@ def test_interval_speed_bound_against_dense_sampling(any_model, sized):
     link, p0, p1 = np.ascontiguousarray(c.link), np.ascontiguousarray(c.p0), np.ascontiguousarray(c.p1)
     ch = m.chain
     origins, axes, flange, base = (np.ascontiguousarray(x) for x in (ch.origins, ch.axes, ch.flange, np.eye(4)))
+    chain = ChainArrays(origins, axes, flange, base)
+    caps = capsule_arrays(m)
     nc = len(link)
     frames = np.empty((7, 4, 4))
     tt = np.linspace(0, 1, 5)[:, None]
@@ -130,7 +132,7 @@ def test_interval_speed_bound_against_dense_sampling(any_model, sized):
         u = np.linspace(s0, s1, 201)
         pts = []
         for s in u:
-            fk_one(qa + s * (qb - qa), origins, axes, flange, base, frames)
+            fk_one(qa + s * (qb - qa), chain, frames)
             t = np.where((link < 0)[:, None, None], base[None], frames[np.maximum(link, 0)])
             a = np.einsum("cij,cj->ci", t[:, :3, :3], p0) + t[:, :3, 3]
             b = np.einsum("cij,cj->ci", t[:, :3, :3], p1) + t[:, :3, 3]
@@ -138,9 +140,9 @@ def test_interval_speed_bound_against_dense_sampling(any_model, sized):
         pts = np.array(pts)  # (U, C, 5, 3)
         r = []
         for s in (s0, s1):
-            fk_one(qa + s * (qb - qa), origins, axes, flange, base, frames)
+            fk_one(qa + s * (qb - qa), chain, frames)
             rr = np.empty((6, nc))
-            axis_radii(frames, base, link, p0, p1, axes, rr, np.empty((6, 7)))
+            axis_radii(frames, chain, caps, rr, np.empty((6, 7)))
             r.append(rr)
         v = np.empty(nc)
         interval_speeds(adq, reach, amov, r[0], r[1], s1 - s0, v)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 import armplan
-from armplan.robot.dual_loop import DualLoopArmProblem
+from armplan.problems import DualLoopArmProblem
 from armplan.robot.kinematics import fk
 
 

@@ -4,7 +4,7 @@ import pytest
 from armplan.planners import get
 from armplan.result import Status
 from armplan.robot.collision import dense_path_clearance
-from armplan.robot.problem import ArmProblem
+from armplan.problems import ArmProblem
 from armplan.world import load_world, world_from_dict
 
 

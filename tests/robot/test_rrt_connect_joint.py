@@ -1,7 +1,7 @@
 import numpy as np
 
 from armplan.planners import get
-from armplan.robot.problem import ArmProblem
+from armplan.problems import ArmProblem
 from armplan.robot.collision import dense_path_clearance
 
 

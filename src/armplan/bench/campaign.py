@@ -67,7 +67,7 @@ _warm: set[tuple] = set()
 
 
 def _problem(world: str) -> Any:
-    from ..problem import make_problem
+    from ..problems import make_problem
 
     if world not in _cache:
         _cache[world] = make_problem(world)

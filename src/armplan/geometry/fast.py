@@ -315,7 +315,7 @@ def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, pa
 
     Per vulture: its waypoints repaired as :func:`_push_rows`, the path start -> waypoints -> goal
     costed exactly as :func:`_path_costs_kernel`, then the fitness ``alpha L + beta C`` of
-    :meth:`armplan.problem.Problem.fitness`.
+    :meth:`armplan.problems.base.Problem.fitness`.
     """
     N = X.shape[0]
     d = start.shape[0]

@@ -26,7 +26,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import InputError
-from ..problem import Problem
+from ..problems import Problem
 from ..result import Status
 from .base import Outcome, Planner, register
 

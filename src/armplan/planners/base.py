@@ -26,7 +26,7 @@ from typing import Any, Callable, ClassVar
 import numpy as np
 
 from ..errors import InputError, UnknownNameError, did_you_mean
-from ..problem import Problem
+from ..problems import Problem
 from ..result import PlanResult, Status
 
 registry: dict[str, type["Planner"]] = {}

@@ -24,7 +24,7 @@ import mealpy
 from mealpy import FloatVar
 
 from ..errors import InputError, unknown
-from ..problem import Problem
+from ..problems import Problem
 from ..result import Status
 from .base import Outcome, Planner, default_waypoints, registry
 

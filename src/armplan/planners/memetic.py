@@ -16,7 +16,7 @@ Two stages, both inside the wall-time budget:
    removed (optimal pruning over the visibility DAG) and ``h`` shrinks, until the length stops
    improving or the budget ends.
 
-Only the :class:`~armplan.problem.Problem` interface is used (``points_free``, ``segments_free``),
+Only the :class:`~armplan.problems.base.Problem` interface is used (``points_free``, ``segments_free``),
 so the planner works in any point world (spheres and boxes, 2-D and 3-D). The final path is
 validated exactly by the base class like every other planner's. ``nodes`` of the result is the
 pruned path: bends around an obstacle keep their arc samples (several nodes), which is the price
@@ -30,7 +30,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import InputError
-from ..problem import Problem
+from ..problems import Problem
 from ..result import Status
 from .base import Outcome, Planner, prune, register
 

@@ -36,7 +36,7 @@ from ompl import geometric as og
 from ompl import util as ou
 
 from ..errors import InputError, unknown
-from ..problem import Problem
+from ..problems import Problem
 from ..result import Status
 from .base import Outcome, Planner, register, registry
 

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..errors import InputError
-from ..problem import Problem
+from ..problems import Problem
 from ..result import Status
 from .base import Outcome, Planner, register
 

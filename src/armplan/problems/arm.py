@@ -1,7 +1,8 @@
 """Planning for the arm: the flange path is planned in Cartesian space (paper sec. 4.3), the whole arm is checked.
 
-:class:`ArmProblem` answers the :class:`~armplan.problem.Problem` questions through inverse
-kinematics and link capsules.
+:class:`ArmProblem` answers the :class:`~armplan.problems.base.Problem` questions through inverse
+kinematics (:mod:`armplan.robot.ik`) and the link capsules of one
+:class:`~armplan.robot.collision.ArmCollision` (the owner of the prepared arrays).
 
 Cartesian point -> configuration, default ``orientation="fixed"``: a **closed-form,
 deterministic, continuous** map. The wrist is fixed by an approach direction (flange x axis)
@@ -15,7 +16,7 @@ uses the blend ``(1 - w) o_start + w o_goal`` with ``w = |p - s| / (|p - s| + |p
 (continuous in ``p``). IK of a point is then the 3-DOF position solution of that wrist: one
 numba call for all P x M waypoints of a population. See docs/robot.md for why.
 
-``orientation="search"`` keeps the previous collision-aware family (:class:`ArmIK`, up to 73
+``orientation="search"`` keeps the previous collision-aware family (:class:`~armplan.robot.ik.SearchIK`, up to 73
 approach directions per point, first collision-free one kept): slower and discontinuous.
 
 Motion between waypoints: the joint-space line between their configurations (a FANUC ``J``
@@ -36,292 +37,16 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numba as nb
 import numpy as np
 
 from ..errors import InputError
-from ..problem import PathCosts, Problem, Validation
 from ..result import Status
+from ..robot.collision import DEFAULT_MARGIN, ArmCollision, MotionCheck, PathCostSettings
+from ..robot.ik import LIMIT_MARGIN, ApproachIK, SearchIK, _geometry
+from ..robot.kinematics import fk
+from ..robot.model import RobotModel, load_robot
 from ..world import World
-from .collision import (DEFAULT_MARGIN, _box_sd, _config_clearances, capsule_spheres, config_clearance_below,
-                        motion_kernel, path_cost_kernel, reach_radii)
-from .ik import _geometry
-from .kinematics import chain_arrays, fk
-from .model import RobotModel, load_robot
-
-LIMIT_MARGIN = math.radians(5.0)  #: joints kept this far inside their limits by the IK family
-REFINE = 14  #: bisection steps of the pitch (10 deg / 2^14 = 6e-4 deg)
-
-
-def _candidates() -> np.ndarray:
-    """(K, 3) rows (tier, pitch, yaw) of the approach family, in trial order."""
-    rows = []
-    pref = -math.pi / 2
-    t0 = np.radians(np.arange(-90, 91, 10))
-    rows += [(0, th, 0.0) for th in sorted(t0, key=lambda t: abs(t - pref))]
-    for k, yaw in enumerate((45, -45, 90, -90, 135, -135)):
-        ths = np.radians(np.arange(-60, 61, 15))
-        rows += [(k + 1, th, math.radians(yaw)) for th in sorted(ths, key=lambda t: abs(t - pref))]
-    return np.array(rows, dtype=float)
-
-
-@nb.njit(cache=True)
-def _approach_q(px: float, py: float, pz: float, th: float, yaw: float, prm: np.ndarray, out: np.ndarray) -> float:
-    """URDF-axis angles t (before axis signs) for a flange position and approach (pitch, yaw off radial).
-
-    Returns the reach excess (m) (0 when the wrist centre is reachable); ``out[6]`` = elbow bend.
-    """
-    a1, c1, b, l2, al0, l3, be0, c4, gsign = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6], prm[7], prm[8]
-    az = math.atan2(py, px)
-    ca, sa = math.cos(az + yaw), math.sin(az + yaw)
-    ax, ay, azz = math.cos(th) * ca, math.cos(th) * sa, math.sin(th)
-    wx, wy, wz = px - c4 * ax, py - c4 * ay, pz - c4 * azz
-    r2 = wx * wx + wy * wy
-    xp = math.sqrt(max(r2 - b * b, 0.0))
-    t1 = math.atan2(wy, wx) - math.atan2(b, xp)
-    u = xp - a1
-    w = wz - c1
-    d = math.sqrt(u * u + w * w)
-    excess = 0.0
-    if d > l2 + l3:
-        excess = d - (l2 + l3)
-    elif d < abs(l2 - l3):
-        excess = abs(l2 - l3) - d
-    if r2 < b * b:
-        excess += b - math.sqrt(r2)
-    k = min(1.0, max(-1.0, (d * d - l2 * l2 - l3 * l3) / (2.0 * l2 * l3)))
-    gam = gsign * math.acos(k)
-    al = math.atan2(w, u) - math.atan2(l3 * math.sin(gam), l2 + l3 * math.cos(gam))
-    t2 = al0 - al
-    t3 = (be0 - (al + gam)) - t2
-    # approach in the J4 frame: R03^T a with R03 = Rz(t1) Ry(t2 + t3)
-    c1_, s1_ = math.cos(t1), math.sin(t1)
-    bx = c1_ * ax + s1_ * ay
-    by = -s1_ * ax + c1_ * ay
-    phi = t2 + t3
-    cp, sp = math.cos(phi), math.sin(phi)
-    ex = cp * bx - sp * azz
-    ey = by
-    ez = sp * bx + cp * azz
-    # Rx(t4) Ry(t5) e_x = (cos t5, sin t4 sin t5, -cos t4 sin t5); keep the unflipped wrist |t4| <= pi/2
-    t5 = math.acos(min(1.0, max(-1.0, ex)))
-    t4 = 0.0
-    if math.sqrt(ey * ey + ez * ez) > 1e-12:
-        t4 = math.atan2(ey, -ez)
-        if t4 > 0.5 * math.pi or t4 < -0.5 * math.pi:
-            t4 = math.atan2(-ey, ez)
-            t5 = -t5
-    out[0] = t1
-    out[1] = t2
-    out[2] = t3
-    out[3] = t4
-    out[4] = t5
-    out[5] = 0.0
-    out[6] = gam
-    return excess
-
-
-@nb.njit(cache=True)
-def _limit_excess(t: np.ndarray, signs: np.ndarray, lo: np.ndarray, hi: np.ndarray, clo: float, chi: float,
-                  margin: float, qf: np.ndarray, qu: np.ndarray) -> float:
-    """FANUC values into ``qf``, URDF into ``qu``; returns the limit excess (rad) with ``margin``."""
-    for j in range(6):
-        qu[j] = t[j] * signs[j]
-    for j in range(6):
-        qf[j] = qu[j]
-    qf[2] = qu[2] - qu[1]
-    v = 0.0
-    for j in range(6):
-        v += max(0.0, lo[j] + margin - qf[j]) + max(0.0, qf[j] - hi[j] + margin)
-    c = qf[1] + qf[2]
-    v += max(0.0, clo + margin - c) + max(0.0, c - chi + margin)
-    if margin > 0.0:
-        ag = abs(t[6])
-        v += max(0.0, margin - ag) + max(0.0, ag - (math.pi - margin))
-    return v
-
-
-@nb.njit(cache=True)
-def _eval(px, py, pz, th, yaw, prm, signs, lo, hi, clo, chi, lmargin, origins, axes, flange, base, link, p0, p1,
-          rad, sc, sr, bc, bh, t, qf, qu, frames, w0, w1, margin):
-    """(infeasibility (m + rad), clearance (m)); the clearance is computed only when feasible and is
-    exact when ``>= margin`` (early exit below it)."""
-    ex = _approach_q(px, py, pz, th, yaw, prm, t)
-    v = ex + _limit_excess(t, signs, lo, hi, clo, chi, lmargin, qf, qu)
-    if v > 0.0:
-        return v, -1e300
-    return 0.0, config_clearance_below(qu, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames,
-                                       w0, w1, margin)
-
-
-@nb.njit(cache=True)
-def _arm_ik_kernel(pts, cand, prm, signs, lo, hi, clo, chi, lmargin, margin, origins, axes, flange, base, link,
-                   p0, p1, rad, sc, sr, bc, bh, q_out, infeas_out, clear_out, code_out):
-    """code: 0 = free, 1 = reachable but the arm collides for every candidate, 2 = unreachable."""
-    n = pts.shape[0]
-    nk = cand.shape[0]
-    nc = link.shape[0]
-    t = np.empty(7)
-    qf = np.empty(6)
-    qu = np.empty(6)
-    frames = np.empty((7, 4, 4))
-    w0 = np.empty((nc, 3))
-    w1 = np.empty((nc, 3))
-    cl = np.empty(nc)
-    rf = prm[9]
-    for i in range(n):
-        px, py, pz = pts[i, 0], pts[i, 1], pts[i, 2]
-        found = -1
-        best_inf = 1e300
-        best_inf_k = 0
-        best_cl = -1e300
-        best_cl_k = -1
-        # quick exit: the flange capsule holds a ball of radius rf around the flange point, so a point
-        # closer than rf + margin to an obstacle collides in every orientation
-        dmin = 1e300
-        for s in range(sr.shape[0]):
-            dmin = min(dmin, math.sqrt((px - sc[s, 0] + prm[10]) ** 2 + (py - sc[s, 1] + prm[11]) ** 2
-                                       + (pz - sc[s, 2] + prm[12]) ** 2) - sr[s])
-        for b in range(bh.shape[0]):
-            dmin = min(dmin, _box_sd(px - prm[10], py - prm[11], pz - prm[12], bc[b], bh[b]))
-        kstart = 0
-        if dmin - rf < margin:
-            kstart = nk  # skip the search; fall through to the best-effort branch below
-            best_cl_k = 0
-        for k in range(kstart, nk):
-            v, c = _eval(px, py, pz, cand[k, 1], cand[k, 2], prm, signs, lo, hi, clo, chi, lmargin, origins, axes,
-                         flange, base, link, p0, p1, rad, sc, sr, bc, bh, t, qf, qu, frames, w0, w1, margin)
-            if v == 0.0:
-                if c >= margin:
-                    found = k
-                    break
-                if c > best_cl:
-                    best_cl = c
-                    best_cl_k = k
-            elif v < best_inf:
-                best_inf = v
-                best_inf_k = k
-        th_final = 0.0
-        yaw_final = 0.0
-        if found >= 0:
-            th_final = cand[found, 1]
-            yaw_final = cand[found, 2]
-            # refine towards the tier's previous (preferred-side) grid pitch for continuity
-            if found > 0 and cand[found - 1, 0] == cand[found, 0]:
-                a = cand[found, 1]
-                bnd = cand[found - 1, 1]
-                for _ in range(REFINE):
-                    mid = 0.5 * (a + bnd)
-                    v, c = _eval(px, py, pz, mid, yaw_final, prm, signs, lo, hi, clo, chi, lmargin, origins, axes,
-                                 flange, base, link, p0, p1, rad, sc, sr, bc, bh, t, qf, qu, frames, w0, w1, margin)
-                    if v == 0.0 and c >= margin:
-                        a = mid
-                    else:
-                        bnd = mid
-                th_final = a
-            code_out[i] = 0
-            infeas_out[i] = 0.0
-        elif best_cl_k >= 0:
-            th_final = cand[best_cl_k, 1]
-            yaw_final = cand[best_cl_k, 2]
-            code_out[i] = 1
-            infeas_out[i] = 0.0
-        else:
-            th_final = cand[best_inf_k, 1]
-            yaw_final = cand[best_inf_k, 2]
-            code_out[i] = 2
-            # infeasibility without the margin (graded: how far from reachable)
-            ex = _approach_q(px, py, pz, th_final, yaw_final, prm, t)
-            infeas_out[i] = ex + _limit_excess(t, signs, lo, hi, clo, chi, 0.0, qf, qu)
-        _approach_q(px, py, pz, th_final, yaw_final, prm, t)
-        _limit_excess(t, signs, lo, hi, clo, chi, 0.0, qf, qu)
-        _config_clearances(qu, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, cl)
-        c = cl.min()
-        for j in range(6):
-            q_out[i, j] = qf[j]
-        clear_out[i] = c
-
-
-@nb.njit(cache=True)
-def _path_samples(qu, samples, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, margin, pen, nbad):
-    """Sample each joint motion of each path at ``samples`` interior points; sum of penetrations, count."""
-    npth, m = qu.shape[0], qu.shape[1]
-    nc = link.shape[0]
-    frames = np.empty((7, 4, 4))
-    w0 = np.empty((nc, 3))
-    w1 = np.empty((nc, 3))
-    cl = np.empty(nc)
-    q = np.empty(6)
-    for p in range(npth):
-        s_pen = 0.0
-        s_bad = 0
-        for k in range(m - 1):
-            for s in range(1, samples + 1):
-                f = s / (samples + 1.0)
-                for j in range(6):
-                    q[j] = qu[p, k, j] + f * (qu[p, k + 1, j] - qu[p, k, j])
-                _config_clearances(q, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0,
-                                   w1, cl)
-                c = cl.min()
-                if c < margin:
-                    s_pen += margin - c
-                    s_bad += 1
-        pen[p] = s_pen
-        nbad[p] = s_bad
-
-
-class ArmIK:
-    """Collision-aware position IK of one model in one world (the family in the module docstring)."""
-
-    def __init__(self, model: RobotModel, obstacles: Any, margin: float, frame: str | None = None) -> None:
-        g = _geometry(model, frame)
-        if not g.flange_is_x or abs(g.pre[0, 1]) + abs(g.pre[1, 0]) > 1e-12:
-            raise InputError("the arm IK family needs the flange along J6 and a planning frame aligned with base_link")
-        self.model = model
-        self.margin = float(margin)
-        self._pre = g.pre
-        gsign = 1.0 if math.sin(g.be0 - g.al0) >= 0 else -1.0
-        # radius of the ball around the flange origin inside the flange-link capsules (J6_link)
-        caps = model.capsules
-        fo = model.chain.flange[:3, 3]
-        rf = 0.0
-        for c in np.flatnonzero(caps.link == 5):
-            d = caps.p1[c] - caps.p0[c]
-            tt = 0.0 if d @ d == 0 else float(np.clip((fo - caps.p0[c]) @ d / (d @ d), 0, 1))
-            rf = max(rf, caps.radius[c] - float(np.linalg.norm(caps.p0[c] + tt * d - fo)))
-        self.flange_ball = rf
-        # prm[10:13]: planning-frame -> J1-frame offset, to measure obstacles (planning frame) from the point
-        self._prm = np.array([g.a1, g.c1, g.b, g.l2, g.al0, g.l3, g.be0, g.c4, gsign, rf, *g.pre[:3, 3]])
-        self._signs = g.signs.copy()
-        self._cand = _candidates()
-        self._chain = chain_arrays(model, frame)
-        c = model.capsules
-        self._caps = (np.ascontiguousarray(c.link), np.ascontiguousarray(c.p0), np.ascontiguousarray(c.p1),
-                      np.ascontiguousarray(c.radius))
-        self._obs = (np.ascontiguousarray(obstacles.sphere_centers), np.ascontiguousarray(obstacles.sphere_radii),
-                     np.ascontiguousarray(obstacles.box_centers), np.ascontiguousarray(obstacles.box_half))
-
-    def solve(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(n, 3)`` -> ``q (n, 6)`` FANUC, ``code (n,)`` (0 free, 1 collides, 2 unreachable),
-        ``infeasibility (n,)`` (m + rad, 0 unless unreachable), ``clearance (n,)`` (m, tight capsules)."""
-        p = np.asarray(p, dtype=float).reshape(-1, 3)
-        loc = np.ascontiguousarray(p + self._pre[:3, 3])
-        n = len(p)
-        q = np.empty((n, 6))
-        inf = np.empty(n)
-        clr = np.empty(n)
-        code = np.empty(n, dtype=np.int64)
-        m = self.model
-        _arm_ik_kernel(loc, self._cand, self._prm, self._signs, np.ascontiguousarray(m.lower),
-                       np.ascontiguousarray(m.upper), float(m.coupled_lower[0]), float(m.coupled_upper[0]),
-                       LIMIT_MARGIN, self.margin, *self._chain, *self._caps, *self._obs, q, inf, clr, code)
-        return q, code, inf, clr
-
-
-
-
-# ----------------------------------------------------------------------------------------------
-# the default map: one approach per problem (blended between start and goal), closed form
+from .base import PathCosts, Problem, Validation
 
 SLACK = 0.01  #: m; a common start/goal approach must leave margin + SLACK at both end points
 PITCH_GRID = np.radians(np.arange(-90.0, 90.1, 10.0))
@@ -333,30 +58,6 @@ PATH_DEPTH = 0  #: depth of the remaining motion intervals of a path already kno
 ORIENTATIONS = ("fixed", "search")
 
 
-@nb.njit(cache=True)
-def _fixed_ik_kernel(pts: np.ndarray, loc: np.ndarray, s: np.ndarray, g: np.ndarray, os_: np.ndarray,
-                     og: np.ndarray, prm: np.ndarray, signs: np.ndarray, lo: np.ndarray, hi: np.ndarray, clo: float,
-                     chi: float, lmargin: float, qu_out: np.ndarray, infeas_out: np.ndarray) -> None:
-    """Closed-form IK of points (``pts`` planning frame, ``loc`` J1 frame) with the blended approach.
-
-    ``qu_out`` URDF values; ``infeas_out`` reach excess (m) + limit excess (rad) with ``lmargin``.
-    """
-    t = np.empty(7)
-    qf = np.empty(6)
-    qu = np.empty(6)
-    for i in range(pts.shape[0]):
-        ds = math.sqrt((pts[i, 0] - s[0]) ** 2 + (pts[i, 1] - s[1]) ** 2 + (pts[i, 2] - s[2]) ** 2)
-        dg = math.sqrt((pts[i, 0] - g[0]) ** 2 + (pts[i, 1] - g[1]) ** 2 + (pts[i, 2] - g[2]) ** 2)
-        w = ds / (ds + dg) if ds + dg > 0.0 else 0.0
-        th = (1.0 - w) * os_[0] + w * og[0]
-        yaw = (1.0 - w) * os_[1] + w * og[1]
-        ex = _approach_q(loc[i, 0], loc[i, 1], loc[i, 2], th, yaw, prm, t)
-        v = _limit_excess(t, signs, lo, hi, clo, chi, lmargin, qf, qu)
-        for j in range(6):
-            qu_out[i, j] = qu[j]
-        infeas_out[i] = ex + v
-
-
 class ArmProblem(Problem):
     """Whole-arm planning problem: flange path in Cartesian space, IK + capsules for validity.
 
@@ -366,10 +67,10 @@ class ArmProblem(Problem):
     robot : RobotModel, model name or path; default ``world.robot``
     margin : safety margin (m) added to every capsule, default 0.02
     orientation : ``"fixed"`` (default: one closed-form wrist per problem, see the module
-        docstring), ``"search"`` (the collision-aware family :class:`ArmIK`), or an explicit
+        docstring), ``"search"`` (the collision-aware family :class:`~armplan.robot.ik.SearchIK`), or an explicit
         approach ``(pitch, yaw)`` in rad, or ``{"start": (pitch, yaw), "goal": (pitch, yaw)}``
     depth : bisection depth of each joint motion in :meth:`path_costs` (default 6)
-    **kw : :class:`~armplan.problem.Problem` arguments (alpha, beta, penalty, big_m)
+    **kw : :class:`~armplan.problems.base.Problem` arguments (alpha, beta, penalty, big_m)
 
     Attributes
     ----------
@@ -398,35 +99,19 @@ class ArmProblem(Problem):
         self.margin = float(margin)
         self.depth = int(depth)
         self.samples = samples  # accepted for compatibility; path_costs bisects instead (``depth``)
-        self._obs = w.obstacles
-        self._chain = chain_arrays(self.robot, self.frame)
-        c = self.robot.capsules
-        self._caps = (np.ascontiguousarray(c.link), np.ascontiguousarray(c.p0), np.ascontiguousarray(c.p1),
-                      np.ascontiguousarray(c.radius))
-        self._spheres = capsule_spheres(self.robot)
-        o = self._obs
-        self._obsa = (np.ascontiguousarray(o.sphere_centers), np.ascontiguousarray(o.sphere_radii),
-                      np.ascontiguousarray(o.box_centers), np.ascontiguousarray(o.box_half))
-        self._reach = np.ascontiguousarray(reach_radii(self.robot))
         self._char = float(np.linalg.norm(w.upper - w.lower))
-        g = _geometry(self.robot, self.frame)
-        if not g.flange_is_x or abs(g.pre[0, 1]) + abs(g.pre[1, 0]) > 1e-12:
-            raise InputError("the arm IK needs the flange along J6 and a planning frame aligned with base_link")
-        self._pre = g.pre
-        gsign = 1.0 if math.sin(g.be0 - g.al0) >= 0 else -1.0
-        self._prm = np.array([g.a1, g.c1, g.b, g.l2, g.al0, g.l3, g.be0, g.c4, gsign])
-        self._signs = g.signs.copy()
-        m = self.robot
-        self._lim = (np.ascontiguousarray(m.lower), np.ascontiguousarray(m.upper), float(m.coupled_lower[0]),
-                     float(m.coupled_upper[0]))
-        self._ik: ArmIK | None = None
+        #: the whole-arm checker; the only owner of the prepared arrays (chain, capsules, obstacles)
+        self.collision = ArmCollision(self.robot, w.obstacles, self.margin, self.frame)
+        self._cost_settings = PathCostSettings(self.margin, self.margin + NEAR, self.depth, COL_DEPTH, PATH_DEPTH)
+        #: the planning IK: :class:`~armplan.robot.ik.ApproachIK` (fixed) or :class:`~armplan.robot.ik.SearchIK`
+        self.ik: ApproachIK | SearchIK
         if isinstance(orientation, str):
             if orientation not in ORIENTATIONS:
                 raise InputError(f"orientation: must be one of {', '.join(ORIENTATIONS)}, a (pitch, yaw) pair or "
                                  f"a dict with 'start' and 'goal', got {orientation!r}")
             self.orientation = orientation
             if orientation == "search":
-                self._ik = ArmIK(self.robot, self._obs, self.margin, self.frame)
+                self.ik = SearchIK(self.collision)
                 self.approach = {}
             else:
                 self.approach = self._choose_approach()
@@ -447,8 +132,8 @@ class ArmProblem(Problem):
                 raise InputError(f"orientation: angles must be finite, got {orientation!r}")
             self.approach = a
         if self.orientation == "fixed":
-            self._os = np.array(self.approach["start"], dtype=float)
-            self._og = np.array(self.approach["goal"], dtype=float)
+            self.ik = ApproachIK(self.robot, self.frame, self.start, self.goal, self.approach["start"],
+                                 self.approach["goal"])
 
     def describe(self) -> dict[str, Any]:
         d = super().describe()
@@ -463,10 +148,11 @@ class ArmProblem(Problem):
         cand = np.stack([th.ravel(), yw.ravel()], 1)
         # in-plane approaches first, so ties (e.g. yaw at pitch +-90 deg) keep J4 = 0
         cand = cand[np.argsort(np.abs(cand[:, 1]), kind="stable")]
+        grid = ApproachIK(self.robot, self.frame, self.start, self.goal, (0.0, 0.0), (0.0, 0.0))
         clr = np.empty((2, len(cand)))
         for k, p in enumerate((self.start, self.goal)):
             pts = np.repeat(p[None], len(cand), 0)
-            qu, inf = self._ik_fixed(pts, cand, cand, LIMIT_MARGIN)
+            qu, inf = grid.solve_urdf(pts, cand, LIMIT_MARGIN)
             c = self._clearance_urdf(qu)
             clr[k] = np.where(inf == 0.0, c, -np.inf)
         both = clr.min(axis=0)
@@ -475,27 +161,8 @@ class ArmProblem(Problem):
             return {"start": tuple(cand[i]), "goal": tuple(cand[i])}
         return {"start": tuple(cand[int(np.argmax(clr[0]))]), "goal": tuple(cand[int(np.argmax(clr[1]))])}
 
-    def _ik_fixed(self, p: np.ndarray, os_: np.ndarray | None = None, og: np.ndarray | None = None,
-                  lmargin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """``(n, 3)`` -> URDF ``q (n, 6)`` and infeasibility ``(n,)``; per-point approaches if given ``(n, 2)``."""
-        p = np.ascontiguousarray(p, dtype=float)
-        n = len(p)
-        loc = np.ascontiguousarray(p + self._pre[:3, 3])
-        qu = np.empty((n, 6))
-        inf = np.empty(n)
-        if os_ is None:
-            _fixed_ik_kernel(p, loc, self.start, self.goal, self._os, self._og, self._prm, self._signs, *self._lim,
-                             lmargin, qu, inf)
-        else:  # explicit approach per point (w = 0 by passing the point itself as "start")
-            for i in range(n):
-                _fixed_ik_kernel(p[i:i + 1], loc[i:i + 1], p[i], p[i], os_[i], og[i], self._prm, self._signs,
-                                 *self._lim, lmargin, qu[i:i + 1], inf[i:i + 1])
-        return qu, inf
-
     def _clearance_urdf(self, qu: np.ndarray) -> np.ndarray:
-        from .collision import batch_clearances
-
-        return batch_clearances(np.ascontiguousarray(qu), *self._chain, *self._caps, *self._obsa).min(axis=1)
+        return self.collision.clearances_urdf(qu).min(axis=1)
 
     def configurations(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """IK of flange positions ``(n, 3)``: ``q`` (FANUC), ``code`` (0 free, 1 arm collides, 2 unreachable),
@@ -503,9 +170,9 @@ class ArmProblem(Problem):
         p = np.asarray(p, dtype=float)
         if p.ndim != 2 or p.shape[1] != 3 or not np.all(np.isfinite(p)):
             raise InputError(f"points: must be a finite (n, 3) array, got shape {p.shape}")
-        if self._ik is not None:
-            return self._ik.solve(p)
-        qu, inf = self._ik_fixed(p)
+        if isinstance(self.ik, SearchIK):
+            return self.ik.solve(p)
+        qu, inf = self.ik.solve_urdf(p)
         clr = self._clearance_urdf(qu)
         code = np.where(inf > 0.0, 2, np.where(clr < self.margin, 1, 0))
         return self.robot.from_urdf(qu), code, np.where(inf > 0.0, inf, 0.0), clr
@@ -513,11 +180,22 @@ class ArmProblem(Problem):
     def _inb(self, p: np.ndarray) -> np.ndarray:
         return np.all((p >= self.lower) & (p <= self.upper), axis=-1)
 
-    def _motion(self, qa: np.ndarray, qb: np.ndarray, clearance: bool = False) -> tuple[bool, float, float, float]:
-        r = self.robot
-        free, cmin, lb, s_hit, _ = motion_kernel(r.to_urdf(qa), r.to_urdf(qb), *self._chain, *self._caps,
-                                                 *self._obsa, self._reach, self.margin, 1e-4, not clearance)
-        return bool(free), float(cmin), float(lb), float(s_hit)
+    def motion(self, qa: np.ndarray, qb: np.ndarray, clearance: bool = False) -> MotionCheck:
+        """Rigorous continuous check of the joint line ``qa -> qb`` (FANUC) against the obstacles with the
+        margin (:meth:`~armplan.robot.collision.ArmCollision.motion_check`); limits are not checked here."""
+        return self.collision.motion_check(qa, qb, clearance)
+
+    def joint_path_costs(self, qu: np.ndarray, known: np.ndarray | None = None
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Graded collision cost of joint paths ``qu (P, M, 6)`` (**URDF** values) with this problem's margin
+        and depth: ``(penetration + unresolved deficit (m), bad count, colliding)`` per path; a path with
+        ``colliding == False`` has every joint motion free (the population kernel's guarantee).
+        ``known[p]``: the caller already knows path ``p`` invalid (it is only graded coarsely)."""
+        qu = np.ascontiguousarray(qu, dtype=float)
+        if known is None:
+            known = np.zeros(len(qu), dtype=bool)
+        pen, unres, nbad, _ = self.collision.path_costs_urdf(qu, self._cost_settings, known)
+        return pen + unres, nbad, nbad > 0
 
     # -- Problem interface -------------------------------------------------------------------------
     def path_costs(self, paths: np.ndarray) -> PathCosts:
@@ -527,22 +205,16 @@ class ArmProblem(Problem):
         npth, m, _ = paths.shape
         length = np.linalg.norm(np.diff(paths, axis=1), axis=2).sum(axis=1)
         flat = np.ascontiguousarray(paths.reshape(-1, 3))
-        if self._ik is None:
-            qu, infeas = self._ik_fixed(flat)
-        else:
-            q, _, infeas, _ = self._ik.solve(flat)
+        if isinstance(self.ik, SearchIK):
+            q, _, infeas, _ = self.ik.solve(flat)
             qu = self.robot.to_urdf(q)
-        pen = np.empty(npth)
-        unres = np.empty(npth)
-        nbad = np.empty(npth, dtype=np.int64)
-        ns = np.empty(npth, dtype=np.int64)
+        else:
+            qu, infeas = self.ik.solve_urdf(flat)
         infeas = infeas.reshape(npth, m)
         unreach = infeas > 0.0
         out = ~self._inb(paths)
         known = np.ascontiguousarray(unreach.any(axis=1) | out.any(axis=1))  # invalid anyway: coarse grade
-        path_cost_kernel(np.ascontiguousarray(qu.reshape(npth, m, 6)), *self._chain, *self._caps, *self._spheres,
-                         *self._obsa, self._reach, self.margin, self.margin + NEAR, self.depth, COL_DEPTH,
-                         pen, unres, nbad, ns, known, PATH_DEPTH)
+        pen, unres, nbad, _ = self.collision.path_costs_urdf(qu.reshape(npth, m, 6), self._cost_settings, known)
         colliding = (nbad > 0) | unreach.any(axis=1) | out.any(axis=1)
         violation = ((pen + unres) / self._char + unreach.sum(axis=1) + infeas.sum(axis=1) + out.sum(axis=1)
                      + 0.001 * nbad)
@@ -562,7 +234,7 @@ class ArmProblem(Problem):
         qb, cb, _, _ = self.configurations(b)
         ok = (ca == 0) & (cb == 0) & self._inb(a) & self._inb(b)
         for i in np.flatnonzero(ok):
-            ok[i] = self._motion(qa[i], qb[i])[0]
+            ok[i] = self.motion(qa[i], qb[i])[0]
         return ok
 
     def validate(self, path: np.ndarray, joint_path: np.ndarray | None = None) -> Validation:
@@ -610,7 +282,7 @@ class ArmProblem(Problem):
             i = int(np.flatnonzero(~inl)[0])
             return Validation(False, f"node {i}: joint limits violated", max(i - 1, 0))
         for i in range(len(q) - 1):
-            free, cmin, _, s_hit = self._motion(q[i], q[i + 1])
+            free, cmin, _, s_hit = self.motion(q[i], q[i + 1])
             if not free:
                 return Validation(False, f"segment {i}: the arm collides along the joint motion (at s = {s_hit:.3f}, "
                                          f"clearance {cmin:.4f} m, margin {self.margin:g} m)", i, {"clearance_m": cmin})
@@ -655,7 +327,7 @@ class ArmProblem(Problem):
         cmin = float(self.robot_clearance(q).min())
         dev = 0.0
         for i in range(len(path) - 1):
-            _, c, lb, _ = self._motion(q[i], q[i + 1], clearance=True)
+            _, c, lb, _ = self.motion(q[i], q[i + 1], clearance=True)
             cmin = min(cmin, c)
             s = np.linspace(0.0, 1.0, 17)[1:-1, None]
             fl = fk(self.robot, q[i] + s * (q[i + 1] - q[i]), self.frame)[:, 6, :3, 3]
@@ -691,7 +363,7 @@ class ArmProblem(Problem):
         cmin = float(clr.min())
         if (code < 2).all():
             for i in range(len(ref) - 1):
-                cmin = min(cmin, self._motion(q[i], q[i + 1], clearance=True)[1])
+                cmin = min(cmin, self.motion(q[i], q[i + 1], clearance=True)[1])
         else:
             cmin = float("nan")
         return {"length_m": self.length(ref), "clearance_m": cmin, "margin_m": self.margin, "valid": bool(v.valid),

@@ -9,8 +9,9 @@ the fitness weights and every collision question, each asked for a whole batch a
 * ``validate(path)`` -> an exact, independent :class:`Validation` of a finished path;
 * ``repair(waypoints)`` -> waypoints pushed out of obstacles (paper step 6).
 
-Point worlds use :class:`PointProblem`; arm worlds use ``armplan.robot.problem.ArmProblem``,
-which answers the same questions through inverse kinematics and link envelopes.
+Point worlds use :class:`~armplan.problems.point.PointProblem`; arm worlds use
+:class:`~armplan.problems.arm.ArmProblem`, which answers the same questions through inverse kinematics and
+link envelopes; :class:`~armplan.problems.joint.JointProblem` is the same arm seen in its joint space.
 Lengths are SI (metres), or the world's dimensionless unit for the paper's grids.
 """
 from __future__ import annotations
@@ -21,10 +22,9 @@ from typing import Any, Callable
 
 import numpy as np
 
-from . import geometry as geo
-from .errors import InputError
-from .result import Status
-from .world import World, load_world
+from ..errors import InputError
+from ..result import Status
+from ..world import World, load_world
 
 PENALTIES = ("graded", "binary")
 
@@ -191,97 +191,3 @@ class Problem(ABC):
 
     def _fmt(self, p: np.ndarray) -> str:
         return "(" + ", ".join(f"{x:g}" for x in self.world.to_file_units(p)) + ")"
-
-
-class PointProblem(Problem):
-    """A point robot in a 2-D or 3-D world of spheres and boxes (paper sections 2-3).
-
-    The start and goal are taken from the world; the collision model is exact (see
-    :mod:`armplan.geometry`). ``backend`` selects the population kernel: ``"auto"`` (numba) or
-    ``"numpy"`` (the pure-numpy reference the tests compare it with).
-    """
-
-    def __init__(self, world: World | str, *, backend: str = "auto", **kw: Any) -> None:
-        super().__init__(world, **kw)
-        if backend not in ("auto", "numba", "numpy"):
-            raise InputError(f"backend: must be one of auto, numba, numpy, got '{backend}'")
-        self.backend = backend
-        if self.world.is_arm:
-            raise InputError(f"world '{self.world.name}' is an arm world: use armplan.robot.problem.ArmProblem")
-        w = self.world
-        self._obs = w.obstacles
-        # violation is normalised by the bounds diagonal so that beta keeps its meaning in any unit
-        self._char = float(np.linalg.norm(w.upper - w.lower))
-
-    @property
-    def obstacles(self) -> geo.Obstacles:
-        return self._obs
-
-    def path_costs(self, paths: np.ndarray) -> PathCosts:
-        paths = np.asarray(paths, dtype=float)
-        length, pen, ncol = geo.path_costs(paths, self._obs, backend=self.backend)
-        out = ~geo.points_in_bounds(paths, self.lower, self.upper).all(axis=-1)
-        colliding = (ncol > 0) | out
-        return PathCosts(length=length, violation=pen / self._char + out, colliding=colliding)
-
-    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        a = np.asarray(a, dtype=float)
-        b = np.asarray(b, dtype=float)
-        inb = geo.points_in_bounds(a, self.lower, self.upper) & geo.points_in_bounds(b, self.lower, self.upper)
-        return inb & ~geo.segments_collide(a, b, self._obs)
-
-    def points_free(self, p: np.ndarray) -> np.ndarray:
-        p = np.asarray(p, dtype=float)
-        return geo.points_in_bounds(p, self.lower, self.upper) & ~geo.points_collide(p, self._obs)
-
-    def validate(self, path: np.ndarray) -> Validation:
-        chk = geo.validate_path(np.asarray(path, dtype=float), self.lower, self.upper, self._obs)
-        return Validation(chk.valid, chk.reason, chk.segment)
-
-    def repair(self, waypoints: np.ndarray) -> np.ndarray:
-        return geo.push_out(waypoints, self._obs, self.lower, self.upper, backend=self.backend)
-
-    # The population fast path: repair, decode and score in one compiled call (the public
-    # functions re-check shapes and finiteness on every call, which costs more than the kernels
-    # themselves at N = 50). Same numbers as repair + fitness(decode(X)); tests compare them.
-    def population_objective(self, k: int, repair: bool = False) -> Callable[[np.ndarray], np.ndarray]:
-        if self.backend == "numpy":
-            return super().population_objective(k, repair)
-        from .geometry import fast
-        from .geometry.distance import PUSH_MARGIN
-
-        lo, hi = np.array(self.lower, dtype=float), np.array(self.upper, dtype=float)
-        start, goal = np.array(self.start, dtype=float), np.array(self.goal, dtype=float)
-        args = (self._obs, lo, hi, repair, self.alpha, self.beta, self.penalty == "binary", self.big_m, self._char,
-                3, PUSH_MARGIN)
-
-        def objective(X: np.ndarray) -> np.ndarray:
-            if X.dtype == np.float64 and X.flags.c_contiguous and X.flags.writeable:
-                return fast.fused_fitness(X, k, start, goal, *args)
-            Y = np.ascontiguousarray(X, dtype=np.float64).copy()
-            f = fast.fused_fitness(Y, k, start, goal, *args)
-            if repair:
-                X[...] = Y
-            return f
-
-        return objective
-
-
-def make_problem(world: World | str, **kw: Any) -> Problem:
-    """The right problem class for a world: :class:`PointProblem` or ``ArmProblem``."""
-    w = world if isinstance(world, World) else load_world(world)
-    arm_only = [k for k in ("dual_loop", "gamma", "payload_kg", "margin", "robot", "orientation") if k in kw]
-    if w.is_arm:
-        if kw.pop("dual_loop", False):
-            from .robot.dual_loop import DualLoopArmProblem
-
-            return DualLoopArmProblem(w, **kw)
-        for k in ("gamma", "payload_kg"):
-            if k in kw:
-                raise InputError(f"{k}: only used by the dual loop (--dual-loop / dual_loop=true)")
-        from .robot.problem import ArmProblem  # the arm stack is only imported when needed
-
-        return ArmProblem(w, **kw)
-    if arm_only:
-        raise InputError(f"{arm_only[0]}: only for arm worlds, and '{w.name}' is a point world")
-    return PointProblem(w, **kw)

@@ -11,6 +11,10 @@ candidate that breaks a hard actuator limit gets the prohibitive penalty of
 load (e.g. a joint's peak torque going from 0 to its limit, weighted 0.5) against 5 cm of path.
 QP smoothing inside the loop is available (``smoothing=True``) but off by default: it is one OSQP
 solve per candidate and multiplies the plan time (see docs/trajectory.md).
+
+Layering: the inner loop's math (quintic timing, RNEA, actuator figures) is :mod:`armplan.trajectory`,
+which sits *below* the problems (it imports only :mod:`armplan.robot`), so this module imports
+downwards; see docs/design.md.
 """
 from __future__ import annotations
 
@@ -19,9 +23,9 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..problem import Validation
-from ..trajectory import PROHIBITIVE_PENALTY, dynamic_penalty_batch
-from .problem import ArmProblem
+from ..trajectory import PROHIBITIVE_PENALTY, dynamic_penalty_batch, evaluate_dynamics_batch
+from .arm import ArmProblem
+from .base import Problem, Validation
 
 
 class DualLoopArmProblem(ArmProblem):
@@ -81,7 +85,6 @@ class DualLoopArmProblem(ArmProblem):
         v = super().validate(path, joint_path) if joint_path is not None else super().validate(path)
         if not v:
             return v
-        from ..trajectory import evaluate_dynamics_batch
 
         q = self.configurations(np.asarray(path, dtype=float))[0] if joint_path is None else np.asarray(joint_path)
         r = evaluate_dynamics_batch(self.robot, q[None], payload=self.payload_kg or None, smoothing=self.smoothing)
@@ -99,7 +102,6 @@ class DualLoopArmProblem(ArmProblem):
 
     def population_objective(self, k: int, repair: bool = False):
         # a fused fast path of the parent (if any) knows nothing of D: go through fitness()
-        from ..problem import Problem
 
         return Problem.population_objective(self, k, repair)
 

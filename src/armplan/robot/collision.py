@@ -49,129 +49,62 @@ the actual lever arm instead of the chain length, and the J4 terms of the forear
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
 
-from ..geometry.obstacles import Obstacles
 from ..errors import InputError
-from .kinematics import as_configs, chain_arrays, fk_one
+from ..geometry.obstacles import Obstacles
+from ..geometry.primitives import point_box_sd, seg_box_dist, seg_point_dist
+from .kinematics import ChainArrays, as_configs, chain_arrays, fk_one, rodrigues
 from .model import RobotModel
 
 DEFAULT_MARGIN = 0.02  #: m, safety margin added to every capsule radius
 
 
 # ----------------------------------------------------------------------------------------------
-# distance kernels
+# prepared arrays (the kernels take these NamedTuples, one argument each)
+
+
+class CapsuleArrays(NamedTuple):
+    """The capsules of a model as contiguous arrays for the compiled kernels (link frames, metres)."""
+
+    link: np.ndarray    #: (C,) link index (-1 = base)
+    p0: np.ndarray      #: (C, 3) segment end points
+    p1: np.ndarray      #: (C, 3)
+    radius: np.ndarray  #: (C,)
+    centre: np.ndarray  #: (C, 3) bounding-sphere centre (segment midpoint)
+    bound: np.ndarray   #: (C,) bounding-sphere radius (half the segment length + radius)
+
+
+class ObstacleArrays(NamedTuple):
+    """Spheres and axis-aligned boxes as contiguous arrays for the compiled kernels (planning frame, metres)."""
+
+    sphere_centers: np.ndarray  #: (S, 3)
+    sphere_radii: np.ndarray    #: (S,)
+    box_centers: np.ndarray     #: (B, 3)
+    box_half: np.ndarray        #: (B, 3)
+
+
+class PathCostSettings(NamedTuple):
+    """Resolution of :func:`path_cost_kernel` (see its docstring)."""
+
+    margin: float  #: m, safety margin
+    near: float    #: m, bounding-sphere clearance below which a capsule is measured exactly
+    maxdepth: int  #: bisection depth of a motion
+    coldepth: int  #: depth of an interval with a sample inside the margin
+    pathdepth: int  #: depth of the remaining intervals of a path already known to be invalid
+
+
+# ----------------------------------------------------------------------------------------------
+# clearance of one configuration (distances from armplan.geometry.primitives)
 
 
 @nb.njit(cache=True)
-def seg_point_dist(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float,
-                   c0: float, c1: float, c2: float) -> float:
-    """Distance from point c to segment a-b (project, clamp, measure)."""
-    d0, d1, d2 = b0 - a0, b1 - a1, b2 - a2
-    dd = d0 * d0 + d1 * d1 + d2 * d2
-    t = 0.0
-    if dd > 0.0:
-        t = ((c0 - a0) * d0 + (c1 - a1) * d1 + (c2 - a2) * d2) / dd
-        t = min(1.0, max(0.0, t))
-    x, y, z = a0 + t * d0 - c0, a1 + t * d1 - c1, a2 + t * d2 - c2
-    return math.sqrt(x * x + y * y + z * z)
-
-
-@nb.njit(cache=True)
-def _box_sd(p0: float, p1: float, p2: float, c: np.ndarray, h: np.ndarray) -> float:
-    """Signed distance of a point to a box (negative inside)."""
-    q0, q1, q2 = abs(p0 - c[0]) - h[0], abs(p1 - c[1]) - h[1], abs(p2 - c[2]) - h[2]
-    o0, o1, o2 = max(q0, 0.0), max(q1, 0.0), max(q2, 0.0)
-    return math.sqrt(o0 * o0 + o1 * o1 + o2 * o2) + min(max(q0, max(q1, q2)), 0.0)
-
-
-@nb.njit(cache=True)
-def seg_box_dist(a: np.ndarray, b: np.ndarray, c: np.ndarray, h: np.ndarray) -> float:
-    """Signed distance from segment a-b to an axis-aligned box (centre c, half sizes h).
-
-    Outside: exact. The squared distance along the segment is a convex piecewise quadratic in
-    the segment parameter, with breaks where a coordinate crosses a face plane; each piece is
-    minimised in closed form. Inside (the segment enters the box): minus the deepest
-    penetration found among the end points, the face-plane crossings, the crossings of the
-    centre planes and the projection of the centre (a lower bound of the true depth).
-    """
-    d = b - a
-    ts = np.empty(10)
-    nt = 0
-    ts[nt] = 0.0
-    nt += 1
-    ts[nt] = 1.0
-    nt += 1
-    for k in range(3):
-        if d[k] != 0.0:
-            for bound in (c[k] - h[k], c[k] + h[k]):
-                t = (bound - a[k]) / d[k]
-                if 0.0 < t < 1.0:
-                    ts[nt] = t
-                    nt += 1
-    # sort the break points (insertion sort, <= 8 values)
-    for i in range(1, nt):
-        v = ts[i]
-        j = i - 1
-        while j >= 0 and ts[j] > v:
-            ts[j + 1] = ts[j]
-            j -= 1
-        ts[j + 1] = v
-    best = 1e300
-    for i in range(nt - 1):
-        t0, t1 = ts[i], ts[i + 1]
-        tm = 0.5 * (t0 + t1)
-        qa = 0.0
-        qb = 0.0
-        qc = 0.0
-        for k in range(3):
-            pk = a[k] + tm * d[k]
-            lo, hi = c[k] - h[k], c[k] + h[k]
-            if pk < lo:
-                al, be = a[k] - lo, d[k]
-            elif pk > hi:
-                al, be = a[k] - hi, d[k]
-            else:
-                continue
-            qa += be * be
-            qb += 2.0 * al * be
-            qc += al * al
-        t = t0
-        if qa > 0.0:
-            t = min(t1, max(t0, -qb / (2.0 * qa)))
-        v = qa * t * t + qb * t + qc
-        if v < best:
-            best = v
-    if nt == 1:
-        best = 0.0
-        for k in range(3):
-            e = max(c[k] - h[k] - a[k], 0.0, a[k] - c[k] - h[k])
-            best += e * e
-    if best > 0.0:
-        return math.sqrt(best)
-    # the segment touches or enters the box: estimate the penetration depth
-    sd = 0.0
-    for i in range(nt):
-        t = ts[i]
-        sd = min(sd, _box_sd(a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2], c, h))
-    dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-    for k in range(3):
-        if d[k] != 0.0:
-            t = (c[k] - a[k]) / d[k]
-            if 0.0 < t < 1.0:
-                sd = min(sd, _box_sd(a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2], c, h))
-    if dd > 0.0:
-        t = ((c[0] - a[0]) * d[0] + (c[1] - a[1]) * d[1] + (c[2] - a[2]) * d[2]) / dd
-        t = min(1.0, max(0.0, t))
-        sd = min(sd, _box_sd(a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2], c, h))
-    return sd
-
-
-@nb.njit(cache=True)
-def _capsule_world(frames: np.ndarray, base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray,
-                   out0: np.ndarray, out1: np.ndarray) -> None:
+def _capsule_world(frames: np.ndarray, base: np.ndarray, caps: CapsuleArrays, out0: np.ndarray,
+                   out1: np.ndarray) -> None:
+    link, p0, p1 = caps.link, caps.p0, caps.p1
     for c in range(link.shape[0]):
         t = base if link[c] < 0 else frames[link[c]]
         for r in range(3):
@@ -180,78 +113,70 @@ def _capsule_world(frames: np.ndarray, base: np.ndarray, link: np.ndarray, p0: n
 
 
 @nb.njit(cache=True)
-def _clearances(w0: np.ndarray, w1: np.ndarray, rad: np.ndarray, sc: np.ndarray, sr: np.ndarray,
-                bc: np.ndarray, bh: np.ndarray, out: np.ndarray) -> None:
-    """Per capsule: min over obstacles of signed distance minus capsule radius (``inf`` without obstacles)."""
-    for c in range(w0.shape[0]):
-        best = 1e300
-        for s in range(sr.shape[0]):
-            v = seg_point_dist(w0[c, 0], w0[c, 1], w0[c, 2], w1[c, 0], w1[c, 1], w1[c, 2],
-                               sc[s, 0], sc[s, 1], sc[s, 2]) - sr[s]
-            if v < best:
-                best = v
-        for b in range(bh.shape[0]):
-            v = seg_box_dist(w0[c], w1[c], bc[b], bh[b])
-            if v < best:
-                best = v
-        out[c] = best - rad[c]
+def _segment_obstacle(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: float, stop_below: float) -> float:
+    """Smallest clearance of the capsule ``a``-``b`` of radius ``rad`` to the obstacles (signed distance minus
+    ``rad``; ``1e300`` without obstacles), spheres first; returns as soon as it drops below ``stop_below``
+    (an upper bound of the minimum then)."""
+    sc, sr, bc, bh = obs
+    best = 1e300
+    for s in range(sr.shape[0]):
+        v = seg_point_dist(a[0], a[1], a[2], b[0], b[1], b[2], sc[s, 0], sc[s, 1], sc[s, 2]) - sr[s] - rad
+        if v < best:
+            best = v
+            if best < stop_below:
+                return best
+    for k in range(bh.shape[0]):
+        v = seg_box_dist(a, b, bc[k], bh[k]) - rad
+        if v < best:
+            best = v
+            if best < stop_below:
+                return best
+    return best
 
 
 @nb.njit(cache=True)
-def config_clearance_below(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray,
-                           base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray,
-                           sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray, frames: np.ndarray,
-                           w0: np.ndarray, w1: np.ndarray, margin: float) -> float:
+def config_clearance_below(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, obs: ObstacleArrays,
+                           frames: np.ndarray, w0: np.ndarray, w1: np.ndarray, margin: float) -> float:
     """Smallest clearance of one configuration, stopping at the first capsule below ``margin``.
 
     Exact when the result is ``>= margin``; otherwise some clearance ``< margin`` (an upper bound of
     the minimum). Distal capsules first: they meet obstacles most often.
     """
-    fk_one(qu, origins, axes, flange, base, frames)
-    _capsule_world(frames, base, link, p0, p1, w0, w1)
+    fk_one(qu, chain, frames)
+    _capsule_world(frames, chain.base, caps, w0, w1)
     best = 1e300
     for cc in range(w0.shape[0]):
         c = w0.shape[0] - 1 - cc
-        for s in range(sr.shape[0]):
-            v = seg_point_dist(w0[c, 0], w0[c, 1], w0[c, 2], w1[c, 0], w1[c, 1], w1[c, 2],
-                               sc[s, 0], sc[s, 1], sc[s, 2]) - sr[s] - rad[c]
-            if v < best:
-                best = v
-                if best < margin:
-                    return best
-        for b in range(bh.shape[0]):
-            v = seg_box_dist(w0[c], w1[c], bc[b], bh[b]) - rad[c]
-            if v < best:
-                best = v
-                if best < margin:
-                    return best
+        v = _segment_obstacle(w0[c], w1[c], obs, caps.radius[c], margin)
+        if v < best:
+            best = v
+            if best < margin:
+                return best
     return best
 
 
 @nb.njit(cache=True)
-def _config_clearances(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray,
-                       base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray,
-                       sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray,
-                       frames: np.ndarray, w0: np.ndarray, w1: np.ndarray, out: np.ndarray) -> None:
-    fk_one(qu, origins, axes, flange, base, frames)
-    _capsule_world(frames, base, link, p0, p1, w0, w1)
-    _clearances(w0, w1, rad, sc, sr, bc, bh, out)
+def config_clearances(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, obs: ObstacleArrays,
+                      frames: np.ndarray, w0: np.ndarray, w1: np.ndarray, out: np.ndarray) -> None:
+    """``out (C,)``: clearance of every capsule of one configuration (URDF), bare capsules (``inf``-like 1e300
+    minus the radius without obstacles)."""
+    fk_one(qu, chain, frames)
+    _capsule_world(frames, chain.base, caps, w0, w1)
+    for c in range(w0.shape[0]):
+        out[c] = _segment_obstacle(w0[c], w1[c], obs, caps.radius[c], -1e300)
 
 
 @nb.njit(cache=True)
-def batch_clearances(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray,
-                     base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray,
-                     sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray) -> np.ndarray:
+def batch_clearances(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, obs: ObstacleArrays) -> np.ndarray:
     """``(n, 6)`` URDF configurations -> ``(n, C)`` capsule clearances (without margin)."""
     n = qu.shape[0]
-    nc = link.shape[0]
+    nc = caps.link.shape[0]
     out = np.empty((n, nc))
     frames = np.empty((7, 4, 4))
     w0 = np.empty((nc, 3))
     w1 = np.empty((nc, 3))
     for i in range(n):
-        _config_clearances(qu[i], origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh,
-                           frames, w0, w1, out[i])
+        config_clearances(qu[i], chain, caps, obs, frames, w0, w1, out[i])
     return out
 
 
@@ -275,10 +200,11 @@ def _axes_world(frames: np.ndarray, axes: np.ndarray, aw: np.ndarray) -> None:
 
 
 @nb.njit(cache=True)
-def _capsule_axis_radii(frames: np.ndarray, base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray,
-                        c: int, aw: np.ndarray, out: np.ndarray) -> None:
+def _capsule_axis_radii(frames: np.ndarray, base: np.ndarray, caps: CapsuleArrays, c: int, aw: np.ndarray,
+                        out: np.ndarray) -> None:
     """Column ``c`` of :func:`axis_radii` (``aw`` from :func:`_axes_world` of the same frames)."""
-    k = link[c]
+    p0, p1 = caps.p0, caps.p1
+    k = caps.link[c]
     t = base if k < 0 else frames[k]
     x0 = t[0, 0] * p0[c, 0] + t[0, 1] * p0[c, 1] + t[0, 2] * p0[c, 2] + t[0, 3]
     y0 = t[1, 0] * p0[c, 0] + t[1, 1] * p0[c, 1] + t[1, 2] * p0[c, 2] + t[1, 3]
@@ -301,14 +227,13 @@ def _capsule_axis_radii(frames: np.ndarray, base: np.ndarray, link: np.ndarray, 
 
 
 @nb.njit(cache=True)
-def axis_radii(frames: np.ndarray, base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray,
-               axes: np.ndarray, out: np.ndarray, aw: np.ndarray) -> None:
+def axis_radii(frames: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, out: np.ndarray, aw: np.ndarray) -> None:
     """``out (6, C)``: distance of capsule ``c``'s **segment** from joint ``j``'s axis in the configuration
     whose frames are ``frames`` (max over the two end points: the distance to a line is convex along a
     segment), rounded up; 0 where ``c`` does not move with ``j``. ``aw (6, 7)`` is a work buffer."""
-    _axes_world(frames, axes, aw)
-    for c in range(link.shape[0]):
-        _capsule_axis_radii(frames, base, link, p0, p1, c, aw, out)
+    _axes_world(frames, chain.axes, aw)
+    for c in range(caps.link.shape[0]):
+        _capsule_axis_radii(frames, chain.base, caps, c, aw, out)
 
 
 @nb.njit(cache=True)
@@ -325,37 +250,59 @@ def motion_rates(adq: np.ndarray, reach: np.ndarray, link: np.ndarray, amov: np.
 
 
 @nb.njit(cache=True)
-def interval_speeds(adq: np.ndarray, reach: np.ndarray, amov: np.ndarray, r0: np.ndarray, r1: np.ndarray,
-                    ds: float, out: np.ndarray) -> None:
-    """``out (C,)``: bound ``V_c`` of the speed ``|dx/ds|`` of every point of capsule ``c``'s segment on an
-    interval of length ``ds`` whose end configurations have axis distances ``r0``, ``r1`` (module docstring):
-    ``V_c = sum_j |dq_j| min(reach[j, c], (r0[j, c] + r1[j, c] + ds A_jc) / 2)``."""
-    for c in range(out.shape[0]):
-        v = 0.0
-        for j in range(6):
-            if adq[j] > 0.0:
-                g = reach[j, c]
-                h = 0.5 * (r0[j, c] + r1[j, c] + ds * amov[j, c])
-                v += adq[j] * (h if h < g else g)
-        out[c] = v
+def capsule_speed(adq: np.ndarray, reach: np.ndarray, amov: np.ndarray, r0: np.ndarray, r1: np.ndarray,
+                  ds: float, c: int) -> float:
+    """Bound ``V_c`` of the speed ``|dx/ds|`` of every point of capsule ``c``'s segment on an interval of
+    length ``ds`` whose end configurations have axis distances ``r0``, ``r1`` (module docstring):
+    ``V_c = sum_j |dq_j| min(reach[j, c], (r0[j, c] + r1[j, c] + ds A_jc) / 2)``. Any ``r >= `` the true
+    axis distance (e.g. ``reach``) is allowed in ``r0``/``r1``."""
+    v = 0.0
+    for j in range(6):
+        if adq[j] > 0.0:
+            g = reach[j, c]
+            h = 0.5 * (r0[j, c] + r1[j, c] + ds * amov[j, c])
+            v += adq[j] * (h if h < g else g)
+    return v
 
 
 @nb.njit(cache=True)
-def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray,
-                  base: np.ndarray, link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray,
-                  sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray, reach: np.ndarray,
-                  margin: float, tol: float, stop_at_collision: bool) -> tuple[bool, float, float, float, int]:
+def interval_deficit(e0: float, e1: float, speed: float, ds: float, rel: float, slack: float) -> float:
+    """The interval-free test shared by both bisections (:func:`motion_kernel`, :func:`path_cost_kernel`).
+
+    ``e0``, ``e1``: a capsule's clearance beyond the margin at the interval's ends (exact or lower
+    bounds); ``speed``: a bound of its points' speed (:func:`capsule_speed` or the global ``D_c``).
+    The capsule is proven free on the whole interval when ``e0 + e1 >= speed ds (1 + rel) + slack``
+    (module docstring); returns the deficit ``need - have`` (``<= 0``: proven free). ``rel``, ``slack``
+    make the test stricter against rounding (0, 0 in the rigorous check; the population kernel uses
+    1e-9 and 1e-12 m so that it never accepts an interval the rigorous check would refuse).
+    """
+    return speed * ds * (1.0 + rel) + slack - (e0 + e1)
+
+
+@nb.njit(cache=True)
+def interval_speeds(adq: np.ndarray, reach: np.ndarray, amov: np.ndarray, r0: np.ndarray, r1: np.ndarray,
+                    ds: float, out: np.ndarray) -> None:
+    """``out (C,)``: :func:`capsule_speed` of every capsule."""
+    for c in range(out.shape[0]):
+        out[c] = capsule_speed(adq, reach, amov, r0, r1, ds, c)
+
+
+@nb.njit(cache=True)
+def motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, obs: ObstacleArrays,
+                  reach: np.ndarray, margin: float, tol: float, stop_at_collision: bool
+                  ) -> tuple[bool, float, float, float, int]:
     """Continuous check of the URDF joint line ``qa -> qb`` (see the module docstring).
 
     Returns ``(free, min_clearance_sampled, clearance_lower_bound, s_first_collision, n_samples)``;
     clearances are without the margin. With ``stop_at_collision=False`` the bisection continues
     until the lower bound is within ``tol`` of the sampled minimum on every interval (clearance
-    mode). The speed bound of an interval is :func:`interval_speeds` (geometry of its end samples).
+    mode). An interval is accepted by :func:`interval_deficit` with the :func:`capsule_speed` bound
+    (geometry of its end samples).
     """
-    nc = link.shape[0]
+    nc = caps.link.shape[0]
     adq = np.abs(qb - qa)
     amov = np.empty((6, nc))
-    motion_rates(adq, reach, link, amov)
+    motion_rates(adq, reach, caps.link, amov)
     vk = np.empty(nc)
     frames = np.empty((7, 4, 4))
     w0 = np.empty((nc, 3))
@@ -376,10 +323,10 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.
     pts = np.empty((6, 7))
     for j in range(6):
         q[j] = qa[j]
-    _config_clearances(q, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, ca)
-    axis_radii(frames, base, link, p0, p1, axes, st_r0[0], pts)
-    _config_clearances(qb, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, cb)
-    axis_radii(frames, base, link, p0, p1, axes, st_r1[0], pts)
+    config_clearances(q, chain, caps, obs, frames, w0, w1, ca)
+    axis_radii(frames, chain, caps, st_r0[0], pts)
+    config_clearances(qb, chain, caps, obs, frames, w0, w1, cb)
+    axis_radii(frames, chain, caps, st_r1[0], pts)
     nsamp = 2
     cmin = min(ca.min(), cb.min())
     lower = 1e300
@@ -408,9 +355,7 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.
         lb = 1e300
         maxmove = 0.0
         for c in range(nc):
-            e0 = st_c0[top, c] - margin
-            e1 = st_c1[top, c] - margin
-            if e0 + e1 < vk[c] * ds:
+            if interval_deficit(st_c0[top, c] - margin, st_c1[top, c] - margin, vk[c], ds, 0.0, 0.0) > 0.0:
                 ok = False
             v = 0.5 * (st_c0[top, c] + st_c1[top, c] - vk[c] * ds)
             if v < lb:
@@ -436,8 +381,8 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, origins: np.ndarray, axes: np.
         sm = 0.5 * (s0 + s1)
         for j in range(6):
             q[j] = qa[j] + sm * (qb[j] - qa[j])
-        _config_clearances(q, origins, axes, flange, base, link, p0, p1, rad, sc, sr, bc, bh, frames, w0, w1, cm)
-        axis_radii(frames, base, link, p0, p1, axes, rm, pts)
+        config_clearances(q, chain, caps, obs, frames, w0, w1, cm)
+        axis_radii(frames, chain, caps, rm, pts)
         nsamp += 1
         m = cm.min()
         if m < cmin:
@@ -486,15 +431,36 @@ def reach_radii(model: RobotModel) -> np.ndarray:
     return out
 
 
-def _obstacle_arrays(obs: Obstacles) -> tuple[np.ndarray, ...]:
+def capsule_arrays(model: RobotModel) -> CapsuleArrays:
+    """The :class:`CapsuleArrays` of a model."""
+    c = model.capsules
+    cen, crad = capsule_spheres(model)
+    return CapsuleArrays(np.ascontiguousarray(c.link), np.ascontiguousarray(c.p0), np.ascontiguousarray(c.p1),
+                         np.ascontiguousarray(c.radius), cen, crad)
+
+
+def obstacle_arrays(obs: Obstacles) -> ObstacleArrays:
+    """The :class:`ObstacleArrays` of a 3-D obstacle set."""
     if obs.dim != 3:
         raise InputError(f"obstacles: arm worlds are 3-D, got dim {obs.dim}")
-    return (np.ascontiguousarray(obs.sphere_centers), np.ascontiguousarray(obs.sphere_radii),
-            np.ascontiguousarray(obs.box_centers), np.ascontiguousarray(obs.box_half))
+    return ObstacleArrays(np.ascontiguousarray(obs.sphere_centers), np.ascontiguousarray(obs.sphere_radii),
+                          np.ascontiguousarray(obs.box_centers), np.ascontiguousarray(obs.box_half))
+
+
+class MotionCheck(NamedTuple):
+    """Verdict of one continuous joint-motion check (clearances in metres, bare capsules, no margin)."""
+
+    free: bool
+    clearance: float        #: smallest sampled clearance
+    lower_bound: float      #: rigorous lower bound of the clearance along the motion
+    s_hit: float            #: motion parameter of the first collision found (-1 when free)
 
 
 class ArmCollision:
-    """Collision checker of one model in one world frame against one obstacle set (prepared arrays).
+    """Collision checker of one model in one world frame against one obstacle set.
+
+    The one owner of the prepared arrays (:attr:`chain`, :attr:`capsules`, :attr:`obstacle_arrays`,
+    :attr:`reach`): problems and IK families that need them take them from here.
 
     Parameters
     ----------
@@ -512,17 +478,19 @@ class ArmCollision:
         self.obstacles = obstacles
         self.margin = float(margin)
         self.frame = frame
-        self._chain = chain_arrays(model, frame)
-        c = model.capsules
-        self._caps = (np.ascontiguousarray(c.link), np.ascontiguousarray(c.p0), np.ascontiguousarray(c.p1),
-                      np.ascontiguousarray(c.radius))
-        self._obs = _obstacle_arrays(obstacles)
+        self.chain = chain_arrays(model, frame)
+        self.capsules = capsule_arrays(model)
+        self.obstacle_arrays = obstacle_arrays(obstacles)
         self.reach = np.ascontiguousarray(reach_radii(model))
+
+    def clearances_urdf(self, qu: np.ndarray) -> np.ndarray:
+        """``(n, 6)`` URDF configurations -> ``(n, C)`` capsule clearances (m, bare capsules)."""
+        return batch_clearances(np.ascontiguousarray(qu, dtype=float), self.chain, self.capsules, self.obstacle_arrays)
 
     def clearances(self, q: np.ndarray) -> np.ndarray:
         """``(n, 6)`` FANUC configurations -> ``(n, C)`` capsule-obstacle distances (m, tight capsules)."""
         qa, single = as_configs(q)
-        out = batch_clearances(self.model.to_urdf(qa), *self._chain, *self._caps, *self._obs)
+        out = self.clearances_urdf(self.model.to_urdf(qa))
         return out[0] if single else out
 
     def clearance(self, q: np.ndarray) -> np.ndarray:
@@ -533,20 +501,24 @@ class ArmCollision:
         """Configurations whose every capsule is at least ``margin`` from every obstacle."""
         return self.clearance(q) >= self.margin
 
-    def motion(self, qa: np.ndarray, qb: np.ndarray, clearance: bool = False, tol: float = 1e-4
-               ) -> tuple[bool, float, float]:
-        """Continuous check of the joint line ``qa -> qb`` (FANUC values).
+    def motion_check(self, qa: np.ndarray, qb: np.ndarray, clearance: bool = False, tol: float = 1e-4
+                     ) -> MotionCheck:
+        """Continuous check of the joint line ``qa -> qb`` (FANUC values), see the module docstring.
 
-        Returns ``(free, clearance_sampled, clearance_lower_bound)`` in metres (tight capsules).
-        With ``clearance=True`` the motion is refined until the lower bound is within ``tol`` of
-        the sampled minimum (so the true minimum clearance lies between the two); otherwise the
-        check stops at the first collision.
+        With ``clearance=True`` the motion is refined until the lower bound is within ``tol`` of the
+        sampled minimum (so the true minimum clearance lies between the two); otherwise the check stops
+        at the first collision.
         """
         ua = self.model.to_urdf(np.asarray(qa, dtype=float))
         ub = self.model.to_urdf(np.asarray(qb, dtype=float))
-        free, cmin, lb, _, _ = motion_kernel(ua, ub, *self._chain, *self._caps, *self._obs, self.reach,
-                                             self.margin, tol, not clearance)
-        return bool(free), float(cmin), float(lb)
+        free, cmin, lb, s_hit, _ = motion_kernel(ua, ub, self.chain, self.capsules, self.obstacle_arrays, self.reach, self.margin, tol, not clearance)
+        return MotionCheck(bool(free), float(cmin), float(lb), float(s_hit))
+
+    def motion(self, qa: np.ndarray, qb: np.ndarray, clearance: bool = False, tol: float = 1e-4
+               ) -> tuple[bool, float, float]:
+        """``(free, clearance_sampled, clearance_lower_bound)`` of :meth:`motion_check`."""
+        r = self.motion_check(qa, qb, clearance, tol)
+        return r.free, r.clearance, r.lower_bound
 
     def motions_free(self, qa: np.ndarray, qb: np.ndarray) -> np.ndarray:
         """Batched :meth:`motion` verdicts for ``(n, 6)`` start and end configurations."""
@@ -555,9 +527,27 @@ class ArmCollision:
         ua, ub = self.model.to_urdf(qa), self.model.to_urdf(qb)
         out = np.empty(len(qa), dtype=bool)
         for i in range(len(qa)):
-            out[i] = motion_kernel(ua[i], ub[i], *self._chain, *self._caps, *self._obs, self.reach,
+            out[i] = motion_kernel(ua[i], ub[i], self.chain, self.capsules, self.obstacle_arrays, self.reach,
                                    self.margin, 1e-4, True)[0]
         return out
+
+    def path_costs_urdf(self, qu: np.ndarray, settings: PathCostSettings, known: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Graded conservative cost of joint paths ``qu (P, M, 6)`` (URDF) by :func:`path_cost_kernel`.
+
+        Returns per path ``(penetration (m), unresolved deficit (m), bad samples/intervals, samples)``;
+        ``bad == 0`` proves every motion free with ``settings.margin``; ``known[p]``: the caller knows
+        path ``p`` invalid, grade it coarsely (``settings.pathdepth``).
+        """
+        qu = np.ascontiguousarray(qu, dtype=float)
+        npth = len(qu)
+        pen = np.empty(npth)
+        unres = np.empty(npth)
+        nbad = np.empty(npth, dtype=np.int64)
+        ns = np.empty(npth, dtype=np.int64)
+        path_cost_kernel(qu, self.chain, self.capsules, self.obstacle_arrays, self.reach, settings,
+                         np.ascontiguousarray(known, dtype=np.bool_), pen, unres, nbad, ns)
+        return pen, unres, nbad, ns
 
 
 def capsule_segments(model: RobotModel, q: np.ndarray, frame: str | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -587,24 +577,18 @@ def capsule_spheres(model: RobotModel) -> tuple[np.ndarray, np.ndarray]:
 
 
 @nb.njit(cache=True)
-def fk_fast(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray, base: np.ndarray,
-            out: np.ndarray) -> None:
+def fk_fast(qu: np.ndarray, chain: ChainArrays, out: np.ndarray) -> None:
     """:func:`~armplan.robot.kinematics.fk_one` without temporaries (rows 0-2 of each frame only).
 
-    Same chain, same result to rounding; the bottom row of ``out`` is not written.
+    Same chain, same rotation (:func:`~armplan.robot.kinematics.rodrigues`), same result to rounding; the
+    bottom row of ``out`` is not written.
     """
+    origins, axes, flange, base = chain
     for j in range(7):
         prev = base if j == 0 else out[j - 1]
         o = origins[j] if j < 6 else flange
         if j < 6:
-            ang = qu[j]
-            c = math.cos(ang)
-            s = math.sin(ang)
-            tt = 1.0 - c
-            x, y, z = axes[j, 0], axes[j, 1], axes[j, 2]
-            r00, r01, r02 = c + x * x * tt, x * y * tt - z * s, x * z * tt + y * s
-            r10, r11, r12 = y * x * tt + z * s, c + y * y * tt, y * z * tt - x * s
-            r20, r21, r22 = z * x * tt - y * s, z * y * tt + x * s, c + z * z * tt
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = rodrigues(axes[j], qu[j])
         else:
             r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
         for r in range(3):
@@ -619,16 +603,17 @@ def fk_fast(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.nd
 
 
 @nb.njit(cache=True)
-def capsule_clear_fast(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray, base: np.ndarray,
-                       link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray, cen: np.ndarray,
-                       crad: np.ndarray, sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray,
-                       near: float, frames: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+def capsule_clear_fast(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, obs: ObstacleArrays, near: float,
+                       frames: np.ndarray, a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     """Per capsule a **lower bound** of its clearance (bare capsule, no margin), exact when ``< near``.
 
     The bounding sphere of the capsule is tested first (VAMP's order): its clearance bounds the
     capsule's from below; only capsules whose sphere comes closer than ``near`` are measured exactly.
     """
-    fk_fast(qu, origins, axes, flange, base, frames)
+    base = chain.base
+    link, p0, p1, cen, crad = caps.link, caps.p0, caps.p1, caps.centre, caps.bound
+    sc, sr, bc, bh = obs
+    fk_fast(qu, chain, frames)
     for c in range(link.shape[0]):
         t = base if link[c] < 0 else frames[link[c]]
         x = t[0, 0] * cen[c, 0] + t[0, 1] * cen[c, 1] + t[0, 2] * cen[c, 2] + t[0, 3]
@@ -640,7 +625,7 @@ def capsule_clear_fast(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, fl
             if v < lb:
                 lb = v
         for k in range(bh.shape[0]):
-            v = _box_sd(x, y, z, bc[k], bh[k])
+            v = point_box_sd(x, y, z, bc[k], bh[k])
             if v < lb:
                 lb = v
         lb -= crad[c]
@@ -650,25 +635,17 @@ def capsule_clear_fast(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, fl
         for r in range(3):
             a[r] = t[r, 0] * p0[c, 0] + t[r, 1] * p0[c, 1] + t[r, 2] * p0[c, 2] + t[r, 3]
             b[r] = t[r, 0] * p1[c, 0] + t[r, 1] * p1[c, 1] + t[r, 2] * p1[c, 2] + t[r, 3]
-        best = 1e300
-        for s in range(sr.shape[0]):
-            v = seg_point_dist(a[0], a[1], a[2], b[0], b[1], b[2], sc[s, 0], sc[s, 1], sc[s, 2]) - sr[s]
-            if v < best:
-                best = v
-        for k in range(bh.shape[0]):
-            v = seg_box_dist(a, b, bc[k], bh[k])
-            if v < best:
-                best = v
-        out[c] = best - rad[c]
+        out[c] = _segment_obstacle(a, b, obs, 0.0, -1e300) - caps.radius[c]
 
 
-@nb.njit(cache=True, parallel=True)
-def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray, base: np.ndarray,
-                     link: np.ndarray, p0: np.ndarray, p1: np.ndarray, rad: np.ndarray, cen: np.ndarray,
-                     crad: np.ndarray, sc: np.ndarray, sr: np.ndarray, bc: np.ndarray, bh: np.ndarray,
-                     reach: np.ndarray, margin: float, near: float, maxdepth: int, coldepth: int,
-                     pen_out: np.ndarray, unres_out: np.ndarray, nbad_out: np.ndarray, nsamp_out: np.ndarray,
-                     known: np.ndarray, pathdepth: int = 64) -> None:
+REL_SLACK = 1e-9  #: relative tightening of the population kernel's interval test (rounding)
+ABS_SLACK = 1e-12  #: m, absolute tightening of the population kernel's interval test
+
+
+@nb.njit(cache=True)
+def path_cost_kernel(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, obs: ObstacleArrays,
+                     reach: np.ndarray, cfg: PathCostSettings, known: np.ndarray, pen_out: np.ndarray,
+                     unres_out: np.ndarray, nbad_out: np.ndarray, nsamp_out: np.ndarray) -> None:
     """Graded, conservative collision cost of the joint-space paths ``qu (P, M, 6)`` (URDF values).
 
     Every waypoint and the joint line between consecutive waypoints. Each motion is bisected
@@ -691,10 +668,13 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
     stricter by a relative 1e-9 and 1e-12 m against rounding).
     """
     npth, m = qu.shape[0], qu.shape[1]
+    link = caps.link
     nc = link.shape[0]
+    margin, near, maxdepth, coldepth = cfg.margin, cfg.near, cfg.maxdepth, cfg.coldepth
     npool = maxdepth + 4  # live samples <= stack entries + 1 <= maxdepth + 3
-    pdepth = min(maxdepth, pathdepth)
-    for p in nb.prange(npth):
+    pdepth = min(maxdepth, cfg.pathdepth)
+    # serial on purpose (threading policy: numba's pool slows several-fold when the other core is busy)
+    for p in range(npth):
         frames = np.empty((7, 4, 4))
         a = np.empty(3)
         b = np.empty(3)
@@ -718,9 +698,8 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
         nbad = 0
         ns = m
         for k in range(m):
-            capsule_clear_fast(qu[p, k], origins, axes, flange, base, link, p0, p1, rad, cen, crad, sc, sr, bc, bh,
-                               near, frames, a, b, e[k])
-            axis_radii(frames, base, link, p0, p1, axes, rw[k], aw)
+            capsule_clear_fast(qu[p, k], chain, caps, obs, near, frames, a, b, e[k])
+            axis_radii(frames, chain, caps, rw[k], aw)
             d = 0.0
             for c in range(nc):
                 if e[k, c] < margin:
@@ -766,19 +745,13 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
                     e1 = pc[i1, c] - margin
                     if e0 < 0.0 or e1 < 0.0:
                         col = True
-                    have = e0 + e1
-                    need = dk[c] * ds * (1.0 + 1e-9) + 1e-12
-                    if have < need:
-                        v = 0.0
-                        for j in range(6):
-                            if adq[j] > 0.0:
-                                h = 0.5 * (pr[i0, j, c] + pr[i1, j, c] + ds * amov[j, c])
-                                g = reach[j, c]
-                                v += adq[j] * (h if h < g else g)
-                        need = v * ds * (1.0 + 1e-9) + 1e-12
-                        if have < need:
+                    # the global bound first, the per-interval one only where that fails
+                    if interval_deficit(e0, e1, dk[c], ds, REL_SLACK, ABS_SLACK) > 0.0:
+                        short = interval_deficit(e0, e1, capsule_speed(adq, reach, amov, pr[i0], pr[i1], ds, c), ds,
+                                                 REL_SLACK, ABS_SLACK)
+                        if short > 0.0:
                             ok = False
-                            deficit += need - have
+                            deficit += short
                 done = ok
                 coarse = known[p] or nbad > 0
                 if not ok and depth >= (coldepth if col else (pdepth if coarse else maxdepth)):
@@ -800,8 +773,7 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
                 ref[im] = 2
                 for j in range(6):
                     q[j] = qu[p, k, j] + sm * (qu[p, k + 1, j] - qu[p, k, j])
-                capsule_clear_fast(q, origins, axes, flange, base, link, p0, p1, rad, cen, crad, sc, sr, bc, bh,
-                                   near, frames, a, b, pc[im])
+                capsule_clear_fast(q, chain, caps, obs, near, frames, a, b, pc[im])
                 ns += 1
                 d = 0.0
                 for c in range(nc):
@@ -814,12 +786,13 @@ def path_cost_kernel(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flan
                 have_aw = False
                 half = 0.5 * ds
                 for c in range(nc):
-                    thr = dk[c] * half * (1.0 + 1e-9) + 1e-12 + 2.0 * margin
+                    # (a heuristic for where to measure, not a verdict: the verdict is interval_deficit's)
+                    thr = dk[c] * half * (1.0 + REL_SLACK) + ABS_SLACK + 2.0 * margin
                     if pc[i0, c] + pc[im, c] < thr or pc[im, c] + pc[i1, c] < thr:
                         if not have_aw:
-                            _axes_world(frames, axes, aw)
+                            _axes_world(frames, chain.axes, aw)
                             have_aw = True
-                        _capsule_axis_radii(frames, base, link, p0, p1, c, aw, pr[im])
+                        _capsule_axis_radii(frames, chain.base, caps, c, aw, pr[im])
                     else:
                         for j in range(6):
                             pr[im, j, c] = reach[j, c]

@@ -7,6 +7,8 @@ planners call thousands of times per second.
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 import numpy as np
 
@@ -14,6 +16,15 @@ from ..errors import InputError
 from .model import RobotModel
 
 N_FRAMES = 7  #: J1_link .. J6_link and the flange
+
+
+class ChainArrays(NamedTuple):
+    """The kinematic chain as contiguous arrays for the compiled kernels (one argument to numba)."""
+
+    origins: np.ndarray  #: (6, 4, 4) joint origins (URDF)
+    axes: np.ndarray     #: (6, 3) unit joint axes in the joint frames
+    flange: np.ndarray   #: (4, 4) J6_link -> flange
+    base: np.ndarray     #: (4, 4) planning frame -> base_link
 
 
 def as_configs(q: np.ndarray, name: str = "q") -> tuple[np.ndarray, bool]:
@@ -29,27 +40,31 @@ def as_configs(q: np.ndarray, name: str = "q") -> tuple[np.ndarray, bool]:
 
 
 @nb.njit(cache=True, fastmath=False)
-def _rot_into(axis: np.ndarray, angle: float, out: np.ndarray) -> None:
-    """Rodrigues rotation matrix about a unit axis, written into ``out[:3, :3]``."""
+def rodrigues(axis: np.ndarray, angle: float) -> tuple[float, float, float, float, float, float, float, float, float]:
+    """The one Rodrigues kernel: rotation about a unit axis, row-major ``(r00, r01, ..., r22)`` as scalars
+    (so the hot loops keep it in registers)."""
     c = np.cos(angle)
     s = np.sin(angle)
     t = 1.0 - c
     x, y, z = axis[0], axis[1], axis[2]
-    out[0, 0] = c + x * x * t
-    out[0, 1] = x * y * t - z * s
-    out[0, 2] = x * z * t + y * s
-    out[1, 0] = y * x * t + z * s
-    out[1, 1] = c + y * y * t
-    out[1, 2] = y * z * t - x * s
-    out[2, 0] = z * x * t - y * s
-    out[2, 1] = z * y * t + x * s
-    out[2, 2] = c + z * z * t
+    return (c + x * x * t, x * y * t - z * s, x * z * t + y * s,
+            y * x * t + z * s, c + y * y * t, y * z * t - x * s,
+            z * x * t - y * s, z * y * t + x * s, c + z * z * t)
+
+
+@nb.njit(cache=True, fastmath=False)
+def _rot_into(axis: np.ndarray, angle: float, out: np.ndarray) -> None:
+    """:func:`rodrigues` written into ``out[:3, :3]``."""
+    r = rodrigues(axis, angle)
+    for i in range(3):
+        for k in range(3):
+            out[i, k] = r[3 * i + k]
 
 
 @nb.njit(cache=True)
-def fk_one(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray, base: np.ndarray,
-           out: np.ndarray) -> None:
+def fk_one(qu: np.ndarray, chain: ChainArrays, out: np.ndarray) -> None:
     """Frames of one configuration (URDF joint values) into ``out (7, 4, 4)``."""
+    origins, axes, flange, base = chain
     cur = base.copy()
     rot = np.eye(3)
     tmp = np.empty((4, 4))
@@ -77,20 +92,19 @@ def fk_one(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.nda
 
 
 @nb.njit(cache=True)
-def _fk_batch(qu: np.ndarray, origins: np.ndarray, axes: np.ndarray, flange: np.ndarray,
-              base: np.ndarray) -> np.ndarray:
+def _fk_batch(qu: np.ndarray, chain: ChainArrays) -> np.ndarray:
     n = qu.shape[0]
     out = np.empty((n, 7, 4, 4))
     for i in range(n):
-        fk_one(qu[i], origins, axes, flange, base, out[i])
+        fk_one(qu[i], chain, out[i])
     return out
 
 
-def chain_arrays(model: RobotModel, frame: str | None = None) -> tuple[np.ndarray, ...]:
+def chain_arrays(model: RobotModel, frame: str | None = None) -> ChainArrays:
     """Contiguous ``(origins, axes, flange, base)`` for the numba kernels, base for ``frame``."""
     c = model.chain
-    return (np.ascontiguousarray(c.origins), np.ascontiguousarray(c.axes), np.ascontiguousarray(c.flange),
-            np.ascontiguousarray(model.frame(frame)))
+    return ChainArrays(np.ascontiguousarray(c.origins), np.ascontiguousarray(c.axes), np.ascontiguousarray(c.flange),
+                       np.ascontiguousarray(model.frame(frame)))
 
 
 def fk(model: RobotModel, q: np.ndarray, frame: str | None = None) -> np.ndarray:
@@ -108,7 +122,7 @@ def fk(model: RobotModel, q: np.ndarray, frame: str | None = None) -> np.ndarray
     (``(7, 4, 4)`` for one configuration).
     """
     qa, single = as_configs(q)
-    out = _fk_batch(model.to_urdf(qa), *chain_arrays(model, frame))
+    out = _fk_batch(model.to_urdf(qa), chain_arrays(model, frame))
     return out[0] if single else out
 
 
@@ -129,7 +143,7 @@ def jacobian(model: RobotModel, q: np.ndarray, frame: str | None = None) -> np.n
     URDF elbow joint moving with J2: ``J_fanuc[:, 1] = J_urdf[:, 1] + J_urdf[:, 2]``).
     """
     qa, single = as_configs(q)
-    fr = _fk_batch(model.to_urdf(qa), *chain_arrays(model, frame))
+    fr = _fk_batch(model.to_urdf(qa), chain_arrays(model, frame))
     z = np.einsum("nkij,kj->nki", fr[:, :6, :3, :3], model.chain.axes)  # joint axes in frame
     o = fr[:, :6, :3, 3]  # joint j rotates about the origin of its child link frame
     p = fr[:, 6, :3, 3]

@@ -1,0 +1,187 @@
+"""The arm planned in its joint space: states are configurations (FANUC convention, rad).
+
+:class:`JointProblem` wraps an :class:`~armplan.problems.arm.ArmProblem` and answers the
+:class:`~armplan.problems.base.Problem` questions for joint paths, so that any planner that works on a
+box of real vectors (RRT, RRT-Connect, the OMPL adapters, the population planners) plans in the
+robot's joint space through the public interface alone:
+
+* the box is the joint limits (``lower``/``upper``, FANUC, rad); ``dim`` = 6;
+* ``start`` / ``goal`` are the arm problem's IK configurations of its flange start and goal;
+* a *state* is valid when it is within every joint limit (box and coupled J2+J3), its flange lies
+  inside the world's bounds and the whole arm keeps the margin;
+* a *motion* is the joint-space line between two states (a FANUC ``J`` move), checked with the
+  rigorous continuous whole-arm check; the limits are convex, so the line stays within them when
+  its ends do. As for the Cartesian problem, the world's bounds apply to the flange at the nodes;
+* ``path_costs`` grades a batch of joint paths with the arm's population kernel (every motion
+  bisected with the displacement bound) plus limit excess and out-of-bounds nodes; its length is
+  the joint-space length (rad, Euclidean over the six joints).
+
+:meth:`JointProblem.to_arm_result` turns a result planned here into the arm problem's form
+(``path`` = flange positions of the joint nodes, ``extras["joint_path"]`` = the joint path).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..result import PlanResult, Status
+from ..world import World
+from .arm import ArmProblem
+from .base import PathCosts, Problem, Validation
+
+NODE_TOL = 1e-9  #: rad, how close a path's first/last node must be to the start/goal configuration
+
+
+class JointProblem(Problem):
+    """Plan an arm world in joint space (module docstring).
+
+    Parameters
+    ----------
+    arm : ArmProblem, or a world (name, path or :class:`World`) to build one from with ``arm_kw``
+    alpha, beta, penalty, big_m : fitness weights as for :class:`Problem`; ``beta`` defaults to 10 x the
+        diagonal of the joint box (rad), so that any invalid path costs more than any valid one
+    **arm_kw : :class:`ArmProblem` keys (``margin``, ``orientation``, ``depth``, ...) when ``arm`` is a world
+    """
+
+    default_waypoints = 4  #: intermediate configurations population planners use (as the Cartesian problem)
+
+    def __init__(self, arm: ArmProblem | World | str, *, alpha: float = 1.0, beta: float | None = None,
+                 penalty: str = "graded", big_m: float = 1.0, **arm_kw: Any) -> None:
+        if not isinstance(arm, ArmProblem):
+            arm = ArmProblem(arm, **arm_kw)
+        elif arm_kw:
+            raise InputError(f"{next(iter(arm_kw))}: give the arm keys to the ArmProblem, not to JointProblem")
+        self.arm = arm
+        self.robot = arm.robot
+        lo, hi = np.asarray(self.robot.lower, dtype=float), np.asarray(self.robot.upper, dtype=float)
+        jdiag = float(np.linalg.norm(hi - lo))
+        super().__init__(arm.world, alpha=alpha, beta=10.0 * jdiag if beta is None else beta, penalty=penalty,
+                         big_m=big_m)
+        self._lo, self._hi = lo, hi
+        q, code, _, _ = arm.configurations(np.stack([arm.start, arm.goal]))
+        self._ends = q
+        self._ends_ok = code == 0
+        self._char = float(np.linalg.norm(arm.upper - arm.lower))
+
+    # -- the planning space --------------------------------------------------------------------
+    @property
+    def dim(self) -> int:
+        return 6
+
+    @property
+    def lower(self) -> np.ndarray:
+        return self._lo
+
+    @property
+    def upper(self) -> np.ndarray:
+        return self._hi
+
+    @property
+    def start(self) -> np.ndarray:
+        return self._ends[0]
+
+    @property
+    def goal(self) -> np.ndarray:
+        return self._ends[1]
+
+    def describe(self) -> dict[str, Any]:
+        return {**self.arm.describe(), "space": "joint", "alpha": self.alpha, "beta": self.beta,
+                "penalty": self.penalty, "big_m": self.big_m}
+
+    def flange_positions(self, q: np.ndarray) -> np.ndarray:
+        """Flange positions ``(n, 3)`` (planning frame, m) of configurations ``(n, 6)``."""
+        return self.arm.flange_positions(q)
+
+    def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """``(n, 6)`` configurations uniform inside every joint limit (box and coupled)."""
+        return self.robot.random_configurations(n, rng)
+
+    # -- batched questions ---------------------------------------------------------------------
+    def _limit_excess(self, q: np.ndarray) -> np.ndarray:
+        return self.robot.limit_excess(q.reshape(-1, 6)).reshape(q.shape[:-1])
+
+    def _flange_out(self, q: np.ndarray) -> np.ndarray:
+        f = self.flange_positions(q.reshape(-1, 6)).reshape(q.shape[:-1] + (3,))
+        return ~np.all((f >= self.arm.lower) & (f <= self.arm.upper), axis=-1)
+
+    def path_costs(self, paths: np.ndarray) -> PathCosts:
+        paths = np.asarray(paths, dtype=float)
+        if paths.ndim != 3 or paths.shape[2] != 6:
+            raise InputError(f"paths: must have shape (P, M, 6), got {paths.shape}")
+        length = np.linalg.norm(np.diff(paths, axis=1), axis=2).sum(axis=1)
+        excess = self._limit_excess(paths)
+        out = self._flange_out(paths)
+        bad_node = (excess > 1e-12) | out
+        known = bad_node.any(axis=1)
+        pen, nbad, col = self.arm.joint_path_costs(self.robot.to_urdf(paths.reshape(-1, 6)).reshape(paths.shape),
+                                                   known)
+        colliding = col | known
+        violation = pen / self._char + excess.sum(axis=1) + out.sum(axis=1) + 0.001 * nbad
+        return PathCosts(length=length, violation=violation, colliding=colliding)
+
+    def points_free(self, p: np.ndarray) -> np.ndarray:
+        q = np.atleast_2d(np.asarray(p, dtype=float))
+        if q.ndim != 2 or q.shape[1] != 6 or not np.all(np.isfinite(q)):
+            raise InputError(f"states: must be a finite (n, 6) array, got shape {q.shape}")
+        ok = self.robot.within_limits(q) & ~self._flange_out(q)
+        if ok.any():
+            ok[ok] = self.arm.robot_clearance(q[ok]) >= self.arm.margin
+        return ok
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        a = np.atleast_2d(np.asarray(a, dtype=float))
+        b = np.atleast_2d(np.asarray(b, dtype=float))
+        if a.shape != b.shape or a.shape[-1] != 6:
+            raise InputError(f"a and b: must have the same shape (n, 6), got {a.shape} and {b.shape}")
+        ok = (self.robot.within_limits(a) & self.robot.within_limits(b) & ~self._flange_out(a)
+              & ~self._flange_out(b))
+        for i in np.flatnonzero(ok):
+            ok[i] = self.arm.motion(a[i], b[i]).free
+        return ok
+
+    def validate(self, path: np.ndarray) -> Validation:
+        """Exact check of a joint path ``(n, 6)``: it starts at :attr:`start`, ends at :attr:`goal`, every node's
+        flange is inside the bounds, and :meth:`ArmProblem.validate_joint_path` accepts it."""
+        q = np.asarray(path, dtype=float)
+        if q.ndim != 2 or q.shape[1] != 6 or len(q) < 2 or not np.all(np.isfinite(q)):
+            return Validation(False, "joint path must be a finite (n >= 2, 6) array")
+        if np.abs(q[0] - self.start).max() > NODE_TOL or np.abs(q[-1] - self.goal).max() > NODE_TOL:
+            return Validation(False, "joint path does not start at the start and end at the goal configuration")
+        out = self._flange_out(q)
+        for i in np.flatnonzero(out)[:1]:
+            return Validation(False, f"node {i}: the flange lies outside the bounds", max(i - 1, 0))
+        return self.arm.validate_joint_path(q)
+
+    def check_endpoints(self) -> tuple[Status, str] | None:
+        return self.arm.check_endpoints()
+
+    def finalize(self, path: np.ndarray) -> dict[str, Any]:
+        """The arm's outputs of the joint path (``joint_path``, clearance, ...) and ``flange_path`` (m)."""
+        q = np.asarray(path, dtype=float)
+        fl = self.flange_positions(q)
+        return {**self.arm.finalize(fl, joint_path=q), "flange_path": fl.tolist(),
+                "flange_length_m": self.arm.length(fl)}
+
+    def _fmt(self, p: np.ndarray) -> str:
+        return "(" + ", ".join(f"{math.degrees(x):.2f}" for x in p) + ") deg"
+
+    # -- back to the Cartesian form ------------------------------------------------------------
+    def to_arm_result(self, result: PlanResult) -> PlanResult:
+        """A result planned on this problem in the arm problem's form: ``path`` / ``raw_path`` are the flange
+        positions of the joint nodes, ``length`` the flange polyline length (m), ``extras["joint_path"]``
+        the joint path (FANUC rad, as :meth:`ArmProblem.finalize` gives it) and ``extras["joint_length_rad"]`` its joint-space length."""
+        extras = dict(result.extras)
+        raw = None if result.raw_path is None else self.flange_positions(result.raw_path)
+        if not result.success or result.path is None:
+            return dataclasses.replace(result, raw_path=raw, extras=extras)
+        q = np.asarray(result.path, dtype=float)
+        fl = self.flange_positions(q)
+        extras.pop("flange_path", None)
+        extras.pop("flange_length_m", None)
+        extras.setdefault("joint_path", q.tolist())
+        extras["joint_length_rad"] = result.length
+        return dataclasses.replace(result, path=fl, raw_path=raw, length=self.arm.length(fl), extras=extras)
