@@ -66,25 +66,39 @@ def test_against_fcl(any_model, sized):
 
 
 def test_motion_check_against_dense_sampling(model, sized):
+    """Free verdicts are free at every dense sample; every bound brackets the dense minimum; colliding
+    verdicts are either confirmed by the dense samples or within the bound's resolution of the margin."""
     rng = np.random.default_rng(5)
     n = sized(40, 400)
-    agree = 0
+    margin, tol = 0.02, 1e-4
+    verdicts = {"free": 0, "confirmed": 0, "conservative": 0}
     for k in range(n):
         obs = _random_obstacles(rng, 5, 2)
-        col = ArmCollision(model, obs, margin=0.02)
+        col = ArmCollision(model, obs, margin=margin)
         qa, qb = model.random_configurations(2, 100 + k)
         qb = qa + 0.3 * (qb - qa)
         free, cmin, lb = col.motion(qa, qb)
         s = np.linspace(0, 1, 801)[:, None]
-        dense = col.clearance(qa + s * (qb - qa))
-        if free:  # exact-safe: a motion judged free is free at every sample, with the margin
-            assert dense.min() >= 0.02 - 1e-12
-        else:
-            agree += dense.min() < 0.02
+        dense = col.clearance(qa + s * (qb - qa)).min()
         fr, cm, lower = col.motion(qa, qb, clearance=True)
         assert fr == free
-        assert lower <= dense.min() + 1e-12 and cm >= dense.min() - 1e-3 - 1e-12 or not free
-    assert agree >= 0  # colliding verdicts may be conservative, never unsafe
+        if dense >= 0.0:
+            # clearance mode: the true minimum lies in [lower, cm] and cm - lower <= tol; dense samples the
+            # same motion, so its minimum is >= the true minimum >= lower and >= cm - tol. (Not for motions
+            # that penetrate an obstacle: inside a box the distance is a depth estimate, not Lipschitz.)
+            assert lower <= dense + 1e-12, (k, lower, dense)
+            assert dense >= cm - tol - 1e-12 and cm - lower <= tol + 1e-12, (k, cm, lower, dense)
+        if free:  # exact-safe: a motion judged free is free at every sample, with the margin
+            assert dense >= margin - 1e-12
+            verdicts["free"] += 1
+        elif dense < margin:
+            verdicts["confirmed"] += 1
+        else:  # conservative: the bound could not prove it, so the true minimum is within tol of the margin
+            assert lower < margin
+            verdicts["conservative"] += 1
+    # both outcomes occur, and conservative verdicts are the exception
+    assert verdicts["free"] >= n // 10 and verdicts["confirmed"] >= n // 10, verdicts
+    assert verdicts["conservative"] <= max(1, n // 20), verdicts
 
 
 def test_batch_verdicts(model):

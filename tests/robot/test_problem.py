@@ -49,7 +49,10 @@ def test_reference_path_of_workcell(workcell):
     e = workcell.evaluate_reference()
     assert set(e) >= {"length_m", "clearance_m", "valid", "reason"}
     assert e["length_m"] == pytest.approx(workcell.length(ref)) and e["valid"] == v.valid
-    assert e["valid"] == (e["clearance_m"] >= workcell.margin) or not e["valid"]
+    if e["valid"]:  # a valid reference keeps the margin along the whole motion
+        assert e["clearance_m"] >= workcell.margin
+    else:
+        assert e["reason"]
 
 
 def test_unreachable_goal_gives_invalid_goal():

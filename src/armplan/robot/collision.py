@@ -118,15 +118,13 @@ def _segment_obstacle(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: fl
     ``rad``; ``1e300`` without obstacles), spheres first; returns as soon as it drops below ``stop_below``
     (an upper bound of the minimum then)."""
     sc, sr, bc, bh = obs
+    ns = sr.shape[0]
     best = 1e300
-    for s in range(sr.shape[0]):
-        v = seg_point_dist(a[0], a[1], a[2], b[0], b[1], b[2], sc[s, 0], sc[s, 1], sc[s, 2]) - sr[s] - rad
-        if v < best:
-            best = v
-            if best < stop_below:
-                return best
-    for k in range(bh.shape[0]):
-        v = seg_box_dist(a, b, bc[k], bh[k]) - rad
+    for i in range(ns + bh.shape[0]):
+        if i < ns:
+            v = seg_point_dist(a[0], a[1], a[2], b[0], b[1], b[2], sc[i, 0], sc[i, 1], sc[i, 2]) - sr[i] - rad
+        else:
+            v = seg_box_dist(a, b, bc[i - ns], bh[i - ns]) - rad
         if v < best:
             best = v
             if best < stop_below:
@@ -147,11 +145,9 @@ def config_clearance_below(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArra
     best = 1e300
     for cc in range(w0.shape[0]):
         c = w0.shape[0] - 1 - cc
-        v = _segment_obstacle(w0[c], w1[c], obs, caps.radius[c], margin)
-        if v < best:
-            best = v
-            if best < margin:
-                return best
+        best = min(best, _segment_obstacle(w0[c], w1[c], obs, caps.radius[c], margin))
+        if best < margin:
+            break
     return best
 
 
@@ -638,6 +634,16 @@ def capsule_clear_fast(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, 
         out[c] = _segment_obstacle(a, b, obs, 0.0, -1e300) - caps.radius[c]
 
 
+@nb.njit(cache=True)
+def _penetration(clear: np.ndarray, margin: float) -> float:
+    """Summed depth of the capsules of one sample inside the margin (m): ``sum max(0, margin - clear_c)``."""
+    d = 0.0
+    for c in range(clear.shape[0]):
+        if clear[c] < margin:
+            d += margin - clear[c]
+    return d
+
+
 REL_SLACK = 1e-9  #: relative tightening of the population kernel's interval test (rounding)
 ABS_SLACK = 1e-12  #: m, absolute tightening of the population kernel's interval test
 
@@ -700,10 +706,7 @@ def path_cost_kernel(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, ob
         for k in range(m):
             capsule_clear_fast(qu[p, k], chain, caps, obs, near, frames, a, b, e[k])
             axis_radii(frames, chain, caps, rw[k], aw)
-            d = 0.0
-            for c in range(nc):
-                if e[k, c] < margin:
-                    d += margin - e[k, c]
+            d = _penetration(e[k], margin)
             if d > 0.0:
                 pen += d
                 nbad += 1
@@ -775,10 +778,7 @@ def path_cost_kernel(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, ob
                     q[j] = qu[p, k, j] + sm * (qu[p, k + 1, j] - qu[p, k, j])
                 capsule_clear_fast(q, chain, caps, obs, near, frames, a, b, pc[im])
                 ns += 1
-                d = 0.0
-                for c in range(nc):
-                    if pc[im, c] < margin:
-                        d += margin - pc[im, c]
+                d = _penetration(pc[im], margin)
                 if d > 0.0:
                     pen += d
                     nbad += 1
