@@ -53,7 +53,20 @@ def make(space: str, world: Any = WORLD) -> ArmProblem | JointProblem:
 
 
 @functools.lru_cache(maxsize=None)
+def _problem(space: str) -> ArmProblem | JointProblem:
+    return make(space)
+
+
+def skip_if_not_applicable(name: str, space: str) -> None:
+    """Planners that refuse a problem kind say so (``Planner.not_applicable``); only those are skipped."""
+    reason = planners.get(name, **params_for(name)).not_applicable(_problem(space))
+    if reason is not None:
+        pytest.skip(reason)
+
+
+@functools.lru_cache(maxsize=None)
 def solved(name: str, space: str):
+    skip_if_not_applicable(name, space)
     prob = make(space)
     return prob, planners.get(name, **params_for(name)).solve(prob, rng=0)
 
@@ -122,13 +135,14 @@ def _snapshot(prob: ArmProblem | JointProblem) -> dict[str, Any]:
 @pytest.mark.parametrize("space", SPACES)
 @pytest.mark.parametrize("name", PLANNERS)
 def test_problem_not_mutated(name, space):
-    prob, _ = solved(name, space)
+    prob, _ = solved(name, space)  # skips a planner that does not apply
     assert _snapshot(prob) == _snapshot(make(space))
 
 
 @pytest.mark.parametrize("space", SPACES)
 @pytest.mark.parametrize("name", PLANNERS)
 def test_budgets_respected(name, space):
+    skip_if_not_applicable(name, space)
     budgets = [k for k in TINY if k in registry[name].defaults]
     if not budgets:
         pytest.skip(f"{name} has no iteration or evaluation budget")
@@ -157,6 +171,7 @@ def _bad_world(which: str, how: str):
 @pytest.mark.parametrize("space", SPACES)
 @pytest.mark.parametrize("name", PLANNERS)
 def test_invalid_endpoint_gives_status(name, space, which, how):
+    skip_if_not_applicable(name, space)
     prob = make(space, _bad_world(which, how))
     res = planners.get(name, **params_for(name)).solve(prob, rng=0)
     assert not res and res.path is None
