@@ -65,6 +65,8 @@ def test_no_path_exit_1(capsys):
     (["plan", "2d-dense", "--set", "penalty=soft"], "penalty: must be one of graded, binary"),
     (["validate", "nope/missing.json"], "file not found"),
     (["plan", "2d-dense", "--time-limit", "-1"], "time_limit_s: must be a finite number > 0"),
+    (["plan", "2d-dense", "--seed", "-1"], "--seed: must be an integer >= 0, got -1"),
+    (["plan", "2d-dense", "--planner", "nope"], "unknown planner 'nope'; valid: astar, avoa, ccavoa"),
 ])
 def test_bad_input_exit_2_one_line(capsys, argv, needle):
     code, out, err = run(capsys, *argv)
@@ -94,4 +96,5 @@ def test_validate_and_lists(capsys):
     names = {p["name"] for p in d["planners"]}
     assert {"avoa", "ccavoa", "rrt", "astar"} <= names
     cc = next(p for p in d["planners"] if p["name"] == "ccavoa")
-    assert cc["params"]["population"] == 50 and cc["params"]["iterations"] == 500 and cc["description"]
+    assert cc["params"]["population"]["default"] == 50 and cc["params"]["iterations"]["default"] == 500
+    assert cc["description"]

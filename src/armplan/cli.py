@@ -17,6 +17,10 @@ import numpy as np
 
 from . import __version__
 from .errors import ArmplanError, InputError
+from .params import Param
+
+#: the ``--seed`` option (checked here so that its message names the option, not ``rng``)
+SEED = Param("seed", 0, "int", "random seed of the run", range=(0, None))
 
 
 def _value(text: str) -> Any:
@@ -86,6 +90,11 @@ def cmd_planners(args: argparse.Namespace) -> int:
     else:
         for p in d:
             print(f"{p['name']:<22} {p['description']}")
+            if args.params:
+                for k, v in p["params"].items():
+                    allowed = v.get("interval") or ("one of " + ", ".join(map(str, v["choices"])) if "choices" in v else "")
+                    print(f"    {k:<18} {v['type']:<6} default {json.dumps(_jsonable(v['default'])):<12} "
+                          f"{allowed:<22} {v['doc']}")
     return 0
 
 
@@ -107,6 +116,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from .problems import make_problem
     from .world import load_world
 
+    SEED.validate(args.seed, label="--seed")
     world = load_world(args.world)
     params = _planner_params(args)
     # problem-level keys given with --set go to the problem, not the planner
@@ -225,7 +235,9 @@ def build_parser() -> argparse.ArgumentParser:
     sw.set_defaults(func=cmd_worlds)
 
     sl = sub.add_parser("planners", help="list the registered planners and their parameters")
-    sl.add_argument("--json", action="store_true")
+    sl.add_argument("--json", action="store_true", help="one JSON object: every planner with its parameters' "
+                    "default, type, range or choices and doc")
+    sl.add_argument("--params", action="store_true", help="also list every planner's parameters")
     sl.set_defaults(func=cmd_planners)
 
     se = sub.add_parser("export", help="export an arm plan (the JSON of 'armplan plan --json')")

@@ -34,6 +34,10 @@ class InputError(ArmplanError):
     """A bad argument to a public function (shape, NaN, out of range)."""
 
 
+class InvalidChoiceError(InputError, UnknownNameError):
+    """A value that is not one of a parameter's choices (both a bad input and an unknown name)."""
+
+
 def did_you_mean(name: str, valid: Iterable[str]) -> str:
     """Return ``" (did you mean 'x'?)"`` for the closest valid name, or ``""``."""
     close = difflib.get_close_matches(str(name), list(valid), n=1, cutoff=0.5)

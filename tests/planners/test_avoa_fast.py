@@ -11,6 +11,8 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+
+import armplan.backend
 import pytest
 
 from armplan.errors import InputError, UnknownNameError
@@ -256,7 +258,7 @@ def test_backend_parameter(monkeypatch):
     assert not AVOA(backend="numpy").uses_numba() and AVOA(backend="numba").uses_numba()
     with pytest.raises(UnknownNameError, match="numpy"):
         AVOA(backend="numbaa")
-    monkeypatch.setattr(K, "AVAILABLE", False)
+    monkeypatch.setattr(armplan.backend, "NUMBA_AVAILABLE", False)
     assert not AVOA().uses_numba()  # 'auto' falls back to numpy
     r = CCAVOA(population=6, iterations=3).optimize(shifted_sphere(0.0), -np.ones(2), np.ones(2), 0)
     assert r.evaluations == 6 + 2 * 6 * 3

@@ -24,6 +24,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from ..backend import single_thread
 from ..errors import InputError
 from .store import Store, budget_key, dumps, now, params_hash
 from . import stats
@@ -389,11 +390,6 @@ def _run_dask(todo: list[Task], scheduler: Any, done: Callable[[dict[str, Any]],
 
 
 def _one_thread_per_worker() -> None:
-    """Worker processes already use the cores: keep numba's parallel kernels to one thread each,
-    so that ``--jobs`` = cores does not oversubscribe the machine and skew the timings."""
-    try:
-        import numba
-
-        numba.set_num_threads(1)
-    except Exception:  # pragma: no cover - numba missing or threading layer unavailable
-        pass
+    """Worker processes already use the cores: numba gets one thread each (the threading policy
+    of :mod:`armplan.backend`), so ``--jobs`` = cores does not oversubscribe the machine."""
+    single_thread()

@@ -47,6 +47,7 @@ from itertools import combinations
 import numpy as np
 
 from ..errors import InputError
+from ..backend import resolve
 from .obstacles import Obstacles
 
 REL_TOL = 1e-12
@@ -54,8 +55,6 @@ REL_TOL = 1e-12
 
 PUSH_MARGIN = 1e-9
 """Relative distance outside the surface where :func:`push_out` puts a waypoint."""
-
-BACKENDS = ("auto", "numba", "numpy")
 
 # ----------------------------------------------------------------------------------------------
 # argument checks: one-line InputError naming the argument
@@ -367,7 +366,7 @@ def path_costs(paths: np.ndarray, obs: Obstacles, backend: str = "auto"
     ----------
     paths : (P, M, d) array of P polylines of M points each
     obs : Obstacles of dimension d
-    backend : ``"auto"`` (= numba), ``"numba"`` or ``"numpy"``; both give the same numbers
+    backend : ``"auto"``, ``"numba"`` or ``"numpy"`` (:mod:`armplan.backend`); both give the same numbers
 
     Returns
     -------
@@ -382,9 +381,7 @@ def path_costs(paths: np.ndarray, obs: Obstacles, backend: str = "auto"
     """
     _check_obs(obs)
     paths = _points(paths, "paths", obs.dim, ndim=3, finite=False)
-    if backend not in BACKENDS:
-        raise InputError(f"backend: must be one of {', '.join(BACKENDS)}, got '{backend}'")
-    if backend == "numpy":
+    if resolve(backend) == "numpy":
         return _path_costs_numpy(paths, obs)
     from . import fast  # numba is imported (and the kernel compiled) on first use only
 
@@ -442,9 +439,7 @@ def push_out(waypoints: np.ndarray, obs: Obstacles, lower: np.ndarray, upper: np
         raise InputError(f"waypoints: must have shape (P, K, {obs.dim}), got {w.shape}")
     lo, hi = _bounds(lower, upper, obs.dim)
     q = w.reshape(-1, obs.dim).copy()
-    if backend not in ("auto", "numba", "numpy"):
-        raise InputError(f"backend: must be one of auto, numba, numpy, got {backend!r}")
-    if backend != "numpy" and np.isfinite(q).all():
+    if resolve(backend) == "numba" and np.isfinite(q).all():
         from . import fast  # the repair runs once per evaluation: the compiled loop is the fast path
 
         return fast.push_out(q, obs, lo, hi, max(1, int(passes)), PUSH_MARGIN).reshape(w.shape)

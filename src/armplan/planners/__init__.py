@@ -9,10 +9,11 @@ ones and a "did you mean".
 """
 from __future__ import annotations
 
+import difflib
 import importlib
 from typing import Any
 
-from ..errors import unknown
+from ..errors import UnknownNameError
 from .base import Planner, PopulationPlanner, registry
 
 # Built-in planners register themselves on import.
@@ -44,29 +45,66 @@ def names() -> list[str]:
     return sorted(registry)
 
 
-def get(name: str, **params: Any) -> Planner:
-    """A planner instance by registered name with the given hyperparameters."""
+def _family_names(prefix: str) -> list[str]:
+    """Every name of a dynamic family (``mealpy:`` builds its classes on demand)."""
+    if prefix == "mealpy:":
+        try:
+            from .mealpy_planners import _all_optimizers
+        except ImportError:
+            return []
+        return [f"mealpy:{n}" for n in _all_optimizers()]
+    return [n for n in registry if n.startswith(prefix)]
+
+
+def _unknown_planner(name: str, candidates: list[str]) -> UnknownNameError:
+    """The unknown-planner error: the few closest names, the built-in ones and how to list the rest."""
+    close = difflib.get_close_matches(name.lower(), [c.lower() for c in candidates], n=1, cutoff=0.5)
+    spelled = {c.lower(): c for c in candidates}
+    hint = f" (did you mean '{spelled[close[0]]}'?)" if close else ""
+    own = sorted(n for n in registry if ":" not in n)
+    families = sorted({n.split(":", 1)[0] for n in candidates if ":" in n})
+    more = "".join(f", {f}:NAME" for f in families)
+    return UnknownNameError(f"unknown planner '{name}'{hint}; valid: {', '.join(own)}{more} "
+                            f"('armplan planners' lists them all)")
+
+
+def canonical(name: str) -> str:
+    """The registered spelling of a planner name, matched case-insensitively (``CCAVOA`` -> ``ccavoa``,
+    ``mealpy:originalgwo`` -> ``mealpy:OriginalGWO``); raises with a short suggestion list."""
+    if not isinstance(name, str) or not name:
+        raise UnknownNameError(f"planner: must be a non-empty name, got {name!r}")
     _load(optional=False)
-    if name not in registry:
-        _load()
-    if name not in registry:
-        if name.startswith("mealpy:") or name.startswith("ompl:"):
-            # dynamic families: resolved by their module
-            fam = "mealpy_planners" if name.startswith("mealpy:") else "ompl_planners"
-            try:
-                m = importlib.import_module(f"{__name__}.{fam}")
-            except ImportError as e:
-                raise unknown("planner", name, registry) from e
-            return m.make(name, **params)
-        raise unknown("planner", name, registry)
+    if name in registry:
+        return name
+    _load()
+    if name in registry:
+        return name
+    low = name.lower()
+    prefix = next((f for f in ("mealpy:", "ompl:") if low.startswith(f)), None)
+    candidates = sorted(set(registry) | (set(_family_names(prefix)) if prefix else set()))
+    exact = [c for c in candidates if c.lower() == low]
+    if len(exact) == 1:
+        return exact[0]
+    raise _unknown_planner(name, candidates)
+
+
+def get(name: str, **params: Any) -> Planner:
+    """A planner instance by registered name (case-insensitive) with the given hyperparameters."""
+    name = canonical(name)
+    if name not in registry and name.startswith("mealpy:"):  # dynamic family: built on first use
+        from .mealpy_planners import make
+
+        return make(name, **params)
     return registry[name](**params)
 
 
 def describe() -> list[dict[str, Any]]:
-    """``[{"name", "params", "description"}, ...]`` for every registered planner."""
+    """``[{"name", "description", "reference", "params"}, ...]`` for every registered planner;
+    ``params`` maps each name to ``{"default", "type", "range" | "choices", "doc", ...}``."""
     _load()
-    return [{"name": n, "params": dict(registry[n].defaults), "description": registry[n].description}
+    return [{"name": n, "description": registry[n].description, "reference": registry[n].reference,
+             "requires_arm": registry[n].requires_arm, "params": registry[n].param_schema()}
             for n in sorted(registry)]
 
 
-__all__ = ["Planner", "PopulationPlanner", "get", "names", "describe", "registry"]
+__all__ = ["Planner", "PopulationPlanner", "get", "canonical", "names", "describe", "registry"]

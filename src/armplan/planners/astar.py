@@ -26,16 +26,13 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import InputError
+from ..params import Param
 from ..problems import Problem
 from ..result import Status
-from .base import Outcome, Planner, register
+from .base import TIME_LIMIT, Outcome, Planner, register
 
 #: default number of cells along an axis of geometric-mean extent: 1-unit cells on 50 x 50 (x 50)
 CELLS_PER_AXIS = 50
-
-
-def _is_int(v: Any, lo: int) -> bool:
-    return isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= lo
 
 
 @register
@@ -61,19 +58,15 @@ class AStar(Planner):
                                   "Euclidean heuristic; optimal on its grid")
     reference: ClassVar[str] = ("P. E. Hart, N. J. Nilsson, B. Raphael, A formal basis for the heuristic "
                                 "determination of minimum cost paths, IEEE Trans. SSC 4(2):100-107, 1968")
-    defaults: ClassVar[dict[str, Any]] = {
-        "resolution": None, "max_expansions": None, "max_cells": 4_000_000, "time_limit_s": None,
-    }
-
-    def _check_params(self, p: dict[str, Any]) -> None:
-        r = p["resolution"]
-        if r is not None and not (isinstance(r, (int, float, np.floating)) and not isinstance(r, bool)
-                                  and np.isfinite(r) and r > 0):
-            raise InputError(f"resolution: must be a finite number > 0 or null, got {r!r}")
-        if p["max_expansions"] is not None and not _is_int(p["max_expansions"], 1):
-            raise InputError(f"max_expansions: must be an integer >= 1 or null, got {p['max_expansions']!r}")
-        if not _is_int(p["max_cells"], 1):
-            raise InputError(f"max_cells: must be an integer >= 1, got {p['max_cells']!r}")
+    PARAMS: ClassVar[tuple[Param, ...]] = (
+        Param("resolution", None, "float", "cell size in world units; null: geometric mean of the bound extents / 50",
+              range=(0.0, None), open=(True, False)),
+        Param("max_expansions", None, "int", "expansion budget; null: the grid size bounds the search",
+              range=(1, None)),
+        Param("max_cells", 4_000_000, "int", "refuse grids with more cells than this (memory guard)",
+              range=(1, None)),
+        TIME_LIMIT,
+    )
 
     def grid(self, problem: Problem) -> tuple[tuple[int, ...], np.ndarray]:
         """The grid used on ``problem``: cells per axis and the cell size per axis (world units)."""

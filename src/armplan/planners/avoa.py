@@ -57,7 +57,9 @@ from typing import Any, Callable, ClassVar, NamedTuple
 
 import numpy as np
 
-from ..errors import InputError, UnknownNameError, did_you_mean
+from ..backend import BACKEND, resolve
+from ..errors import UnknownNameError, did_you_mean
+from ..params import Param, extend
 from . import _avoa_kernels as _K
 from .base import PopulationPlanner, PopulationState, register
 
@@ -83,9 +85,6 @@ _CHOICES: dict[str, tuple[str, ...]] = {
     "levy_std": ("sigma", "sigma2"),
     "best_update": ("matlab", "current_top2", "top2_elitist"),
 }
-
-#: ``'auto'``: the numba kernels when numba imports, else numpy; ``'numba'`` requires numba
-BACKENDS = ("auto", "numba", "numpy")
 
 LEVY_BETA = 1.5
 
@@ -249,10 +248,6 @@ def archive_update(X: np.ndarray, f: np.ndarray, best1: tuple[np.ndarray, float]
     return (pool_x[o[0]].copy(), float(pool_f[o[0]])), (pool_x[o[1]].copy(), float(pool_f[o[1]]))
 
 
-def _is_num(v: Any) -> bool:
-    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
-
-
 @dataclass
 class _Run:
     """Per-run constants and work arrays (built once in ``setup``; ``state.data["_run"]``)."""
@@ -317,12 +312,31 @@ class AVOA(PopulationPlanner):
                                 "global optimization problems, Comput. Ind. Eng. 158 (2021) 107408; "
                                 "MATLAB code github.com/Benyamin-abdollahzadeh/"
                                 "African-vultures-optimization-algorithm @30adc95")
-    defaults: ClassVar[dict[str, Any]] = {
-        **PopulationPlanner.defaults,
-        "l1": 0.8, "l2": 0.2, "w": 2.5, "p1": 0.6, "p2": 0.4, "p3": 0.6,
-        **MATLAB_SWITCHES,
-        "backend": "auto",
-    }
+    PARAMS: ClassVar[tuple[Param, ...]] = extend(
+        PopulationPlanner.PARAMS,
+        Param("l1", 0.8, "float", "probability that the guide is Best1", range=(0.0, 1.0)),
+        Param("l2", 0.2, "float", "nominal probability of Best2 (no effect, as in [M]: Best2 has 1 - l1)",
+              range=(0.0, 1.0)),
+        Param("w", 2.5, "float", "exponent of the hunger disturbance term g(tau)", range=(0.0, None),
+              open=(True, False)),
+        Param("p1", 0.6, "float", "exploration: probability of move E1 (else E2)", range=(0.0, 1.0)),
+        Param("p2", 0.4, "float", "exploitation branch probability (stage per prob_map)", range=(0.0, 1.0)),
+        Param("p3", 0.6, "float", "exploitation branch probability (stage per prob_map)", range=(0.0, 1.0)),
+        Param("hunger", "code", "str", "hunger-rate formula: 'code' ([M]) or 'paper'", choices=_CHOICES["hunger"]),
+        Param("t_index", "zero_based", "str", "tau = t / T ('zero_based', [M]) or (t + 1) / T (mealpy)",
+              choices=_CHOICES["t_index"]),
+        Param("prob_map", "code", "str", "which exploitation stage P2 and P3 belong to ('code' [M] or 'paper')",
+              choices=_CHOICES["prob_map"]),
+        Param("levy_scale", 1.0, "float", "Levy step factor (1.0 [M]; the paper's 0.01)", range=(0.0, None),
+              open=(True, False)),
+        Param("levy_std", "sigma", "str", "Levy numerator std: sigma_u ([M]) or sigma_u**2 (mealpy)",
+              choices=_CHOICES["levy_std"]),
+        Param("best_update", "matlab", "str", "guide-archive update rule ([M], mealpy's, or elitist top 2)",
+              choices=_CHOICES["best_update"]),
+        Param("denominator_eps", 0.0, "float", "added to the accumulation denominator (0 [M]; 1e-9 mealpy)",
+              range=(0.0, None)),
+        BACKEND,
+    )
 
     def __init__(self, preset: str | None = None, **params: Any) -> None:
         if preset is not None:
@@ -332,28 +346,9 @@ class AVOA(PopulationPlanner):
             params = {**PRESETS[preset], **params}
         super().__init__(**params)
 
-    def _check_params(self, p: dict[str, Any]) -> None:
-        super()._check_params(p)
-        for k in ("l1", "l2", "p1", "p2", "p3"):
-            if not (_is_num(p[k]) and 0.0 <= p[k] <= 1.0):
-                raise InputError(f"{k}: must be a probability in [0, 1], got {p[k]!r}")
-        if not (_is_num(p["w"]) and p["w"] > 0):
-            raise InputError(f"w: must be a finite number > 0, got {p['w']!r}")
-        if not (_is_num(p["levy_scale"]) and p["levy_scale"] > 0):
-            raise InputError(f"levy_scale: must be a finite number > 0, got {p['levy_scale']!r}")
-        if not (_is_num(p["denominator_eps"]) and p["denominator_eps"] >= 0):
-            raise InputError(f"denominator_eps: must be a finite number >= 0, got {p['denominator_eps']!r}")
-        for k, valid in {**_CHOICES, "backend": BACKENDS}.items():
-            if p[k] not in valid:
-                raise UnknownNameError(f"{k}: unknown value {p[k]!r}{did_you_mean(str(p[k]), valid)}; "
-                                       f"valid: {', '.join(valid)}")
-
     def uses_numba(self) -> bool:
         """Whether this planner runs the numba kernels (``backend`` and numba's availability)."""
-        b = self.params["backend"]
-        if b == "numba" and not _K.AVAILABLE:
-            raise InputError("backend: 'numba' was asked for but numba does not import; use 'auto' or 'numpy'")
-        return b != "numpy" and _K.AVAILABLE
+        return resolve(self.params["backend"]) == "numba"
 
     # -- per-run constants -----------------------------------------------------------------------
     def _draws_cauchy(self) -> bool:

@@ -21,11 +21,15 @@ from __future__ import annotations
 import time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from collections.abc import Mapping
 from typing import Any, Callable, ClassVar
 
 import numpy as np
 
-from ..errors import InputError, UnknownNameError, did_you_mean
+from ..errors import InputError
+from ..params import FrozenParams, Param, by_name, check
+from ..params import defaults as param_defaults
+from ..params import describe as describe_params
 from ..problems import Problem
 from ..result import PlanResult, Status
 
@@ -54,6 +58,11 @@ def make_rng(rng: RngLike) -> tuple[np.random.Generator, int | None]:
     raise InputError(f"rng: must be a non-negative int seed or a numpy Generator, got {rng!r}")
 
 
+#: the wall-time budget parameter shared by every planner that has one
+TIME_LIMIT = Param("time_limit_s", None, "float", "wall-time budget in seconds; null: none", range=(0, None),
+                   open=(True, False))
+
+
 def default_waypoints(dim: int) -> int:
     """The paper's D = 40: 20 waypoints in 2-D, 13 in 3-D."""
     return 20 if dim == 2 else 13
@@ -78,31 +87,50 @@ class Outcome:
 class Planner(ABC):
     """A planner: hyperparameters only; :meth:`solve` takes the problem.
 
-    Subclasses set ``name``, ``description``, ``defaults`` (every tunable with its default) and
-    implement :meth:`_plan`.
+    Subclasses set ``name``, ``description``, ``PARAMS`` (one :class:`~armplan.params.Param` per
+    tunable: default, type, range or choices, doc) and implement :meth:`_plan`. ``defaults`` is
+    derived from ``PARAMS``. ``params`` is read-only; :meth:`with_params` makes a validated copy.
     """
 
     name: ClassVar[str] = ""
     description: ClassVar[str] = ""
     reference: ClassVar[str] = ""
-    defaults: ClassVar[dict[str, Any]] = {}
+    PARAMS: ClassVar[tuple[Param, ...]] = ()
+    #: ``{name: default}`` of ``PARAMS`` (derived; read-only)
+    defaults: ClassVar[Mapping[str, Any]] = FrozenParams()
     #: population planners and anytime planners can stop at a wall-time budget
     supports_time_budget: ClassVar[bool] = True
     #: planners that only make sense for an arm (joint-space planners) set this
     requires_arm: ClassVar[bool] = False
 
-    def __init__(self, **params: Any) -> None:
-        for k in params:
-            if k not in self.defaults:
-                valid = sorted(self.defaults)
-                raise UnknownNameError(
-                    f"planner '{self.name}': unknown parameter '{k}'{did_you_mean(k, valid)}; "
-                    f"valid: {', '.join(valid)}")
-        self.params: dict[str, Any] = {**self.defaults, **params}
-        self._check_params(self.params)
+    def __init_subclass__(cls, **kw: Any) -> None:
+        super().__init_subclass__(**kw)
+        if "PARAMS" not in cls.__dict__ and "defaults" in cls.__dict__:
+            # a planner written against the old interface (a plain ``defaults`` dict): infer
+            cls.PARAMS = tuple(Param.infer(k, v) for k, v in cls.__dict__["defaults"].items())
+        by_name(cls.PARAMS)  # a name declared twice is a bug in the class
+        cls.defaults = FrozenParams(param_defaults(cls.PARAMS))
 
-    def _check_params(self, p: dict[str, Any]) -> None:
-        """Validate parameter values; raise InputError naming the parameter."""
+    def __init__(self, **params: Any) -> None:
+        self._params = check(self.PARAMS, params, owner=f"planner '{self.name}'")
+        self._check_params(self._params)
+
+    @property
+    def params(self) -> FrozenParams:
+        """The validated hyperparameters (read-only; see :meth:`with_params`)."""
+        return self._params
+
+    def with_params(self, **params: Any) -> "Planner":
+        """A new planner of this class with ``params`` changed (validated like the constructor)."""
+        return type(self)(**{**self._params, **params})
+
+    @classmethod
+    def param_schema(cls) -> dict[str, dict[str, Any]]:
+        """``{name: {"default", "type", "range" | "choices", "doc", ...}}`` of every parameter."""
+        return describe_params(cls.PARAMS)
+
+    def _check_params(self, p: Mapping[str, Any]) -> None:
+        """Constraints between parameters (each value alone is checked by its declaration)."""
 
     def __repr__(self) -> str:
         changed = {k: v for k, v in self.params.items() if self.defaults.get(k) != v}
@@ -152,9 +180,8 @@ class Planner(ABC):
         if reason is not None:
             raise InputError(reason)
         gen, seed = make_rng(rng)
-        limit = time_limit_s if time_limit_s is not None else self.params.get("time_limit_s")
-        if limit is not None and not (np.isfinite(limit) and limit > 0):
-            raise InputError(f"time_limit_s: must be a finite number > 0, got {limit!r}")
+        # the argument is checked like the parameter (which its declaration has checked already)
+        limit = TIME_LIMIT.validate(time_limit_s) if time_limit_s is not None else self.params.get("time_limit_s")
         deadline = None if limit is None else t0 + float(limit)
         bad = problem.check_endpoints()
         early = None
@@ -277,22 +304,16 @@ class PopulationPlanner(Planner):
     and must then declare so in :meth:`evals_per_iteration` so budgets are kept exactly.
     """
 
-    defaults: ClassVar[dict[str, Any]] = {
-        "population": 50, "iterations": 500, "waypoints": None,
-        "max_evaluations": None, "time_limit_s": None, "repair": True,
-    }
-
-    def _check_params(self, p: dict[str, Any]) -> None:
-        for k in ("population", "iterations"):
-            if not (isinstance(p[k], (int, np.integer)) and not isinstance(p[k], bool) and p[k] >= 1):
-                raise InputError(f"{k}: must be an integer >= 1, got {p[k]!r}")
-        if p["population"] < 2:
-            raise InputError(f"population: must be >= 2 (two best vultures guide the rest), got {p['population']}")
-        if p["waypoints"] is not None and not (isinstance(p["waypoints"], (int, np.integer)) and p["waypoints"] >= 1):
-            raise InputError(f"waypoints: must be an integer >= 1 or null, got {p['waypoints']!r}")
-        if p["max_evaluations"] is not None and not (isinstance(p["max_evaluations"], (int, np.integer))
-                                                     and p["max_evaluations"] >= 1):
-            raise InputError(f"max_evaluations: must be an integer >= 1 or null, got {p['max_evaluations']!r}")
+    PARAMS: ClassVar[tuple[Param, ...]] = (
+        Param("population", 50, "int", "population size N (at least 2: the two best guide the rest)",
+              range=(2, None)),
+        Param("iterations", 500, "int", "iterations T", range=(1, None)),
+        Param("waypoints", None, "int", "intermediate waypoints K of a path; null: the problem's default "
+              "(20 in 2-D, 13 in 3-D, fewer for an arm)", range=(1, None)),
+        Param("max_evaluations", None, "int", "objective-evaluation budget; null: none", range=(1, None)),
+        TIME_LIMIT,
+        Param("repair", True, "bool", "repair colliding waypoints before evaluation (paper step 6, Lamarckian)"),
+    )
 
     # -- to implement --------------------------------------------------------------------------
     @abstractmethod

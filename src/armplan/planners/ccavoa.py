@@ -22,13 +22,13 @@ Resolved ambiguities (avoa-spec 5.1-5.2):
 """
 from __future__ import annotations
 
-from typing import Any, Callable, ClassVar
+from typing import Callable, ClassVar
 
 import numpy as np
 
-from ..errors import InputError, UnknownNameError, did_you_mean
+from ..params import Param, extend
 from . import _avoa_kernels as _K
-from .avoa import AVOA, _is_num
+from .avoa import AVOA
 from .base import PopulationState, register
 
 CAUCHY_MODES = ("greedy", "always")
@@ -109,25 +109,17 @@ class CCAVOA(AVOA):
     reference: ClassVar[str] = ("Liang et al., Path Planning for Robotic Arm Obstacle Avoidance Based on the "
                                 "Improved African Vulture Optimization Algorithm, Actuators 15(1) (2026) 43, "
                                 "doi:10.3390/act15010043; core: " + AVOA.reference)
-    defaults: ClassVar[dict[str, Any]] = {
-        **AVOA.defaults,
-        "chaotic_init": True, "eta": 4.0,
-        "cauchy": True, "cauchy_c": 0.01, "cauchy_mode": "greedy",
-    }
-
-    def _check_params(self, p: dict[str, Any]) -> None:
-        super()._check_params(p)
-        for k in ("chaotic_init", "cauchy"):
-            if not isinstance(p[k], (bool, np.bool_)):
-                raise InputError(f"{k}: must be true or false, got {p[k]!r}")
-        if not (_is_num(p["eta"]) and 0 < p["eta"] <= 4):
-            raise InputError(f"eta: must be a number in (0, 4] (chaotic for >= 3.57), got {p['eta']!r}")
-        if not (_is_num(p["cauchy_c"]) and p["cauchy_c"] > 0):
-            raise InputError(f"cauchy_c: must be a finite number > 0, got {p['cauchy_c']!r}")
-        if p["cauchy_mode"] not in CAUCHY_MODES:
-            raise UnknownNameError(f"cauchy_mode: unknown value {p['cauchy_mode']!r}"
-                                   f"{did_you_mean(str(p['cauchy_mode']), CAUCHY_MODES)}; "
-                                   f"valid: {', '.join(CAUCHY_MODES)}")
+    PARAMS: ClassVar[tuple[Param, ...]] = extend(
+        AVOA.PARAMS,
+        Param("chaotic_init", True, "bool", "Logistic-map initial population (else AVOA's uniform S1)"),
+        Param("eta", 4.0, "float", "Logistic control parameter (chaotic from 3.57; only 4 covers (0, 1))",
+              range=(0.0, 4.0), open=(True, False)),
+        Param("cauchy", True, "bool", "apply the Cauchy mutation after every move"),
+        Param("cauchy_c", 0.01, "float", "mutation scale as a fraction of each coordinate's range",
+              range=(0.0, None), open=(True, False)),
+        Param("cauchy_mode", "greedy", "str", "'greedy': keep a mutant only if strictly better (2N evaluations "
+              "per iteration); 'always': the literal reading (N)", choices=CAUCHY_MODES),
+    )
 
     def _greedy(self) -> bool:
         return bool(self.params["cauchy"]) and self.params["cauchy_mode"] == "greedy"

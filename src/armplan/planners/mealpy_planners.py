@@ -26,7 +26,8 @@ from mealpy import FloatVar
 from ..errors import InputError, unknown
 from ..problems import Problem
 from ..result import Status
-from .base import Outcome, Planner, default_waypoints, registry
+from ..params import Param, extend
+from .base import TIME_LIMIT, Outcome, Planner, default_waypoints, registry
 
 _CLASSES: dict[str, type["MealpyPlanner"]] = {}
 
@@ -47,15 +48,17 @@ class MealpyPlanner(Planner):
 
     mealpy_class: ClassVar[type | None] = None
     reference: ClassVar[str] = "mealpy (Van Thieu & Mirjalili 2023), github.com/thieu1995/mealpy"
-    base_defaults: ClassVar[dict[str, Any]] = {
-        "population": 50, "iterations": 500, "waypoints": None, "max_evaluations": None,
-        "time_limit_s": None, "repair": False,
-    }
-
-    def _check_params(self, p: dict[str, Any]) -> None:
-        for k in ("population", "iterations"):
-            if not (isinstance(p[k], (int, np.integer)) and not isinstance(p[k], bool) and p[k] >= 2):
-                raise InputError(f"{k}: must be an integer >= 2, got {p[k]!r}")
+    BASE_PARAMS: ClassVar[tuple[Param, ...]] = (
+        Param("population", 50, "int", "mealpy pop_size", range=(2, None)),
+        Param("iterations", 500, "int", "mealpy epoch", range=(2, None)),
+        Param("waypoints", None, "int", "intermediate waypoints K of a path; null: 20 in 2-D, 13 in 3-D",
+              range=(1, None)),
+        Param("max_evaluations", None, "int", "objective-evaluation budget (mealpy max_fe, kept exactly); "
+              "null: none", range=(1, None)),
+        TIME_LIMIT,
+        Param("repair", False, "bool", "evaluate a candidate as its repaired path (Baldwinian)"),
+    )
+    PARAMS: ClassVar[tuple[Param, ...]] = BASE_PARAMS
 
     def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
         d = problem.dim
@@ -81,7 +84,8 @@ class MealpyPlanner(Planner):
             calls[0] += 1
             return float(problem.fitness(decode(x))[0])
 
-        own = {n: self.params[n] for n in self.defaults if n not in self.base_defaults}
+        base = {p.name for p in self.BASE_PARAMS}
+        own = {n: v for n, v in self.params.items() if n not in base}
         model = self.mealpy_class(epoch=int(self.params["iterations"]), pop_size=int(self.params["population"]),
                                   **own)
         term: dict[str, Any] = {"max_epoch": int(self.params["iterations"])}
@@ -107,14 +111,16 @@ class MealpyPlanner(Planner):
         return Outcome(path, Status.EXACT, "", len(hist), evals, hist, extras)
 
 
-def _own_defaults(cls: type) -> dict[str, Any]:
-    out = {}
+def _own_params(cls: type) -> tuple[Param, ...]:
+    """The keywords of a mealpy class's constructor, declared from their defaults (mealpy checks
+    their values itself; a refusal becomes an InputError naming the planner)."""
+    out = []
     for n, prm in inspect.signature(cls.__init__).parameters.items():
         if n in ("self", "epoch", "pop_size", "kwargs", "args") or prm.kind in (prm.VAR_KEYWORD, prm.VAR_POSITIONAL):
             continue
         if prm.default is not inspect.Parameter.empty:
-            out[n] = prm.default
-    return out
+            out.append(Param.infer(n, prm.default, f"mealpy {cls.__name__} keyword '{n}' (checked by mealpy)"))
+    return tuple(out)
 
 
 def planner_class(name: str) -> type[MealpyPlanner]:
@@ -130,7 +136,7 @@ def planner_class(name: str) -> type[MealpyPlanner]:
     new = type(f"Mealpy{opt}", (MealpyPlanner,), {
         "name": full, "mealpy_class": cls, "__module__": __name__,
         "description": f"mealpy {opt} on armplan's path fitness (one candidate per call)",
-        "defaults": {**MealpyPlanner.base_defaults, **_own_defaults(cls)},
+        "PARAMS": extend(MealpyPlanner.BASE_PARAMS, *_own_params(cls)),
     })
     registry[full] = new  # dynamic family: registered on demand, never twice
     _CLASSES[full] = new

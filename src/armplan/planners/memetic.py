@@ -29,10 +29,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..errors import InputError
+from ..params import Param
 from ..problems import Problem
 from ..result import Status
-from .base import Outcome, Planner, prune, register
+from .base import TIME_LIMIT, Outcome, Planner, prune, register
 
 SEEDS = ("roadmap", "ccavoa")
 
@@ -85,21 +85,24 @@ class Memetic(Planner):
     description: ClassVar[str] = ("global seed (random roadmap or CC-AVOA) + exact-collision-aware "
                                   "elastic-band refinement; anytime")
     reference: ClassVar[str] = "armplan (memetic: global metaheuristic/roadmap + local refinement)"
-    defaults: ClassVar[dict[str, Any]] = {
-        "time_limit_s": None, "seed": "roadmap", "samples": None, "neighbors": 12,
-        "seed_share": 0.5, "sweeps": 30, "tol": 1e-7, "max_rounds": 12, "candidates": 4,
-        "probe_rounds": 2,
-    }
-
-    def _check_params(self, p: dict[str, Any]) -> None:
-        if p["seed"] not in SEEDS:
-            raise InputError(f"seed: must be one of {', '.join(SEEDS)}, got {p['seed']!r}")
-        if p["samples"] is not None and not (isinstance(p["samples"], int) and p["samples"] >= 10):
-            raise InputError(f"samples: must be an integer >= 10 or null, got {p['samples']!r}")
-        if not (isinstance(p["neighbors"], int) and p["neighbors"] >= 2):
-            raise InputError(f"neighbors: must be an integer >= 2, got {p['neighbors']!r}")
-        if not (0.0 < p["seed_share"] < 1.0):
-            raise InputError(f"seed_share: must be in (0, 1), got {p['seed_share']!r}")
+    PARAMS: ClassVar[tuple[Param, ...]] = (
+        TIME_LIMIT,
+        Param("seed", "roadmap", "str", "global stage: a random roadmap searched with Dijkstra, or a short "
+              "CC-AVOA run", choices=SEEDS),
+        Param("samples", None, "int", "roadmap samples per growth round; null: 400 in 2-D, 1200 in 3-D",
+              range=(10, None)),
+        Param("neighbors", 12, "int", "roadmap neighbours k per node", range=(2, None)),
+        Param("seed_share", 0.5, "float", "share of the time budget the CC-AVOA seed may use",
+              range=(0.0, 1.0), open=(True, True)),
+        Param("sweeps", 30, "int", "elastic-band sweeps per refinement round", range=(1, None)),
+        Param("tol", 1e-7, "float", "stop refining when a round gains less than this fraction of the length",
+              range=(0.0, None)),
+        Param("max_rounds", 12, "int", "refinement rounds of the chosen candidate", range=(0, None)),
+        Param("candidates", 4, "int", "roadmap candidate paths in distinct homotopy classes to probe",
+              range=(1, None)),
+        Param("probe_rounds", 2, "int", "coarse refinement rounds per candidate before choosing one",
+              range=(0, None)),
+    )
 
     # -- stage 1 ---------------------------------------------------------------------------------
     def _roadmap(self, problem: Problem, rng: np.random.Generator, deadline: float | None

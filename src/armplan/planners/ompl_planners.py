@@ -35,7 +35,8 @@ from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
 
-from ..errors import InputError, unknown
+from ..errors import unknown
+from ..params import Param
 from ..problems import Problem
 from ..result import Status
 from .base import Outcome, Planner, register, registry
@@ -69,18 +70,16 @@ class OmplPlanner(Planner):
 
     ompl_class: ClassVar[str] = ""
     reference: ClassVar[str] = "OMPL (Sucan, Moll, Kavraki 2012), ompl.kavrakilab.org"
-    defaults: ClassVar[dict[str, Any]] = {"time_limit_s": 0.1, "range": None, "simplify": True,
-                                          "simplify_share": 0.3}
+    PARAMS: ClassVar[tuple[Param, ...]] = (
+        Param("time_limit_s", 0.1, "float", "wall-time budget in seconds (OMPL planners run on wall time)",
+              range=(0.0, None), open=(True, False)),
+        Param("range", None, "float", "the planner's maximum motion length (setRange); null: OMPL's default",
+              range=(0.0, None), open=(True, False)),
+        Param("simplify", True, "bool", "run OMPL's PathSimplifier inside the budget"),
+        Param("simplify_share", 0.3, "float", "share of the remaining budget left to the simplifier",
+              range=(0.0, 1.0), open=(False, True)),
+    )
     supports_time_budget: ClassVar[bool] = True
-
-    def _check_params(self, p: dict[str, Any]) -> None:
-        t = p["time_limit_s"]
-        if t is None or not (np.isfinite(t) and t > 0):
-            raise InputError(f"time_limit_s: OMPL planners need a finite wall-time budget > 0, got {t!r}")
-        if p["range"] is not None and not (np.isfinite(p["range"]) and p["range"] > 0):
-            raise InputError(f"range: must be a finite number > 0 or null, got {p['range']!r}")
-        if not (0.0 <= p["simplify_share"] < 1.0):
-            raise InputError(f"simplify_share: must be in [0, 1), got {p['simplify_share']!r}")
 
     def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
         if deadline is None:

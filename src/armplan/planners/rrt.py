@@ -18,10 +18,10 @@ from typing import Any, ClassVar
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..errors import InputError
+from ..params import Param
 from ..problems import Problem
 from ..result import Status
-from .base import Outcome, Planner, register
+from .base import TIME_LIMIT, Outcome, Planner, register
 
 #: default step as a fraction of the bounds diagonal: 1.41 units on the paper's 50 x 50 grids,
 #: 1.73 on 50 x 50 x 50; small enough to slip between the bundled worlds' obstacles
@@ -30,10 +30,6 @@ STEP_FRACTION = 0.02
 _REBUILD_EVERY = 256
 #: random numbers are drawn in chunks (one Generator call per chunk, same stream for a seed)
 _CHUNK = 1024
-
-
-def _is_int(v: Any, lo: int) -> bool:
-    return isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= lo
 
 
 class _Nearest:
@@ -85,24 +81,16 @@ class RRT(Planner):
                                   "raw path = tree branch (many short edges)")
     reference: ClassVar[str] = ("S. M. LaValle, Rapidly-exploring random trees: a new tool for path planning, "
                                 "Tech. Rep. TR 98-11, Iowa State University, 1998")
-    defaults: ClassVar[dict[str, Any]] = {
-        "step_size": None, "goal_bias": 0.05, "max_iterations": 20000, "max_nodes": 20000,
-        "time_limit_s": None,
-    }
-
-    def _check_params(self, p: dict[str, Any]) -> None:
-        s = p["step_size"]
-        if s is not None and not (isinstance(s, (int, float, np.floating)) and not isinstance(s, bool)
-                                  and np.isfinite(s) and s > 0):
-            raise InputError(f"step_size: must be a finite number > 0 or null, got {s!r}")
-        b = p["goal_bias"]
-        if not (isinstance(b, (int, float, np.floating)) and not isinstance(b, bool) and 0.0 <= b <= 1.0):
-            raise InputError(f"goal_bias: must be a number in [0, 1], got {b!r}")
-        if not _is_int(p["max_iterations"], 1):
-            raise InputError(f"max_iterations: must be an integer >= 1, got {p['max_iterations']!r}")
-        if not _is_int(p["max_nodes"], 2):
-            raise InputError(f"max_nodes: must be an integer >= 2 (start and one more node), "
-                             f"got {p['max_nodes']!r}")
+    PARAMS: ClassVar[tuple[Param, ...]] = (
+        Param("step_size", None, "float", "maximum edge length in world units; null: 2 % of the bounds diagonal",
+              range=(0.0, None), open=(True, False)),
+        Param("goal_bias", 0.05, "float", "probability of sampling the goal instead of a uniform point",
+              range=(0.0, 1.0)),
+        Param("max_iterations", 20000, "int", "samples to draw before giving up", range=(1, None)),
+        Param("max_nodes", 20000, "int", "tree size at which to give up (the start and at least one more)",
+              range=(2, None)),
+        TIME_LIMIT,
+    )
 
     def step_size(self, problem: Problem) -> float:
         """The step size used on ``problem`` (the parameter, or 2 % of its bounds diagonal)."""

@@ -21,13 +21,10 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..errors import InputError
+from ..params import Param
 from ..problems import ArmProblem, JointProblem, Problem
 from ..result import PlanResult, Status
-from .base import Outcome, Planner, register
-
-
-def _is_int(v: Any, lo: int) -> bool:
-    return isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= lo
+from .base import TIME_LIMIT, Outcome, Planner, register
 
 
 @register
@@ -48,17 +45,13 @@ class RRTConnectJoint(Planner):
                                   "continuous whole-arm check; returns a joint path")
     reference: ClassVar[str] = ("J. J. Kuffner, S. M. LaValle, RRT-Connect: an efficient approach to single-query "
                                 "path planning, IEEE ICRA 2000")
-    defaults: ClassVar[dict[str, Any]] = {"step_size": 0.3, "max_iterations": 5000, "max_nodes": 20000,
-                                          "time_limit_s": None}
-
-    def _check_params(self, p: dict[str, Any]) -> None:
-        s = p["step_size"]
-        if not (isinstance(s, (int, float, np.floating)) and not isinstance(s, bool) and np.isfinite(s) and s > 0):
-            raise InputError(f"step_size: must be a finite number > 0 (rad), got {s!r}")
-        if not _is_int(p["max_iterations"], 1):
-            raise InputError(f"max_iterations: must be an integer >= 1, got {p['max_iterations']!r}")
-        if not _is_int(p["max_nodes"], 2):
-            raise InputError(f"max_nodes: must be an integer >= 2, got {p['max_nodes']!r}")
+    PARAMS: ClassVar[tuple[Param, ...]] = (
+        Param("step_size", 0.3, "float", "maximum edge length in joint space (rad, Euclidean over the 6 joints)",
+              range=(0.0, None), open=(True, False)),
+        Param("max_iterations", 5000, "int", "extensions before giving up", range=(1, None)),
+        Param("max_nodes", 20000, "int", "total tree size at which to give up", range=(2, None)),
+        TIME_LIMIT,
+    )
 
     def solve(self, problem: Problem, rng: Any = None, *, time_limit_s: float | None = None) -> PlanResult:
         """As :meth:`Planner.solve` on a :class:`JointProblem`; an :class:`ArmProblem` is planned through its

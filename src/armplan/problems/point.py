@@ -6,6 +6,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .. import geometry as geo
+from ..backend import resolve
 from ..errors import InputError
 from ..world import World
 from .base import PathCosts, Problem, Validation
@@ -21,8 +22,7 @@ class PointProblem(Problem):
 
     def __init__(self, world: World | str, *, backend: str = "auto", **kw: Any) -> None:
         super().__init__(world, **kw)
-        if backend not in ("auto", "numba", "numpy"):
-            raise InputError(f"backend: must be one of auto, numba, numpy, got '{backend}'")
+        resolve(backend)  # checked once here; the kernels resolve it again (cheap) when called
         self.backend = backend
         if self.world.is_arm:
             raise InputError(f"world '{self.world.name}' is an arm world: use armplan.problems.ArmProblem")

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from .. import _validate as V
+from ..backend import resolve
 from ..errors import InputError
 from .kinematics import _rot_into
 from .model import RobotModel
@@ -211,8 +212,8 @@ def rnea(
     q, qd, qdd : (n, 6) or (6,) joint positions (rad), velocities (rad/s), accelerations (rad/s^2)
     payload : kg point mass at the flange, a :class:`Payload`, or None / 0 for none
     friction : :class:`Friction` applied to these (URDF) joint velocities, or None
-    backend : ``"numba"`` (compiled, parallel over samples), ``"numpy"`` (vectorised reference) or
-        ``"auto"`` (numba from 64 samples on, when numba is importable)
+    backend : ``"numba"`` (compiled, serial), ``"numpy"`` (vectorised reference) or
+        ``"auto"`` (numba from 64 samples on, when numba imports); see :mod:`armplan.backend`
 
     Returns
     -------
@@ -231,9 +232,9 @@ def rnea(
     inertias = np.asarray(chain.inertias, float)
     g = np.asarray(chain.gravity, float)
 
-    if backend not in ("auto", "numba", "numpy"):
-        raise InputError(f"backend: must be one of auto, numba, numpy, got {backend!r}")
-    if backend != "numpy" and _rnea_kernel is not None and (backend == "numba" or n >= 64):
+    # "auto" takes the compiled kernel from 64 samples on (below, its call overhead loses); numba
+    # missing under "numba" is an error (armplan.backend), never a silent numpy run
+    if resolve(backend) == "numba" and (backend == "numba" or n >= 64):
         ms, cs, Is = masses.copy(), coms.copy(), inertias.copy()
         if pl is not None:  # fold the payload into link 6 (parallel-axis theorem)
             mp, cp, Ip = _payload_terms(chain, pl)

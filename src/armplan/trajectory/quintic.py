@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 from scipy.linalg import solve_banded
 
+from ..backend import resolve
 from ..errors import InputError
 from . import _kernels
 from .limits import check_limit_vector, model_limits
@@ -274,19 +275,10 @@ def _peak_bound(c: np.ndarray, h: np.ndarray, order: int) -> np.ndarray:
     return best
 
 
-BACKENDS = ("auto", "numba", "numpy")
-
-
-def _use_numba(backend: str, kernel: Any) -> bool:
-    if backend not in BACKENDS:
-        raise InputError(f"backend: must be one of {', '.join(BACKENDS)}, got {backend!r}")
-    return backend != "numpy" and kernel is not None
-
-
 def _ratios(c: np.ndarray, h: np.ndarray, vmax: np.ndarray, amax: np.ndarray,
             backend: str = "auto") -> np.ndarray:
     """Per-segment limit ratio ``max_j max(vpeak/vmax, sqrt(apeak/amax))``, shape (B, m)."""
-    if _use_numba(backend, _kernels.peak_ratios):
+    if resolve(backend) == "numba":
         return _kernels.peak_ratios(np.ascontiguousarray(c), np.ascontiguousarray(h),
                                     np.ascontiguousarray(vmax, dtype=float),
                                     np.ascontiguousarray(amax, dtype=float))
@@ -352,7 +344,7 @@ def sample_batch(h: np.ndarray, coeffs: np.ndarray, n_samples: int,
     """
     if int(n_samples) < 2:
         raise InputError(f"n_samples: must be >= 2, got {n_samples}")
-    if _use_numba(backend, _kernels.sample):
+    if resolve(backend) == "numba":
         return _kernels.sample(np.ascontiguousarray(h, dtype=float), np.ascontiguousarray(coeffs),
                                int(n_samples))
     B, m = h.shape
