@@ -10,14 +10,14 @@ planner's path; ``extras["exact_length"]`` is the exact optimum, ``length`` the 
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
-from ..errors import InputError
+from ..params import Param
 from ..problem import Problem
 from ..result import Status
-from .base import Outcome, Planner, register
+from .base import TIME_LIMIT, Outcome, Planner, register
 
 
 @register
@@ -29,14 +29,14 @@ class Visibility(Planner):
                                   "with arcs); 2-D point worlds only")
     reference: ClassVar[str] = ("Lozano-Perez & Wesley 1979 (visibility graphs); tangent graphs with arcs, e.g. "
                                 "Liu & Arimoto 1992")
-    defaults: ClassVar[dict[str, Any]] = {"arc_step": 0.05, "margin": 1e-6, "time_limit_s": None}
+    PARAMS: ClassVar[tuple[Param, ...]] = (
+        Param("arc_step", 0.05, "float", "radians per chord of the polygon that replaces every arc",
+              range=(0.0, 1.0), open=(True, False)),
+        Param("margin", 1e-6, "float", "obstacle growth relative to the bounds diagonal (the path must pass "
+              "the conservative validator)", range=(0.0, 1e-3), open=(True, False)),
+        TIME_LIMIT,
+    )
     supports_time_budget: ClassVar[bool] = False
-
-    def _check_params(self, p: dict[str, Any]) -> None:
-        for k, hi in (("arc_step", 1.0), ("margin", 1e-3)):
-            v = p[k]
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (0 < v <= hi):
-                raise InputError(f"{k}: must be a number in (0, {hi:g}], got {v!r}")
 
     def not_applicable(self, problem: Problem) -> str | None:
         from ..optimum import exact_applies
