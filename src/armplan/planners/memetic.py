@@ -25,7 +25,7 @@ of being within a small fraction of a percent of the optimum.
 from __future__ import annotations
 
 import time
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 

@@ -63,7 +63,7 @@ class PointProblem(Problem):
     # functions re-check shapes and finiteness on every call, which costs more than the kernels
     # themselves at N = 50). Same numbers as repair + fitness(decode(X)); tests compare them.
     def population_objective(self, k: int, repair: bool = False) -> Callable[[np.ndarray], np.ndarray]:
-        if self.backend == "numpy":
+        if resolve(self.backend) == "numpy":
             return super().population_objective(k, repair)
         from ..geometry import fast
         from ..geometry.distance import PUSH_MARGIN
