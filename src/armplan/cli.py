@@ -151,6 +151,11 @@ def cmd_plan(args: argparse.Namespace) -> int:
             plot_trajectory(out["trajectory"], out["trajectory_plot"],
                             title=f"{world.name}: {planner.name} joint trajectory "
                                   f"({out['trajectory']['mode']}, payload {out['trajectory']['payload_kg']:g} kg)")
+    if args.html:
+        from .report import write_plan_report
+
+        # the report draws the convergence curve too, which the JSON does not carry
+        write_plan_report(_jsonable({**out, "history": result.history}), args.html, world=world)
     if args.json:
         print(json.dumps(_jsonable(out)))
     else:
@@ -169,6 +174,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
             verdict = "valid" if ref["valid"] else f"not valid for the whole arm ({ref['reason']})"
             print(f"  published path ({ref['source']}): flange path {ref['length_mm']:.0f} mm, flange clearance "
                   f"{ref['flange_clearance_mm']:.1f} mm, whole-arm clearance {ref['clearance_mm']:.1f} mm: {verdict}")
+        if args.html:
+            print(f"  report written to {args.html}")
         if args.plot:
             print(f"  picture written to {args.plot}"
                   + (f" and {out['trajectory_plot']}" if out.get("trajectory_plot") else ""))
@@ -203,6 +210,14 @@ def cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_report(args: argparse.Namespace) -> int:
+    from .report import write_report
+
+    kind, out = write_report(args.input, args.output, world=args.world)
+    print(f"wrote {out} ({kind} report)", file=sys.stderr)
+    return 0
+
+
 # ------------------------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="armplan", description="Collision-free paths and joint trajectories "
@@ -224,6 +239,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--no-trajectory", action="store_true", help="arm worlds: skip the timed trajectory")
     sp.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     sp.add_argument("--plot", metavar="FILE.png")
+    sp.add_argument("--html", metavar="FILE.html", help="also write the interactive report (see 'armplan report')")
     sp.set_defaults(func=cmd_plan)
 
     sv = sub.add_parser("validate", help="check a world file")
@@ -246,6 +262,13 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("-o", "--output", required=True)
     se.add_argument("--name", default="ARMPLAN", help="program name for .LS (A-Z, 0-9, _)")
     se.set_defaults(func=cmd_export)
+
+    sr = sub.add_parser("report", help="interactive offline HTML report of a plan JSON or a campaign store")
+    sr.add_argument("input", help="the JSON of 'armplan plan --json', or a runs.sqlite of 'armplan bench'")
+    sr.add_argument("-o", "--output", required=True, metavar="FILE.html")
+    sr.add_argument("--world", default=None, help="world file or name (when the plan JSON names a world file "
+                    "that is not a bundled world)")
+    sr.set_defaults(func=cmd_report)
 
     try:
         from .bench.cli import add_bench_parser, run_bench
