@@ -211,10 +211,16 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from .report import write_report
+    from .report import input_kind, read_plan_json, write_plan_report
 
-    kind, out = write_report(args.input, args.output, world=args.world)
-    print(f"wrote {out} ({kind} report)", file=sys.stderr)
+    kind = input_kind(args.input)
+    if kind == "campaign":
+        from .bench.html import write_html_report
+
+        write_html_report(args.input, args.output)
+    else:
+        write_plan_report(read_plan_json(args.input), args.output, world=args.world)
+    print(f"wrote {args.output} ({kind} report)", file=sys.stderr)
     return 0
 
 

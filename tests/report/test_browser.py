@@ -13,7 +13,8 @@ import io
 import numpy as np
 import pytest
 
-from armplan.report import write_campaign_report, write_plan_report
+from armplan.bench.html import write_html_report as write_campaign_report
+from armplan.report import write_plan_report
 from armplan.report.browser import Browser, find_chromium
 
 pytestmark = pytest.mark.skipif(find_chromium() is None,

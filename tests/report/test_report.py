@@ -10,7 +10,8 @@ import pytest
 
 from armplan.cli import main
 from armplan.errors import InputError
-from armplan.report import input_kind, plan_view, write_campaign_report, write_plan_report, write_report
+from armplan.bench.html import write_html_report as write_campaign_report
+from armplan.report import input_kind, plan_view, read_plan_json, write_plan_report
 
 
 def _data(html: str) -> dict:
@@ -141,11 +142,12 @@ def test_input_errors_name_the_input(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text("{nope")
     with pytest.raises(InputError, match="bad.json: not valid JSON"):
-        write_report(bad, tmp_path / "o.html")
+        read_plan_json(bad)
     db = tmp_path / "other.sqlite"
     sqlite3.connect(db).execute("CREATE TABLE x (a)").connection.commit()
+    assert input_kind(db) == "campaign"
     with pytest.raises(InputError, match="without a 'runs' table"):
-        write_report(db, tmp_path / "o.html")
+        write_campaign_report(db, tmp_path / "o.html")
     with pytest.raises(InputError, match="world"):
         plan_view({"planner": "x"})
     with pytest.raises(InputError, match="pass --world"):
@@ -167,3 +169,17 @@ def test_cli_report_and_plan_html(tmp_path, capsys, plan_2d):
     assert rc in (0, 1)
     d = _data((tmp_path / "plan.html").read_text())
     assert "convergence" in d["figures"]  # the shortcut carries the history the JSON has not
+
+
+def test_run_duration_reads_a_column_or_extras():
+    from armplan.bench.html import run_duration
+
+    assert run_duration({"duration_s": 2.5}) == 2.5
+    assert run_duration({"extras": {"trajectory_duration_s": 1.25}}) == 1.25
+    assert run_duration({"extras": {"clearance_m": 0.1}}) is None
+    assert run_duration({"duration_s": None, "extras": None}) is None
+
+
+def test_cli_report_of_a_campaign(campaign_store, tmp_path, capsys):
+    assert main(["report", str(campaign_store), "-o", str(tmp_path / "c.html")]) == 0
+    assert "campaign report" in capsys.readouterr().err

@@ -1,10 +1,11 @@
 """Interactive HTML reports: one self-contained, offline file per plan or campaign.
 
-``write_report(input, out)`` reads the JSON of ``armplan plan --json`` (point or arm world) or a
-campaign store (``runs.sqlite`` of ``armplan bench``) and writes one HTML file with plotly's
-JavaScript inlined, so it opens without any network request. See docs/report.md.
+``write_plan_report(data, out)`` writes the report of the JSON of ``armplan plan --json`` (point or
+arm world); campaign stores (``runs.sqlite``) are read by :mod:`armplan.bench.html`, which draws
+with :mod:`.campaign`. One HTML file with plotly's JavaScript inlined, so it opens without any
+network request. See docs/report.md.
 
-Layer: above :mod:`armplan.export` and the trajectory code, below :mod:`armplan.cli`.
+Layer: above :mod:`armplan.export` and the trajectory code, below :mod:`armplan.bench` and the CLI.
 """
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from typing import Any
 from ..errors import InputError
 from .adapter import PlanView, plan_view
 
-__all__ = ["PlanView", "plan_view", "write_plan_report", "write_campaign_report", "write_report", "input_kind"]
+__all__ = ["PlanView", "input_kind", "plan_view", "read_plan_json", "write_html", "write_plan_report"]
 
 _SQLITE_MAGIC = b"SQLite format 3\x00"
 
@@ -41,28 +42,20 @@ def write_plan_report(data: dict[str, Any], out: str | Path, world: Any = None) 
         from .point import point_report
 
         html = point_report(view)
-    return _write(out, html)
+    return write_html(out, html)
 
 
-def write_campaign_report(store: str | Path, out: str | Path) -> Path:
-    """HTML report of a campaign store (``runs.sqlite``)."""
-    from .campaign import campaign_report
+def read_plan_json(path: str | Path) -> dict[str, Any]:
+    """The dict of a plan JSON file (strict JSON; errors name the file)."""
+    from .._validate import loads_json
 
-    return _write(out, campaign_report(store))
-
-
-def write_report(path: str | Path, out: str | Path, world: Any = None) -> tuple[str, Path]:
-    """Detect the input's kind, write the report; returns ``(kind, out)``."""
-    kind = input_kind(path)
-    if kind == "campaign":
-        return kind, write_campaign_report(path, out)
-    from .._validate import loads_json  # strict JSON (no NaN), one-line errors
-
-    data = loads_json(InputError, Path(path).read_text(encoding="utf-8"), str(path))
-    return kind, write_plan_report(data, out, world)
+    if not Path(path).is_file():
+        raise InputError(f"{path}: file not found")
+    return loads_json(InputError, Path(path).read_text(encoding="utf-8"), str(path))
 
 
-def _write(out: str | Path, html: str) -> Path:
+def write_html(out: str | Path, html: str) -> Path:
+    """Write a page; an unwritable ``out`` is an InputError naming it."""
     p = Path(out)
     try:
         p.write_text(html, encoding="utf-8")

@@ -1,57 +1,18 @@
-"""Report of a benchmark campaign store (``runs.sqlite`` of ``armplan bench``).
+"""Report of a benchmark campaign: the page, from runs and statistics computed by the caller.
 
-The statistics are armplan's own (:mod:`armplan.bench.stats`): Wilson 95 % intervals of the
-success rates, medians, and two-sided Mann-Whitney U tests with the Vargha-Delaney A12 effect
-size between every planner pair on a world. The page filters by world and planner; the
+Layering: this module only draws. Reading the store and the statistics (Wilson 95 % intervals of
+the success rates, medians, two-sided Mann-Whitney U tests with the Vargha-Delaney A12 effect size)
+belong to :mod:`armplan.bench`, which calls :func:`campaign_report`
+(:func:`armplan.bench.html.write_html_report`). The page filters by world and planner; the
 distributions are redrawn from the runs that pass the filter, the tables hide the rows that do not.
 """
 from __future__ import annotations
 
 import html
 import math
-import sqlite3
-from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
 from ._page import page
-
-#: keys where an arm run's trajectory duration (s) may be stored: a column or an extras key
-DURATION_KEYS = ("duration_s", "trajectory_duration_s", "trajectory_s")
-
-
-def _duration(row: dict[str, Any]) -> float | None:
-    for src in (row, row.get("extras") or {}):
-        for k in DURATION_KEYS:
-            v = src.get(k) if isinstance(src, dict) else None
-            if isinstance(v, (int, float)) and math.isfinite(v):
-                return float(v)
-    return None
-
-
-def load_runs(store: str | Path) -> list[dict[str, Any]]:
-    """Every run of a campaign store, read-only, JSON columns decoded."""
-    from ..bench.store import decode_row
-
-    p = Path(store)
-    if not p.is_file():
-        raise InputError(f"{store}: file not found")
-    try:
-        con = sqlite3.connect(f"file:{p.resolve()}?mode=ro", uri=True)
-        con.row_factory = sqlite3.Row
-        try:
-            names = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-            if "runs" not in names:
-                raise InputError(f"{store}: a SQLite file without a 'runs' table (not an armplan bench store)")
-            rows = [decode_row(dict(r)) for r in con.execute("SELECT * FROM runs ORDER BY world, label, seed")]
-        finally:
-            con.close()
-    except sqlite3.DatabaseError as e:
-        raise InputError(f"{store}: cannot read the campaign store ({e})") from None
-    if not rows:
-        raise InputError(f"{store}: the campaign store has no runs")
-    return rows
-
 
 def _fmt(v: Any, spec: str) -> str:
     return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, spec)
@@ -88,30 +49,18 @@ def _tests_table(tests: list[dict[str, Any]]) -> str:
     return "".join(out) + "</table>"
 
 
-def campaign_report(store: str | Path) -> str:
-    """The HTML of a campaign report."""
-    import numpy as np
+def campaign_report(rows: list[dict[str, Any]], summary: list[dict[str, Any]], tests: list[dict[str, Any]],
+                    order: list[str], name: str) -> str:
+    """The HTML of a campaign report.
 
-    from ..bench.stats import pairwise_tests, summarize
-
-    rows = load_runs(store)
-    order: list[str] = []
-    for r in sorted(rows, key=lambda r: (r.get("finished_at") or 0.0)):
-        if r["label"] not in order:
-            order.append(r["label"])
+    ``rows``: the store's runs (``world, label, seed, success, length, gap_pct, time_s`` and
+    ``duration_s`` or None); ``summary``: :func:`armplan.bench.stats.summarize` rows plus
+    ``duration_median_s``; ``tests``: :func:`armplan.bench.stats.pairwise_tests` rows; ``order``:
+    the planner labels in display order; ``name``: the store's name for the heading.
+    """
     worlds = sorted({r["world"] for r in rows})
-    for r in rows:
-        r["duration_s"] = _duration(r)
-    summary = summarize(rows, order)
-    for srow in summary:
-        d = [r["duration_s"] for r in rows if r["world"] == srow["world"] and r["label"] == srow["planner"]
-             and r["success"] and r["duration_s"] is not None]
-        srow["duration_median_s"] = float(np.median(d)) if d else None
-    tests = pairwise_tests(rows, "length", order) + pairwise_tests(rows, "time_s", order)
-    if any(r["duration_s"] is not None for r in rows):
-        tests += pairwise_tests([r for r in rows if r["duration_s"] is not None], "duration_s", order)
     tidy = [{"world": r["world"], "planner": r["label"], "seed": r["seed"], "success": bool(r["success"]),
-             "length": r["length"], "gap": r.get("gap_pct"), "time": r["time_s"], "duration": r["duration_s"]}
+             "length": r["length"], "gap": r.get("gap_pct"), "time": r["time_s"], "duration": r.get("duration_s")}
             for r in rows]
     filt = "".join(
         f"<fieldset><legend>{name}</legend>" + "".join(
@@ -129,6 +78,6 @@ def campaign_report(store: str | Path) -> str:
             f"<section><h2>Pairwise tests (two-sided Mann-Whitney U; bold: p &lt; 0.05)</h2>{_tests_table(tests)}"
             "</section>")
     n = len(rows)
-    sub = f"{Path(store).name}: {n} runs, {len(worlds)} worlds, {len(order)} planners"
+    sub = f"{name}: {n} runs, {len(worlds)} worlds, {len(order)} planners"
     data = {"kind": "campaign", "runs": tidy, "summary": summary, "worlds": worlds, "planners": order}
     return page("armplan campaign report", sub, body, data, "campaign.js")
