@@ -61,11 +61,11 @@ def test_nullable_and_choices():
         NULLABLE.validate(0)
     with pytest.raises(InputError, match="^n: must be an integer >= 2, got null$"):
         INT.validate(None)
-    with pytest.raises(InvalidChoiceError, match=r"^mode: unknown value \"slw\" \(did you mean 'slow'\?\); "
-                                                  r"valid: fast, slow$") as e:
+    with pytest.raises(InvalidChoiceError, match=r"^mode: must be one of fast, slow, got \"slw\" "
+                                                  r"\(did you mean 'slow'\?\)$") as e:
         CHOICE.validate("slw")
     assert isinstance(e.value, UnknownNameError) and isinstance(e.value, InputError)
-    with pytest.raises(InvalidChoiceError, match="^mode: unknown value 1; valid"):
+    with pytest.raises(InvalidChoiceError, match="^mode: must be one of fast, slow, got 1$"):
         CHOICE.validate(1)
 
 
@@ -235,10 +235,10 @@ def test_planner_names_case_insensitive_with_short_suggestions():
 def test_backend_resolution(monkeypatch):
     assert B.resolve("numpy") == "numpy"
     assert B.resolve("auto") == ("numba" if B.NUMBA_AVAILABLE else "numpy")
-    with pytest.raises(InvalidChoiceError, match=r"^problem.backend: unknown value \"numbaa\" \(did you mean "
-                                                  r"'numba'\?\); valid: auto, numba, numpy$"):
+    with pytest.raises(InvalidChoiceError, match=r"^problem.backend: must be one of auto, numba, numpy, got "
+                                                  r"\"numbaa\" \(did you mean 'numba'\?\)$"):
         B.resolve("numbaa", field="problem.backend")
-    with pytest.raises(InputError, match="^backend: unknown value null"):
+    with pytest.raises(InputError, match="^backend: must be one of auto, numba, numpy, got null$"):
         B.resolve(None)  # type: ignore[arg-type]
     monkeypatch.setattr(B, "NUMBA_AVAILABLE", False)
     assert B.resolve("auto") == "numpy"
@@ -257,3 +257,81 @@ def test_one_spelling_of_the_backends():
 
 def test_describe_is_json():
     json.dumps(describe(DECLS))
+
+
+# ------------------------------------------------------------------------------------------------
+# problem keys and --set routing
+
+
+def _constructor_keys(cls) -> set[str]:
+    import inspect
+
+    out: set[str] = set()
+    for c in cls.__mro__:
+        if "__init__" in c.__dict__ and c.__module__.startswith("armplan."):
+            out |= {n for n, p in inspect.signature(c.__init__).parameters.items()
+                    if p.default is not inspect.Parameter.empty}
+    return out
+
+
+def test_problem_declarations_match_the_constructors():
+    from armplan.problems import ArmProblem, DualLoopArmProblem, PointProblem, Problem
+
+    for cls in (Problem, PointProblem, ArmProblem, DualLoopArmProblem):
+        assert {p.name for p in cls.PARAMS} == _constructor_keys(cls), cls.__name__
+        for p in cls.PARAMS:
+            assert p.doc
+
+
+def test_problem_keys_are_validated_by_their_declarations():
+    from armplan.problems import PointProblem, make_problem
+
+    with pytest.raises(InputError, match="^alpha: must be a finite number > 0, got true$"):
+        make_problem("2d-dense", alpha=True)
+    with pytest.raises(InputError, match="^beta: must be a finite number > 0 or null, got -1$"):
+        PointProblem("2d-dense", beta=-1)
+    with pytest.raises(UnknownNameError, match=r"unknown key 'alhpa' \(did you mean 'alpha'\?\)"):
+        make_problem("2d-dense", alhpa=1.0)
+    with pytest.raises(InputError, match="^margin: only for arm worlds, and '2d-dense' is a point world$"):
+        make_problem("2d-dense", margin=0.01)
+    with pytest.raises(InputError, match=r"^depth: must be an integer in \[1, 20\], got 0$"):
+        make_problem("arm-seed", depth=0)
+    with pytest.raises(InputError, match="^smoothing: must be true or false, got 1$"):
+        make_problem("arm-seed", dual_loop=True, smoothing=1)
+    assert make_problem("arm-seed", depth=4).depth == 4
+    assert make_problem("2d-dense", alpha=2).alpha == 2.0
+
+
+def test_set_routes_by_declaration():
+    from armplan.cli import route_sets
+
+    assert route_sets({"iterations": 5, "alpha": 2.0}, "ccavoa", "point") == ({"iterations": 5}, {"alpha": 2.0})
+    assert route_sets({"depth": 4, "population": 8}, "CCAVOA", "arm") == ({"population": 8}, {"depth": 4})
+    assert route_sets({"backend": "numpy"}, "rrt", "point") == ({}, {"backend": "numpy"})
+    with pytest.raises(InputError, match=r"^--set backend: both planner 'ccavoa' and the point problem have a key "
+                                         r"'backend'; write --set planner.backend=\.\.\. or --set problem.backend="):
+        route_sets({"backend": "numpy"}, "ccavoa", "point")
+    assert route_sets({"planner.backend": "numpy", "problem.backend": "numba"}, "ccavoa", "point") == (
+        {"backend": "numpy"}, {"backend": "numba"})
+    assert route_sets({"margin": 0.01}, "rrt", "point") == ({}, {"margin": 0.01})  # the problem names its kind
+    with pytest.raises(UnknownNameError, match=r"^--set dpeth: unknown parameter 'dpeth' \(did you mean 'depth'\?\)"):
+        route_sets({"dpeth": 4}, "ccavoa", "arm")
+
+
+def test_cli_set_depth_on_an_arm_world_and_problems_listing(capsys):
+    from armplan.cli import main
+
+    code = main(["plan", "arm-seed", "--iterations", "3", "--population", "6", "--no-trajectory", "--json",
+                 "--set", "depth=4"])
+    out, err = capsys.readouterr()
+    assert code in (0, 1) and err == "" and json.loads(out)["world"] == "arm-seed"
+    assert main(["plan", "2d-dense", "--set", "backend=numpy"]) == 2
+    assert "planner.backend" in capsys.readouterr().err
+    assert main(["problems", "--json"]) == 0
+    rows = {r["kind"]: r for r in json.loads(capsys.readouterr().out)["problems"]}
+    assert set(rows) >= {"point", "arm"}
+    for r in rows.values():
+        _schema_ok(r["kind"], r["params"])
+    assert rows["arm"]["params"]["depth"]["range"] == [1, 20] and "dual_loop" in rows["arm"]["params"]
+    assert rows["point"]["shared_with_planners"]["backend"] == ["avoa", "ccavoa"]
+    assert "margin" not in rows["point"]["params"] and "samples" not in rows["arm"]["params"]

@@ -16,7 +16,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import __version__
-from .errors import ArmplanError, InputError
+from .errors import ArmplanError, InputError, UnknownNameError, did_you_mean
 from .params import Param
 
 #: the ``--seed`` option (checked here so that its message names the option, not ``rng``)
@@ -98,29 +98,78 @@ def cmd_planners(args: argparse.Namespace) -> int:
     return 0
 
 
-def _planner_params(args: argparse.Namespace) -> dict[str, Any]:
-    """``--set`` pairs plus the ``--iterations/--population/--waypoints`` shortcuts."""
-    params = parse_sets(args.set)
-    for key in ("iterations", "population", "waypoints"):
-        v = getattr(args, key)
-        if v is not None:
-            params[key] = v
-    return params
+def cmd_problems(args: argparse.Namespace) -> int:
+    from . import planners
+    from .params import describe
+    from .problems import PROBLEM_PARAMS
+
+    rows = []
+    for kind, decls in PROBLEM_PARAMS.items():
+        shared = {p.name: [n for n in planners.names() if p.name in planners.registry[n].defaults] for p in decls}
+        rows.append({"kind": kind, "params": describe(decls), "shared_with_planners": {k: v for k, v in shared.items() if v}})
+    if args.json:
+        print(json.dumps(_jsonable({"problems": rows})))
+        return 0
+    for r in rows:
+        print(f"{r['kind']} worlds:")
+        for k, v in r["params"].items():
+            allowed = v.get("interval") or ("one of " + ", ".join(map(str, v["choices"])) if "choices" in v else "")
+            print(f"    {k:<14} {v['type']:<6} default {json.dumps(_jsonable(v['default'])):<8} {allowed:<22} {v['doc']}")
+        for k, v in r["shared_with_planners"].items():
+            print(f"    ('{k}' is also a key of {', '.join(v)}: write --set problem.{k}=... or planner.{k}=...)")
+    return 0
 
 
-_PROBLEM_KEYS = ("alpha", "beta", "penalty", "big_m", "margin", "payload_kg", "dual_loop", "gamma", "orientation")
+def route_sets(sets: dict[str, Any], planner: str, kind: str) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Split ``--set`` pairs into ``(planner keys, problem keys)`` by their declarations.
+
+    A key goes where it is declared: the planner's ``PARAMS`` or the problem keys of the world's kind
+    (:func:`armplan.problems.problem_params`). A key declared for both (e.g. ``backend`` of ``avoa`` /
+    ``ccavoa`` and of point problems) is an error unless prefixed: ``planner.KEY=...`` or
+    ``problem.KEY=...`` send it to one side explicitly. A problem key of another world kind goes to
+    the problem, which names the kind it belongs to; any other key is unknown, with a did-you-mean.
+    """
+    from . import planners
+    from .params import by_name
+    from .problems import PROBLEM_PARAMS, problem_params
+
+    name = planners.canonical(planner)
+    pkeys = by_name(planners.get(name).PARAMS) if name.startswith("mealpy:") else by_name(planners.registry[name].PARAMS)
+    qkeys = by_name(problem_params(kind))
+    to_planner: dict[str, Any] = {}
+    to_problem: dict[str, Any] = {}
+    for key, v in sets.items():
+        side, _, bare = key.partition(".")
+        if bare and side in ("planner", "problem"):
+            (to_planner if side == "planner" else to_problem)[bare] = v
+            continue
+        in_p, in_q = key in pkeys, key in qkeys
+        if in_p and in_q:
+            raise InputError(f"--set {key}: both planner '{name}' and the {kind} problem have a key '{key}'; "
+                             f"write --set planner.{key}=... or --set problem.{key}=...")
+        if in_p:
+            to_planner[key] = v
+        elif in_q or any(key in by_name(d) for d in PROBLEM_PARAMS.values()):
+            to_problem[key] = v
+        else:
+            raise UnknownNameError(f"--set {key}: unknown parameter '{key}'{did_you_mean(key, [*pkeys, *qkeys])} "
+                                   f"of planner '{name}' or the {kind} problem; 'armplan planners --params' and "
+                                   f"'armplan problems' list them")
+    return to_planner, to_problem
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
     from . import planners
-    from .problems import make_problem
+    from .problems import make_problem, world_kind
     from .world import load_world
 
     SEED.validate(args.seed, label="--seed")
     world = load_world(args.world)
-    params = _planner_params(args)
-    # problem-level keys given with --set go to the problem, not the planner
-    prob_kw = {k: params.pop(k) for k in list(params) if k in _PROBLEM_KEYS}
+    params, prob_kw = route_sets(parse_sets(args.set), args.planner, world_kind(world))
+    for key in ("iterations", "population", "waypoints"):  # the shortcuts are planner keys
+        v = getattr(args, key)
+        if v is not None:
+            params[key] = v
     if args.dual_loop:
         if not world.is_arm:
             raise InputError("--dual-loop: only for arm worlds (the dynamic penalty needs a robot)")
@@ -240,7 +289,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--waypoints", type=int)
     sp.add_argument("--time-limit", type=float, default=None, help="wall-time budget in seconds")
     sp.add_argument("--set", action="append", metavar="KEY=VALUE",
-                    help="planner or problem parameter (problem keys: " + ", ".join(_PROBLEM_KEYS) + ")")
+                    help="a planner or problem key, routed by its declaration ('armplan planners --params', "
+                         "'armplan problems'); planner.KEY=... / problem.KEY=... for a key both have")
     sp.add_argument("--dual-loop", action="store_true", help="arm worlds: add the dynamic penalty (paper 4.5.3)")
     sp.add_argument("--no-trajectory", action="store_true", help="arm worlds: skip the timed trajectory")
     sp.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
@@ -261,6 +311,11 @@ def build_parser() -> argparse.ArgumentParser:
                     "default, type, range or choices and doc")
     sl.add_argument("--params", action="store_true", help="also list every planner's parameters")
     sl.set_defaults(func=cmd_planners)
+
+    sq = sub.add_parser("problems", help="list the problem keys (--set) of each world kind")
+    sq.add_argument("--json", action="store_true", help="one JSON object: each key's default, type, range or "
+                    "choices and doc, and the planners that have a key of the same name")
+    sq.set_defaults(func=cmd_problems)
 
     se = sub.add_parser("export", help="export an arm plan (the JSON of 'armplan plan --json')")
     se.add_argument("result")

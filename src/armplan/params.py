@@ -106,8 +106,7 @@ class Param:
             got = "an integer too large to print"
         if self.choices is not None:
             hint = did_you_mean(str(value), [str(c) for c in self.choices]) if isinstance(value, str) else ""
-            valid = ", ".join(str(c) for c in self.choices) + (", null" if self.nullable else "")
-            return InvalidChoiceError(f"{label or self.name}: unknown value {got}{hint}; valid: {valid}")
+            return InvalidChoiceError(f"{label or self.name}: must be {self.expected()}, got {got}{hint}")
         return InputError(f"{label or self.name}: must be {self.expected()}, got {got}")
 
     def validate(self, value: Any, label: str | None = None) -> Any:

@@ -325,7 +325,7 @@ def test_bad_values_raise_input_error(bad):
 
 @pytest.mark.parametrize("bad", [dict(hunger="papr"), dict(best_update="elitist"), dict(levy_std=1)])
 def test_bad_switches_raise_with_the_valid_values(bad):
-    with pytest.raises(UnknownNameError, match="valid"):
+    with pytest.raises(UnknownNameError, match="must be one of"):
         AVOA(**bad)
 
 

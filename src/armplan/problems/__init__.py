@@ -16,18 +16,29 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-from ..errors import InputError
+from ..errors import InputError, unknown
+from ..params import Param, by_name, extend, unknown_name
 from ..world import World, load_world
 from .arm import ArmProblem
-from .base import PENALTIES, PathCosts, Problem, Validation
-from .dual_loop import DualLoopArmProblem
+from .base import FITNESS_PARAMS, PENALTIES, PathCosts, Problem, Validation
+from .dual_loop import DUAL_LOOP_PARAMS, DualLoopArmProblem
 from .joint import JointProblem
 from .point import PointProblem
 
+#: the key that turns an arm problem into the dual loop (``--dual-loop`` on the command line)
+DUAL_LOOP = Param("dual_loop", False, "bool", "arm worlds: add the dynamic penalty gamma D to the fitness "
+                  "(paper 4.5.3; enables gamma, payload_kg, smoothing)")
+
+#: world kind -> the declared keys :func:`make_problem` accepts for it (``armplan problems`` lists them)
+PROBLEM_PARAMS: dict[str, tuple[Param, ...]] = {
+    "point": PointProblem.PARAMS,
+    # ``samples`` is an ignored constructor argument kept for old code, not a key worth offering
+    "arm": extend(ArmProblem.PARAMS, DUAL_LOOP, *DUAL_LOOP_PARAMS, drop=("samples",)),
+}
 #: problem keys only an arm world accepts (a point world names them in its error)
-ARM_KEYS = ("dual_loop", "gamma", "payload_kg", "margin", "robot", "orientation", "depth")
+ARM_KEYS = tuple(n for n in by_name(PROBLEM_PARAMS["arm"]) if n not in by_name(PROBLEM_PARAMS["point"]))
 #: keys only the dual loop uses
-DUAL_LOOP_KEYS = ("gamma", "payload_kg", "smoothing")
+DUAL_LOOP_KEYS = tuple(p.name for p in DUAL_LOOP_PARAMS)
 
 
 def world_kind(world: World) -> str:
@@ -35,10 +46,14 @@ def world_kind(world: World) -> str:
     return "arm" if world.is_arm else "point"
 
 
+def problem_params(kind: str) -> tuple[Param, ...]:
+    """The declared keys of the problems of a world kind (``"point"``, ``"arm"``, or a registered one)."""
+    if kind not in PROBLEM_PARAMS:
+        raise unknown("world kind", kind, PROBLEM_PARAMS)
+    return PROBLEM_PARAMS[kind]
+
+
 def _point(world: World, **kw: Any) -> Problem:
-    arm_only = [k for k in ARM_KEYS if k in kw]
-    if arm_only:
-        raise InputError(f"{arm_only[0]}: only for arm worlds, and '{world.name}' is a point world")
     return PointProblem(world, **kw)
 
 
@@ -55,21 +70,36 @@ def _arm(world: World, **kw: Any) -> Problem:
 PROBLEM_KINDS: dict[str, Callable[..., Problem]] = {"point": _point, "arm": _arm}
 
 
-def register_problem(kind: str, factory: Callable[..., Problem]) -> None:
-    """Register (or replace) the factory :func:`make_problem` uses for worlds of ``kind``."""
+def register_problem(kind: str, factory: Callable[..., Problem], params: tuple[Param, ...] = FITNESS_PARAMS) -> None:
+    """Register (or replace) the factory :func:`make_problem` uses for worlds of ``kind``, with the
+    declared keys it accepts."""
     PROBLEM_KINDS[kind] = factory
+    PROBLEM_PARAMS[kind] = tuple(params)
 
 
 def make_problem(world: World | str, **kw: Any) -> Problem:
     """The problem of a world (bundled name, path or :class:`World`), chosen by its kind.
 
-    Keyword arguments are the problem's keys (``alpha``, ``beta``, ``penalty``, ``big_m``; for arm
-    worlds also ``margin``, ``orientation``, ``depth``, ``robot`` and ``dual_loop`` with ``gamma``,
-    ``payload_kg``, ``smoothing``).
+    Keyword arguments are the problem's declared keys (:func:`problem_params`: ``alpha``, ``beta``,
+    ``penalty``, ``big_m``; point worlds also ``backend``; arm worlds also ``robot``, ``margin``,
+    ``orientation``, ``depth``, ``samples`` and ``dual_loop`` with ``gamma``, ``payload_kg``,
+    ``smoothing``). Each is validated by its declaration; an unknown key gets a did-you-mean.
     """
     w = world if isinstance(world, World) else load_world(world)
-    return PROBLEM_KINDS[world_kind(w)](w, **kw)
+    kind = world_kind(w)
+    decls = problem_params(kind)
+    names = by_name(decls)
+    for k in kw:
+        if k not in names:
+            other = [o for o, d in PROBLEM_PARAMS.items() if o != kind and k in by_name(d)]
+            if other:
+                raise InputError(f"{k}: only for {other[0]} worlds, and '{w.name}' is "
+                                 f"{'an' if kind[0] in 'aeiou' else 'a'} {kind} world")
+            raise unknown_name(f"{kind} problem '{w.name}'", k, names, kind="key")
+    given = {k: names[k].validate(v) for k, v in kw.items()}
+    return PROBLEM_KINDS[kind](w, **given)
 
 
-__all__ = ["ARM_KEYS", "ArmProblem", "DualLoopArmProblem", "JointProblem", "PENALTIES", "PROBLEM_KINDS", "PathCosts",
-           "PointProblem", "Problem", "Validation", "make_problem", "register_problem", "world_kind"]
+__all__ = ["ARM_KEYS", "DUAL_LOOP", "DUAL_LOOP_KEYS", "ArmProblem", "DualLoopArmProblem", "JointProblem", "PENALTIES", "PROBLEM_KINDS",
+           "PROBLEM_PARAMS", "PathCosts", "PointProblem", "Problem", "Validation", "make_problem", "problem_params",
+           "register_problem", "world_kind"]

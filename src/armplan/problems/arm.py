@@ -35,11 +35,12 @@ continuous check (:func:`~armplan.robot.collision.motion_kernel`).
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..errors import InputError
+from ..params import Param, check, extend
 from ..result import Status
 from ..robot.collision import DEFAULT_MARGIN, ArmCollision, MotionCheck, PathCostSettings
 from ..robot.ik import LIMIT_MARGIN, ApproachIK, SearchIK, _geometry
@@ -56,6 +57,18 @@ MAX_DEPTH = 6  #: bisection depth of a motion in path_costs (up to 2^6 intervals
 COL_DEPTH = 2  #: depth of a motion interval that already has a sample inside the margin
 PATH_DEPTH = 0  #: depth of the remaining motion intervals of a path already known to be invalid
 ORIENTATIONS = ("fixed", "search")
+
+#: the keys an arm problem adds to the fitness keys (``orientation`` checks its own shapes)
+ARM_PARAMS: tuple[Param, ...] = (
+    Param("robot", None, "any", "robot model name or file; null: the world's robot"),
+    Param("margin", DEFAULT_MARGIN, "float", "safety margin added to every link capsule (m)", range=(0.0, None)),
+    Param("orientation", "fixed", "any", "'fixed' (one closed-form wrist per problem), 'search' (collision-aware "
+          "IK family), a (pitch, yaw) approach in rad, or {'start': (pitch, yaw), 'goal': (pitch, yaw)}"),
+    Param("depth", MAX_DEPTH, "int", "bisection depth of each joint motion in path_costs (2^depth intervals)",
+          range=(1, 20)),
+    Param("samples", None, "int", "accepted for compatibility and ignored (path_costs bisects: see depth)",
+          range=(1, None)),
+)
 
 
 class ArmProblem(Problem):
@@ -81,6 +94,7 @@ class ArmProblem(Problem):
     """
 
     default_waypoints = 4
+    PARAMS: ClassVar[tuple[Param, ...]] = extend(Problem.PARAMS, *ARM_PARAMS)
 
     def __init__(self, world: World | str, robot: RobotModel | str | None = None, margin: float = DEFAULT_MARGIN,
                  orientation: Any = "fixed", depth: int = MAX_DEPTH, samples: int | None = None, **kw: Any) -> None:
@@ -90,10 +104,9 @@ class ArmProblem(Problem):
             raise InputError(f"world '{w.name}' is a point world: use armplan.PointProblem")
         if w.dim != 3:
             raise InputError(f"world '{w.name}': arm worlds are 3-D")
-        if not (isinstance(margin, (int, float)) and np.isfinite(margin) and margin >= 0):
-            raise InputError(f"margin: must be a finite number >= 0, got {margin!r}")
-        if not (isinstance(depth, (int, np.integer)) and not isinstance(depth, bool) and 1 <= depth <= 20):
-            raise InputError(f"depth: must be an integer in 1..20, got {depth!r}")
+        v = check(ARM_PARAMS, dict(robot=robot, margin=margin, orientation=orientation, depth=depth,
+                                    samples=samples), owner="arm problem")
+        margin, depth = v["margin"], v["depth"]
         self.robot = load_robot(robot if robot is not None else w.robot)
         self.frame = w.frame
         self.margin = float(margin)

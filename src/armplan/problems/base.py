@@ -18,15 +18,27 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, ClassVar
 
 import numpy as np
 
 from ..errors import InputError
+from ..params import Param, check
 from ..result import Status
 from ..world import World, load_world
 
 PENALTIES = ("graded", "binary")
+
+_POSITIVE = dict(range=(0.0, None), open=(True, False))
+#: the fitness keys every problem has (paper step 3)
+FITNESS_PARAMS: tuple[Param, ...] = (
+    Param("alpha", 1.0, "float", "weight of the path length (paper step 3)", **_POSITIVE),
+    Param("beta", None, "float", "weight of the collision penalty C, in length units; null: 10 x the bounds "
+          "diagonal (any invalid path then costs more than any valid one)", **_POSITIVE),
+    Param("penalty", "graded", "str", "'graded': C = 1 + violation (a slope towards validity); 'binary': the "
+          "paper's plateau C = M", choices=PENALTIES),
+    Param("big_m", 1.0, "float", "the paper's M of the binary penalty (C = M)", **_POSITIVE),
+)
 
 
 @dataclass(frozen=True)
@@ -71,21 +83,21 @@ class Problem(ABC):
         the plateau (every invalid path is worse than every valid one) and adds a slope towards
         validity, which the population can follow; see docs/design.md.
     big_m : the paper's M for the binary penalty (C = M), default 1
+
+    ``PARAMS`` declares every key of the class (:mod:`armplan.params`); ``armplan problems`` lists them.
     """
+
+    PARAMS: ClassVar[tuple[Param, ...]] = FITNESS_PARAMS
 
     def __init__(self, world: World | str, *, alpha: float = 1.0, beta: float | None = None,
                  penalty: str = "graded", big_m: float = 1.0) -> None:
         self.world = world if isinstance(world, World) else load_world(world)
-        if penalty not in PENALTIES:
-            raise InputError(f"penalty: must be one of {', '.join(PENALTIES)}, got '{penalty}'")
-        for nm, v in (("alpha", alpha), ("big_m", big_m)) + ((("beta", beta),) if beta is not None else ()):
-            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-                raise InputError(f"{nm}: must be a finite number > 0, got {v!r}")
-        self.alpha = float(alpha)
+        v = check(FITNESS_PARAMS, dict(alpha=alpha, beta=beta, penalty=penalty, big_m=big_m), owner="problem")
+        self.alpha = v["alpha"]
         diag = float(np.linalg.norm(self.world.upper - self.world.lower))
-        self.beta = float(beta) if beta is not None else 10.0 * diag
-        self.penalty = penalty
-        self.big_m = float(big_m)
+        self.beta = v["beta"] if v["beta"] is not None else 10.0 * diag
+        self.penalty = v["penalty"]
+        self.big_m = v["big_m"]
 
     # -- geometry of the planning space ------------------------------------------------------
     @property

@@ -18,14 +18,23 @@ downwards; see docs/design.md.
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
-from ..errors import InputError
+from ..params import Param, check, extend
 from ..trajectory import PROHIBITIVE_PENALTY, dynamic_penalty_batch, evaluate_dynamics_batch
 from .arm import ArmProblem
 from .base import Problem, Validation
+
+
+#: the keys the dual loop adds to the arm problem's
+DUAL_LOOP_PARAMS: tuple[Param, ...] = (
+    Param("gamma", 0.1, "float", "weight of the dynamic penalty D, m per unit of D (paper 4.5.3)", range=(0.0, None)),
+    Param("payload_kg", 165.0, "float", "payload at the flange for the inverse dynamics (kg; 0: none)",
+          range=(0.0, None)),
+    Param("smoothing", False, "bool", "run the QP smoothing for every candidate (one OSQP solve each; slow)"),
+)
 
 
 class DualLoopArmProblem(ArmProblem):
@@ -39,16 +48,14 @@ class DualLoopArmProblem(ArmProblem):
     smoothing : run the QP smoothing for every candidate (slow)
     """
 
+    PARAMS: ClassVar[tuple[Param, ...]] = extend(ArmProblem.PARAMS, *DUAL_LOOP_PARAMS)
+
     def __init__(self, world: Any, *, gamma: float = 0.1, payload_kg: float = 165.0, smoothing: bool = False,
                  **kw: Any) -> None:
         super().__init__(world, **kw)
-        if not (isinstance(gamma, (int, float)) and np.isfinite(gamma) and gamma >= 0):
-            raise InputError(f"gamma: must be a finite number >= 0, got {gamma!r}")
-        if not (isinstance(payload_kg, (int, float)) and np.isfinite(payload_kg) and payload_kg >= 0):
-            raise InputError(f"payload_kg: must be a finite number >= 0, got {payload_kg!r}")
-        self.gamma = float(gamma)
-        self.payload_kg = float(payload_kg)
-        self.smoothing = bool(smoothing)
+        v = check(DUAL_LOOP_PARAMS, dict(gamma=gamma, payload_kg=payload_kg, smoothing=smoothing),
+                  owner="dual-loop problem")
+        self.gamma, self.payload_kg, self.smoothing = v["gamma"], v["payload_kg"], v["smoothing"]
         self.dynamic_evaluations = 0
 
     def describe(self) -> dict[str, Any]:

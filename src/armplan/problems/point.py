@@ -1,12 +1,13 @@
 """The point robot of the paper (sections 2-3): a point in a 2-D or 3-D world of spheres and boxes."""
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any, Callable, ClassVar
 
 import numpy as np
 
 from .. import geometry as geo
-from ..backend import resolve
+from ..backend import BACKEND, resolve
+from ..params import Param, extend
 from ..errors import InputError
 from ..world import World
 from .base import PathCosts, Problem, Validation
@@ -19,6 +20,8 @@ class PointProblem(Problem):
     :mod:`armplan.geometry`). ``backend`` selects the population kernel: ``"auto"`` (numba) or
     ``"numpy"`` (the pure-numpy reference the tests compare it with).
     """
+
+    PARAMS: ClassVar[tuple[Param, ...]] = extend(Problem.PARAMS, BACKEND)
 
     def __init__(self, world: World | str, *, backend: str = "auto", **kw: Any) -> None:
         super().__init__(world, **kw)
