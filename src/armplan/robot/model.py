@@ -131,6 +131,8 @@ class RobotModel:
     coupled_names : tuple of str
     velocity : (6,) rad/s, maximum joint speeds
     acceleration : (6,) rad/s^2, nominal accelerations (**estimated**, see ``sources``)
+    jerk : (6,) rad/s^3, joint jerk limits (**estimated**, see ``sources``; 4 x acceleration when the
+        file gives none)
     chain : :class:`Chain` (URDF convention)
     capsules : :class:`Capsules`
     frames : dict frame name -> (4, 4) pose of base_link in that frame (planning frame -> base_link)
@@ -152,6 +154,7 @@ class RobotModel:
     coupled_names: tuple[str, ...] = ()
     velocity: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     acceleration: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    jerk: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     chain: Chain = field(default=None, repr=False)  # type: ignore[assignment]
     capsules: Capsules = field(default=None, repr=False)  # type: ignore[assignment]
     frames: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
@@ -293,9 +296,9 @@ def _capsules(lst: Any, where: str, link: int, link_name: str) -> list[tuple[str
 
 
 _TOP_REQ = ("format", "name", "joints", "links", "flange", "frames")
-_TOP_OPT = ("description", "units", "sources", "acceleration_status", "base", "coupled_limits", "fanuc_flange")
+_TOP_OPT = ("description", "units", "sources", "acceleration_status", "jerk_status", "base", "coupled_limits", "fanuc_flange")
 _JOINT_REQ = ("name", "origin", "axis", "lower", "upper", "velocity")
-_JOINT_OPT = ("child", "acceleration")
+_JOINT_OPT = ("child", "acceleration", "jerk")
 
 
 def robot_from_dict(data: Any, source: str = "<dict>") -> RobotModel:
@@ -321,7 +324,7 @@ def robot_from_dict(data: Any, source: str = "<dict>") -> RobotModel:
     if not isinstance(links, list) or len(links) != N_JOINTS:
         raise _fail(f"{w}.links", f"must be a list of {N_JOINTS} links (the child of each joint)",
                     len(links) if isinstance(links, list) else links)
-    names, origins, axes, lo, hi, vel, acc = [], [], [], [], [], [], []
+    names, origins, axes, lo, hi, vel, acc, jerk = [], [], [], [], [], [], [], []
     for i, j in enumerate(joints):
         wj = f"{w}.joints[{i}]"
         _obj(j, wj, _JOINT_REQ, _JOINT_OPT)
@@ -337,6 +340,8 @@ def robot_from_dict(data: Any, source: str = "<dict>") -> RobotModel:
             raise RobotModelError(f"{wj}: lower = {lo[-1]:g} must be < upper = {hi[-1]:g}")
         vel.append(_num(j["velocity"], f"{wj}.velocity", positive=True))
         acc.append(_num(j.get("acceleration", 2.0 * vel[-1]), f"{wj}.acceleration", positive=True))
+        # no published jerk limits exist; 4 x acceleration is the estimate of the bundled models
+        jerk.append(_num(j.get("jerk", 4.0 * acc[-1]), f"{wj}.jerk", positive=True))
     if len(set(names)) != N_JOINTS:
         raise _fail(f"{w}.joints", "joint names must be unique", names)
 
@@ -407,7 +412,7 @@ def robot_from_dict(data: Any, source: str = "<dict>") -> RobotModel:
         name=name, description=_str(data.get("description", ""), f"{w}.description"), joint_names=tuple(names),
         lower=_ro(lo), upper=_ro(hi), coupled=_ro(np.array(ccoef).reshape(-1, N_JOINTS)),
         coupled_lower=_ro(clo), coupled_upper=_ro(chi), coupled_names=tuple(cnames), velocity=_ro(vel),
-        acceleration=_ro(acc), chain=chain, capsules=capsules, frames=frames, default_frame=default,
+        acceleration=_ro(acc), jerk=_ro(jerk), chain=chain, capsules=capsules, frames=frames, default_frame=default,
         fanuc_flange=_ro(fanuc_flange), base_inertial=base_inertial, sources={str(k): str(v) for k, v in sources.items()},
         source=source)
 

@@ -1,5 +1,6 @@
-"""Joint-space trajectories: quintic time parameterisation, QP smoothing, actuator limits and the
-batched dual-loop dynamic evaluation (paper secs. 4.4, 4.5.2-4.5.3). See ``docs/trajectory.md``."""
+"""Joint-space trajectories: quintic time parameterisation (the paper's), time-optimal jerk-limited timing
+with torque limits (``topp``), QP smoothing, actuator limits and the batched dual-loop dynamic evaluation
+(paper secs. 4.4, 4.5.2-4.5.3). See ``docs/trajectory.md``."""
 from __future__ import annotations
 
 from .actuators import (ActuatorLimits, ActuatorReport, PROHIBITIVE_PENALTY, actuator_report,
@@ -7,7 +8,9 @@ from .actuators import (ActuatorLimits, ActuatorReport, PROHIBITIVE_PENALTY, act
 from .dual_loop import DualLoopResult, dynamic_penalty_batch, evaluate_dynamics_batch
 from .limits import JointLimits, default_limits, model_limits
 from .quintic import JointTrajectory, TrajectorySamples, fit_quintic, quintic_trajectory
+from .path import BlendedPath, blend_path
 from .smoothing import SmoothingResult, SmoothingStatus, smooth_waypoints
+from .topp import TimeOptimalTrajectory, time_optimal_timing, time_optimal_trajectory
 
 __all__ = [
     "JointTrajectory", "TrajectorySamples", "quintic_trajectory", "fit_quintic",
@@ -15,4 +18,5 @@ __all__ = [
     "ActuatorLimits", "ActuatorReport", "actuator_report", "default_actuator_limits", "PROHIBITIVE_PENALTY",
     "DualLoopResult", "dynamic_penalty_batch", "evaluate_dynamics_batch",
     "JointLimits", "default_limits", "model_limits",
+    "TimeOptimalTrajectory", "time_optimal_trajectory", "time_optimal_timing", "BlendedPath", "blend_path",
 ]
