@@ -1,0 +1,165 @@
+"""An obstacle-free lower bound on the duration of any arm motion between a world's start and goal.
+
+Units: SI (s, rad, m); joint values in FANUC convention.
+
+Definition (documented in ``docs/arm-motions.md``). The world gives the start and goal **flange
+positions**; the robot may reach each with any flange orientation and any IK branch. For a pair of
+configurations, no motion (whatever its path, obstacles ignored) is faster than the slowest joint
+moving alone from rest to rest with its velocity and acceleration limits and **no jerk limit**::
+
+    T_j(d) = 2 sqrt(d / a_j)           if d <= v_j^2 / a_j   (triangle)
+           = d / v_j + v_j / a_j       otherwise             (trapezoid)
+    T(qa, qb) = max_j T_j(|qb_j - qa_j|)   (J1/J4/J6 also through their other turn when in range)
+
+The bound is ``min T(qa, qb)`` over IK branches (all 8 analytic branches) and flange orientations
+at both ends. The orientation minimum is searched: ``n_orientations`` random rotations per end
+(seeded), every pair compared, then the best pairs refined by Nelder-Mead over both rotation
+vectors. The search can only miss a lower value, so the figure is the best found; the tests check
+it against a denser search (within 1 %) and against the fixed-orientation configurations the
+planners use (never above them).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = ["DurationBound", "rest_to_rest_time", "duration_bound", "world_duration_bound"]
+
+TWO_PI = 2.0 * np.pi
+
+
+@dataclass(frozen=True)
+class DurationBound:
+    """The obstacle-free lower bound of a world (see the module docstring).
+
+    duration_s : s; q_start, q_goal : (6,) the configurations that attain it (FANUC, rad);
+    joint : index of the joint that limits it; evaluated : configuration pairs compared
+    """
+
+    duration_s: float
+    q_start: np.ndarray = field(repr=False)
+    q_goal: np.ndarray = field(repr=False)
+    joint: int = 0
+    evaluated: int = 0
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready."""
+        return {"duration_s": self.duration_s, "q_start": self.q_start.tolist(), "q_goal": self.q_goal.tolist(),
+                "limiting_joint": int(self.joint) + 1, "evaluated_pairs": int(self.evaluated)}
+
+
+def _joint_times(d: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> np.ndarray:
+    d = np.abs(d)
+    return np.where(d <= vel ** 2 / acc, 2.0 * np.sqrt(d / acc), d / vel + vel / acc)
+
+
+def _distances(qa: np.ndarray, qb: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``|qb - qa|`` per joint, through the other turn of a joint (+-2 pi) where that stays in range."""
+    d = np.abs(qb - qa)
+    for k in (-1.0, 1.0):
+        for shifted, other in ((qb + k * TWO_PI, qa), (qa + k * TWO_PI, qb)):
+            ok = (shifted >= lo) & (shifted <= hi)
+            d = np.where(ok, np.minimum(d, np.abs(shifted - other)), d)
+    return d
+
+
+def rest_to_rest_time(qa: Any, qb: Any, vel: Any, acc: Any, lower: Any = None, upper: Any = None) -> np.ndarray:
+    """Minimum rest-to-rest time ``T(qa, qb)`` (s) of the module docstring, ``(..., 6) -> (...)``.
+
+    ``lower, upper`` (rad) enable the other turns of joints whose range exceeds 2 pi.
+    """
+    qa, qb = np.asarray(qa, float), np.asarray(qb, float)
+    vel, acc = np.asarray(vel, float), np.asarray(acc, float)
+    if lower is not None and upper is not None:
+        d = _distances(qa, qb, np.asarray(lower, float), np.asarray(upper, float))
+    else:
+        d = np.abs(qb - qa)
+    return _joint_times(d, vel, acc).max(axis=-1)
+
+
+def _ik_all(model: Any, p: np.ndarray, R: np.ndarray, frame: str | None) -> np.ndarray:
+    """All valid IK configurations ``(n, 8, 6)`` (NaN rows where invalid) for position ``p`` and rotations ``R``."""
+    from ..robot.ik import ik
+
+    T = np.broadcast_to(np.eye(4), (len(R), 4, 4)).copy()
+    T[:, :3, :3] = R
+    T[:, :3, 3] = p
+    return ik(model, T, frame=frame).solutions
+
+
+def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = None, *,
+                   n_orientations: int = 160, refine: int = 6, seed: int = 0) -> DurationBound:
+    """Lower bound on the duration of any motion between two flange positions (module docstring).
+
+    Parameters
+    ----------
+    model : RobotModel; p_start, p_goal : (3,) m, flange positions in ``frame``
+    n_orientations : random flange orientations tried per end; refine : best pairs refined
+    seed : seed of the orientation sample
+
+    Raises
+    ------
+    InputError
+        when no orientation reaches one of the points within the joint limits.
+    """
+    from scipy.optimize import minimize
+    from scipy.spatial.transform import Rotation
+
+    pa, pb = np.asarray(p_start, float).reshape(3), np.asarray(p_goal, float).reshape(3)
+    vel, acc = np.asarray(model.velocity, float), np.asarray(model.acceleration, float)
+    lo, hi = np.asarray(model.lower, float), np.asarray(model.upper, float)
+    rng = np.random.default_rng(seed)
+    Ra = Rotation.random(n_orientations, random_state=rng)
+    Rb = Rotation.random(n_orientations, random_state=rng)
+    Sa = _ik_all(model, pa, Ra.as_matrix(), frame).reshape(-1, 6)
+    Sb = _ik_all(model, pb, Rb.as_matrix(), frame).reshape(-1, 6)
+    ia, ib = np.flatnonzero(~np.isnan(Sa[:, 0])), np.flatnonzero(~np.isnan(Sb[:, 0]))
+    if not len(ia):
+        raise InputError("start: no flange orientation reaches it within the joint limits")
+    if not len(ib):
+        raise InputError("goal: no flange orientation reaches it within the joint limits")
+    A, B = Sa[ia], Sb[ib]
+    best = np.full(len(A), np.inf)
+    arg = np.zeros(len(A), dtype=int)
+    for c in range(0, len(B), 256):  # pairwise in chunks
+        t = rest_to_rest_time(A[:, None], B[None, c:c + 256], vel, acc, lo, hi)
+        k = np.argmin(t, axis=1)
+        tk = t[np.arange(len(A)), k]
+        better = tk < best
+        best[better], arg[better] = tk[better], c + k[better]
+    evaluated = len(A) * len(B)
+    order = np.argsort(best)[:refine]
+    cands = [(float(best[i]), A[i], B[arg[i]]) for i in order]
+    rv_a, rv_b = Ra.as_rotvec(), Rb.as_rotvec()
+    for i in order:
+        oa, ob = ia[i] // 8, ib[arg[i]] // 8
+        ba, bb = ia[i] % 8, ib[arg[i]] % 8
+
+        def f(x: np.ndarray) -> float:
+            qa = _ik_all(model, pa, Rotation.from_rotvec(x[None, :3]).as_matrix(), frame)[0, ba]
+            qb = _ik_all(model, pb, Rotation.from_rotvec(x[None, 3:]).as_matrix(), frame)[0, bb]
+            if np.isnan(qa[0]) or np.isnan(qb[0]):
+                return 1e9
+            return float(rest_to_rest_time(qa, qb, vel, acc, lo, hi))
+
+        res = minimize(f, np.concatenate([rv_a[oa], rv_b[ob]]), method="Nelder-Mead",
+                       options={"xatol": 1e-4, "fatol": 1e-6, "maxiter": 600})
+        evaluated += int(res.nfev)
+        if res.fun < 1e8:
+            qa = _ik_all(model, pa, Rotation.from_rotvec(res.x[None, :3]).as_matrix(), frame)[0, ba]
+            qb = _ik_all(model, pb, Rotation.from_rotvec(res.x[None, 3:]).as_matrix(), frame)[0, bb]
+            cands.append((float(res.fun), qa, qb))
+    t, qa, qb = min(cands, key=lambda c: c[0])
+    d = _distances(qa, qb, lo, hi)
+    joint = int(np.argmax(_joint_times(d, vel, acc)))
+    return DurationBound(float(t), np.asarray(qa).copy(), np.asarray(qb).copy(), joint, evaluated)
+
+
+def world_duration_bound(problem: Any, **kw: Any) -> DurationBound:
+    """:func:`duration_bound` of an arm problem's start and goal (its robot and planning frame)."""
+    w = problem.world
+    return duration_bound(problem.robot, w.start, w.goal, getattr(problem, "frame", None), **kw)
