@@ -13,8 +13,8 @@ moving alone from rest to rest with its velocity and acceleration limits and **n
 
 The bound is ``min T(qa, qb)`` over IK branches (all 8 analytic branches) and flange orientations
 at both ends. The orientation minimum is searched: ``n_orientations`` random rotations per end
-(seeded), every pair compared, then the best pairs refined by Nelder-Mead over both rotation
-vectors. The search can only miss a lower value, so the figure is the best found; the tests check
+(seeded), every pair compared, then the best pairs refined by a batched local random search
+over both rotation vectors. The search can only miss a lower value, so the figure is the best found; the tests check
 it against a denser search (within 1 %) and against the fixed-orientation configurations the
 planners use (never above them).
 """
@@ -81,24 +81,40 @@ def rest_to_rest_time(qa: Any, qb: Any, vel: Any, acc: Any, lower: Any = None, u
     return _joint_times(d, vel, acc).max(axis=-1)
 
 
+def _poses(p: np.ndarray, R: np.ndarray) -> np.ndarray:
+    T = np.broadcast_to(np.eye(4), (len(R), 4, 4)).copy()
+    T[:, :3, :3] = R
+    T[:, :3, 3] = p
+    return T
+
+
 def _ik_all(model: Any, p: np.ndarray, R: np.ndarray, frame: str | None) -> np.ndarray:
     """All valid IK configurations ``(n, 8, 6)`` (NaN rows where invalid) for position ``p`` and rotations ``R``."""
     from ..robot.ik import ik
 
-    T = np.broadcast_to(np.eye(4), (len(R), 4, 4)).copy()
-    T[:, :3, :3] = R
-    T[:, :3, 3] = p
-    return ik(model, T, frame=frame).solutions
+    return ik(model, _poses(p, R), frame=frame).solutions
+
+
+def _branches(model: Any, T: np.ndarray, frame: str | None) -> np.ndarray:
+    """The analytic branches ``(n, 8, 6)`` of poses ``T``, NaN where unreachable or out of limits
+    (the refinement's inner loop: no pose-error re-check or numeric fallback, the final pair is
+    re-checked with :func:`~armplan.robot.ik.ik`)."""
+    from ..robot.ik import _analytic
+
+    sols, reach = _analytic(model, T, np.zeros((len(T), 6)), frame)
+    ok = reach & model.within_limits(sols.reshape(-1, 6)).reshape(reach.shape)
+    return np.where(ok[..., None], sols, np.nan)
 
 
 def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = None, *,
-                   n_orientations: int = 160, refine: int = 6, seed: int = 0) -> DurationBound:
+                   n_orientations: int = 256, refine: int = 12, rounds: int = 40, seed: int = 0) -> DurationBound:
     """Lower bound on the duration of any motion between two flange positions (module docstring).
 
     Parameters
     ----------
     model : RobotModel; p_start, p_goal : (3,) m, flange positions in ``frame``
-    n_orientations : random flange orientations tried per end; refine : best pairs refined
+    n_orientations : random flange orientations tried per end; refine : best pairs refined, for
+        ``rounds`` rounds of the local search
     seed : seed of the orientation sample
 
     Raises
@@ -106,7 +122,6 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
     InputError
         when no orientation reaches one of the points within the joint limits.
     """
-    from scipy.optimize import minimize
     from scipy.spatial.transform import Rotation
 
     pa, pb = np.asarray(p_start, float).reshape(3), np.asarray(p_goal, float).reshape(3)
@@ -134,25 +149,37 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
     evaluated = len(A) * len(B)
     order = np.argsort(best)[:refine]
     cands = [(float(best[i]), A[i], B[arg[i]]) for i in order]
+    # refinement: a batched local search over both rotation vectors (all candidates at once, one
+    # IK call per round): perturb, keep improvements, shrink the step when a round brings none
     rv_a, rv_b = Ra.as_rotvec(), Rb.as_rotvec()
-    for i in order:
-        oa, ob = ia[i] // 8, ib[arg[i]] // 8
-        ba, bb = ia[i] % 8, ib[arg[i]] % 8
-
-        def f(x: np.ndarray) -> float:
-            qa = _ik_all(model, pa, Rotation.from_rotvec(x[None, :3]).as_matrix(), frame)[0, ba]
-            qb = _ik_all(model, pb, Rotation.from_rotvec(x[None, 3:]).as_matrix(), frame)[0, bb]
-            if np.isnan(qa[0]) or np.isnan(qb[0]):
-                return 1e9
-            return float(rest_to_rest_time(qa, qb, vel, acc, lo, hi))
-
-        res = minimize(f, np.concatenate([rv_a[oa], rv_b[ob]]), method="Nelder-Mead",
-                       options={"xatol": 1e-4, "fatol": 1e-6, "maxiter": 600})
-        evaluated += int(res.nfev)
-        if res.fun < 1e8:
-            qa = _ik_all(model, pa, Rotation.from_rotvec(res.x[None, :3]).as_matrix(), frame)[0, ba]
-            qb = _ik_all(model, pb, Rotation.from_rotvec(res.x[None, 3:]).as_matrix(), frame)[0, bb]
-            cands.append((float(res.fun), qa, qb))
+    K = len(order)
+    X = np.concatenate([rv_a[ia[order] // 8], rv_b[ib[arg[order]] // 8]], axis=1)  # (K, 6)
+    ba, bb = ia[order] % 8, ib[arg[order]] % 8
+    fx = best[order].copy()
+    sigma = np.full(K, 0.2)
+    lam = 48
+    for _ in range(rounds):
+        Y = X[:, None] + sigma[:, None, None] * rng.standard_normal((K, lam, 6))
+        Ya, Yb = Rotation.from_rotvec(Y[..., :3].reshape(-1, 3)), Rotation.from_rotvec(Y[..., 3:].reshape(-1, 3))
+        Ta = _poses(pa, Ya.as_matrix())
+        Tb = _poses(pb, Yb.as_matrix())
+        S = _branches(model, np.concatenate([Ta, Tb]), frame)
+        qa = S[:K * lam][np.arange(K * lam), np.repeat(ba, lam)]
+        qb = S[K * lam:][np.arange(K * lam), np.repeat(bb, lam)]
+        t = rest_to_rest_time(qa, qb, vel, acc, lo, hi)
+        t = np.where(np.isnan(t), np.inf, t).reshape(K, lam)
+        evaluated += K * lam
+        k = np.argmin(t, axis=1)
+        tk = t[np.arange(K), k]
+        better = tk < fx
+        X[better], fx[better] = Y[better, k[better]], tk[better]
+        sigma = np.where(better, sigma, sigma * 0.6)
+    for i in range(K):  # the refined pairs, re-solved with the checked IK
+        R = Rotation.from_rotvec(np.stack([X[i, :3], X[i, 3:]])).as_matrix()
+        qa = _ik_all(model, pa, R[:1], frame)[0, ba[i]]
+        qb = _ik_all(model, pb, R[1:], frame)[0, bb[i]]
+        if not (np.isnan(qa[0]) or np.isnan(qb[0])):
+            cands.append((float(rest_to_rest_time(qa, qb, vel, acc, lo, hi)), qa, qb))
     t, qa, qb = min(cands, key=lambda c: c[0])
     d = _distances(qa, qb, lo, hi)
     joint = int(np.argmax(_joint_times(d, vel, acc)))
