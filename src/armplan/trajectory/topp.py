@@ -52,7 +52,7 @@ from scipy.optimize import Bounds, LinearConstraint, milp
 from ..errors import InputError
 from .limits import check_limit_vector, model_limits
 from .path import DEFAULT_BLEND, BlendedPath, PathPiece, blend_path
-from .quintic import TrajectorySamples
+from .quintic import JointTrajectory
 
 __all__ = ["TimeOptimalTrajectory", "time_optimal_trajectory", "time_optimal_timing", "TimedPath", "TorqueModel",
            "DEFAULT_HEADROOM", "PieceProfile", "path_time_optimal", "concatenate"]
@@ -509,11 +509,6 @@ class TimeOptimalTrajectory:
         return float(self.starts[-1])
 
     @property
-    def durations(self) -> np.ndarray:
-        """(m,) time between consecutive waypoints (s)."""
-        return np.diff(self.knots)
-
-    @property
     def waypoints(self) -> np.ndarray:
         return self.path.waypoints
 
@@ -546,16 +541,8 @@ class TimeOptimalTrajectory:
         """Third derivative ``(K, J)`` at times ``t``."""
         return self._all(t)[3]
 
-    def sample_uniform(self, dt: float) -> TrajectorySamples:
-        """Samples every ``dt`` seconds from 0, the end time always included."""
-        if not (np.isfinite(dt) and dt > 0):
-            raise InputError(f"dt: must be a finite number > 0, got {dt}")
-        n = int(np.floor(self.duration / dt + 1e-9))
-        t = np.arange(n + 1) * dt
-        if t[-1] < self.duration - 1e-12:
-            t = np.append(t, self.duration)
-        q, qd, qdd, j = self._all(t)
-        return TrajectorySamples(t, q, qd, qdd, j)
+    #: samples every ``dt`` seconds from 0, the end time always included (the quintic's method, duck-typed)
+    sample_uniform = JointTrajectory.sample_uniform
 
     def stretched(self, factor: float) -> "TimeOptimalTrajectory":
         """The same motion ``factor >= 1`` times slower (``qd / f``, ``qdd / f^2``, ``jerk / f^3``)."""
