@@ -197,7 +197,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
             p = Path(args.plot)
             out["trajectory_plot"] = str(p.with_name(p.stem + "-trajectory" + p.suffix))
-            plot_trajectory(out["trajectory"], out["trajectory_plot"],
+            plot_trajectory(out["trajectory"], out["trajectory_plot"], model=problem.robot,
                             title=f"{world.name}: {planner.name} joint trajectory "
                                   f"({out['trajectory']['mode']}, payload {out['trajectory']['payload_kg']:g} kg)")
     if args.html:

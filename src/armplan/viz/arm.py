@@ -41,7 +41,7 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
     """PNG: obstacles, the flange path and the arm's capsules at each joint waypoint."""
     plt = _mpl()
     world = problem.world
-    fig = plt.figure(figsize=(8, 7))
+    fig = plt.figure(figsize=(10, 7))
     ax = fig.add_subplot(111, projection="3d")
     paths = {}
     if result.success:
@@ -61,19 +61,27 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
         dense = np.concatenate([a + t[:, None] * (b - a) for a, b in zip(jp[:-1], jp[1:])] + [jp[-1:]])
         fl = fk(model, dense, frame)[:, 6, :3, 3] / world.scale
         ax.plot(*fl.T, color="k", lw=0.8, ls="--", label="flange along the joint motion")
-        cm = plt.get_cmap("viridis")
+        poses = jp[::every]
+        cm = plt.get_cmap("Dark2" if len(poses) <= 8 else "tab20")  # not the paths' C0, C1
         pts = [world.lower / world.scale, world.upper / world.scale]
-        for k, q in enumerate(jp[::every]):
-            col = cm(k / max(1, len(jp[::every]) - 1))
+        for k, q in enumerate(poses):
+            # distinct colours, a number at the flange and a legend entry: which pose is which
+            col = cm(k % cm.N)
             sk = arm_skeleton(model, q, frame)[0] / world.scale
-            ax.plot(*sk.T, color=col, lw=1.0, marker=".", ms=3)  # joint origins, base to flange
+            ax.plot(*sk.T, color=col, lw=1.0, marker=".", ms=3, label=f"pose {k + 1} (waypoint {k * every + 1})")
             for a, b, r in _capsule_segments(model, q, frame):
                 seg = np.stack([a, b]) / world.scale
                 pts.extend(seg)
                 ax.plot(*seg.T, color=col, lw=max(1.0, r * 25), alpha=0.55, solid_capstyle="round")
+            ax.text(*sk[-1], f" {k + 1}", color=col, fontsize=10, fontweight="bold", zorder=10)
         # the arm's base sits below the planning region of fanuc_world worlds: show all of it
         pts = np.array(pts)
         lo, hi = pts.min(axis=0), pts.max(axis=0)
+        # the floor the robot stands on (its base frame's height), a depth cue for everything above
+        zf = float(model.frame(frame)[2, 3]) / world.scale
+        lo[2] = min(lo[2], zf)
+        X, Y = np.meshgrid([lo[0], hi[0]], [lo[1], hi[1]])
+        ax.plot_surface(X, Y, np.full_like(X, zf), color=(0.85, 0.79, 0.69), alpha=0.45, linewidth=0, shade=False)
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
         ax.set_zlim(lo[2], hi[2])
@@ -91,11 +99,10 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
     else:
         title += f": {result.planner} found no path ({result.status.value})"
     ax.set_title(title, fontsize=9)
-    ax.legend(loc="upper left", fontsize=7)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
     if jp is None:  # equal aspect so the scene is not distorted
         ax.set_box_aspect(world.upper - world.lower)
-    fig.tight_layout()
     out = Path(file)
-    fig.savefig(out, dpi=120)
+    fig.savefig(out, dpi=120, bbox_inches="tight")  # tight_layout cannot place 3-D axes
     plt.close(fig)
     return out

@@ -40,14 +40,16 @@ def _draw_world(ax: Any, world: Any) -> None:
             ax.add_patch(Circle(c, r, color="0.6", alpha=0.6, lw=0))
         for c, h in zip(obs.box_centers, obs.box_half):
             ax.add_patch(Rectangle(c - h, *(2 * h), color="0.6", alpha=0.6, lw=0))
-        ax.set_xlim(world.lower[0], world.upper[0])
-        ax.set_ylim(world.lower[1], world.upper[1])
+        from .world import _pad
+
+        plo, phi = _pad(world.lower, world.upper)  # room for the start and goal markers at the corners
+        ax.set_xlim(plo[0], phi[0])
+        ax.set_ylim(plo[1], phi[1])
         ax.set_aspect("equal")
     else:
-        u, v = np.mgrid[0:2 * np.pi:16j, 0:np.pi:9j]
-        for c, r in zip(obs.sphere_centers, obs.sphere_radii):
-            ax.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v),
-                              c[2] + r * np.cos(v), color="0.6", lw=0.4, alpha=0.6)
+        from .world import shaded_spheres
+
+        shaded_spheres(ax, obs.sphere_centers, obs.sphere_radii, alpha=0.6)
         for c, h in zip(obs.box_centers, obs.box_half):
             lo, hi = c - h, c + h
             for x in (lo[0], hi[0]):
@@ -56,9 +58,14 @@ def _draw_world(ax: Any, world: Any) -> None:
         ax.set_xlim(world.lower[0], world.upper[0])
         ax.set_ylim(world.lower[1], world.upper[1])
         ax.set_zlim(world.lower[2], world.upper[2])
+        ax.set_box_aspect(world.upper - world.lower)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    if world.dim == 3:
+        ax.set_zlabel("z")
     s, g = world.start, world.goal
-    ax.scatter(*s, color="green", marker="o", zorder=5, label="start")
-    ax.scatter(*g, color="red", marker="*", s=80, zorder=5, label="goal")
+    ax.scatter(*s, color="green", marker="o", zorder=5, label="start", clip_on=False)
+    ax.scatter(*g, color="red", marker="*", s=80, zorder=5, label="goal", clip_on=False)
 
 
 def plot_campaign(campaign: Any, outdir: str | Path) -> list[Path]:

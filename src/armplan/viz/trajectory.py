@@ -17,16 +17,23 @@ def _get(traj: Any, key: str) -> np.ndarray | None:
 
 
 def plot_trajectory(traj: Any, path: str | Path, title: str = "joint trajectory",
-                    degrees: bool = True) -> Path:
-    """Write a PNG with one panel per quantity (q, qd, qdd, jerk, tau when present), 6 joints each.
+                    degrees: bool = True, model: Any = None) -> Path:
+    """Write a PNG with one small plot per quantity (rows: q, qd, qdd, jerk, tau when present) and
+    joint (columns J1..J6), each with its limits as dashed red lines.
 
     ``traj`` is a :class:`~armplan.trajectory.quintic.TrajectorySamples` or a dict with ``t``,
     ``q`` and optionally ``qd``, ``qdd``, ``jerk``, ``tau`` (SI; missing derivatives are taken by
-    finite differences). Angles are shown in degrees when ``degrees`` (data stay SI). Returns the path.
+    finite differences). The limits are ``model``'s (:func:`armplan.trajectory.limits.model_limits`;
+    the FANUC R-2000iC/165F reference values when None; jerk limits are estimates, reported only),
+    torques against the actuator peak limits. Angles are shown in degrees when ``degrees`` (data
+    stay SI). Returns the path.
     """
     import matplotlib
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
+
+    from ..trajectory import default_actuator_limits
+    from ..trajectory.limits import model_limits
 
     t = _get(traj, "t")
     q = _get(traj, "q")
@@ -39,21 +46,35 @@ def plot_trajectory(traj: Any, path: str | Path, title: str = "joint trajectory"
     jerk = _get(traj, "jerk")
     jerk = np.gradient(qdd, t, axis=0) if jerk is None else jerk
     tau = _get(traj, "tau")
+    lim = model_limits(model)
     f = np.degrees if degrees else (lambda x: x)
     u = "deg" if degrees else "rad"
-    panels = [(f(q), f"position ({u})"), (f(qd), f"velocity ({u}/s)"), (f(qdd), f"acceleration ({u}/s²)"),
-              (f(jerk), f"jerk ({u}/s³)")]
+    panels = [(f(q), f"position\n({u})", f(lim.pos_min), f(lim.pos_max)),
+              (f(qd), f"velocity\n({u}/s)", -f(lim.vel), f(lim.vel)),
+              (f(qdd), f"acceleration\n({u}/s²)", -f(lim.acc), f(lim.acc)),
+              (f(jerk), f"jerk\n({u}/s³)", -f(lim.jerk), f(lim.jerk))]
     if tau is not None:
-        panels.append((tau / 1000.0, "torque (kN·m)"))
-    fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.2 * len(panels)), sharex=True)
-    for ax, (y, label) in zip(axes, panels):
-        for j in range(y.shape[1]):
-            ax.plot(t, y[:, j], lw=1.2, label=f"J{j + 1}")
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-    axes[0].legend(ncol=6, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, 1.35))
-    axes[-1].set_xlabel("time (s)")
-    fig.suptitle(title, y=0.995)
+        peak = default_actuator_limits(model).tau_peak / 1000.0
+        panels.append((tau / 1000.0, "torque\n(kN·m)", -peak, peak))
+    nj = q.shape[1]
+    fig, axes = plt.subplots(len(panels), nj, figsize=(2.5 * nj + 1, 1.9 * len(panels) + 0.8), sharex=True,
+                             squeeze=False)
+    for r, (y, label, lo, hi) in enumerate(panels):
+        for j in range(nj):
+            ax = axes[r, j]
+            ax.plot(t, y[:, j], lw=1.3, color=f"C{j}")
+            if j < len(lo):
+                for v in (lo[j], hi[j]):
+                    ax.axhline(v, color="#c00000", ls="--", lw=0.9)
+            ax.grid(alpha=0.3)
+            ax.tick_params(labelsize=7)
+            if r == 0:
+                ax.set_title(f"J{j + 1}", color=f"C{j}", fontsize=10)
+            if j == 0:
+                ax.set_ylabel(label, fontsize=8)
+            if r == len(panels) - 1:
+                ax.set_xlabel("time (s)", fontsize=8)
+    fig.suptitle(title + " (dashed red: limits)", fontsize=10)
     fig.tight_layout()
     out = Path(path)
     fig.savefig(out, dpi=110)

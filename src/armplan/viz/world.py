@@ -1,4 +1,9 @@
-"""Draw a point world (2-D or 3-D) with one or more paths. Lengths in the world file's units."""
+"""Draw a point world (2-D or 3-D) with one or more paths. Lengths in the world file's units.
+
+3-D spheres are shaded surfaces under one light (so their depth reads), 2-D axes are labelled,
+the limits leave room so the start and goal markers at the corners are drawn whole, and 2-D worlds
+of circles show the exact optimum (:func:`armplan.optimum.shortest_path`) dashed.
+"""
 from __future__ import annotations
 
 from pathlib import Path
@@ -7,6 +12,10 @@ from typing import Mapping
 import numpy as np
 
 from ..world import World
+
+#: light from the upper left, in front of the default 3-D view (matplotlib's LightSource angles)
+LIGHT = (315.0, 45.0)
+SPHERE_RGB = (0.55, 0.62, 0.70)
 
 
 def _mpl():
@@ -18,37 +27,69 @@ def _mpl():
     return plt
 
 
-def draw_world(ax, world: World, paths: Mapping[str, np.ndarray] | None = None, title: str | None = None) -> None:
-    """Draw ``world`` and ``paths`` (name -> (n, dim) SI array) on a matplotlib axes (2-D or 3-D)."""
+def shaded_spheres(ax, centers: np.ndarray, radii: np.ndarray, alpha: float = 0.9) -> None:
+    """Spheres as lit surfaces (shading gives their depth; flat grey discs do not)."""
+    from matplotlib.colors import LightSource
+
+    ls = LightSource(*LIGHT)
+    u, v = np.mgrid[0:2 * np.pi:36j, 0:np.pi:18j]
+    for c, r in zip(centers, radii):
+        ax.plot_surface(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v),
+                        color=SPHERE_RGB, alpha=alpha, linewidth=0, antialiased=True, shade=True, lightsource=ls)
+
+
+def _pad(lo: np.ndarray, hi: np.ndarray, f: float = 0.04) -> tuple[np.ndarray, np.ndarray]:
+    d = f * (hi - lo)
+    return lo - d, hi + d
+
+
+def draw_world(ax, world: World, paths: Mapping[str, np.ndarray] | None = None, title: str | None = None,
+               optimum: bool = True) -> None:
+    """Draw ``world`` and ``paths`` (name -> (n, dim) SI array) on a matplotlib axes (2-D or 3-D).
+
+    ``optimum``: on 2-D worlds of circles, draw the exact shortest path dashed with its length.
+    """
     s = world.scale
     obs = world.obstacles
     lo, hi = world.lower / s, world.upper / s
+    u = "" if world.units == "unit" else f" ({world.units})"
     if world.dim == 2:
         from matplotlib.patches import Circle, Rectangle
 
+        ax.add_patch(Rectangle(lo, *(hi - lo), fill=False, ls="--", lw=0.8, color="0.5"))
         for c, r in zip(obs.sphere_centers / s, obs.sphere_radii / s):
             ax.add_patch(Circle(c, r, color="0.55", alpha=0.8, lw=0))
         for c, h in zip(obs.box_centers / s, obs.box_half / s):
             ax.add_patch(Rectangle(c - h, *(2 * h), color="0.55", alpha=0.8, lw=0))
-        ax.set_xlim(lo[0], hi[0])
-        ax.set_ylim(lo[1], hi[1])
+        plo, phi = _pad(lo, hi)
+        ax.set_xlim(plo[0], phi[0])
+        ax.set_ylim(plo[1], phi[1])
         ax.set_aspect("equal")
+        if optimum and not obs.n_boxes and not world.is_arm:
+            from ..optimum import shortest_path
+
+            L, poly = shortest_path(world)
+            if np.isfinite(L) and len(poly):
+                ax.plot(*(np.asarray(poly) / s).T, "--", color="k", lw=1.3, label=f"exact optimum ({L / s:.4g})")
     else:
-        u, v = np.mgrid[0:2 * np.pi:24j, 0:np.pi:12j]
-        for c, r in zip(obs.sphere_centers / s, obs.sphere_radii / s):
-            ax.plot_surface(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v),
-                            c[2] + r * np.cos(v), color="0.6", alpha=0.35, linewidth=0)
+        shaded_spheres(ax, obs.sphere_centers / s, obs.sphere_radii / s)
         for c, h in zip(obs.box_centers / s, obs.box_half / s):
             _box3d(ax, c - h, c + h)
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
         ax.set_zlim(lo[2], hi[2])
+        ax.set_box_aspect(hi - lo)  # true proportions: spheres stay round
+        ax.set_zlabel("z" + u)
+    ax.set_xlabel("x" + u)
+    ax.set_ylabel("y" + u)
     for i, (name, p) in enumerate((paths or {}).items()):
         p = np.asarray(p) / s
-        ax.plot(*p.T, "-o", ms=3, lw=1.6, label=name, color=f"C{i}")
+        ax.plot(*p.T, "-o", ms=3, lw=1.6, label=name, color=f"C{i}", zorder=4)
+        if world.dim == 3:  # its shadow on the floor of the bounds: where the path passes in depth
+            ax.plot(p[:, 0], p[:, 1], np.full(len(p), lo[2]), ":", lw=1.0, color=f"C{i}", alpha=0.7)
     st, gl = world.start / s, world.goal / s
-    ax.plot(*[[x] for x in st], "s", color="green", ms=8, label="start")
-    ax.plot(*[[x] for x in gl], "*", color="red", ms=12, label="goal")
+    ax.plot(*[[x] for x in st], "s", color="green", ms=8, label="start", zorder=5, clip_on=False)
+    ax.plot(*[[x] for x in gl], "*", color="red", ms=12, label="goal", zorder=5, clip_on=False)
     ax.set_title(title or world.name)
     ax.legend(loc="best", fontsize=7)
 
@@ -61,7 +102,10 @@ def _box3d(ax, lo: np.ndarray, hi: np.ndarray) -> None:
     z = [lo[2], hi[2]]
     v = np.array([[x[i], y[j], z[k]] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
     faces = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]]
-    ax.add_collection3d(Poly3DCollection([v[f] for f in faces], color="0.6", alpha=0.35))
+    # one shade per face (lit from LIGHT), so the box's faces are told apart
+    shade = [0.55, 0.85, 0.65, 0.75, 0.6, 0.8]
+    ax.add_collection3d(Poly3DCollection([v[f] for f in faces], facecolors=[(k * .9, k * .95, k) for k in shade],
+                                         edgecolor="0.35", lw=0.4, alpha=0.8))
 
 
 def plot_paths(world: World, paths: Mapping[str, np.ndarray], file: str | Path, title: str | None = None) -> Path:
@@ -70,8 +114,11 @@ def plot_paths(world: World, paths: Mapping[str, np.ndarray], file: str | Path, 
     fig = plt.figure(figsize=(6.5, 6))
     ax = fig.add_subplot(111, projection="3d" if world.dim == 3 else None)
     draw_world(ax, world, paths, title)
-    fig.tight_layout()
     out = Path(file)
-    fig.savefig(out, dpi=120)
+    if world.dim == 2:
+        fig.tight_layout()
+        fig.savefig(out, dpi=120)
+    else:  # tight_layout cannot place 3-D axes; a tight bounding box keeps the labels
+        fig.savefig(out, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return out
