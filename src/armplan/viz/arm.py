@@ -9,6 +9,10 @@ import numpy as np
 from .world import _mpl, draw_world
 
 
+#: Dark2 without its orange, plus cyan
+POSE_COLORS = ("#1b9e77", "#7570b3", "#e7298a", "#66a61e", "#a6761d", "#666666", "#e6ab02", "#17becf")
+
+
 def arm_skeleton(model: Any, q: np.ndarray, frame: str | None = None) -> np.ndarray:
     """``(n, 9, 3)`` polyline of the arm for configurations ``(n, 6)``: base, J1..J6 link origins, flange.
 
@@ -48,7 +52,7 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
         paths[f"{result.planner} flange path"] = result.path
     if world.reference_path is not None:
         paths[f"reference ({world.reference_source})"] = world.reference_path
-    draw_world(ax, world, paths)
+    draw_world(ax, world, paths, shadows=False)  # the floor here is the robot's, not the bounds' bottom
     model = problem.robot
     frame = world.frame
     jp = result.extras.get("joint_path") if result.success else None
@@ -62,11 +66,12 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
         fl = fk(model, dense, frame)[:, 6, :3, 3] / world.scale
         ax.plot(*fl.T, color="k", lw=0.8, ls="--", label="flange along the joint motion")
         poses = jp[::every]
-        cm = plt.get_cmap("Dark2" if len(poses) <= 8 else "tab20")  # not the paths' C0, C1
+        # colours unlike the paths' (C0 blue, C1 orange) and the goal's red; tab20 past eight poses
+        cols = POSE_COLORS if len(poses) <= len(POSE_COLORS) else [plt.get_cmap("tab20")(i % 20) for i in range(len(poses))]
         pts = [world.lower / world.scale, world.upper / world.scale]
         for k, q in enumerate(poses):
             # distinct colours, a number at the flange and a legend entry: which pose is which
-            col = cm(k % cm.N)
+            col = cols[k]
             sk = arm_skeleton(model, q, frame)[0] / world.scale
             ax.plot(*sk.T, color=col, lw=1.0, marker=".", ms=3, label=f"pose {k + 1} (waypoint {k * every + 1})")
             for a, b, r in _capsule_segments(model, q, frame):

@@ -44,10 +44,11 @@ def _pad(lo: np.ndarray, hi: np.ndarray, f: float = 0.04) -> tuple[np.ndarray, n
 
 
 def draw_world(ax, world: World, paths: Mapping[str, np.ndarray] | None = None, title: str | None = None,
-               optimum: bool = True) -> None:
+               optimum: bool = True, shadows: bool = True) -> None:
     """Draw ``world`` and ``paths`` (name -> (n, dim) SI array) on a matplotlib axes (2-D or 3-D).
 
     ``optimum``: on 2-D worlds of circles, draw the exact shortest path dashed with its length.
+    ``shadows``: on 3-D worlds, draw each path's shadow on the bottom of the bounds (a depth cue).
     """
     s = world.scale
     obs = world.obstacles
@@ -85,7 +86,7 @@ def draw_world(ax, world: World, paths: Mapping[str, np.ndarray] | None = None, 
     for i, (name, p) in enumerate((paths or {}).items()):
         p = np.asarray(p) / s
         ax.plot(*p.T, "-o", ms=3, lw=1.6, label=name, color=f"C{i}", zorder=4)
-        if world.dim == 3:  # its shadow on the floor of the bounds: where the path passes in depth
+        if world.dim == 3 and shadows:  # its shadow on the floor of the bounds: where the path passes in depth
             ax.plot(p[:, 0], p[:, 1], np.full(len(p), lo[2]), ":", lw=1.0, color=f"C{i}", alpha=0.7)
     st, gl = world.start / s, world.goal / s
     ax.plot(*[[x] for x in st], "s", color="green", ms=8, label="start", zorder=5, clip_on=False)
