@@ -18,6 +18,7 @@ nearest multiple of 3 to the paper's D = 40).
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
@@ -216,9 +217,12 @@ class Planner(ABC):
         if not check:  # cannot happen if segments_free and validate agree; never trust it silently
             path, check = base, problem.validate(base)
         extras = {**out.extras, **problem.finalize(path)}
-        return PlanResult(True, Status.EXACT, out.message or "found a valid path", path=path, raw_path=raw,
-                          length=problem.length(path), nodes=len(path), raw_nodes=len(raw),
-                          time_s=time.perf_counter() - t0, extras=extras, **common)
+        res = PlanResult(True, Status.EXACT, out.message or "found a valid path", path=path, raw_path=raw,
+                         length=problem.length(path), nodes=len(path), raw_nodes=len(raw),
+                         time_s=time.perf_counter() - t0, extras=extras, **common)
+        # a problem may improve a valid result (e.g. the arm's joint-space shortcut); part of the plan time
+        res = problem.polish(res)
+        return dataclasses.replace(res, time_s=time.perf_counter() - t0)
 
 
 def prune(problem: Problem, path: np.ndarray, max_dp: int = 80) -> np.ndarray:

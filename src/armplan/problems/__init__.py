@@ -58,6 +58,9 @@ def _point(world: World, **kw: Any) -> Problem:
 
 
 def _arm(world: World, **kw: Any) -> Problem:
+    if kw.get("objective") == "dual":  # the paper's dual loop: length + collision + dynamic penalty
+        kw.pop("objective")
+        kw["dual_loop"] = True
     if kw.pop("dual_loop", False):
         return DualLoopArmProblem(world, **kw)
     for k in DUAL_LOOP_KEYS:

@@ -48,6 +48,8 @@ from ..robot.kinematics import fk
 from ..robot.model import RobotModel, load_robot
 from ..world import World
 from .base import PathCosts, Problem, Validation
+from .objectives import JointTiming, check_objective
+from .shortcut import SHORTCUT_ITERATIONS, polish_result, replace_path
 
 SLACK = 0.01  #: m; a common start/goal approach must leave margin + SLACK at both end points
 PITCH_GRID = np.radians(np.arange(-90.0, 90.1, 10.0))
@@ -83,6 +85,12 @@ class ArmProblem(Problem):
         docstring), ``"search"`` (the collision-aware family :class:`~armplan.robot.ik.SearchIK`), or an explicit
         approach ``(pitch, yaw)`` in rad, or ``{"start": (pitch, yaw), "goal": (pitch, yaw)}``
     depth : bisection depth of each joint motion in :meth:`path_costs` (default 6)
+    shortcut : after the planner, shortcut the joint path in joint space (rigorous check on every candidate,
+        :mod:`armplan.problems.shortcut`); default False (the paper's pipeline)
+    shortcut_iterations : candidate shortcuts tried (default 120)
+    objective : what the fitness's length term measures (:mod:`armplan.problems.objectives`): ``"length"``
+        (default, the paper's Cartesian polyline length, m), ``"time"`` (stop-to-stop cycle time of the
+        joint path, s) or ``"joint"`` (weighted joint travel, s)
     **kw : :class:`~armplan.problems.base.Problem` arguments (alpha, beta, penalty, big_m)
 
     Attributes
@@ -97,7 +105,9 @@ class ArmProblem(Problem):
     PARAMS: ClassVar[tuple[Param, ...]] = extend(Problem.PARAMS, *ARM_PARAMS)
 
     def __init__(self, world: World | str, robot: RobotModel | str | None = None, margin: float = DEFAULT_MARGIN,
-                 orientation: Any = "fixed", depth: int = MAX_DEPTH, samples: int | None = None, **kw: Any) -> None:
+                 orientation: Any = "fixed", depth: int = MAX_DEPTH, samples: int | None = None,
+                 objective: str = "length", shortcut: bool = False, shortcut_iterations: int = SHORTCUT_ITERATIONS,
+                 **kw: Any) -> None:
         super().__init__(world, **kw)
         w = self.world
         if not w.is_arm and robot is None:
@@ -113,6 +123,16 @@ class ArmProblem(Problem):
         self.depth = int(depth)
         self.samples = samples  # accepted for compatibility; path_costs bisects instead (``depth``)
         self._char = float(np.linalg.norm(w.upper - w.lower))
+        self.objective = check_objective(objective)
+        self.timing = JointTiming(self.robot)
+        if not isinstance(shortcut, (bool, np.bool_)):
+            raise InputError(f"shortcut: must be true or false, got {shortcut!r}")
+        if not (isinstance(shortcut_iterations, (int, np.integer)) and not isinstance(shortcut_iterations, bool)
+                and 0 <= shortcut_iterations <= 100_000):
+            raise InputError(f"shortcut_iterations: must be an integer in 0..100000, got {shortcut_iterations!r}")
+        self.shortcut = bool(shortcut)
+        self.shortcut_iterations = int(shortcut_iterations)
+        self._joint: Any = None
         #: the whole-arm checker; the only owner of the prepared arrays (chain, capsules, obstacles)
         self.collision = ArmCollision(self.robot, w.obstacles, self.margin, self.frame)
         self._cost_settings = PathCostSettings(self.margin, self.margin + NEAR, self.depth, COL_DEPTH, PATH_DEPTH)
@@ -151,6 +171,7 @@ class ArmProblem(Problem):
     def describe(self) -> dict[str, Any]:
         d = super().describe()
         d.update(robot=self.robot.name, margin=self.margin, frame=self.frame, orientation=self.orientation,
+                 objective=self.objective, shortcut=self.shortcut,
                  depth=self.depth, approach_deg={k: [math.degrees(x) for x in v] for k, v in self.approach.items()})
         return d
 
@@ -228,6 +249,8 @@ class ArmProblem(Problem):
         out = ~self._inb(paths)
         known = np.ascontiguousarray(unreach.any(axis=1) | out.any(axis=1))  # invalid anyway: coarse grade
         pen, unres, nbad, _ = self.collision.path_costs_urdf(qu.reshape(npth, m, 6), self._cost_settings, known)
+        if self.objective != "length":  # what the robot does: measured on the joint path
+            length = self.timing.measure(self.objective, self.robot.from_urdf(qu).reshape(npth, m, 6))
         colliding = (nbad > 0) | unreach.any(axis=1) | out.any(axis=1)
         violation = ((pen + unres) / self._char + unreach.sum(axis=1) + infeas.sum(axis=1) + out.sum(axis=1)
                      + 0.001 * nbad)
@@ -349,8 +372,36 @@ class ArmProblem(Problem):
             tt = np.clip(((fl - a) @ ab) / max(ab @ ab, 1e-300), 0.0, 1.0)
             dev = max(dev, float(np.linalg.norm(fl - (a + tt[:, None] * ab), axis=1).max()))
         return {"joint_path": q.tolist(), "clearance_m": cmin, "margin_m": self.margin,
+                "objective": self.objective, "duration_stop_to_stop_s": float(self.timing.duration(q)),
+                "joint_travel_s": float(self.timing.travel(q)),
                 "clearance_beyond_margin_m": cmin - self.margin, "robot": self.robot.name,
                 "joint_convention": "FANUC, rad", "flange_deviation_m": dev, "orientation": self.orientation}
+
+    # -- after the planner ------------------------------------------------------------------------
+    def joint_problem(self) -> Any:
+        """This arm in joint space (:class:`~armplan.problems.joint.JointProblem`, same objective), cached."""
+        if self._joint is None:
+            from .joint import JointProblem  # joint.py builds on this module
+
+            self._joint = JointProblem(self, objective=self.objective)
+        return self._joint
+
+    def joint_cost(self, q: np.ndarray) -> float:
+        """The objective's measure of one joint path ``(n, 6)``: flange polyline length (m) for ``length``."""
+        if self.objective == "length":
+            return self.length(self.flange_positions(q))
+        return float(self.timing.measure(self.objective, np.asarray(q, dtype=float)))
+
+    def polish(self, result: Any) -> Any:
+        """With ``shortcut=True``: the joint-space shortcut pass (:mod:`armplan.problems.shortcut`) on the
+        result's joint path; ``path`` becomes the flange positions of the new joint nodes."""
+        if not (self.shortcut and result.success and "joint_path" in result.extras):
+            return result
+        q, info = polish_result(self, result, np.asarray(result.extras["joint_path"], dtype=float),
+                                self.shortcut_iterations)
+        fl = self.flange_positions(q)
+        extras = {**result.extras, **self.finalize(fl, joint_path=q), "shortcut": info}
+        return replace_path(result, fl, self.length(fl), extras)
 
     def flange_positions(self, q: np.ndarray) -> np.ndarray:
         """Flange positions ``(n, 3)`` in the planning frame of configurations ``(n, 6)`` (FANUC)."""

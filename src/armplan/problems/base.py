@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..params import Param, check
-from ..result import Status
+from ..result import PlanResult, Status
 from ..world import World, load_world
 
 PENALTIES = ("graded", "binary")
@@ -195,6 +195,14 @@ class Problem(ABC):
     def finalize(self, path: np.ndarray) -> dict[str, Any]:
         """Problem-specific outputs for a valid final path (e.g. the joint path of an arm)."""
         return {}
+
+    def polish(self, result: PlanResult) -> PlanResult:
+        """A successful, validated and pruned result improved by the problem (default: unchanged).
+
+        Called by :meth:`Planner.solve` last; whatever it returns must be valid under :meth:`validate`
+        (the arm problems shortcut the joint path here, :mod:`armplan.problems.shortcut`).
+        """
+        return result
 
     def length(self, path: np.ndarray) -> float:
         """Euclidean length of a path ``(n, dim)``."""

@@ -32,6 +32,8 @@ from ..result import PlanResult, Status
 from ..world import World
 from .arm import ArmProblem
 from .base import PathCosts, Problem, Validation
+from .objectives import check_objective
+from .shortcut import polish_result, replace_path
 
 NODE_TOL = 1e-9  #: rad, how close a path's first/last node must be to the start/goal configuration
 
@@ -44,13 +46,17 @@ class JointProblem(Problem):
     arm : ArmProblem, or a world (name, path or :class:`World`) to build one from with ``arm_kw``
     alpha, beta, penalty, big_m : fitness weights as for :class:`Problem`; ``beta`` defaults to 10 x the
         diagonal of the joint box (rad), so that any invalid path costs more than any valid one
+    objective : ``"length"`` (Euclidean joint-space length, rad), ``"time"`` (stop-to-stop cycle time, s) or
+        ``"joint"`` (weighted joint travel, s), see :mod:`armplan.problems.objectives`; default: the arm's
+    shortcut : joint-space shortcut pass after the planner (:mod:`armplan.problems.shortcut`); default: the arm's
     **arm_kw : :class:`ArmProblem` keys (``margin``, ``orientation``, ``depth``, ...) when ``arm`` is a world
     """
 
     default_waypoints = 4  #: intermediate configurations population planners use (as the Cartesian problem)
 
     def __init__(self, arm: ArmProblem | World | str, *, alpha: float = 1.0, beta: float | None = None,
-                 penalty: str = "graded", big_m: float = 1.0, **arm_kw: Any) -> None:
+                 penalty: str = "graded", big_m: float = 1.0, objective: str | None = None,
+                 shortcut: bool | None = None, **arm_kw: Any) -> None:
         if not isinstance(arm, ArmProblem):
             arm = ArmProblem(arm, **arm_kw)
         elif arm_kw:
@@ -66,6 +72,9 @@ class JointProblem(Problem):
         self._ends = q
         self._ends_ok = code == 0
         self._char = float(np.linalg.norm(arm.upper - arm.lower))
+        self.objective = check_objective(arm.objective if objective is None else objective)
+        self.shortcut = arm.shortcut if shortcut is None else bool(shortcut)
+        self.shortcut_iterations = arm.shortcut_iterations
 
     # -- the planning space --------------------------------------------------------------------
     @property
@@ -89,8 +98,8 @@ class JointProblem(Problem):
         return self._ends[1]
 
     def describe(self) -> dict[str, Any]:
-        return {**self.arm.describe(), "space": "joint", "alpha": self.alpha, "beta": self.beta,
-                "penalty": self.penalty, "big_m": self.big_m}
+        return {**self.arm.describe(), "space": "joint", "objective": self.objective, "shortcut": self.shortcut,
+                "alpha": self.alpha, "beta": self.beta, "penalty": self.penalty, "big_m": self.big_m}
 
     def flange_positions(self, q: np.ndarray) -> np.ndarray:
         """Flange positions ``(n, 3)`` (planning frame, m) of configurations ``(n, 6)``."""
@@ -112,7 +121,10 @@ class JointProblem(Problem):
         paths = np.asarray(paths, dtype=float)
         if paths.ndim != 3 or paths.shape[2] != 6:
             raise InputError(f"paths: must have shape (P, M, 6), got {paths.shape}")
-        length = np.linalg.norm(np.diff(paths, axis=1), axis=2).sum(axis=1)
+        if self.objective == "length":
+            length = np.linalg.norm(np.diff(paths, axis=1), axis=2).sum(axis=1)
+        else:
+            length = self.arm.timing.measure(self.objective, paths)
         excess = self._limit_excess(paths)
         out = self._flange_out(paths)
         bad_node = (excess > 1e-12) | out
@@ -168,6 +180,23 @@ class JointProblem(Problem):
 
     def _fmt(self, p: np.ndarray) -> str:
         return "(" + ", ".join(f"{math.degrees(x):.2f}" for x in p) + ") deg"
+
+    # -- after the planner ------------------------------------------------------------------------
+    def joint_problem(self) -> JointProblem:
+        return self
+
+    def joint_cost(self, q: np.ndarray) -> float:
+        """The objective's measure of one joint path ``(n, 6)`` (joint-space length in rad for ``length``)."""
+        if self.objective == "length":
+            return self.length(q)
+        return float(self.arm.timing.measure(self.objective, np.asarray(q, dtype=float)))
+
+    def polish(self, result: PlanResult) -> PlanResult:
+        """With ``shortcut``: the joint-space shortcut pass (:mod:`armplan.problems.shortcut`)."""
+        if not (self.shortcut and result.success):
+            return result
+        q, info = polish_result(self, result, np.asarray(result.path, dtype=float), self.shortcut_iterations)
+        return replace_path(result, q, self.length(q), {**result.extras, **self.finalize(q), "shortcut": info})
 
     # -- back to the Cartesian form ------------------------------------------------------------
     def to_arm_result(self, result: PlanResult) -> PlanResult:
