@@ -158,9 +158,13 @@ def route_sets(sets: dict[str, Any], planner: str, kind: str) -> tuple[dict[str,
     return to_planner, to_problem
 
 
+#: CC-AVOA iterations of the cycle-time preset (joint space converges in fewer; keeps a warm plan < 0.5 s)
+CYCLE_TIME_ITERATIONS = 150
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
     from . import planners
-    from .problems import make_problem, world_kind
+    from .problems import JointProblem, make_problem, world_kind
     from .world import load_world
 
     SEED.validate(args.seed, label="--seed")
@@ -174,9 +178,20 @@ def cmd_plan(args: argparse.Namespace) -> int:
         if not world.is_arm:
             raise InputError("--dual-loop: only for arm worlds (the dynamic penalty needs a robot)")
         prob_kw["dual_loop"] = True
+    if world.is_arm:
+        # the product default is the cycle-time preset; --preset paper is the paper's formulation unchanged
+        dual = args.dual_loop or "dual_loop" in prob_kw or prob_kw.get("objective") == "dual"
+        preset = args.preset or prob_kw.get("preset") or ("paper" if dual else "cycle-time")
+        prob_kw["preset"] = preset
+        if preset == "cycle-time" and planners.canonical(args.planner) == "ccavoa" and "iterations" not in params:
+            params["iterations"] = CYCLE_TIME_ITERATIONS
+    elif args.preset is not None:
+        raise InputError(f"--preset: only for arm worlds, and '{world.name}' is a point world")
     planner = planners.get(args.planner, **params)
     problem = make_problem(world, **prob_kw)
     result = planner.solve(problem, rng=args.seed, time_limit_s=args.time_limit)
+    if isinstance(problem, JointProblem):  # the outputs speak of the flange path and its joint path
+        result, problem = problem.to_arm_result(result), problem.arm
     s = world.scale
     out: dict[str, Any] = {
         "world": world.name, "planner": planner.name, "seed": result.seed, "success": result.success,
@@ -292,6 +307,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="a planner or problem key, routed by its declaration ('armplan planners --params', "
                          "'armplan problems'); planner.KEY=... / problem.KEY=... for a key both have")
     sp.add_argument("--dual-loop", action="store_true", help="arm worlds: add the dynamic penalty (paper 4.5.3)")
+    sp.add_argument("--preset", choices=["cycle-time", "paper"], default=None,
+                    help="arm worlds: cycle-time (default: time objective, joint-space search, shortcut) or paper "
+                         "(the paper's Cartesian length formulation, unchanged)")
     sp.add_argument("--no-trajectory", action="store_true", help="arm worlds: skip the timed trajectory")
     sp.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     sp.add_argument("--plot", metavar="FILE.png")

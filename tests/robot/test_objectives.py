@@ -61,9 +61,9 @@ def test_objective_changes_only_the_length_term():
 
 
 def test_bad_objective_names_the_field():
-    with pytest.raises(InputError, match="^objective: must be one of length, time, joint"):
+    with pytest.raises(InputError, match="^objective: unknown value \"speed\"; valid: length, time, joint"):
         ArmProblem("arm-seed", objective="speed")
-    with pytest.raises(InputError, match="^shortcut: must be true or false"):
+    with pytest.raises(InputError, match="^shortcut: "):
         ArmProblem("arm-seed", shortcut="yes")
 
 
@@ -98,3 +98,33 @@ def test_shortcut_is_valid_never_worse_and_seeded(space):
 def test_shortcut_off_by_default_keeps_the_paper_pipeline():
     r = get("ccavoa", iterations=30, population=20).solve(ArmProblem("arm-seed"), rng=0)
     assert r and "shortcut" not in r.extras and r.extras["objective"] == "length"
+
+
+def test_presets_paper_is_the_paper_and_cycle_time_plans_in_joint_space():
+    from armplan.problems import ARM_PRESETS
+
+    paper = make_problem("arm-seed", preset="paper")
+    assert isinstance(paper, ArmProblem) and paper.objective == "length" and not paper.shortcut
+    assert paper.describe() == ArmProblem("arm-seed").describe()
+    ct = make_problem("arm-seed", preset="cycle-time")
+    assert isinstance(ct, JointProblem) and ct.objective == "time" and ct.shortcut
+    assert make_problem("arm-seed", preset="cycle-time", space="cartesian").objective == "time"
+    assert set(ARM_PRESETS) == {"paper", "cycle-time"}
+    with pytest.raises(InputError, match="^preset: "):
+        make_problem("arm-seed", preset="fast")
+
+
+def test_cli_preset_paper_reproduces_the_python_paper_plan(capsys):
+    import json
+
+    from armplan.cli import main
+
+    assert main(["plan", "arm-seed", "--preset", "paper", "--iterations", "40", "--json", "--no-trajectory"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    r = get("ccavoa", iterations=40).solve(ArmProblem("arm-seed"), rng=0)
+    np.testing.assert_allclose(np.array(d["path"]) * 1e-3, r.path, atol=1e-12)
+    assert main(["plan", "arm-seed", "--iterations", "40", "--json", "--no-trajectory"]) == 0
+    c = json.loads(capsys.readouterr().out)
+    assert c["success"] and len(c["joint_path"]) == c["nodes"] == len(c["path"])
+    tm = ArmProblem("arm-seed").timing
+    assert tm.duration(np.array(c["joint_path"])) < tm.duration(np.array(d["joint_path"]))

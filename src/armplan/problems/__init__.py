@@ -23,6 +23,7 @@ from .arm import ArmProblem
 from .base import FITNESS_PARAMS, PENALTIES, PathCosts, Problem, Validation
 from .dual_loop import DUAL_LOOP_PARAMS, DualLoopArmProblem
 from .joint import JointProblem
+from .objectives import OBJECTIVE, OBJECTIVES
 from .point import PointProblem
 
 #: the key that turns an arm problem into the dual loop (``--dual-loop`` on the command line)
@@ -33,12 +34,29 @@ DUAL_LOOP = Param("dual_loop", False, "bool", "arm worlds: add the dynamic penal
 PROBLEM_PARAMS: dict[str, tuple[Param, ...]] = {
     "point": PointProblem.PARAMS,
     # ``samples`` is an ignored constructor argument kept for old code, not a key worth offering
-    "arm": extend(ArmProblem.PARAMS, DUAL_LOOP, *DUAL_LOOP_PARAMS, drop=("samples",)),
+    "arm": extend(ArmProblem.PARAMS, DUAL_LOOP, *DUAL_LOOP_PARAMS,
+                  Param("objective", "length", "str", OBJECTIVE.doc + "; dual: the paper's dual loop (= dual_loop)",
+                        choices=(*OBJECTIVES, "dual")),
+                  Param("space", "cartesian", "str", "cartesian: waypoints are flange positions (ArmProblem); joint: "
+                        "waypoints are configurations (JointProblem)", choices=("cartesian", "joint")),
+                  Param("preset", None, "str", "arm presets: paper (the paper's formulation) or cycle-time (time "
+                        "objective, joint space, shortcut); explicit keys win", choices=("paper", "cycle-time")),
+                  drop=("samples",)),
 }
 #: problem keys only an arm world accepts (a point world names them in its error)
 ARM_KEYS = tuple(n for n in by_name(PROBLEM_PARAMS["arm"]) if n not in by_name(PROBLEM_PARAMS["point"]))
 #: keys only the dual loop uses
 DUAL_LOOP_KEYS = tuple(p.name for p in DUAL_LOOP_PARAMS)
+#: arm presets: problem keys (and ``space``: plan the arm in ``"cartesian"`` or ``"joint"`` space).
+#: ``paper`` is the paper's formulation unchanged (docs/reproduction.md uses it); ``cycle-time`` is the
+#: product default of ``armplan plan`` on arm worlds: the stop-to-stop cycle time as objective, joint-space
+#: search (waypoints are configurations, so the wrist orientation is free at every waypoint), and the
+#: joint-space shortcut pass afterwards (docs/robot.md, "Arm objectives, shortcut pass and presets").
+ARM_PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {"space": "cartesian"},
+    "cycle-time": {"space": "joint", "objective": "time", "shortcut": True},
+}
+SPACES = ("cartesian", "joint")
 
 
 def world_kind(world: World) -> str:
@@ -58,6 +76,16 @@ def _point(world: World, **kw: Any) -> Problem:
 
 
 def _arm(world: World, **kw: Any) -> Problem:
+    preset = kw.pop("preset", None)
+    if preset is not None:
+        if preset not in ARM_PRESETS:
+            raise InputError(f"preset: must be one of {', '.join(ARM_PRESETS)}, got {preset!r}")
+        kw = {**ARM_PRESETS[preset], **kw}
+    space = kw.pop("space", "cartesian")
+    if space not in SPACES:
+        raise InputError(f"space: must be one of {', '.join(SPACES)}, got {space!r}")
+    if space == "joint":
+        return JointProblem(_arm(world, **kw))
     if kw.get("objective") == "dual":  # the paper's dual loop: length + collision + dynamic penalty
         kw.pop("objective")
         kw["dual_loop"] = True
@@ -86,7 +114,10 @@ def make_problem(world: World | str, **kw: Any) -> Problem:
     Keyword arguments are the problem's declared keys (:func:`problem_params`: ``alpha``, ``beta``,
     ``penalty``, ``big_m``; point worlds also ``backend``; arm worlds also ``robot``, ``margin``,
     ``orientation``, ``depth``, ``samples`` and ``dual_loop`` with ``gamma``, ``payload_kg``,
-    ``smoothing``). Each is validated by its declaration; an unknown key gets a did-you-mean.
+    ``smoothing``). Each is validated by its declaration; an unknown key gets a did-you-mean; ``objective``
+    also takes ``dual`` (= ``dual_loop=True``), ``space`` picks :class:`ArmProblem` (``cartesian``) or its
+    :class:`JointProblem` (``joint``), ``preset`` (:data:`ARM_PRESETS`; explicit keys win). Without a preset
+    an arm world gets the paper's formulation.
     """
     w = world if isinstance(world, World) else load_world(world)
     kind = world_kind(w)
@@ -103,6 +134,6 @@ def make_problem(world: World | str, **kw: Any) -> Problem:
     return PROBLEM_KINDS[kind](w, **given)
 
 
-__all__ = ["ARM_KEYS", "DUAL_LOOP", "DUAL_LOOP_KEYS", "ArmProblem", "DualLoopArmProblem", "JointProblem", "PENALTIES", "PROBLEM_KINDS",
+__all__ = ["ARM_KEYS", "ARM_PRESETS", "SPACES", "DUAL_LOOP", "DUAL_LOOP_KEYS", "ArmProblem", "DualLoopArmProblem", "JointProblem", "PENALTIES", "PROBLEM_KINDS",
            "PROBLEM_PARAMS", "PathCosts", "PointProblem", "Problem", "Validation", "make_problem", "problem_params",
            "register_problem", "world_kind"]

@@ -42,14 +42,15 @@ import numpy as np
 from ..errors import InputError
 from ..params import Param, check, extend
 from ..result import Status
-from ..robot.collision import DEFAULT_MARGIN, ArmCollision, MotionCheck, PathCostSettings
+from ..robot.collision import DEFAULT_MARGIN, ArmCollision, MotionCheck, PathCostSettings, announce_compilation
 from ..robot.ik import LIMIT_MARGIN, ApproachIK, SearchIK, _geometry
 from ..robot.kinematics import fk
 from ..robot.model import RobotModel, load_robot
 from ..world import World
 from .base import PathCosts, Problem, Validation
-from .objectives import JointTiming, check_objective
-from .shortcut import SHORTCUT_ITERATIONS, polish_result, replace_path
+from .objectives import PARAMS as OBJECTIVE_PARAMS
+from .objectives import SHORTCUT, SHORTCUT_ITERATIONS, JointTiming, check_objective
+from .shortcut import polish_result, replace_path
 
 SLACK = 0.01  #: m; a common start/goal approach must leave margin + SLACK at both end points
 PITCH_GRID = np.radians(np.arange(-90.0, 90.1, 10.0))
@@ -70,6 +71,7 @@ ARM_PARAMS: tuple[Param, ...] = (
           range=(1, 20)),
     Param("samples", None, "int", "accepted for compatibility and ignored (path_costs bisects: see depth)",
           range=(1, None)),
+    *OBJECTIVE_PARAMS,
 )
 
 
@@ -106,9 +108,10 @@ class ArmProblem(Problem):
 
     def __init__(self, world: World | str, robot: RobotModel | str | None = None, margin: float = DEFAULT_MARGIN,
                  orientation: Any = "fixed", depth: int = MAX_DEPTH, samples: int | None = None,
-                 objective: str = "length", shortcut: bool = False, shortcut_iterations: int = SHORTCUT_ITERATIONS,
+                 objective: str = "length", shortcut: bool = False, shortcut_iterations: int = SHORTCUT_ITERATIONS.default,
                  **kw: Any) -> None:
         super().__init__(world, **kw)
+        announce_compilation()
         w = self.world
         if not w.is_arm and robot is None:
             raise InputError(f"world '{w.name}' is a point world: use armplan.PointProblem")
@@ -125,13 +128,8 @@ class ArmProblem(Problem):
         self._char = float(np.linalg.norm(w.upper - w.lower))
         self.objective = check_objective(objective)
         self.timing = JointTiming(self.robot)
-        if not isinstance(shortcut, (bool, np.bool_)):
-            raise InputError(f"shortcut: must be true or false, got {shortcut!r}")
-        if not (isinstance(shortcut_iterations, (int, np.integer)) and not isinstance(shortcut_iterations, bool)
-                and 0 <= shortcut_iterations <= 100_000):
-            raise InputError(f"shortcut_iterations: must be an integer in 0..100000, got {shortcut_iterations!r}")
-        self.shortcut = bool(shortcut)
-        self.shortcut_iterations = int(shortcut_iterations)
+        self.shortcut = bool(SHORTCUT.validate(shortcut))
+        self.shortcut_iterations = int(SHORTCUT_ITERATIONS.validate(shortcut_iterations))
         self._joint: Any = None
         #: the whole-arm checker; the only owner of the prepared arrays (chain, capsules, obstacles)
         self.collision = ArmCollision(self.robot, w.obstacles, self.margin, self.frame)
@@ -167,6 +165,15 @@ class ArmProblem(Problem):
         if self.orientation == "fixed":
             self.ik = ApproachIK(self.robot, self.frame, self.start, self.goal, self.approach["start"],
                                  self.approach["goal"])
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """Run every arm kernel once on a tiny input, so that compiling them (first run on a machine) or
+        loading them from numba's cache happens here and not inside a planner's ``time_s``."""
+        pts = np.stack([self.start, self.goal])
+        self.path_costs(pts[None])
+        q = self.configurations(pts)[0]
+        self.motion(q[0], q[0])
 
     def describe(self) -> dict[str, Any]:
         d = super().describe()

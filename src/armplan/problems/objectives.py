@@ -24,16 +24,25 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..params import Param
 from ..trajectory.limits import model_limits
 
 OBJECTIVES = ("length", "time", "joint")
 
+#: the arm problems' keys declared here (types, ranges, docs for listings and ``--set`` routing)
+OBJECTIVE = Param("objective", "length", "str", "what the fitness's length term measures: length (the paper's "
+                  "flange polyline, m), time (stop-to-stop cycle time, s), joint (weighted joint travel, s)",
+                  choices=OBJECTIVES)
+SHORTCUT = Param("shortcut", False, "bool", "after the planner, shortcut the joint path in joint space "
+                 "(every candidate motion proven free by the rigorous whole-arm check)")
+SHORTCUT_ITERATIONS = Param("shortcut_iterations", 120, "int", "candidate shortcuts tried by the shortcut pass",
+                            range=(0, 100_000))
+PARAMS = (OBJECTIVE, SHORTCUT, SHORTCUT_ITERATIONS)
+
 
 def check_objective(objective: Any) -> str:
     """The objective name, or an :class:`InputError` naming the field."""
-    if objective not in OBJECTIVES:
-        raise InputError(f"objective: must be one of {', '.join(OBJECTIVES)}, got {objective!r}")
-    return str(objective)
+    return str(OBJECTIVE.validate(objective))
 
 
 def rest_to_rest_time(d: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> np.ndarray:

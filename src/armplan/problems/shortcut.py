@@ -24,7 +24,9 @@ import numpy as np
 
 from ..result import PlanResult
 
-SHORTCUT_ITERATIONS = 120  #: candidate shortcuts tried per path (default)
+from .objectives import SHORTCUT_ITERATIONS as _ITER
+
+SHORTCUT_ITERATIONS = _ITER.default  #: candidate shortcuts tried per path (default)
 
 
 def shortcut_joint_path(q: np.ndarray, cost: Callable[[np.ndarray], float],
