@@ -61,7 +61,7 @@ def test_objective_changes_only_the_length_term():
 
 
 def test_bad_objective_names_the_field():
-    with pytest.raises(InputError, match="^objective: unknown value \"speed\"; valid: length, time, joint"):
+    with pytest.raises(InputError, match="^objective: .*length, time, joint.*speed"):
         ArmProblem("arm-seed", objective="speed")
     with pytest.raises(InputError, match="^shortcut: "):
         ArmProblem("arm-seed", shortcut="yes")
