@@ -552,7 +552,7 @@ def capsule_segments(model: RobotModel, q: np.ndarray, frame: str | None = None)
     """World end points of every capsule, ``(n, C, 3)`` twice (for plots and cross-checks)."""
     from .kinematics import fk
 
-    qa, single = as_configs(q)
+    qa, single = as_configs(q, dof=model.dof)
     fr = fk(model, qa, frame)
     c = model.capsules
     base = model.frame(frame)

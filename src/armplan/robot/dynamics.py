@@ -103,8 +103,18 @@ DEFAULT_FRICTION = Friction(
 # ----------------------------------------------------------------------------- conventions
 
 # joint values and rates map linearly (j3 = J2 + J3): the model's conversions serve both
-fanuc_to_urdf = RobotModel.to_urdf
-urdf_to_fanuc = RobotModel.from_urdf
+def fanuc_to_urdf(q: np.ndarray) -> np.ndarray:
+    """FANUC joint values (or rates) -> URDF (``j3 = J2 + J3``), any ``(..., 6)``."""
+    q = np.array(q, dtype=float)
+    q[..., 2] += q[..., 1]
+    return q
+
+
+def urdf_to_fanuc(q: np.ndarray) -> np.ndarray:
+    """URDF joint values (or rates) -> FANUC (``J3 = j3 - j2``), any ``(..., 6)``."""
+    q = np.array(q, dtype=float)
+    q[..., 2] -= q[..., 1]
+    return q
 
 
 def torque_urdf_to_fanuc(tau: np.ndarray) -> np.ndarray:
@@ -123,12 +133,12 @@ def torque_fanuc_to_urdf(tau: np.ndarray) -> np.ndarray:
 
 # ----------------------------------------------------------------------------- helpers
 
-def _check_states(name: str, x: Any, n: int | None = None) -> np.ndarray:
+def _check_states(name: str, x: Any, n: int | None = None, dof: int = 6) -> np.ndarray:
     a = np.asarray(x, dtype=float)
     if a.ndim == 1:
         a = a[None, :]
-    if a.ndim != 2 or a.shape[1] != 6:
-        raise InputError(f"{name}: must have shape (n, 6) or (6,), got {np.shape(x)}")
+    if a.ndim != 2 or a.shape[1] != dof:
+        raise InputError(f"{name}: must have shape (n, {dof}) or ({dof},), got {np.shape(x)}")
     if n is not None and a.shape[0] != n:
         raise InputError(f"{name}: must have {n} rows like q, got {a.shape[0]}")
     V.require_finite(a, f"{name}")
@@ -145,6 +155,27 @@ def _payload(payload: float | Payload | None) -> Payload | None:
     if not np.isfinite(p.mass) or p.mass < 0:
         raise InputError(f"payload: mass must be a finite number >= 0, got {p.mass}")
     return p if p.mass > 0 else None
+
+
+def _revolute_dof(chain: Any) -> int:
+    """Number of joints; RNEA here is for revolute chains (a prismatic joint raises)."""
+    kinds = getattr(chain, "kinds", None)
+    if kinds is not None and np.any(np.asarray(kinds) != 0):
+        raise InputError("chain: dynamics supports revolute joints only (the model has a prismatic joint)")
+    return len(np.asarray(chain.axes))
+
+
+def combine_inertials(m1: float, c1: np.ndarray, i1: np.ndarray, m2: float, c2: np.ndarray, i2: np.ndarray
+                      ) -> tuple[float, np.ndarray, np.ndarray]:
+    """Two rigid bodies in one frame -> one (mass, COM, inertia about the COM; parallel-axis theorem)."""
+    mt = m1 + m2
+    if mt <= 0.0:
+        return 0.0, np.zeros(3), np.zeros((3, 3))
+    ct = (m1 * np.asarray(c1, float) + m2 * np.asarray(c2, float)) / mt
+    d1, d2 = np.asarray(c1, float) - ct, np.asarray(c2, float) - ct
+    it = (np.asarray(i1, float) + m1 * (d1 @ d1 * np.eye(3) - np.outer(d1, d1))
+          + np.asarray(i2, float) + m2 * (d2 @ d2 * np.eye(3) - np.outer(d2, d2)))
+    return float(mt), ct, it
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -171,13 +202,13 @@ def _mtv(R: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def _joint_rotations(chain: Any, q: np.ndarray) -> np.ndarray:
-    """Parent -> child rotations ``R_i = R_origin_i Rot(axis_i, q_i)``, shape (6, n, 3, 3)."""
+    """Parent -> child rotations ``R_i = R_origin_i Rot(axis_i, q_i)``, shape (dof, n, 3, 3)."""
     axes = np.asarray(chain.axes, float)
     origins = np.asarray(chain.origins, float)
     n = q.shape[0]
-    out = np.empty((6, n, 3, 3))
+    out = np.empty((len(axes), n, 3, 3))
     c, s = np.cos(q), np.sin(q)
-    for i in range(6):
+    for i in range(len(axes)):
         a = axes[i]
         K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
         aa = np.outer(a, a)
@@ -219,11 +250,13 @@ def rnea(
     -------
     tau : (n, 6) joint torques (N m) about the URDF joint axes, gravity included.
     """
-    q = np.ascontiguousarray(_check_states("q", q))
+    nj = _revolute_dof(chain)
+    q = np.ascontiguousarray(_check_states("q", q, dof=nj))
     n = q.shape[0]
-    qd = np.ascontiguousarray(_check_states("qd", qd, n))
-    qdd = np.ascontiguousarray(_check_states("qdd", qdd, n))
+    qd = np.ascontiguousarray(_check_states("qd", qd, n, nj))
+    qdd = np.ascontiguousarray(_check_states("qdd", qdd, n, nj))
     pl = _payload(payload)
+    last = nj - 1
 
     axes = np.asarray(chain.axes, float)
     origins = np.asarray(chain.origins, float)
@@ -236,14 +269,9 @@ def rnea(
     # missing under "numba" is an error (armplan.backend), never a silent numpy run
     if resolve(backend) == "numba" and (backend == "numba" or n >= 64):
         ms, cs, Is = masses.copy(), coms.copy(), inertias.copy()
-        if pl is not None:  # fold the payload into link 6 (parallel-axis theorem)
+        if pl is not None:  # fold the payload into the last link (parallel-axis theorem)
             mp, cp, Ip = _payload_terms(chain, pl)
-            mt = ms[5] + mp
-            ct = (ms[5] * cs[5] + mp * cp) / mt
-            d6, dp = cs[5] - ct, cp - ct
-            Is[5] = (Is[5] + ms[5] * (d6 @ d6 * np.eye(3) - np.outer(d6, d6))
-                     + Ip + mp * (dp @ dp * np.eye(3) - np.outer(dp, dp)))
-            ms[5], cs[5] = mt, ct
+            ms[last], cs[last], Is[last] = combine_inertials(ms[last], cs[last], Is[last], mp, cp, Ip)
         tau = _rnea_kernel(q, qd, qdd, np.ascontiguousarray(origins[:, :3, :3]),
                            np.ascontiguousarray(origins[:, :3, 3]), np.ascontiguousarray(axes),
                            ms, np.ascontiguousarray(cs), np.ascontiguousarray(Is), g)
@@ -253,9 +281,9 @@ def rnea(
     w = np.zeros((n, 3))
     wd = np.zeros((n, 3))
     vd = np.broadcast_to(-g, (n, 3)).astype(float)  # gravity as a base acceleration
-    F = np.empty((6, n, 3))
-    N = np.empty((6, n, 3))
-    for i in range(6):
+    F = np.empty((nj, n, 3))
+    N = np.empty((nj, n, 3))
+    for i in range(nj):
         p = origins[i, :3, 3]
         Ri = R[i]
         vd = _mtv(Ri, vd + _cross(wd, p) + _cross(w, _cross(w, p)))
@@ -268,7 +296,7 @@ def rnea(
         Fi = masses[i] * ac
         Iw = w @ inertias[i].T
         Ni = wd @ inertias[i].T + _cross(w, Iw) + _cross(c, Fi)  # moment about the frame origin
-        if i == 5 and pl is not None:
+        if i == last and pl is not None:
             mp, cp, Ip = _payload_terms(chain, pl)
             Fp = mp * (vd + _cross(wd, cp) + _cross(w, _cross(w, cp)))
             Ni = Ni + wd @ Ip.T + _cross(w, w @ Ip.T) + _cross(cp, Fp)
@@ -276,11 +304,11 @@ def rnea(
         F[i] = Fi
         N[i] = Ni
 
-    tau = np.empty((n, 6))
+    tau = np.empty((n, nj))
     f = np.zeros((n, 3))
     nm = np.zeros((n, 3))
-    for i in range(5, -1, -1):
-        if i < 5:
+    for i in range(last, -1, -1):
+        if i < last:
             Rn = R[i + 1]
             f_child = _mv(Rn, f)
             nm = N[i] + _mv(Rn, nm) + _cross(origins[i + 1, :3, 3], f_child)
@@ -323,8 +351,8 @@ def rnea_fanuc(
 
 
 def gravity_torques(chain: Any, q: np.ndarray, payload: float | Payload | None = None) -> np.ndarray:
-    """Static gravity torques ``rnea(q, 0, 0)``, URDF convention, ``(n, 6)``."""
-    q = _check_states("q", q)
+    """Static gravity torques ``rnea(q, 0, 0)``, URDF convention, ``(n, dof)``."""
+    q = _check_states("q", q, dof=_revolute_dof(chain))
     z = np.zeros_like(q)
     return rnea(chain, q, z, z, payload=payload)
 
@@ -341,7 +369,7 @@ def _forward(chain: Any, q: np.ndarray, qd: np.ndarray):
     p0 = np.zeros((n, 3))
     w = np.zeros((n, 3))
     v = np.zeros((n, 3))
-    for i in range(6):
+    for i in range(len(axes)):
         p = origins[i, :3, 3]
         p0 = p0 + _mv(R0, np.broadcast_to(p, (n, 3)))
         R0 = np.einsum("nij,njk->nik", R0, R[i])
@@ -353,8 +381,9 @@ def _forward(chain: Any, q: np.ndarray, qd: np.ndarray):
 def kinetic_energy(chain: Any, q: np.ndarray, qd: np.ndarray,
                    payload: float | Payload | None = None) -> np.ndarray:
     """Kinetic energy (J) of the moving links (and payload), URDF convention, shape (n,)."""
-    q = _check_states("q", q)
-    qd = _check_states("qd", qd, q.shape[0])
+    nj = _revolute_dof(chain)
+    q = _check_states("q", q, dof=nj)
+    qd = _check_states("qd", qd, q.shape[0], nj)
     pl = _payload(payload)
     masses = np.asarray(chain.masses, float)
     coms = np.asarray(chain.coms, float)
@@ -362,7 +391,7 @@ def kinetic_energy(chain: Any, q: np.ndarray, qd: np.ndarray,
     T = np.zeros(q.shape[0])
     for i, _R0, _p0, w, v in _forward(chain, q, qd):
         bodies = [(masses[i], coms[i], inertias[i])]
-        if i == 5 and pl is not None:
+        if i == nj - 1 and pl is not None:
             bodies.append(_payload_terms(chain, pl))
         for m, c, I in bodies:
             vc = v + _cross(w, c)
@@ -372,7 +401,8 @@ def kinetic_energy(chain: Any, q: np.ndarray, qd: np.ndarray,
 
 def potential_energy(chain: Any, q: np.ndarray, payload: float | Payload | None = None) -> np.ndarray:
     """Gravitational potential energy (J) ``-sum m g . p_com`` in base_link, shape (n,)."""
-    q = _check_states("q", q)
+    nj = _revolute_dof(chain)
+    q = _check_states("q", q, dof=nj)
     pl = _payload(payload)
     masses = np.asarray(chain.masses, float)
     coms = np.asarray(chain.coms, float)
@@ -380,7 +410,7 @@ def potential_energy(chain: Any, q: np.ndarray, payload: float | Payload | None 
     V = np.zeros(q.shape[0])
     for i, R0, p0, _w, _v in _forward(chain, q, np.zeros_like(q)):
         bodies = [(masses[i], coms[i])]
-        if i == 5 and pl is not None:
+        if i == nj - 1 and pl is not None:
             mp, cp, _ = _payload_terms(chain, pl)
             bodies.append((mp, cp))
         for m, c in bodies:
@@ -400,12 +430,13 @@ if _nb is not None:
     @_nb.njit(cache=True, fastmath=False, parallel=False)
     def _rnea_kernel(q, qd, qdd, Ro, po, ax, ms, cs, Is, g):  # pragma: no cover - compiled
         n = q.shape[0]
-        tau = np.empty((n, 6))
+        nj = ax.shape[0]
+        tau = np.empty((n, nj))
         nchunk = min(n, 64)
         for ch in range(nchunk):
-          R = np.empty((6, 3, 3))
-          F = np.empty((6, 3))
-          N = np.empty((6, 3))
+          R = np.empty((nj, 3, 3))
+          F = np.empty((nj, 3))
+          N = np.empty((nj, 3))
           w = np.empty(3)
           wd = np.empty(3)
           vd = np.empty(3)
@@ -422,7 +453,7 @@ if _nb is not None:
                 vd[k] = -g[k]
                 w[k] = 0.0
                 wd[k] = 0.0
-            for i in range(6):
+            for i in range(nj):
                 a0, a1, a2 = ax[i, 0], ax[i, 1], ax[i, 2]
                 _rot_into(ax[i], q[s, i], Rj)  # the joint rotation, as in the FK kernel
                 for r in range(3):
@@ -468,8 +499,8 @@ if _nb is not None:
                            + (w[2] * tmp[0] - w[0] * tmp[2]) + (c2 * f0 - c0 * f2))
                 N[i, 2] = (Is[i, 2, 0] * wd[0] + Is[i, 2, 1] * wd[1] + Is[i, 2, 2] * wd[2]
                            + (w[0] * tmp[1] - w[1] * tmp[0]) + (c0 * f1 - c1 * f0))
-            for i in range(5, -1, -1):
-                if i < 5:
+            for i in range(nj - 1, -1, -1):
+                if i < nj - 1:
                     for k in range(3):
                         fc[k] = R[i + 1, k, 0] * f[0] + R[i + 1, k, 1] * f[1] + R[i + 1, k, 2] * f[2]
                         nc[k] = R[i + 1, k, 0] * nm[0] + R[i + 1, k, 1] * nm[1] + R[i + 1, k, 2] * nm[2]

@@ -61,6 +61,7 @@ class IKResult:
         successful solution with ``sigma_min < 1e-3`` (it is still returned)
     residual : (n,) flange error of ``q``: position error (m) + rotation angle (rad) for :func:`ik`,
         position error (m) for :func:`ik_position`
+    iterations : (n,) int, iterations spent by a numeric solver (0 for the analytic ones)
     """
 
     success: np.ndarray
@@ -68,14 +69,16 @@ class IKResult:
     solutions: np.ndarray
     reason: np.ndarray
     residual: np.ndarray
+    iterations: np.ndarray | int = 0
 
     def __bool__(self) -> bool:
         return bool(np.all(self.success))
 
     def _single(self) -> "IKResult":
         s = self.solutions[0]
+        it = np.broadcast_to(np.asarray(self.iterations), np.shape(self.success))
         return IKResult(bool(self.success[0]), self.q[0], s[~np.isnan(s[:, 0])], str(self.reason[0]),
-                        float(self.residual[0]))
+                        float(self.residual[0]), int(it[0]))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -272,7 +275,7 @@ def _analytic(model: RobotModel, poses: np.ndarray, ref: np.ndarray, frame: str 
 
 
 def _pose_error(model: RobotModel, q: np.ndarray, poses: np.ndarray, frame: str | None) -> np.ndarray:
-    t = fk(model, q, frame)[:, 6]
+    t = fk(model, q, frame)[:, model.dof]
     dp = np.linalg.norm(t[:, :3, 3] - poses[:, :3, 3], axis=-1)
     # rotation angle from the chordal distance: ||Ra - Rb||_F = 2 sqrt(2) sin(angle / 2), precise near 0
     ch = np.linalg.norm(t[:, :3, :3] - poses[:, :3, :3], axis=(1, 2))

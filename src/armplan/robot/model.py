@@ -8,7 +8,9 @@ frames. The format is documented in ``docs/robot.md``. Everything is SI (m, rad,
 Joint values: everywhere in the public API, in files and in JSON outputs they are **FANUC
 convention** (J3 measured from the horizontal). The kinematic :class:`Chain` uses **URDF
 convention** (``j3_urdf = J3 + J2``); :meth:`RobotModel.to_urdf` / :meth:`RobotModel.from_urdf`
-convert.
+convert. The map is data (:attr:`RobotModel.joint_map`, ``q_chain = joint_map @ q``): models loaded
+from a URDF (:mod:`armplan.robot.urdf`) use the identity, any number of joints, and revolute or
+prismatic joints (:attr:`Chain.kinds`).
 """
 from __future__ import annotations
 
@@ -25,7 +27,11 @@ from ..errors import RobotModelError, did_you_mean, unknown
 
 FORMAT = "armplan-robot/1"
 DEFAULT_ROBOT = "fanuc_r2000ic_165f"
-N_JOINTS = 6
+N_JOINTS = 6  #: joints of an ``armplan-robot/1`` file (the JSON format is for 6R arms)
+REVOLUTE = 0  #: :attr:`Chain.kinds` value of a revolute (or continuous) joint
+PRISMATIC = 1  #: :attr:`Chain.kinds` value of a prismatic joint
+#: FANUC -> URDF joint map of the 6R JSON models: ``j3_urdf = J2 + J3``
+FANUC_JOINT_MAP = np.eye(6) + np.eye(6, k=-1) * (np.arange(6) == 1)[None, :]
 
 
 def _ro(a: Any) -> np.ndarray:
@@ -53,28 +59,31 @@ def transform(xyz: Any, rpy: Any = (0.0, 0.0, 0.0)) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Chain:
-    """Kinematic and inertial chain of a 6R arm, the contract used by FK and by dynamics (RNEA).
+    """Kinematic and inertial chain of a serial arm, the contract used by FK and by dynamics (RNEA).
 
-    Joint variables of the chain are **URDF convention** (``j3_urdf = J3_fanuc + J2_fanuc``);
-    convert with :meth:`RobotModel.to_urdf`. Link ``i`` (0-based, ``i = 0..5``) is the child of
-    joint ``i`` (J1_link .. J6_link). All arrays are read-only float64, SI.
+    Joint variables of the chain are **URDF convention** (for the FANUC JSON models
+    ``j3_urdf = J3_fanuc + J2_fanuc``); convert with :meth:`RobotModel.to_urdf`. With ``n`` joints,
+    link ``i`` (0-based, ``i = 0..n-1``) is the child of joint ``i`` (J1_link .. J6_link for the
+    6R models). All arrays are read-only float64, SI.
 
-    With ``T_i(q) = origins[i] @ Rot(axes[i], q_i)`` (rotation about the axis, expressed in the
-    joint frame), the pose of link ``i`` in base_link is ``T_0 @ ... @ T_i``, the flange is
-    ``T_0 @ ... @ T_5 @ flange`` and the pose in the planning frame is ``base @ (...)``.
+    With ``T_i(q) = origins[i] @ Rot(axes[i], q_i)`` for a revolute joint and
+    ``origins[i] @ Trans(axes[i] q_i)`` for a prismatic one (``kinds[i]``), the pose of link ``i`` in
+    base_link is ``T_0 @ ... @ T_i``, the flange is ``T_0 @ ... @ T_{n-1} @ flange`` and the pose in
+    the planning frame is ``base @ (...)``. Fixed URDF joints are folded into the next origin.
 
     Attributes
     ----------
-    origins : (6, 4, 4) fixed transform parent link -> joint frame at q = 0 (URDF joint origin);
+    origins : (n, 4, 4) fixed transform parent link -> joint frame at q = 0 (URDF joint origin);
         the parent of joint 0 is base_link
-    axes : (6, 3) unit joint axis in the joint frame (= the child link frame)
-    masses : (6,) kg, link masses (the fixed base_link is not included)
-    coms : (6, 3) m, centre of mass of each child link in that link's frame
-    inertias : (6, 3, 3) kg m^2, inertia tensor about the COM in link-frame axes
-    flange : (4, 4) J6_link -> flange (URDF ``flange``: x out of the faceplate)
+    axes : (n, 3) unit joint axis in the joint frame (= the child link frame)
+    masses : (n,) kg, link masses (the fixed base_link is not included)
+    coms : (n, 3) m, centre of mass of each child link in that link's frame
+    inertias : (n, 3, 3) kg m^2, inertia tensor about the COM in link-frame axes
+    flange : (4, 4) last link -> flange (the 6R models: URDF ``flange``, x out of the faceplate)
     base : (4, 4) planning frame -> base_link, i.e. the pose of base_link in the model's default
         world frame (``fanuc_world`` for the bundled models: base_link 0.670 m below)
     gravity : (3,) m/s^2, gravity in base_link, (0, 0, -9.81)
+    kinds : (n,) int64, :data:`REVOLUTE` or :data:`PRISMATIC` per joint (default: all revolute)
     """
 
     origins: np.ndarray = field(repr=False)
@@ -85,10 +94,19 @@ class Chain:
     flange: np.ndarray = field(repr=False)
     base: np.ndarray = field(repr=False)
     gravity: np.ndarray = field(repr=False)
+    kinds: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         for k in ("origins", "axes", "masses", "coms", "inertias", "flange", "base", "gravity"):
             object.__setattr__(self, k, _ro(getattr(self, k)))
+        kinds = np.zeros(len(self.origins), dtype=np.int64) if self.kinds is None else np.array(self.kinds, np.int64)
+        kinds.setflags(write=False)
+        object.__setattr__(self, "kinds", kinds)
+
+    @property
+    def dof(self) -> int:
+        """Number of joints ``n``."""
+        return len(self.origins)
 
 
 @dataclass(frozen=True)
@@ -96,8 +114,10 @@ class Capsules:
     """Link envelopes as capsules (segment ``p0``-``p1`` plus ``radius``), structure of arrays.
 
     ``link`` is the index of the frame each capsule is fixed to: -1 for base_link (fixed),
-    ``0..5`` for J1_link..J6_link. End points are in that link's URDF frame, metres; the radii
-    are the tight fitted radii (the safety margin is added by the collision checker).
+    ``0..n-1`` for the moving links (J1_link..J6_link of the 6R models). End points are in that link's URDF frame, metres; the radii
+    are the tight fitted radii (the safety margin is added by the collision checker). ``owner`` is
+    the index of the collision link (:attr:`RobotModel.link_names`) each capsule belongs to, the unit
+    of self-collision pairs (default ``link + 1``: one collision link per frame, base first).
     """
 
     names: tuple[str, ...]
@@ -105,10 +125,14 @@ class Capsules:
     p0: np.ndarray = field(repr=False)
     p1: np.ndarray = field(repr=False)
     radius: np.ndarray = field(repr=False)
+    owner: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "link", np.array(self.link, dtype=np.int64))
         self.link.setflags(write=False)
+        own = self.link + 1 if self.owner is None else np.array(self.owner, dtype=np.int64)
+        own.setflags(write=False)
+        object.__setattr__(self, "owner", own)
         for k in ("p0", "p1", "radius"):
             object.__setattr__(self, k, _ro(getattr(self, k)))
 
@@ -118,20 +142,23 @@ class Capsules:
 
 @dataclass(frozen=True)
 class RobotModel:
-    """A validated 6R arm model (see :func:`load_robot`); SI, joint values in FANUC convention.
+    """A validated serial arm model (see :func:`load_robot`, :func:`armplan.robot.urdf.load_urdf`); SI.
+
+    Joint values are the model's public convention: FANUC for the 6R JSON models, URDF for models
+    loaded from a URDF (``joint_map`` is then the identity).
 
     Attributes
     ----------
     name, description : str
-    joint_names : tuple of 6 str
-    lower, upper : (6,) rad, joint limits (FANUC convention)
-    coupled : (C, 6) coefficients of coupled limits ``lower_c <= coupled @ q <= upper_c``
+    joint_names : tuple of n str
+    lower, upper : (n,) rad (m for prismatic joints), joint limits (public convention)
+    coupled : (C, n) coefficients of coupled limits ``lower_c <= coupled @ q <= upper_c``
         (FANUC values; e.g. J2+J3, the J2/J3 interference limit)
     coupled_lower, coupled_upper : (C,) rad
     coupled_names : tuple of str
-    velocity : (6,) rad/s, maximum joint speeds
-    acceleration : (6,) rad/s^2, nominal accelerations (**estimated**, see ``sources``)
-    jerk : (6,) rad/s^3, joint jerk limits (**estimated**, see ``sources``; 4 x acceleration when the
+    velocity : (n,) rad/s (m/s), maximum joint speeds
+    acceleration : (n,) rad/s^2 (m/s^2), nominal accelerations (**estimated**, see ``sources``)
+    jerk : (n,) rad/s^3 (m/s^3), joint jerk limits (**estimated**, see ``sources``; 4 x acceleration when the
         file gives none)
     chain : :class:`Chain` (URDF convention)
     capsules : :class:`Capsules`
@@ -141,6 +168,17 @@ class RobotModel:
     base_inertial : dict (mass, com, inertia) of the fixed base_link (not part of the chain)
     sources : dict of provenance strings
     source : str, where the model came from
+    joint_map : (n, n) public joint values -> chain (URDF) values, ``q_chain = joint_map @ q``
+        (default: the FANUC map for 6 joints)
+    effort : (n,) N m (N), URDF effort limits (``inf`` when not given)
+    link_names : names of the collision links (``Capsules.owner`` indexes them; the 6R JSON models:
+        base_link, J1_link .. J6_link)
+    allowed_pairs : frozenset of ``(i, j)`` pairs (``i < j``) of collision links never checked against
+        each other for self-collision (adjacent, one rigid body, SRDF ``disable_collisions``, an
+        allowed-collision matrix, sampled; see :mod:`armplan.robot.selfcollision`)
+    self_collision : whether :class:`~armplan.robot.collision.ArmCollision` checks link pairs
+    named_states : dict name -> (n,) joint values (SRDF ``group_state``)
+    opw : :class:`~armplan.robot.opw.OPWParameters` of an ortho-parallel-wrist arm, or None
     """
 
     name: str
@@ -163,25 +201,59 @@ class RobotModel:
     base_inertial: dict[str, Any] = field(default_factory=dict, repr=False)
     sources: dict[str, str] = field(default_factory=dict, repr=False)
     source: str = ""
+    joint_map: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    effort: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    link_names: tuple[str, ...] = ()
+    allowed_pairs: frozenset = frozenset()
+    self_collision: bool = False
+    named_states: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    opw: Any = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        n = len(self.joint_names)
+        jm = self.joint_map
+        if jm is None:
+            jm = FANUC_JOINT_MAP if n == N_JOINTS else np.eye(n)
+        object.__setattr__(self, "joint_map", _ro(jm))
+        # sparse form of the map: exact for the FANUC map (q3 + q2), cheap for the identity
+        off = np.array(jm, dtype=float) - np.eye(n)
+        object.__setattr__(self, "_map_off", _ro(off))
+        object.__setattr__(self, "_inv_off", _ro(np.linalg.inv(jm) - np.eye(n)))
+        object.__setattr__(self, "_map_identity", not off.any())
+        if self.effort is None:
+            object.__setattr__(self, "effort", _ro(np.full(n, np.inf)))
+        if self.jerk is None and self.acceleration is not None:
+            # the bundled models' estimate (no published jerk limits): 4 x acceleration
+            object.__setattr__(self, "jerk", _ro(4.0 * np.asarray(self.acceleration, dtype=float)))
+        if self.fanuc_flange is None:
+            object.__setattr__(self, "fanuc_flange", _ro(np.eye(4)))
 
     # -- conventions ---------------------------------------------------------------------
-    @staticmethod
-    def to_urdf(q: np.ndarray) -> np.ndarray:
-        """FANUC joint values -> URDF joint values (``j3_urdf = J3 + J2``); any ``(..., 6)``."""
+    @property
+    def dof(self) -> int:
+        """Number of joints ``n``."""
+        return len(self.joint_names)
+
+    def to_urdf(self, q: np.ndarray) -> np.ndarray:
+        """Public joint values -> chain (URDF) values, ``joint_map @ q``; any ``(..., n)``.
+
+        For the FANUC models ``j3_urdf = J3 + J2``; for URDF-loaded models a copy.
+        """
         q = np.array(q, dtype=float)
-        q[..., 2] += q[..., 1]
+        if not self._map_identity:
+            q += q @ self._map_off.T
         return q
 
-    @staticmethod
-    def from_urdf(q: np.ndarray) -> np.ndarray:
-        """URDF joint values -> FANUC joint values (``J3 = j3_urdf - j2``); any ``(..., 6)``."""
+    def from_urdf(self, q: np.ndarray) -> np.ndarray:
+        """Chain (URDF) joint values -> public values (FANUC: ``J3 = j3_urdf - j2``); any ``(..., n)``."""
         q = np.array(q, dtype=float)
-        q[..., 2] -= q[..., 1]
+        if not self._map_identity:
+            q += q @ self._inv_off.T
         return q
 
     @property
     def mid(self) -> np.ndarray:
-        """(6,) middle of each joint range."""
+        """(n,) middle of each joint range."""
         return 0.5 * (self.lower + self.upper)
 
     def frame(self, name: str | None = None) -> np.ndarray:
@@ -224,11 +296,11 @@ class RobotModel:
         return s + ((2.0 * (c - cm) / (self.coupled_upper - self.coupled_lower)) ** 4).sum(axis=-1)
 
     def random_configurations(self, n: int, rng: np.random.Generator | int | None = None) -> np.ndarray:
-        """``(n, 6)`` configurations drawn uniformly inside all limits (rejection sampling)."""
+        """``(n, dof)`` configurations drawn uniformly inside all limits (rejection sampling)."""
         g = np.random.default_rng(rng)
-        out = np.empty((0, N_JOINTS))
+        out = np.empty((0, self.dof))
         while len(out) < n:
-            q = g.uniform(self.lower, self.upper, size=(max(2 * (n - len(out)), 16), N_JOINTS))
+            q = g.uniform(self.lower, self.upper, size=(max(2 * (n - len(out)), 16), self.dof))
             out = np.concatenate([out, q[self.within_limits(q)]])
         return out[:n]
 
@@ -296,7 +368,8 @@ def _capsules(lst: Any, where: str, link: int, link_name: str) -> list[tuple[str
 
 
 _TOP_REQ = ("format", "name", "joints", "links", "flange", "frames")
-_TOP_OPT = ("description", "units", "sources", "acceleration_status", "jerk_status", "base", "coupled_limits", "fanuc_flange")
+_TOP_OPT = ("description", "units", "sources", "acceleration_status", "jerk_status", "base", "coupled_limits", "fanuc_flange",
+            "opw")
 _JOINT_REQ = ("name", "origin", "axis", "lower", "upper", "velocity")
 _JOINT_OPT = ("child", "acceleration", "jerk")
 
@@ -405,6 +478,11 @@ def robot_from_dict(data: Any, source: str = "<dict>") -> RobotModel:
     capsules = Capsules(names=tuple(c[0] for c in caps), link=[c[1] for c in caps],
                         p0=np.array([c[2] for c in caps]).reshape(-1, 3),
                         p1=np.array([c[3] for c in caps]).reshape(-1, 3), radius=np.array([c[4] for c in caps]))
+    opw = None
+    if "opw" in data:
+        from .opw import OPWParameters  # the solver module imports this one
+
+        opw = OPWParameters.from_dict(data["opw"], f"{w}.opw")
     sources = data.get("sources", {})
     if not isinstance(sources, dict):
         raise _fail(f"{w}.sources", "must be an object of strings", sources)
@@ -414,7 +492,9 @@ def robot_from_dict(data: Any, source: str = "<dict>") -> RobotModel:
         coupled_lower=_ro(clo), coupled_upper=_ro(chi), coupled_names=tuple(cnames), velocity=_ro(vel),
         acceleration=_ro(acc), jerk=_ro(jerk), chain=chain, capsules=capsules, frames=frames, default_frame=default,
         fanuc_flange=_ro(fanuc_flange), base_inertial=base_inertial, sources={str(k): str(v) for k, v in sources.items()},
-        source=source)
+        source=source, joint_map=FANUC_JOINT_MAP, link_names=(data["base"]["name"] if "base" in data else "base_link",)
+        + tuple(str(ln["name"]) for ln in links), opw=opw,
+        allowed_pairs=frozenset((i, i + 1) for i in range(N_JOINTS)))  # adjacent: base-J1, J1-J2, ...
 
 
 def bundled_robots() -> list[str]:
