@@ -129,7 +129,7 @@ def test_interval_speed_bound_against_dense_sampling(any_model, sized):
     link, p0, p1 = np.ascontiguousarray(c.link), np.ascontiguousarray(c.p0), np.ascontiguousarray(c.p1)
     ch = m.chain
     origins, axes, flange, base = (np.ascontiguousarray(x) for x in (ch.origins, ch.axes, ch.flange, np.eye(4)))
-    chain = ChainArrays(origins, axes, flange, base)
+    chain = ChainArrays(origins, axes, flange, base, np.ascontiguousarray(ch.kinds))
     caps = capsule_arrays(m)
     nc = len(link)
     frames = np.empty((7, 4, 4))
@@ -159,7 +159,7 @@ def test_interval_speed_bound_against_dense_sampling(any_model, sized):
             axis_radii(frames, chain, caps, rr, np.empty((6, 7)))
             r.append(rr)
         v = np.empty(nc)
-        interval_speeds(adq, reach, amov, r[0], r[1], s1 - s0, v)
+        interval_speeds(adq, reach, amov, r[0], r[1], s1 - s0, v, caps)
         # the old global bound is never tighter than the new one
         assert np.all(v <= (adq[:, None] * reach).sum(0) + 1e-12)
         d0 = np.linalg.norm(pts - pts[0], axis=3).max(axis=2)  # (U, C) displacement from s0

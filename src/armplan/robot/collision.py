@@ -48,6 +48,7 @@ the actual lever arm instead of the chain length, and the J4 terms of the forear
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import sys
@@ -58,7 +59,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.obstacles import Obstacles
-from ..geometry.primitives import point_box_sd, seg_box_dist, seg_point_dist
+from ..geometry.primitives import point_box_sd, seg_box_dist, seg_point_dist, seg_seg_dist
 from .kinematics import ChainArrays, as_configs, chain_arrays, fk_one, rodrigues
 from .model import RobotModel
 
@@ -78,6 +79,9 @@ class CapsuleArrays(NamedTuple):
     radius: np.ndarray  #: (C,)
     centre: np.ndarray  #: (C, 3) bounding-sphere centre (segment midpoint)
     bound: np.ndarray   #: (C,) bounding-sphere radius (half the segment length + radius)
+    pair_a: np.ndarray  #: (P,) int64, self-collision pairs: capsule on the proximal body (``link[a] < link[b]``)
+    pair_b: np.ndarray  #: (P,) int64, capsule on the distal body
+    pair_shift: float   #: m, added to pair clearances (``margin - self_margin``) so one threshold serves all
 
 
 class ObstacleArrays(NamedTuple):
@@ -149,8 +153,19 @@ def config_clearance_below(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArra
         c = w0.shape[0] - 1 - cc
         best = min(best, _segment_obstacle(w0[c], w1[c], obs, caps.radius[c], margin))
         if best < margin:
+            return best
+    for p in range(caps.pair_a.shape[0]):
+        best = min(best, _pair_clearance(w0, w1, caps, p))
+        if best < margin:
             break
     return best
+
+
+@nb.njit(cache=True)
+def _pair_clearance(w0: np.ndarray, w1: np.ndarray, caps: CapsuleArrays, p: int) -> float:
+    """Clearance of self-collision pair ``p`` (capsule-capsule distance minus both radii) plus ``pair_shift``."""
+    a, b = caps.pair_a[p], caps.pair_b[p]
+    return seg_seg_dist(w0[a], w1[a], w0[b], w1[b]) - caps.radius[a] - caps.radius[b] + caps.pair_shift
 
 
 @nb.njit(cache=True)
@@ -160,8 +175,11 @@ def config_clearances(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, o
     minus the radius without obstacles)."""
     fk_one(qu, chain, frames)
     _capsule_world(frames, chain.base, caps, w0, w1)
-    for c in range(w0.shape[0]):
+    nc = w0.shape[0]
+    for c in range(nc):
         out[c] = _segment_obstacle(w0[c], w1[c], obs, caps.radius[c], -1e300)
+    for p in range(caps.pair_a.shape[0]):
+        out[nc + p] = _pair_clearance(w0, w1, caps, p)
 
 
 @nb.njit(cache=True)
@@ -169,8 +187,8 @@ def batch_clearances(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, ob
     """``(n, 6)`` URDF configurations -> ``(n, C)`` capsule clearances (without margin)."""
     n = qu.shape[0]
     nc = caps.link.shape[0]
-    out = np.empty((n, nc))
-    frames = np.empty((7, 4, 4))
+    out = np.empty((n, nc + caps.pair_a.shape[0]))
+    frames = np.empty((chain.origins.shape[0] + 1, 4, 4))
     w0 = np.empty((nc, 3))
     w1 = np.empty((nc, 3))
     for i in range(n):
@@ -185,16 +203,18 @@ AXIS_SLACK = 1e-12  #: m, added to measured axis distances (rounding of the cros
 
 
 @nb.njit(cache=True)
-def _axes_world(frames: np.ndarray, axes: np.ndarray, aw: np.ndarray) -> None:
+def _axes_world(frames: np.ndarray, chain: ChainArrays, aw: np.ndarray) -> None:
     """``aw (6, 7)``: per joint the world axis direction (3), origin (3) and ``(1 + 1e-12) / |axis|``."""
-    for j in range(6):
+    axes = chain.axes
+    for j in range(axes.shape[0]):
         f = frames[j]
         ax = f[0, 0] * axes[j, 0] + f[0, 1] * axes[j, 1] + f[0, 2] * axes[j, 2]
         ay = f[1, 0] * axes[j, 0] + f[1, 1] * axes[j, 1] + f[1, 2] * axes[j, 2]
         az = f[2, 0] * axes[j, 0] + f[2, 1] * axes[j, 1] + f[2, 2] * axes[j, 2]
         aw[j, 0], aw[j, 1], aw[j, 2] = ax, ay, az
         aw[j, 3], aw[j, 4], aw[j, 5] = f[0, 3], f[1, 3], f[2, 3]
-        aw[j, 6] = (1.0 + 1e-12) / math.sqrt(ax * ax + ay * ay + az * az)
+        # 0 marks a prismatic joint: the speed it gives any point is its own rate (unit axis)
+        aw[j, 6] = 0.0 if chain.kinds[j] == 1 else (1.0 + 1e-12) / math.sqrt(ax * ax + ay * ay + az * az)
 
 
 @nb.njit(cache=True)
@@ -210,9 +230,12 @@ def _capsule_axis_radii(frames: np.ndarray, base: np.ndarray, caps: CapsuleArray
     x1 = t[0, 0] * p1[c, 0] + t[0, 1] * p1[c, 1] + t[0, 2] * p1[c, 2] + t[0, 3]
     y1 = t[1, 0] * p1[c, 0] + t[1, 1] * p1[c, 1] + t[1, 2] * p1[c, 2] + t[1, 3]
     z1 = t[2, 0] * p1[c, 0] + t[2, 1] * p1[c, 1] + t[2, 2] * p1[c, 2] + t[2, 3]
-    for j in range(6):
+    for j in range(aw.shape[0]):
         if j > k:
             out[j, c] = 0.0
+            continue
+        if aw[j, 6] == 0.0:
+            out[j, c] = 1.0
             continue
         ax, ay, az, ox, oy, oz = aw[j, 0], aw[j, 1], aw[j, 2], aw[j, 3], aw[j, 4], aw[j, 5]
         vx, vy, vz = x0 - ox, y0 - oy, z0 - oz
@@ -229,7 +252,7 @@ def axis_radii(frames: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, out:
     """``out (6, C)``: distance of capsule ``c``'s **segment** from joint ``j``'s axis in the configuration
     whose frames are ``frames`` (max over the two end points: the distance to a line is convex along a
     segment), rounded up; 0 where ``c`` does not move with ``j``. ``aw (6, 7)`` is a work buffer."""
-    _axes_world(frames, chain.axes, aw)
+    _axes_world(frames, chain, aw)
     for c in range(caps.link.shape[0]):
         _capsule_axis_radii(frames, chain.base, caps, c, aw, out)
 
@@ -240,8 +263,9 @@ def motion_rates(adq: np.ndarray, reach: np.ndarray, link: np.ndarray, amov: np.
     distance of capsule ``c`` from joint ``j``'s axis can change along the motion (per unit of ``s``)."""
     for c in range(link.shape[0]):
         acc = 0.0
-        for jj in range(6):
-            j = 5 - jj
+        nj = reach.shape[0]
+        for jj in range(nj):
+            j = nj - 1 - jj
             amov[j, c] = acc
             if j <= link[c]:
                 acc += adq[j] * reach[j, c]
@@ -249,13 +273,14 @@ def motion_rates(adq: np.ndarray, reach: np.ndarray, link: np.ndarray, amov: np.
 
 @nb.njit(cache=True)
 def capsule_speed(adq: np.ndarray, reach: np.ndarray, amov: np.ndarray, r0: np.ndarray, r1: np.ndarray,
-                  ds: float, c: int) -> float:
+                  ds: float, c: int, j0: int = 0) -> float:
     """Bound ``V_c`` of the speed ``|dx/ds|`` of every point of capsule ``c``'s segment on an interval of
     length ``ds`` whose end configurations have axis distances ``r0``, ``r1`` (module docstring):
     ``V_c = sum_j |dq_j| min(reach[j, c], (r0[j, c] + r1[j, c] + ds A_jc) / 2)``. Any ``r >= `` the true
-    axis distance (e.g. ``reach``) is allowed in ``r0``/``r1``."""
+    axis distance (e.g. ``reach``) is allowed in ``r0``/``r1``. Joints below ``j0`` are left out (the
+    motion of a self-collision pair relative to its proximal body, :func:`entry_speed`)."""
     v = 0.0
-    for j in range(6):
+    for j in range(j0, reach.shape[0]):
         if adq[j] > 0.0:
             g = reach[j, c]
             h = 0.5 * (r0[j, c] + r1[j, c] + ds * amov[j, c])
@@ -278,11 +303,37 @@ def interval_deficit(e0: float, e1: float, speed: float, ds: float, rel: float, 
 
 
 @nb.njit(cache=True)
+def entry_speed(adq: np.ndarray, reach: np.ndarray, amov: np.ndarray, r0: np.ndarray, r1: np.ndarray, ds: float,
+                c: int, caps: CapsuleArrays) -> float:
+    """Speed bound of clearance entry ``c``: a capsule (``c < C``, :func:`capsule_speed`) or self pair
+    ``p = c - C``: the pair's distance is invariant under the motion of its proximal body ``k_a``, so only
+    joints ``k_a + 1 .. k_b`` count, with capsule ``b``'s axis distances (:mod:`armplan.robot.selfcollision`)."""
+    nc = caps.link.shape[0]
+    if c < nc:
+        return capsule_speed(adq, reach, amov, r0, r1, ds, c, 0)
+    p = c - nc
+    return capsule_speed(adq, reach, amov, r0, r1, ds, caps.pair_b[p], caps.link[caps.pair_a[p]] + 1)
+
+
+@nb.njit(cache=True)
+def entry_reach_speed(adq: np.ndarray, reach: np.ndarray, c: int, caps: CapsuleArrays) -> float:
+    """The global bound ``D_c = sum_j |dq_j| reach[j, c]`` of entry ``c`` (capsule or self pair)."""
+    nc = caps.link.shape[0]
+    j0, cc = 0, c
+    if c >= nc:
+        j0, cc = caps.link[caps.pair_a[c - nc]] + 1, caps.pair_b[c - nc]
+    v = 0.0
+    for j in range(j0, reach.shape[0]):
+        v += adq[j] * reach[j, cc]
+    return v
+
+
+@nb.njit(cache=True)
 def interval_speeds(adq: np.ndarray, reach: np.ndarray, amov: np.ndarray, r0: np.ndarray, r1: np.ndarray,
-                    ds: float, out: np.ndarray) -> None:
-    """``out (C,)``: :func:`capsule_speed` of every capsule."""
+                    ds: float, out: np.ndarray, caps: CapsuleArrays) -> None:
+    """``out (C + P,)``: :func:`entry_speed` of every capsule and self pair."""
     for c in range(out.shape[0]):
-        out[c] = capsule_speed(adq, reach, amov, r0, r1, ds, c)
+        out[c] = entry_speed(adq, reach, amov, r0, r1, ds, c, caps)
 
 
 @nb.njit(cache=True)
@@ -298,28 +349,30 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps: Caps
     (geometry of its end samples).
     """
     nc = caps.link.shape[0]
+    ne = nc + caps.pair_a.shape[0]  # clearance entries: capsules, then self pairs
+    nj = chain.origins.shape[0]
     adq = np.abs(qb - qa)
-    amov = np.empty((6, nc))
+    amov = np.empty((nj, nc))
     motion_rates(adq, reach, caps.link, amov)
-    vk = np.empty(nc)
-    frames = np.empty((7, 4, 4))
+    vk = np.empty(ne)
+    frames = np.empty((nj + 1, 4, 4))
     w0 = np.empty((nc, 3))
     w1 = np.empty((nc, 3))
-    q = np.empty(6)
+    q = np.empty(nj)
     maxdepth = 64
     st_s0 = np.empty(maxdepth + 2)
     st_s1 = np.empty(maxdepth + 2)
-    st_c0 = np.empty((maxdepth + 2, nc))
-    st_c1 = np.empty((maxdepth + 2, nc))
-    st_r0 = np.empty((maxdepth + 2, 6, nc))
-    st_r1 = np.empty((maxdepth + 2, 6, nc))
+    st_c0 = np.empty((maxdepth + 2, ne))
+    st_c1 = np.empty((maxdepth + 2, ne))
+    st_r0 = np.empty((maxdepth + 2, nj, nc))
+    st_r1 = np.empty((maxdepth + 2, nj, nc))
     st_d = np.empty(maxdepth + 2, dtype=np.int64)
-    ca = np.empty(nc)
-    cb = np.empty(nc)
-    cm = np.empty(nc)
-    rm = np.empty((6, nc))
-    pts = np.empty((6, 7))
-    for j in range(6):
+    ca = np.empty(ne)
+    cb = np.empty(ne)
+    cm = np.empty(ne)
+    rm = np.empty((nj, nc))
+    pts = np.empty((nj, 7))
+    for j in range(nj):
         q[j] = qa[j]
     config_clearances(q, chain, caps, obs, frames, w0, w1, ca)
     axis_radii(frames, chain, caps, st_r0[0], pts)
@@ -348,11 +401,11 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps: Caps
         top -= 1
         s0, s1, depth = st_s0[top], st_s1[top], st_d[top]
         ds = s1 - s0
-        interval_speeds(adq, reach, amov, st_r0[top], st_r1[top], ds, vk)
+        interval_speeds(adq, reach, amov, st_r0[top], st_r1[top], ds, vk, caps)
         ok = True
         lb = 1e300
         maxmove = 0.0
-        for c in range(nc):
+        for c in range(ne):
             if interval_deficit(st_c0[top, c] - margin, st_c1[top, c] - margin, vk[c], ds, 0.0, 0.0) > 0.0:
                 ok = False
             v = 0.5 * (st_c0[top, c] + st_c1[top, c] - vk[c] * ds)
@@ -377,7 +430,7 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps: Caps
             lower = min(lower, lb)
             continue
         sm = 0.5 * (s0 + s1)
-        for j in range(6):
+        for j in range(nj):
             q[j] = qa[j] + sm * (qb[j] - qa[j])
         config_clearances(q, chain, caps, obs, frames, w0, w1, cm)
         axis_radii(frames, chain, caps, rm, pts)
@@ -413,28 +466,37 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps: Caps
 
 
 def reach_radii(model: RobotModel) -> np.ndarray:
-    """``(6, C)`` bound of the distance of any point of capsule ``c`` from joint ``j``'s axis (m).
+    """``(dof, C)`` bound of the distance of any point of capsule ``c`` from joint ``j``'s axis (m).
 
     0 where capsule ``c`` does not move with joint ``j`` (it is proximal to it). See the module
-    docstring for the bound.
+    docstring for the bound. A prismatic joint ``j``: 1 (the speed per unit rate it gives every distal
+    point); its travel (the larger of ``|lower|``, ``|upper|``, chain values) lengthens the chain.
     """
     caps = model.capsules
-    lens = np.linalg.norm(model.chain.origins[:, :3, 3], axis=1)  # |translation| of joint i's origin
-    out = np.zeros((6, len(caps)))
+    ch = model.chain
+    lens = np.linalg.norm(ch.origins[:, :3, 3], axis=1)  # |translation| of joint i's origin
+    pris = ch.kinds == 1
+    if pris.any():
+        lo, hi = model.to_urdf(model.lower), model.to_urdf(model.upper)
+        lens = lens + np.where(pris, np.maximum(np.abs(lo), np.abs(hi)), 0.0)
+    out = np.zeros((model.dof, len(caps)))
     for c in range(len(caps)):
         k = int(caps.link[c])
         ext = max(np.linalg.norm(caps.p0[c]), np.linalg.norm(caps.p1[c])) + caps.radius[c]
         for j in range(k + 1):
-            out[j, c] = lens[j + 1:k + 1].sum() + ext
+            out[j, c] = 1.0 if pris[j] else lens[j + 1:k + 1].sum() + ext
     return out
 
 
-def capsule_arrays(model: RobotModel) -> CapsuleArrays:
-    """The :class:`CapsuleArrays` of a model."""
+def capsule_arrays(model: RobotModel, pairs: tuple[np.ndarray, np.ndarray] | None = None,
+                   pair_shift: float = 0.0) -> CapsuleArrays:
+    """The :class:`CapsuleArrays` of a model, with the self-collision capsule ``pairs`` (default none)."""
     c = model.capsules
     cen, crad = capsule_spheres(model)
+    pa, pb = (np.zeros(0, np.int64), np.zeros(0, np.int64)) if pairs is None else pairs
     return CapsuleArrays(np.ascontiguousarray(c.link), np.ascontiguousarray(c.p0), np.ascontiguousarray(c.p1),
-                         np.ascontiguousarray(c.radius), cen, crad)
+                         np.ascontiguousarray(c.radius), cen, crad, np.ascontiguousarray(pa, dtype=np.int64),
+                         np.ascontiguousarray(pb, dtype=np.int64), float(pair_shift))
 
 
 def obstacle_arrays(obs: Obstacles) -> ObstacleArrays:
@@ -460,43 +522,72 @@ class ArmCollision:
     The one owner of the prepared arrays (:attr:`chain`, :attr:`capsules`, :attr:`obstacle_arrays`,
     :attr:`reach`): problems and IK families that need them take them from here.
 
+    Self-collision (:mod:`armplan.robot.selfcollision`): with ``self_collision`` (default: the model's
+    ``self_collision`` flag; off for the bundled FANUC JSON models, on for URDF-loaded ones) every
+    checked capsule pair is one more clearance entry of the same checks, static and continuous: a pair
+    is free when its capsule-capsule clearance is ``>= self_margin``. To serve both with one threshold,
+    a pair's entry is its clearance ``+ (margin - self_margin)`` (:attr:`CapsuleArrays.pair_shift`); the
+    clearances reported by :meth:`clearance` and :meth:`motion_check` are the smallest entries.
+
     Parameters
     ----------
     model : RobotModel
     obstacles : Obstacles in the planning frame, metres
     margin : safety margin (m) added to every capsule, default 0.02
     frame : planning frame (default: the model's)
+    self_collision : check link pairs (default ``model.self_collision``)
+    self_margin : m, required capsule-capsule clearance of a checked pair (default 0: the fitted capsules
+        already cover the links)
     """
 
     def __init__(self, model: RobotModel, obstacles: Obstacles, margin: float = DEFAULT_MARGIN,
-                 frame: str | None = None) -> None:
+                 frame: str | None = None, self_collision: bool | None = None, self_margin: float = 0.0) -> None:
         if not (np.isfinite(margin) and margin >= 0):
             raise InputError(f"margin: must be a finite number >= 0, got {margin!r}")
+        if not (np.isfinite(self_margin) and self_margin >= 0):
+            raise InputError(f"self_margin: must be a finite number >= 0, got {self_margin!r}")
+        from .selfcollision import self_pairs  # the pair rules live with the sampling tools
+
         self.model = model
         self.obstacles = obstacles
         self.margin = float(margin)
+        self.self_margin = float(self_margin)
         self.frame = frame
         self.chain = chain_arrays(model, frame)
-        self.capsules = capsule_arrays(model)
+        use_self = model.self_collision if self_collision is None else bool(self_collision)
+        pairs = self_pairs(dataclasses.replace(model, self_collision=True)) if use_self else None
+        self.capsules = capsule_arrays(model, pairs, self.margin - self.self_margin)
+        self.n_capsules = len(model.capsules)
+        self.n_pairs = 0 if pairs is None else len(pairs[0])
         self.obstacle_arrays = obstacle_arrays(obstacles)
         self.reach = np.ascontiguousarray(reach_radii(model))
 
     def clearances_urdf(self, qu: np.ndarray) -> np.ndarray:
-        """``(n, 6)`` URDF configurations -> ``(n, C)`` capsule clearances (m, bare capsules)."""
+        """``(n, dof)`` URDF configurations -> ``(n, C + P)`` clearance entries (m, bare capsules): the
+        capsule-obstacle clearances, then the self pairs' (shifted, see the class docstring)."""
         return batch_clearances(np.ascontiguousarray(qu, dtype=float), self.chain, self.capsules, self.obstacle_arrays)
 
     def clearances(self, q: np.ndarray) -> np.ndarray:
-        """``(n, 6)`` FANUC configurations -> ``(n, C)`` capsule-obstacle distances (m, tight capsules)."""
-        qa, single = as_configs(q)
-        out = self.clearances_urdf(self.model.to_urdf(qa))
+        """``(n, dof)`` configurations -> ``(n, C)`` capsule-obstacle distances (m, tight capsules)."""
+        qa, single = as_configs(q, dof=self.model.dof)
+        out = self.clearances_urdf(self.model.to_urdf(qa))[:, :self.n_capsules]
+        return out[0] if single else out
+
+    def self_clearances(self, q: np.ndarray) -> np.ndarray:
+        """``(n, dof)`` configurations -> ``(n, P)`` capsule-capsule clearances of the checked self pairs (m)."""
+        qa, single = as_configs(q, dof=self.model.dof)
+        out = self.clearances_urdf(self.model.to_urdf(qa))[:, self.n_capsules:] - self.capsules.pair_shift
         return out[0] if single else out
 
     def clearance(self, q: np.ndarray) -> np.ndarray:
-        """Smallest capsule-obstacle distance per configuration (m; negative = penetration)."""
-        return self.clearances(np.atleast_2d(q)).min(axis=1)
+        """Smallest clearance entry per configuration (m; negative = penetration): capsule-obstacle, and the
+        self pairs shifted by ``margin - self_margin``."""
+        qa, _ = as_configs(q, dof=self.model.dof)
+        return self.clearances_urdf(self.model.to_urdf(qa)).min(axis=1, initial=np.inf)
 
     def free(self, q: np.ndarray) -> np.ndarray:
-        """Configurations whose every capsule is at least ``margin`` from every obstacle."""
+        """Configurations whose every capsule is at least ``margin`` from every obstacle (and every checked
+        self pair at least ``self_margin`` apart)."""
         return self.clearance(q) >= self.margin
 
     def motion_check(self, qa: np.ndarray, qb: np.ndarray, clearance: bool = False, tol: float = 1e-4
@@ -520,8 +611,8 @@ class ArmCollision:
 
     def motions_free(self, qa: np.ndarray, qb: np.ndarray) -> np.ndarray:
         """Batched :meth:`motion` verdicts for ``(n, 6)`` start and end configurations."""
-        qa, _ = as_configs(qa, "qa")
-        qb, _ = as_configs(qb, "qb")
+        qa, _ = as_configs(qa, "qa", self.model.dof)
+        qb, _ = as_configs(qb, "qb", self.model.dof)
         ua, ub = self.model.to_urdf(qa), self.model.to_urdf(qb)
         out = np.empty(len(qa), dtype=bool)
         for i in range(len(qa)):
@@ -581,19 +672,25 @@ def fk_fast(qu: np.ndarray, chain: ChainArrays, out: np.ndarray) -> None:
     Same chain, same rotation (:func:`~armplan.robot.kinematics.rodrigues`), same result to rounding; the
     bottom row of ``out`` is not written.
     """
-    origins, axes, flange, base = chain
-    for j in range(7):
+    origins, axes, flange, base, kinds = chain
+    nj = origins.shape[0]
+    for j in range(nj + 1):
         prev = base if j == 0 else out[j - 1]
-        o = origins[j] if j < 6 else flange
-        if j < 6:
+        o = origins[j] if j < nj else flange
+        slide = 0.0
+        if j < nj and kinds[j] == 0:
             r00, r01, r02, r10, r11, r12, r20, r21, r22 = rodrigues(axes[j], qu[j])
         else:
             r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+            if j < nj:
+                slide = qu[j]
         for r in range(3):
             a0 = prev[r, 0] * o[0, 0] + prev[r, 1] * o[1, 0] + prev[r, 2] * o[2, 0]
             a1 = prev[r, 0] * o[0, 1] + prev[r, 1] * o[1, 1] + prev[r, 2] * o[2, 1]
             a2 = prev[r, 0] * o[0, 2] + prev[r, 1] * o[1, 2] + prev[r, 2] * o[2, 2]
             a3 = prev[r, 0] * o[0, 3] + prev[r, 1] * o[1, 3] + prev[r, 2] * o[2, 3] + prev[r, 3]
+            if slide != 0.0:  # prismatic: translate along the axis in the joint frame
+                a3 += slide * (a0 * axes[j, 0] + a1 * axes[j, 1] + a2 * axes[j, 2])
             out[j, r, 0] = a0 * r00 + a1 * r10 + a2 * r20
             out[j, r, 1] = a0 * r01 + a1 * r11 + a2 * r21
             out[j, r, 2] = a0 * r02 + a1 * r12 + a2 * r22
@@ -634,6 +731,26 @@ def capsule_clear_fast(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, 
             a[r] = t[r, 0] * p0[c, 0] + t[r, 1] * p0[c, 1] + t[r, 2] * p0[c, 2] + t[r, 3]
             b[r] = t[r, 0] * p1[c, 0] + t[r, 1] * p1[c, 1] + t[r, 2] * p1[c, 2] + t[r, 3]
         out[c] = _segment_obstacle(a, b, obs, 0.0, -1e300) - caps.radius[c]
+    if caps.pair_a.shape[0] > 0:
+        _pairs_exact(frames, base, caps, out)
+
+
+@nb.njit(cache=True)
+def _pairs_exact(frames: np.ndarray, base: np.ndarray, caps: CapsuleArrays, out: np.ndarray) -> None:
+    """``out[C + p]``: exact clearance (plus ``pair_shift``) of every self pair from the link frames."""
+    link, p0, p1 = caps.link, caps.p0, caps.p1
+    nc = link.shape[0]
+    e = np.empty((4, 3))
+    for p in range(caps.pair_a.shape[0]):
+        ia, ib = caps.pair_a[p], caps.pair_b[p]
+        ta = base if link[ia] < 0 else frames[link[ia]]
+        tb = frames[link[ib]]
+        for r in range(3):
+            e[0, r] = ta[r, 0] * p0[ia, 0] + ta[r, 1] * p0[ia, 1] + ta[r, 2] * p0[ia, 2] + ta[r, 3]
+            e[1, r] = ta[r, 0] * p1[ia, 0] + ta[r, 1] * p1[ia, 1] + ta[r, 2] * p1[ia, 2] + ta[r, 3]
+            e[2, r] = tb[r, 0] * p0[ib, 0] + tb[r, 1] * p0[ib, 1] + tb[r, 2] * p0[ib, 2] + tb[r, 3]
+            e[3, r] = tb[r, 0] * p1[ib, 0] + tb[r, 1] * p1[ib, 1] + tb[r, 2] * p1[ib, 2] + tb[r, 3]
+        out[nc + p] = seg_seg_dist(e[0], e[1], e[2], e[3]) - caps.radius[ia] - caps.radius[ib] + caps.pair_shift
 
 
 @nb.njit(cache=True)
@@ -678,23 +795,27 @@ def path_cost_kernel(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, ob
     npth, m = qu.shape[0], qu.shape[1]
     link = caps.link
     nc = link.shape[0]
+    npair = caps.pair_a.shape[0]
+    ne = nc + npair  # clearance entries: capsules, then self pairs
+    nj = chain.origins.shape[0]
     margin, near, maxdepth, coldepth = cfg.margin, cfg.near, cfg.maxdepth, cfg.coldepth
     npool = maxdepth + 4  # live samples <= stack entries + 1 <= maxdepth + 3
     pdepth = min(maxdepth, cfg.pathdepth)
     # serial on purpose (threading policy: numba's pool slows several-fold when the other core is busy)
     for p in range(npth):
-        frames = np.empty((7, 4, 4))
+        frames = np.empty((nj + 1, 4, 4))
         a = np.empty(3)
         b = np.empty(3)
-        aw = np.empty((6, 7))
-        e = np.empty((m, nc))
-        rw = np.empty((m, 6, nc))
-        adq = np.empty(6)
-        amov = np.empty((6, nc))
-        dk = np.empty(nc)
-        q = np.empty(6)
-        pc = np.empty((npool, nc))
-        pr = np.empty((npool, 6, nc))
+        aw = np.empty((nj, 7))
+        e = np.empty((m, ne))
+        rw = np.empty((m, nj, nc))
+        adq = np.empty(nj)
+        amov = np.empty((nj, nc))
+        dk = np.empty(ne)
+        need = np.empty(nc, dtype=np.bool_)
+        q = np.empty(nj)
+        pc = np.empty((npool, ne))
+        pr = np.empty((npool, nj, nc))
         ps = np.empty(npool)
         ref = np.zeros(npool, dtype=np.int64)
         fl = np.empty(npool, dtype=np.int64)
@@ -713,14 +834,11 @@ def path_cost_kernel(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, ob
                 pen += d
                 nbad += 1
         for k in range(m - 1):
-            for j in range(6):
+            for j in range(nj):
                 adq[j] = abs(qu[p, k + 1, j] - qu[p, k, j])
             motion_rates(adq, reach, link, amov)
-            for c in range(nc):
-                v = 0.0
-                for j in range(6):
-                    v += adq[j] * reach[j, c]
-                dk[c] = v
+            for c in range(ne):
+                dk[c] = entry_reach_speed(adq, reach, c, caps)
             # sample pool: slots 0, 1 = the motion's end points; free list = the rest
             pc[0] = e[k]
             pc[1] = e[k + 1]
@@ -745,15 +863,15 @@ def path_cost_kernel(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, ob
                 ok = True
                 col = False
                 deficit = 0.0
-                for c in range(nc):
+                for c in range(ne):
                     e0 = pc[i0, c] - margin
                     e1 = pc[i1, c] - margin
                     if e0 < 0.0 or e1 < 0.0:
                         col = True
                     # the global bound first, the per-interval one only where that fails
                     if interval_deficit(e0, e1, dk[c], ds, REL_SLACK, ABS_SLACK) > 0.0:
-                        short = interval_deficit(e0, e1, capsule_speed(adq, reach, amov, pr[i0], pr[i1], ds, c), ds,
-                                                 REL_SLACK, ABS_SLACK)
+                        short = interval_deficit(e0, e1, entry_speed(adq, reach, amov, pr[i0], pr[i1], ds, c, caps),
+                                                 ds, REL_SLACK, ABS_SLACK)
                         if short > 0.0:
                             ok = False
                             deficit += short
@@ -776,7 +894,7 @@ def path_cost_kernel(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, ob
                 sm = 0.5 * (ps[i0] + ps[i1])
                 ps[im] = sm
                 ref[im] = 2
-                for j in range(6):
+                for j in range(nj):
                     q[j] = qu[p, k, j] + sm * (qu[p, k + 1, j] - qu[p, k, j])
                 capsule_clear_fast(q, chain, caps, obs, near, frames, a, b, pc[im])
                 ns += 1
@@ -784,19 +902,26 @@ def path_cost_kernel(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, ob
                 if d > 0.0:
                     pen += d
                     nbad += 1
-                # axis distances only where a child interval fails the global test
+                # axis distances only where a child interval fails the global test (of the capsule
+                # itself or of a self pair whose distal capsule it is)
                 have_aw = False
                 half = 0.5 * ds
-                for c in range(nc):
+                for c in range(ne):
                     # (a heuristic for where to measure, not a verdict: the verdict is interval_deficit's)
                     thr = dk[c] * half * (1.0 + REL_SLACK) + ABS_SLACK + 2.0 * margin
-                    if pc[i0, c] + pc[im, c] < thr or pc[im, c] + pc[i1, c] < thr:
+                    fail = pc[i0, c] + pc[im, c] < thr or pc[im, c] + pc[i1, c] < thr
+                    if c < nc:
+                        need[c] = fail
+                    elif fail:
+                        need[caps.pair_b[c - nc]] = True
+                for c in range(nc):
+                    if need[c]:
                         if not have_aw:
-                            _axes_world(frames, chain.axes, aw)
+                            _axes_world(frames, chain, aw)
                             have_aw = True
                         _capsule_axis_radii(frames, chain.base, caps, c, aw, pr[im])
                     else:
-                        for j in range(6):
+                        for j in range(nj):
                             pr[im, j, c] = reach[j, c]
                 # right half [sm, s1] at ``top``, left half [s0, sm] above it (processed first)
                 st_i0[top] = im

@@ -27,45 +27,11 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .kinematics import fk
+from ..geometry.primitives import seg_seg_dist
 from .model import RobotModel
 
-
-@nb.njit(cache=True)
-def seg_seg_dist(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> float:
-    """Distance between segments ``p0-p1`` and ``q0-q1`` (closest points, clamped; Ericson 5.1.9)."""
-    d1x, d1y, d1z = p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]
-    d2x, d2y, d2z = q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]
-    rx, ry, rz = p0[0] - q0[0], p0[1] - q0[1], p0[2] - q0[2]
-    a = d1x * d1x + d1y * d1y + d1z * d1z
-    e = d2x * d2x + d2y * d2y + d2z * d2z
-    f = d2x * rx + d2y * ry + d2z * rz
-    s = 0.0
-    t = 0.0
-    if a <= 1e-300 and e <= 1e-300:
-        pass
-    elif a <= 1e-300:
-        t = min(1.0, max(0.0, f / e))
-    else:
-        c = d1x * rx + d1y * ry + d1z * rz
-        if e <= 1e-300:
-            s = min(1.0, max(0.0, -c / a))
-        else:
-            b = d1x * d2x + d1y * d2y + d1z * d2z
-            den = a * e - b * b
-            if den > 1e-300 * a * e:
-                s = min(1.0, max(0.0, (b * f - c * e) / den))
-            t = (b * s + f) / e
-            if t < 0.0:
-                t = 0.0
-                s = min(1.0, max(0.0, -c / a))
-            elif t > 1.0:
-                t = 1.0
-                s = min(1.0, max(0.0, (b - c) / a))
-    x = rx + d1x * s - d2x * t
-    y = ry + d1y * s - d2y * t
-    z = rz + d1z * s - d2z * t
-    return math.sqrt(x * x + y * y + z * z)
+__all__ = ["SampledPairs", "link_clearances", "link_pairs", "sample_pairs", "seg_seg_dist", "self_pairs",
+           "with_sampled_pairs"]
 
 
 def self_pairs(model: RobotModel) -> tuple[np.ndarray, np.ndarray]:
