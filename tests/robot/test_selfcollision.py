@@ -102,3 +102,93 @@ def test_link_clearance_is_min_over_capsule_pairs(model):
             for x, y in itertools.product(np.flatnonzero(c.owner == i), np.flatnonzero(c.owner == j)):
                 best = min(best, seg_seg_dist(a[n, x], b[n, x], a[n, y], b[n, y]) - c.radius[x] - c.radius[y])
             assert cl[n, k] == pytest.approx(best, abs=1e-12)
+
+
+# ------------------------------------------------------------------------------------------------
+# self-collision inside ArmCollision: static entries and the rigorous continuous check
+
+
+def _empty():
+    from armplan.geometry.obstacles import Obstacles
+
+    return Obstacles.empty(3)
+
+
+def _dense_self_min(m, qa, qb, n=2001):
+    pairs = link_pairs(m)
+    s = np.linspace(0, 1, n)[:, None]
+    return link_clearances(m, qa + s * (qb - qa), pairs).min()
+
+
+@needs_panda
+def test_panda_arm_collision_self_entries_match_link_clearances():
+    from armplan.robot import ArmCollision
+
+    m = load_urdf(MBM / "panda_spherized.urdf", MBM / "panda.srdf")
+    col = ArmCollision(m, _empty(), margin=0.02)
+    assert col.n_pairs > 0 and col.capsules.pair_shift == pytest.approx(0.02)
+    q = m.random_configurations(50, 4)
+    sc = col.self_clearances(q)
+    assert np.allclose(sc.min(axis=1), link_clearances(m, q, link_pairs(m)).min(axis=1), atol=1e-12)
+    assert np.array_equal(col.free(q), sc.min(axis=1) >= 0.0)
+    # no self pairs when switched off: every configuration is free in an empty world
+    assert ArmCollision(m, _empty(), self_collision=False).free(q).all()
+
+
+@needs_panda
+def test_panda_continuous_self_check_is_rigorous(sized):
+    """A motion reported free has no self-contact on a dense sampling; one with a dense self-contact is
+    reported colliding; seeded random motions between free configurations."""
+    from armplan.robot import ArmCollision
+
+    m = load_urdf(MBM / "panda_spherized.urdf", MBM / "panda.srdf")
+    col = ArmCollision(m, _empty(), margin=0.0)
+    rng = np.random.default_rng(5)
+    qs = m.random_configurations(400, rng)
+    qs = qs[col.free(qs)]
+    n_free = n_hit = 0
+    for i in range(sized(40, 400)):
+        qa, qb = qs[2 * i % len(qs)], qs[(2 * i + 1) % len(qs)]
+        qb = qa + 0.5 * (qb - qa)
+        r = col.motion_check(qa, qb)
+        dense = _dense_self_min(m, qa, qb)
+        if r.free:
+            n_free += 1
+            assert dense >= -1e-9, (qa, qb, dense)
+            assert r.lower_bound <= dense + 1e-9
+        if dense < -1e-6:
+            n_hit += 1
+            assert not r.free
+    # motions through a self-collision (the midpoint) whose end points are free and within the limits
+    bad = m.random_configurations(3000, rng)
+    bad = bad[~col.free(bad)]
+    for qm in bad[:sized(60, 600)]:
+        for step in (0.3, 0.6, 1.0, 1.5):
+            d = rng.normal(size=7)
+            d *= step / np.linalg.norm(d)
+            qa, qb = qm - d, qm + d
+            if not (m.within_limits(qa) and m.within_limits(qb) and col.free(qa)[0] and col.free(qb)[0]):
+                continue
+            r = col.motion_check(qa, qb)
+            assert not r.free and r.clearance < 0.0
+            n_hit += 1
+            break
+    assert n_free > 5 and n_hit > 0
+    # batched verdicts agree
+    qa, qb = qs[:20], qs[20:40]
+    assert np.array_equal(col.motions_free(qa, qb), [col.motion_check(a, b).free for a, b in zip(qa, qb)])
+
+
+def test_fanuc_self_collision_in_motion_check(model):
+    from armplan.robot import ArmCollision
+
+    col = ArmCollision(model, _empty(), self_collision=True)
+    bare = ArmCollision(model, _empty())
+    qa = np.zeros(6)
+    qb = np.array([0.0, 0.0, 0.0, 0.0, 2.18, 0.0])  # the wrist folds back into the forearm
+    assert bare.motion_check(qa, qb).free and bare.free(qb)[0]
+    r = col.motion_check(qa, qb)
+    assert not r.free and not col.free(qb)[0] and 0.0 < r.s_hit <= 1.0
+    ok = col.motion_check(qa, np.array([0.5, 0.2, -0.1, 1.0, 0.8, 0.0]))
+    m = dataclasses.replace(model, self_collision=True)
+    assert ok.free and _dense_self_min(m, qa, np.array([0.5, 0.2, -0.1, 1.0, 0.8, 0.0])) >= 0.0
