@@ -23,7 +23,7 @@ def test_tool_file_roundtrip_and_errors(tmp_path):
     p = tmp_path / "lance.json"
     p.write_text(json.dumps(LANCE))
     t = load_tool(p)
-    assert t.mass == 20.0 and np.allclose(t.tcp[:3, 3], [1, 0, 0]) and len(t.radius) >= 2
+    assert t.mass == 20.0 and np.allclose(t.tcp[:3, 3], [1, 0, 0]) and len(t.caps[2]) >= 2
     with pytest.raises(RobotModelError, match=r"tool.geometry\[0\]: must have exactly one"):
         tool_from_dict({"name": "x", "geometry": [{}]})
     with pytest.raises(RobotModelError, match=r"tool.mass"):

@@ -40,15 +40,13 @@ TOOL_FORMAT = "armplan-tool/1"
 
 @dataclass(frozen=True)
 class Tool:
-    """A rigid tool: ``mount`` (flange -> tool base), ``tcp`` (tool base -> TCP), capsules in the tool
-    base frame (``p0, p1 (k, 3)``, ``radius (k,)``), ``mass`` (kg), ``com (3,)``, ``inertia (3, 3)``."""
+    """A rigid tool: ``mount`` (flange -> tool base), ``tcp`` (tool base -> TCP), ``caps`` = capsules in the
+    tool base frame ``(p0 (k, 3), p1 (k, 3), radius (k,))``, ``mass`` (kg), ``com (3,)``, ``inertia (3, 3)``."""
 
     name: str
     mount: np.ndarray = field(repr=False)
     tcp: np.ndarray = field(repr=False)
-    p0: np.ndarray = field(repr=False)
-    p1: np.ndarray = field(repr=False)
-    radius: np.ndarray = field(repr=False)
+    caps: fit.Caps = field(repr=False)
     mass: float = 0.0
     com: np.ndarray = field(default_factory=lambda: np.zeros(3), repr=False)
     inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)), repr=False)
@@ -139,7 +137,7 @@ def tool_from_dict(d: Any, where: str = "tool") -> Tool:
         rs.append(caps[2])
     cat = (lambda xs, shape: np.concatenate(xs) if xs else np.zeros(shape))
     return Tool(name=name, mount=_pose(d.get("mount"), f"{where}.mount"), tcp=_pose(d.get("tcp"), f"{where}.tcp"),
-                p0=cat(p0s, (0, 3)), p1=cat(p1s, (0, 3)), radius=cat(rs, (0,)), mass=mass, com=com, inertia=inertia)
+                caps=(cat(p0s, (0, 3)), cat(p1s, (0, 3)), cat(rs, (0,))), mass=mass, com=com, inertia=inertia)
 
 
 def load_tool(path: str | Path) -> Tool:
@@ -166,18 +164,18 @@ def with_tool(model: RobotModel, tool: Tool) -> RobotModel:
     c = model.capsules
     allowed = set(model.allowed_pairs)
     link_names = model.link_names
-    if len(tool.radius):
+    tp0, tp1, trad = tool.caps
+    if len(trad):
         owner_tool = len(link_names)
         link_names = link_names + (f"tool:{tool.name}",)
         for o in set(c.owner[c.link == last].tolist()):  # the tool touches the links it is bolted to
             allowed.add((min(o, owner_tool), max(o, owner_tool)))
         rot, tr = t_tool[:3, :3], t_tool[:3, 3]
-        c = Capsules(names=c.names + tuple(f"tool:{tool.name}/c{k}" for k in range(len(tool.radius))),
-                     link=np.concatenate([c.link, np.full(len(tool.radius), last)]),
-                     p0=np.concatenate([c.p0, tool.p0 @ rot.T + tr]), p1=np.concatenate([c.p1, tool.p1 @ rot.T + tr]),
-                     radius=np.concatenate([c.radius, tool.radius]),
-                     owner=np.concatenate([c.owner, np.full(len(tool.radius), owner_tool)]))
+        c = Capsules(names=c.names + tuple(f"tool:{tool.name}/c{k}" for k in range(len(trad))),
+                     link=np.concatenate([c.link, np.full(len(trad), last)]),
+                     p0=np.concatenate([c.p0, tp0 @ rot.T + tr]), p1=np.concatenate([c.p1, tp1 @ rot.T + tr]),
+                     radius=np.concatenate([c.radius, trad]), owner=np.concatenate([c.owner, np.full(len(trad), owner_tool)]))
     sources = dict(model.sources)
-    sources["tool"] = f"{tool.name}: {tool.mass:g} kg, {len(tool.radius)} capsules, TCP = flange of this model"
+    sources["tool"] = f"{tool.name}: {tool.mass:g} kg, {len(trad)} capsules, TCP = flange of this model"
     return dataclasses.replace(model, name=f"{model.name}+{tool.name}", chain=chain, capsules=c,
                                link_names=link_names, allowed_pairs=frozenset(allowed), sources=sources)
