@@ -169,7 +169,7 @@ def test_against_toppra_same_path(seed):
     path = blend_path(Q)
     assert "blend" in path.corner
     ref, jts = _toppra_total(path)
-    fast = time_optimal_trajectory(Q, model=MODEL, jmax=50 * MODEL.jerk, torque=False, headroom=0.0)
+    fast = time_optimal_trajectory(Q, model=MODEL, jmax=50 * MODEL.jerk, torque=False, headroom=0.0, grid_step=0.01)
     assert abs(fast.duration / ref - 1) < 0.03, (fast.duration, ref)
     tr = time_optimal_trajectory(Q, model=MODEL, torque=False)
     assert tr.duration >= ref * 0.999
@@ -190,7 +190,8 @@ def test_against_toppra_with_torque():
     ref, _ = _toppra_total(path, tau_max)
     free, _ = _toppra_total(path)
     assert ref > free * 1.02  # the torque limit binds
-    tr = time_optimal_trajectory(Q, model=MODEL, jmax=50 * MODEL.jerk, friction=None, tau_max=tau_max, headroom=0.0)
+    tr = time_optimal_trajectory(Q, model=MODEL, jmax=50 * MODEL.jerk, friction=None, tau_max=tau_max, headroom=0.0,
+                                 grid_step=0.01)
     assert abs(tr.duration / ref - 1) < 0.04, (tr.duration, ref)
     s = tr.sample_uniform(DT)
     tau = rnea_fanuc(MODEL.chain, s.q, s.qd, s.qdd, payload=165.0)
@@ -261,3 +262,31 @@ def test_model_jerk_limits_are_data():
     raw["joints"][2]["jerk"] = -1
     with pytest.raises(RobotModelError, match=r"joints\[2\]\.jerk"):
         robot_from_dict(raw)
+
+
+def test_blend_stays_in_the_corner_parallelogram():
+    """Each blend lies in {w - u a + v b : u, v in [0, d / min(|a|, |b|)]} (the execution's CNT region)."""
+    from armplan.trajectory.quintic import _polyval
+
+    rng = np.random.default_rng(4)
+    for _ in range(40):
+        Q = rng.normal(size=(3, 6))
+        path = blend_path(Q, blend=rng.uniform(0.05, 0.5))
+        if path.corner[0] != "blend":
+            continue
+        p = path.pieces[0]
+        k = p.kinds.index("blend")
+        q = _polyval(p.coeffs[k][None], np.linspace(0, p.breaks[k + 1] - p.breaks[k], 301))
+        a, b = Q[1] - Q[0], Q[2] - Q[1]
+        uv, *_ = np.linalg.lstsq(np.stack([-a, b], 1), (q - Q[1]).T, rcond=None)
+        assert np.allclose(np.stack([-a, b], 1) @ uv, (q - Q[1]).T, atol=1e-9)  # in the corner's plane
+        lam = path.blend_size[0] / min(np.linalg.norm(a), np.linalg.norm(b))
+        assert uv.min() >= -1e-9 and uv.max() <= lam + 1e-9
+
+
+def test_per_waypoint_blend_sizes():
+    Q = _random_path(np.random.default_rng(12), 5)
+    tr = time_optimal_trajectory(Q, model=MODEL, blend=[0, 0.5, 0.0, 0.25, 0])
+    assert tr.path.corner[1] == "stop" and tr.stops[2]
+    q, qd, _ = tr.sample(tr.knots[2:3])
+    assert np.allclose(q[0], Q[2], atol=1e-9) and np.abs(qd).max() < 1e-9

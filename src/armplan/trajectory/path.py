@@ -20,6 +20,12 @@ tightest blend used, well inside any clearance margin). A blend that fails is ha
 ``HALVINGS`` times; then the path stops at that waypoint (``corner = "stop"``): the motion there
 runs along the checked chords and comes to rest. Corners that turn by more than 120 deg are
 always stops. Without ``check`` only the joint limits are checked.
+
+Containment: the blend is ``w + f(sigma) (-e_in) + g(sigma) e_out`` with the same scalar functions for
+every turn angle, ``f, g`` in ``[0, d]``, so it lies in the parallelogram ``{w - u a + v b : u, v in
+[0, d / min(|a|, |b|)]}`` of the two chords ``a = w - w_prev``, ``b = w_next - w`` (checked numerically in
+the tests). A corner whose parallelogram with ``lam >= blend`` is proven free (the execution's ``CNT``
+proof, :mod:`armplan.trajectory.blend`) is therefore free along this blend too.
 """
 from __future__ import annotations
 
@@ -32,7 +38,7 @@ import numpy as np
 from ..errors import InputError
 from .quintic import _check_waypoints, _deriv, _polyval
 
-__all__ = ["PathPiece", "BlendedPath", "blend_path", "DEFAULT_BLEND", "CHECK_STEP", "HALVINGS"]
+__all__ = ["PathPiece", "BlendedPath", "blend_path", "chord_check", "DEFAULT_BLEND", "CHECK_STEP", "HALVINGS"]
 
 DEFAULT_BLEND = 0.5   #: fraction of the shorter adjacent chord a corner blend may use on each side
 MAX_TURN_COS = -0.5   #: corners turning by more than 120 deg (cos below this) are stops
@@ -146,11 +152,25 @@ def _blend_samples(c: np.ndarray, H: float) -> np.ndarray:
     return q
 
 
+def chord_check(problem: Any) -> Callable[[np.ndarray], bool]:
+    """``check(q_samples) -> bool`` for an arm problem: joint limits at every sample and the rigorous
+    continuous whole-arm check (``problem.motion``) of every straight joint motion between samples.
+    Unlike ``problem.validate_joint_path`` it does not ask the samples to start and end at the world's
+    start and goal, so it checks any stretch of motion (a blend)."""
+    def check(q: np.ndarray) -> bool:
+        q = np.asarray(q, dtype=float)
+        if not problem.robot.within_limits(q).all():
+            return False
+        return all(bool(problem.motion(a, b)[0]) for a, b in zip(q[:-1], q[1:]))
+
+    return check
+
+
 def blend_path(
     waypoints: Any,
     *,
     check: Callable[[np.ndarray], bool] | None = None,
-    blend: float = DEFAULT_BLEND,
+    blend: Any = DEFAULT_BLEND,
     lower: np.ndarray | None = None,
     upper: np.ndarray | None = None,
 ) -> BlendedPath:
@@ -161,7 +181,8 @@ def blend_path(
     waypoints : (m+1, J) joint path (rad) whose straight joint motions were checked
     check : ``(K, J) joint samples -> bool`` (True = the polyline through them is valid)
     blend : in [0, 0.5], corner size as a fraction of the shorter adjacent chord; 0 = stop at
-        every waypoint (the stop-at-waypoint motion along the checked chords)
+        every waypoint (the stop-at-waypoint motion along the checked chords); or one value per
+        waypoint (m+1,) (the ends are ignored), e.g. ``CNT / 200`` of corners proven free
     lower, upper : (J,) joint limits applied to blends when ``check`` is None
 
     Returns
@@ -169,10 +190,14 @@ def blend_path(
     BlendedPath
     """
     Q = _check_waypoints(waypoints)
-    if not (np.isfinite(blend) and 0.0 <= blend <= 0.5):
-        raise InputError(f"blend: must be in [0, 0.5], got {blend}")
+    bl = np.broadcast_to(np.asarray(blend, dtype=float), (len(Q),)) if np.ndim(blend) in (0, 1) else None
+    if bl is None or bl.shape != (len(Q),) or not np.all(np.isfinite(bl)) or np.any((bl < 0) | (bl > 0.5)):
+        raise InputError(f"blend: must be a number or one number per waypoint, each in [0, 0.5], got {blend!r}")
     keep = np.concatenate([[True], np.linalg.norm(np.diff(Q, axis=0), axis=1) > _EPS_LEN])
     Q = Q[keep]
+    # a repeated waypoint keeps the smallest blend of its copies
+    grp = np.cumsum(keep) - 1
+    bl = np.array([bl[grp == g].min() for g in range(len(Q))])
     if len(Q) < 2:
         raise InputError("waypoints: the path has no motion (all waypoints coincide)")
     m = len(Q) - 1
@@ -186,9 +211,9 @@ def blend_path(
     for i in range(1, m):
         ea, eb = E[i - 1], E[i]
         cos = float(ea @ eb)
-        if blend == 0.0 or cos < MAX_TURN_COS:
+        if bl[i] == 0.0 or cos < MAX_TURN_COS:
             continue
-        d = blend * min(L[i - 1], L[i])
+        d = bl[i] * min(L[i - 1], L[i])
         if cos > 1.0 - 1e-12:  # collinear: the blend is the chord itself, nothing to check
             corner[i - 1], size[i - 1] = "straight", d
             coeffs[i] = _blend(Q[i] - d * ea, ea, Q[i] + d * eb, eb, 2 * d)

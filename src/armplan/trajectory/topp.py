@@ -18,7 +18,8 @@ Method
    continuous: finite jerk). Velocity, acceleration and torque constraints are linear in
    ``(x, u)`` (the TOPP-RA constraint set, with the payload in the RNEA terms and friction taken
    at its worst value); the jerk constraint is linearised by freezing ``sdot = sqrt(xbar)``. A
-   sequence of sparse LPs (HiGHS) maximises the time-weighted ``x``: the first without jerk
+   sequence of sparse LPs (HiGHS) minimises the travel time ``sum ds / sqrt(x)`` (the convex
+   ``1/sqrt(x)`` outer-approximated by ``N_CUTS`` tangents per node): the first without jerk
    (``xbar`` = that profile), then with ``x <= rho xbar`` and the jerk limit divided by
    ``sqrt(rho)``, which makes every iterate jerk-feasible at the nodes (``sqrt(x) <= sqrt(rho
    xbar)``). The fastest iterate is kept.
@@ -62,6 +63,7 @@ RAMP_FRACTION = 0.6       #: rest ramps end at this fraction of the path acceler
 RHOS = (1.0, 1.5, 1.2, 1.1)  #: growth allowed per jerk iteration (see module docstring)
 SUBSAMPLES = 8            #: verification points per grid interval
 _X_CAP = 1e4              #: cap on sdot^2 where the path barely moves (rad^2/s^2 of s)
+N_CUTS = 6                #: tangent cuts of 1/sqrt(x) per node (at xmax * 8^-j) in the time objective
 
 
 @dataclass(frozen=True)
@@ -295,13 +297,13 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
         hi = np.maximum(hi, 1e-6)
         lo = np.minimum(lo, -1e-6)
         add(b_, a_, lo, hi)
-    base = (sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(r, 2 * n1)),
+    base = (sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(r, 3 * n1)),
             np.concatenate(lo_), np.concatenate(hi_))
 
     # equalities x_{i+1} - x_i - ds (u_i + u_{i+1}) = 0
     i = np.arange(N)
     Aeq = sp.csr_matrix((np.concatenate([np.ones(N), -np.ones(N), -ds, -ds]),
-                         (np.tile(i, 4), np.concatenate([X[i + 1], X[i], U[i], U[i + 1]]))), shape=(N, 2 * n1))
+                         (np.tile(i, 4), np.concatenate([X[i + 1], X[i], U[i], U[i + 1]]))), shape=(N, 3 * n1))
     beq = np.zeros(N)
 
     def jerk_rows(sq: np.ndarray, lim_j: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
@@ -318,47 +320,60 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
                 C.append(np.repeat(col, J))
                 Vv.append(val.ravel())
             rr += N * J
-        A = sp.csr_matrix((np.concatenate(Vv), (np.concatenate(R), np.concatenate(C))), shape=(rr, 2 * n1))
+        A = sp.csr_matrix((np.concatenate(Vv), (np.concatenate(R), np.concatenate(C))), shape=(rr, 3 * n1))
         bj = np.tile(lim_j, 2 * N)
         return A, -bj, bj
 
-    def solve(weights: np.ndarray, extra=None, xcap=None):
+    w = np.zeros(n1)  # node weights: half of each adjacent interval (trapezoid rule for the time)
+    w[:-1] += ds / 2
+    w[1:] += ds / 2
+    T = 2 * n1 + nodes  # epigraph variables t_i >= 1 / sqrt(x_i) = dt/ds
+
+    def cuts(top: np.ndarray) -> sp.csr_matrix:
+        # tangents of the convex 1/sqrt(x) at top * 8^-j, scaled by sqrt(xk): sqrt(xk) t + x / (2 xk) >= 1.5
+        xk = np.maximum(top, 1e-12)[:, None] * 8.0 ** -np.arange(N_CUTS)[None]  # (n1, K)
+        rows = np.arange(n1 * N_CUTS)
+        R = np.concatenate([rows, rows])
+        C = np.concatenate([np.repeat(T, N_CUTS), np.repeat(X, N_CUTS)])
+        V = np.concatenate([np.sqrt(xk).ravel(), (0.5 / xk).ravel()])
+        return sp.csr_matrix((V, (R, C)), shape=(n1 * N_CUTS, 3 * n1))
+
+    def solve(extra=None, xcap=None):
+        """Minimise sum w t (the travel time, outer-approximated) subject to everything."""
         A, lo, hi = base
-        if extra is not None:
-            A = sp.vstack([A, extra[0]], format="csr")
-            lo, hi = np.concatenate([lo, extra[1]]), np.concatenate([hi, extra[2]])
         ub_x = xmax if xcap is None else np.minimum(xmax, xcap)
-        bounds = np.zeros((2 * n1, 2))
-        bounds[:n1, 0], bounds[:n1, 1] = 0.0, ub_x
-        bounds[n1:, 0], bounds[n1:, 1] = -np.inf, np.inf
+        parts, los, his = [A, Aeq, cuts(ub_x)], [lo, beq, np.full(n1 * N_CUTS, 1.5)], \
+            [hi, beq, np.full(n1 * N_CUTS, np.inf)]
+        if extra is not None:
+            parts.append(extra[0])
+            los.append(extra[1])
+            his.append(extra[2])
+        bounds = np.zeros((3 * n1, 2))
+        bounds[:n1, 1] = ub_x
+        bounds[n1:2 * n1] = (-np.inf, np.inf)
+        bounds[2 * n1:] = (0.0, np.inf)
         bounds[0], bounds[N], bounds[n1], bounds[n1 + N] = (xa, xa), (xb, xb), (ua, ua), (ub, ub)
         if np.any(bounds[:n1, 1] < bounds[:n1, 0] - 1e-15):
             return None
-        c = np.concatenate([-weights, np.zeros(n1)])
+        c = np.concatenate([np.zeros(2 * n1), w / w.max()])
         # two-sided rows go to HiGHS as they are (milp without integers is an LP)
-        res = milp(c, constraints=LinearConstraint(sp.vstack([A, Aeq], format="csr"), np.concatenate([lo, beq]),
-                                                   np.concatenate([hi, beq])),
+        res = milp(c, constraints=LinearConstraint(sp.vstack(parts, format="csr"), np.concatenate(los),
+                                                   np.concatenate(his)),
                    bounds=Bounds(bounds[:, 0], bounds[:, 1]))
         if res.status != 0 or res.x is None:
             return None
-        return np.maximum(res.x[:n1], 0.0), res.x[n1:]
+        return np.maximum(res.x[:n1], 0.0), res.x[n1:2 * n1]
 
-    w = np.zeros(n1)  # node weights: half of each adjacent interval
-    w[:-1] += ds / 2
-    w[1:] += ds / 2
-    wn = w.copy()
-    sol = solve(w / w.max())
+    sol = solve()
     if sol is None:
         return None
     xbar = sol[0]
     best, best_t = None, np.inf
     for rho in RHOS:
-        x_floor = np.maximum(xbar, 1e-3 * max(float(xbar.max()), 1e-12))
-        w = wn * x_floor ** -1.5
         if rho:  # conservative: jerk-feasible at the nodes by construction
-            sol = solve(w / w.max(), jerk_rows(np.sqrt(rho * xbar), jmax / np.sqrt(rho)), rho * xbar)
+            sol = solve(jerk_rows(np.sqrt(rho * xbar), jmax / np.sqrt(rho)), rho * xbar)
         else:  # plain linearisation at xbar: moves faster towards the fixed point
-            sol = solve(w / w.max(), jerk_rows(np.sqrt(xbar), jmax))
+            sol = solve(jerk_rows(np.sqrt(xbar), jmax))
         if sol is None:
             continue
         x, u = sol
@@ -608,7 +623,7 @@ def path_time_optimal(
     torque: TorqueModel | None = None,
     *,
     headroom: float = DEFAULT_HEADROOM,
-    grid_step: float = 0.01,
+    grid_step: float = 0.02,
     max_nodes: int = 300,
 ) -> TimeOptimalTrajectory:
     """Time a :class:`BlendedPath` under ``lim`` (``vel``, ``acc``, ``jerk`` (J,)) and optional torques."""
@@ -690,9 +705,9 @@ def time_optimal_trajectory(
     friction: Any = "default",
     tau_max: Any = None,
     check: Callable[[np.ndarray], bool] | None = None,
-    blend: float = DEFAULT_BLEND,
+    blend: Any = DEFAULT_BLEND,
     headroom: float = DEFAULT_HEADROOM,
-    grid_step: float = 0.01,
+    grid_step: float = 0.02,
     max_nodes: int = 300,
 ) -> TimeOptimalTrajectory:
     """Fastest jerk-limited timing through a checked joint path (see the module docstring).
@@ -706,7 +721,8 @@ def time_optimal_trajectory(
     payload : kg at the flange (or a ``Payload``); friction : ``"default"`` (the estimated
         ``DEFAULT_FRICTION``), a ``Friction`` or None; tau_max : (6,) N m, default the URDF efforts
     check : ``(K, J) -> bool``, validity of a dense joint polyline; used on every blended corner
-    blend : corner size (fraction of the shorter chord, 0..0.5; 0 = stop at every waypoint)
+    blend : corner size (fraction of the shorter chord, 0..0.5; 0 = stop at every waypoint), or one
+        value per waypoint
     headroom : fraction of each limit kept for the between-sample bound (default 1 %)
     grid_step, max_nodes : phase-plane grid spacing (rad of s) and its cap per piece
 
@@ -741,12 +757,15 @@ class TimedPath(NamedTuple):
 
 
 def time_optimal_timing(waypoints: np.ndarray, model: Any, slowdown: float, stops: np.ndarray,
-                        check: Callable[[np.ndarray], bool] | None = None, payload: Any = 165.0) -> TimedPath:
+                        check: Callable[[np.ndarray], bool] | None = None, payload: Any = 165.0,
+                        blend: Any = DEFAULT_BLEND) -> TimedPath:
     """Timing method with the signature of ``execution.quintic_timing``: ``(waypoints, model, slowdown,
     stops) -> (trajectory, times)``.
 
     Stops where ``stops`` is true (and wherever :func:`blend_path` refuses a corner); every other
-    corner is blended and, given ``check``, checked. ``slowdown >= 1`` stretches the result uniformly.
+    corner is blended (``blend``: fraction of the shorter chord, or one per waypoint, e.g.
+    ``CNT / 200`` of the corners the execution proved free) and, given ``check``, checked.
+    ``slowdown >= 1`` stretches the result uniformly.
     """
     Q = np.asarray(waypoints, dtype=float)
     stops = np.asarray(stops, dtype=bool)
@@ -759,8 +778,10 @@ def time_optimal_timing(waypoints: np.ndarray, model: Any, slowdown: float, stop
     Qk, sk = Q[keep], np.zeros(int(keep.sum()), dtype=bool)
     sk[pos[idx]] = True
     ik = np.flatnonzero(sk)
-    parts = [time_optimal_trajectory(Qk[a:b + 1], model=model, check=check, payload=payload)
-             for a, b in zip(ik[:-1], ik[1:]) if b > a]
+    bl = np.broadcast_to(np.asarray(blend, dtype=float), (len(Q),))
+    blk = np.array([bl[pos == g].min() for g in range(len(Qk))])
+    parts = [time_optimal_trajectory(Qk[a:b + 1], model=model, check=check, payload=payload,
+                                     blend=blk[a:b + 1]) for a, b in zip(ik[:-1], ik[1:]) if b > a]
     tr = parts[0] if len(parts) == 1 else concatenate(parts)
     if slowdown != 1.0:
         tr = tr.stretched(slowdown)
