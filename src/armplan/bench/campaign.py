@@ -83,6 +83,20 @@ def _planner(spec: PlannerSpec) -> Any:
     return planners.get(spec.name, **spec.params)
 
 
+_bounds: dict[str, float] = {}
+
+
+def _motion(world: str, problem: Any, joint_path: Any) -> dict[str, Any]:
+    """Motion figures of an arm run (time-optimal timing; :mod:`armplan.trajectory.motion`)."""
+    from ..trajectory.bounds import world_duration_bound
+    from ..trajectory.motion import motion_figures
+
+    if world not in _bounds:
+        _bounds[world] = world_duration_bound(problem).duration_s
+    d = motion_figures(problem, joint_path, _bounds[world]).to_dict()
+    return {k: v for k, v in d.items() if not isinstance(v, list)}
+
+
 def _scalar_extras(extras: dict[str, Any]) -> dict[str, Any]:
     out = {}
     for k, v in extras.items():
@@ -104,6 +118,9 @@ def run_task(task: Task, warmup: bool = True) -> dict[str, Any]:
         planner.solve(problem, rng=task.seed, time_limit_s=min(0.05, task.budget_s or 0.05))
     res = planner.solve(problem, rng=task.seed, time_limit_s=task.budget_s)
     ok = bool(res.success)
+    extras = _scalar_extras(res.extras)
+    if ok and res.extras.get("joint_path") is not None:  # arm worlds: how the robot would run the plan
+        extras.update(_motion(task.world, problem, res.extras["joint_path"]))
     length = float(res.length) if ok and math.isfinite(res.length) else None
     gap = None
     if length is not None and task.optimum is not None:
@@ -119,7 +136,7 @@ def run_task(task: Task, warmup: bool = True) -> dict[str, Any]:
         "optimum": task.optimum, "gap_pct": gap,
         "path": dumps(res.path.tolist()) if res.path is not None else None,
         "history": dumps(np.asarray(res.history, dtype=float).tolist()),
-        "extras": dumps(_scalar_extras(res.extras)),
+        "extras": dumps(extras),
         "host": socket.gethostname(), "finished_at": now(),
     }
 

@@ -20,6 +20,13 @@ _SHOWN = [
     ("raw_nodes_mean", "raw nodes", "{:.1f}"), ("time_median_s", "time med s", "{:.4f}"),
     ("time_mean_s", "time mean s", "{:.4f}"), ("evaluations_mean", "evals", "{:.0f}"),
 ]
+#: arm motion columns (medians; shown when any row has them): trajectory duration, bound, ratio, ...
+_SHOWN_ARM = [
+    ("duration_median_s", "T med s", "{:.3f}"), ("bound_s", "bound s", "{:.3f}"),
+    ("duration_ratio_median", "T/bound", "{:.2f}"), ("flange_travel_median_mm", "flange mm", "{:.0f}"),
+    ("joint_travel_max_median_rad", "max joint rad", "{:.2f}"), ("peak_jerk_ratio_median", "jerk/lim", "{:.2f}"),
+    ("clearance_median_mm", "clear mm", "{:.1f}"),
+]
 
 
 def _cell(row: dict[str, Any], key: str, fmt: str) -> str:
@@ -69,6 +76,7 @@ def render(summary: list[dict[str, Any]], fmt: str, tests: list[dict[str, Any]] 
     if fmt not in ("table", "markdown"):
         raise ValueError(f"format: must be one of {', '.join(FORMATS)}, got '{fmt}'")
     md = fmt == "markdown"
-    headers = [h for _, h, _ in _SHOWN]
-    body = [[_cell(r, k, f) for k, _, f in _SHOWN] for r in summary]
+    shown = _SHOWN + (_SHOWN_ARM if any(r.get("duration_median_s") is not None for r in summary) else [])
+    headers = [h for _, h, _ in shown]
+    body = [[_cell(r, k, f) for k, _, f in shown] for r in summary]
     return _grid(headers, body, md) + _tests_text(tests or [], md)

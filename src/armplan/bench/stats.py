@@ -84,7 +84,31 @@ def summarize(rows: Iterable[dict[str, Any]], order: list[str] | None = None) ->
             "iterations_mean": _mean(np.array([r["iterations"] for r in rs], dtype=float)),
             "evaluations_mean": _mean(np.array([r["evaluations"] for r in rs], dtype=float)),
         })
+        # arm runs: motion figures stored in extras (armplan.trajectory.motion); None elsewhere
+        for key, out_key in _MOTION:
+            v = np.array([x for x in (_extra(r, key) for r in ok) if x is not None], dtype=float)
+            out[-1][out_key] = _median(v) if len(v) else None
     return out
+
+
+#: (extras key, summary key) of the arm motion figures (medians over successful runs)
+_MOTION = (("duration_s", "duration_median_s"), ("duration_ratio", "duration_ratio_median"),
+           ("flange_travel_mm", "flange_travel_median_mm"), ("joint_travel_max_rad", "joint_travel_max_median_rad"),
+           ("peak_jerk_ratio", "peak_jerk_ratio_median"), ("clearance_mm", "clearance_median_mm"),
+           ("bound_s", "bound_s"))
+
+
+def _extra(row: dict[str, Any], key: str) -> float | None:
+    ex = row.get("extras")
+    if isinstance(ex, str):
+        import json
+
+        try:
+            ex = json.loads(ex)
+        except ValueError:
+            return None
+    v = ex.get(key) if isinstance(ex, dict) else None
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) else None
 
 
 def pairwise_tests(rows: Iterable[dict[str, Any]], metric: str = "length",

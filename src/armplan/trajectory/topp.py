@@ -48,7 +48,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.optimize import Bounds, LinearConstraint, milp
+from scipy.optimize import linprog
 
 from ..errors import InputError
 from .limits import check_limit_vector, model_limits
@@ -271,16 +271,18 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
     rows, cols, vals, lo_, hi_ = [], [], [], [], []
     r = 0
 
-    def add(cx: np.ndarray, cu: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
+    def add(cx: np.ndarray, cu: np.ndarray, lo: np.ndarray, hi: np.ndarray, keep: np.ndarray | None = None) -> None:
         nonlocal r
-        # cx, cu: (n1, J) coefficients of x_i and u_i in one row per (node, joint)
-        idx = r + np.arange(n1 * J).reshape(n1, J)
-        rows.extend([idx.ravel(), idx.ravel()])
-        cols.extend([np.repeat(X, J), np.repeat(U, J)])
-        vals.extend([cx.ravel(), cu.ravel()])
-        lo_.append(lo.ravel())
-        hi_.append(hi.ravel())
-        r += n1 * J
+        # cx, cu: (n1, J) coefficients of x_i and u_i in one row per (node, joint); ``keep`` drops rows
+        keep = np.ones((n1, J), bool) if keep is None else np.broadcast_to(keep, (n1, J))
+        k = int(keep.sum())
+        idx = r + np.arange(k)
+        rows.extend([idx, idx])
+        cols.extend([np.broadcast_to(X[:, None], (n1, J))[keep], np.broadcast_to(U[:, None], (n1, J))[keep]])
+        vals.extend([cx[keep], cu[keep]])
+        lo_.append(np.broadcast_to(lo, (n1, J))[keep])
+        hi_.append(np.broadcast_to(hi, (n1, J))[keep])
+        r += k
 
     add(q2, q1, np.broadcast_to(-amax, (n1, J)), np.broadcast_to(amax, (n1, J)))
     if tm is not None:
@@ -296,7 +298,10 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
         # gravity alone beyond the limit cannot be helped by timing: keep the LP feasible, report later
         hi = np.maximum(hi, 1e-6)
         lo = np.minimum(lo, -1e-6)
-        add(b_, a_, lo, hi)
+        # rows that cannot bind inside the velocity and acceleration limits are left out (speed)
+        umax = np.min((amax + np.abs(q2) * xmax[:, None]) / np.maximum(np.abs(q1), 1e-9), axis=1)
+        reach = np.abs(a_) * umax[:, None] + np.abs(b_) * xmax[:, None]
+        add(b_, a_, lo, hi, reach > np.minimum(hi, -lo))
     base = (sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(r, 3 * n1)),
             np.concatenate(lo_), np.concatenate(hi_))
 
@@ -356,10 +361,13 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
         if np.any(bounds[:n1, 1] < bounds[:n1, 0] - 1e-15):
             return None
         c = np.concatenate([np.zeros(2 * n1), w / w.max()])
-        # two-sided rows go to HiGHS as they are (milp without integers is an LP)
-        res = milp(c, constraints=LinearConstraint(sp.vstack(parts, format="csr"), np.concatenate(los),
-                                                   np.concatenate(his)),
-                   bounds=Bounds(bounds[:, 0], bounds[:, 1]))
+        A = sp.vstack(parts, format="csr")
+        lo, hi = np.concatenate(los), np.concatenate(his)
+        eq = lo == hi
+        up, dn = np.isfinite(hi) & ~eq, np.isfinite(lo) & ~eq
+        # HiGHS dual simplex: about 4x faster here than its MIP front end (scipy's milp) on the same LP
+        res = linprog(c, A_ub=sp.vstack([A[up], -A[dn]], format="csr"), b_ub=np.concatenate([hi[up], -lo[dn]]),
+                      A_eq=A[eq], b_eq=lo[eq], bounds=bounds, method="highs-ds")
         if res.status != 0 or res.x is None:
             return None
         return np.maximum(res.x[:n1], 0.0), res.x[n1:2 * n1]
@@ -645,9 +653,9 @@ def path_time_optimal(
             ver[k] = max(ver.get(k, 0.0), float(np.max(v)))
     starts = np.concatenate([[0.0], np.cumsum([p.duration for p in profiles])])
     knots = np.empty(len(path.waypoints))
-    for w, (pi, s) in enumerate(zip(path.waypoint_piece, path.waypoint_s)):
-        prof = profiles[pi]
-        knots[w] = starts[pi] + _time_at(prof, s)
+    for pi, prof in enumerate(profiles):
+        m = path.waypoint_piece == pi
+        knots[m] = starts[pi] + _times_at(prof, path.waypoint_s[m])
     return TimeOptimalTrajectory(path=path, profiles=tuple(profiles), starts=starts, knots=knots,
                                  vel=lim["vel"], acc=lim["acc"], jerk_limit=lim["jerk"],
                                  tau_max=None if torque is None else torque.tau_max, verification=ver)
@@ -681,15 +689,14 @@ def concatenate(parts: list[TimeOptimalTrajectory]) -> TimeOptimalTrajectory:
                                  vel=f.vel, acc=f.acc, jerk_limit=f.jerk_limit, tau_max=f.tau_max, verification=ver)
 
 
-def _time_at(prof: PieceProfile, s: float) -> float:
-    """Piece time (s, scaled) at which the motion reaches path parameter ``s``."""
-    lo, hi = 0.0, prof.duration
+def _times_at(prof: PieceProfile, s: np.ndarray) -> np.ndarray:
+    """Piece times (s, scaled) at which the motion reaches path parameters ``s`` (bisection, vectorised)."""
+    s = np.asarray(s, dtype=float)
+    lo, hi = np.zeros_like(s), np.full_like(s, prof.duration)
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        if prof.phase(np.array([mid]))[0][0] < s:
-            lo = mid
-        else:
-            hi = mid
+        below = prof.phase(mid)[0] < s
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
     return 0.5 * (lo + hi)
 
 

@@ -1,0 +1,249 @@
+"""Arm motions a robot programmer would run: cycle time against the obstacle-free bound (issue 9 targets).
+
+Per arm world (the bundled ones and seeded worlds of our own making: pillars, shelves, gates, an
+obstacle on the straight joint path, start and goal on opposite sides of the robot) and per planner
+(default: the CLI's default planner and the joint-space RRT-Connect, in the same process), it plans,
+times the planner's joint path (``--timing time-optimal``: :mod:`armplan.trajectory.topp`, corner
+blends checked with the problem's continuous whole-arm check; ``quintic``: the paper's spline, not
+re-checked here) and prints
+
+* ``T`` the trajectory duration (s), ``bound`` the obstacle-free lower bound (s,
+  :mod:`armplan.trajectory.bounds`) and ``ratio = T / bound``;
+* ``ok`` success; ``limits`` the largest of |qd|/vmax, |qdd|/amax, |jerk|/jmax, |tau|/tau_max
+  over 1 ms samples of the executed motion (<= 1 means no limit exceeded); ``jerk`` the peak jerk ratio;
+* ``dense`` the smallest bare-capsule clearance (mm) of the motion sampled at 1 ms under the
+  independent numpy reference check (``dense_path_clearance``), and whether it keeps the margin;
+* ``plan_s`` the planner's ``time_s`` (warm: every planner is run once untimed per world first),
+  ``timing`` the time of the timing step (corner checks, LPs, verification).
+
+Targets (issue 9): median ratio <= 1.25, every ratio <= 1.6, 100 % success, no limit exceeded,
+every plan valid under the dense check, planning <= 0.5 s.
+
+Usage::
+
+    PYTHONPATH=src python benchmarks/arm_motions.py [--seeds 3] [--generated 6] [--planners ccavoa,rrt_connect_joint]
+        [--timing time-optimal] [--world-seed 0] [--json out.json]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+from armplan import planners
+from armplan.problems import make_problem
+from armplan.robot.collision import dense_path_clearance
+from armplan.robot.dynamics import DEFAULT_FRICTION, rnea_fanuc
+from armplan.trajectory import quintic_trajectory, time_optimal_trajectory
+from armplan.trajectory.actuators import TAU_PEAK_URDF_EFFORT
+from armplan.trajectory.bounds import world_duration_bound
+from armplan.trajectory.path import chord_check
+from armplan.world import bundled_worlds, load_world, world_from_dict
+
+KINDS = ("pillars", "shelf", "gate", "blocker", "opposite")
+
+
+# ------------------------------------------------------------------------------------------------ worlds
+
+def _polar(r: float, th: float, z: float) -> list[float]:
+    return [r * math.cos(th) * 1e3, r * math.sin(th) * 1e3, z * 1e3]
+
+
+def _box(c: list[float], size: list[float]) -> dict:
+    return {"type": "box", "center": [float(x) for x in c], "size": [float(x) for x in size]}
+
+
+def _sphere(c: list[float], r: float) -> dict:
+    return {"type": "sphere", "center": [float(x) for x in c], "radius": float(r)}
+
+
+def _candidate(kind: str, rng: np.random.Generator, i: int) -> dict:
+    """One random world of ``kind`` (mm, fanuc_world frame; robot base at the origin)."""
+    r0, r1 = rng.uniform(1.5, 2.2, 2)
+    z0, z1 = rng.uniform(0.0, 0.8, 2)
+    th0 = rng.uniform(-1.2, 1.2)
+    obs: list[dict] = []
+    if kind == "opposite":
+        th1 = th0 + math.pi + rng.uniform(-0.35, 0.35)
+        th1 = (th1 + math.pi) % (2 * math.pi) - math.pi
+        # a post beside the robot on one side, a sphere on the other: the arm must pick its way round
+        side = th0 + math.pi / 2 * rng.choice([-1, 1])
+        obs.append(_box(_polar(1.3, side, 0.6), [250, 250, 1600]))
+        obs.append(_sphere(_polar(1.6, side + math.pi, 0.5), 150))
+    else:
+        th1 = th0 + rng.choice([-1, 1]) * rng.uniform(1.0, 1.9)
+    mid = 0.5 * (th0 + th1)
+    rm = 0.5 * (r0 + r1)
+    if kind == "pillars":
+        for k in range(int(rng.integers(3, 6))):
+            th = th0 + (k + 1) / 6.0 * (th1 - th0)
+            obs.append(_box(_polar(rng.uniform(1.2, 2.3), th, 0.7), [200, 200, 1600]))
+    elif kind == "shelf":
+        # a shelf board over the goal and one under the start's height band, at the goal's azimuth
+        obs.append(_box(_polar(r1, th1, z1 + 0.45), [700, 900, 40]))
+        obs.append(_box(_polar(rm, mid, z0 + 0.9), [600, 600, 40]))
+    elif kind == "gate":
+        # a radial wall across the way (a row of boxes at the middle azimuth) with an opening
+        lo = rng.uniform(0.0, 0.2)
+        hi = lo + rng.uniform(1.0, 1.3)
+        for r in np.arange(1.25, 2.7, 0.25):
+            obs.append(_box(_polar(r, mid, (lo - 0.4) / 2), [260, 260, (lo + 0.4) * 1e3]))
+            obs.append(_box(_polar(r, mid, (hi + 2.0) / 2), [260, 260, (2.0 - hi) * 1e3]))
+    elif kind == "blocker":
+        pass  # placed after the start and goal configurations are known (see _world)
+    return {"format": "armplan-world/1", "name": f"gen-{kind}-{i}", "units": "mm", "frame": "fanuc_world",
+            "robot": "fanuc_r2000ic_165f",
+            "description": f"generated ({kind}, seed {i}) by benchmarks/arm_motions.py",
+            "bounds": {"lower": [-2800, -2800, -400], "upper": [2800, 2800, 2000]},
+            "start": _polar(r0, th0, z0), "goal": _polar(r1, th1, z1), "obstacles": obs}
+
+
+def _world(kind: str, rng: np.random.Generator, i: int, tries: int = 60):
+    """A valid generated world: start and goal reachable and free, straight joint line not free."""
+    for _ in range(tries):
+        d = _candidate(kind, rng, i)
+        if kind == "blocker":
+            try:
+                pr = make_problem(world_from_dict(dict(d, obstacles=[])))
+            except Exception:
+                continue
+            q, code, _, _ = pr.configurations(np.stack([pr.world.start, pr.world.goal]))
+            if (code != 0).any():
+                continue
+            qm = 0.5 * (q[0] + q[1])  # an obstacle at the flange and elbow of the straight joint line's middle
+            fk = pr.flange_positions(qm[None])[0]
+            d["obstacles"] = [_sphere(list(fk * 1e3), 180)]
+        try:
+            w = world_from_dict(d)
+            pr = make_problem(w)
+        except Exception:
+            continue
+        if pr.check_endpoints() is not None:
+            continue
+        q, code, _, _ = pr.configurations(np.stack([w.start, w.goal]))
+        if (code != 0).any():
+            continue
+        if bool(pr.validate_joint_path(q)):
+            continue  # the straight joint motion is free: too easy
+        return w
+    raise RuntimeError(f"could not generate a '{kind}' world")
+
+
+def generated_worlds(n: int, seed: int = 0) -> list:
+    rng = np.random.default_rng(seed)
+    return [_world(KINDS[i % len(KINDS)], rng, i) for i in range(n)]
+
+
+# ------------------------------------------------------------------------------------------------ checks
+
+def limit_ratios(problem: Any, tr: Any, dt: float = 1e-3, payload: float = 165.0) -> tuple[dict, Any]:
+    """Largest limit ratios of the motion at ``dt`` samples (payload and friction in the torques)."""
+    m = problem.robot
+    s = tr.sample_uniform(dt)
+    tau = rnea_fanuc(m.chain, s.q, s.qd, s.qdd, payload=payload or None, friction=DEFAULT_FRICTION)
+    return {"vel": float((np.abs(s.qd) / m.velocity).max()), "acc": float((np.abs(s.qdd) / m.acceleration).max()),
+            "jerk": float((np.abs(s.jerk) / m.jerk).max()), "torque": float((np.abs(tau) / TAU_PEAK_URDF_EFFORT).max()),
+            "pos": float(m.limit_excess(s.q).max())}, s
+
+
+def timed(problem: Any, joint_path: np.ndarray, timing: str) -> Any:
+    """The timed motion of a checked joint path: ``time-optimal`` (blends checked with the problem's
+    continuous whole-arm check) or ``quintic`` (the paper's C4 spline through the waypoints)."""
+    if timing == "time-optimal":
+        return time_optimal_trajectory(joint_path, model=problem.robot, check=chord_check(problem))
+    if timing == "quintic":
+        return quintic_trajectory(joint_path, model=problem.robot)
+    raise SystemExit(f"--timing: must be time-optimal or quintic, got {timing!r}")
+
+
+def run(world: Any, planner_names: list[str], seeds: int, timing: str, bound_cache: dict) -> list[dict]:
+    pr = make_problem(world)
+    if world.name not in bound_cache:
+        bound_cache[world.name] = world_duration_bound(pr).duration_s
+    bound = bound_cache[world.name]
+    rows = []
+    for name in planner_names:
+        pl = planners.get(name)
+        pl.solve(pr, rng=10_000, time_limit_s=0.5)  # warm-up (compiles), not counted
+        for seed in range(seeds):
+            res = pl.solve(pr, rng=seed)
+            row: dict[str, Any] = {"world": world.name, "planner": name, "seed": seed, "ok": bool(res.success),
+                                   "plan_s": float(res.time_s), "bound_s": bound}
+            if res.success:
+                jp = np.asarray(res.extras["joint_path"], dtype=float)
+                t0 = time.perf_counter()
+                tr = timed(pr, jp, timing)
+                row["exec_s"] = time.perf_counter() - t0
+                lim, s = limit_ratios(pr, tr)
+                clr = dense_path_clearance(pr.robot, world.obstacles, s.q, pr.frame)
+                corners = getattr(getattr(tr, "path", None), "corner", ())
+                row.update(T=tr.duration, ratio=tr.duration / bound,
+                           limits=max(lim["vel"], lim["acc"], lim["jerk"], lim["torque"]), jerk=lim["jerk"],
+                           torque=lim["torque"], pos_excess=lim["pos"], dense_mm=clr * 1e3,
+                           dense_ok=bool(clr >= pr.margin - 1e-4 and lim["pos"] <= 1e-9),
+                           corners=f"{sum(c == 'blend' for c in corners)}/{len(corners)} blended" if corners
+                           else f"{len(jp) - 2} corners")
+            rows.append(row)
+            print(_fmt(row), flush=True)
+    return rows
+
+
+def _fmt(r: dict) -> str:
+    if not r["ok"]:
+        return f"{r['world']:<18} {r['planner']:<18} {r['seed']:>3}  FAILED  plan {r['plan_s']:.3f} s"
+    return (f"{r['world']:<18} {r['planner']:<18} {r['seed']:>3}  T {r['T']:6.3f} s  bound {r['bound_s']:5.3f} s  "
+            f"ratio {r['ratio']:5.2f}  limits {r['limits']:5.3f}  jerk {r['jerk']:5.3f}  dense {r['dense_mm']:6.1f} mm "
+            f"{'ok' if r['dense_ok'] else 'BAD'}  plan {r['plan_s']:6.3f} s  timing {r['exec_s']:5.2f} s  {r['corners']}")
+
+
+def summary(rows: list[dict]) -> None:
+    print("\nsummary per planner (all worlds):")
+    for name in sorted({r["planner"] for r in rows}):
+        rs = [r for r in rows if r["planner"] == name]
+        ok = [r for r in rs if r["ok"]]
+        if not ok:
+            print(f"  {name}: 0/{len(rs)} succeeded")
+            continue
+        ratios = np.array([r["ratio"] for r in ok])
+        per_world = {}
+        for r in ok:
+            per_world.setdefault(r["world"], []).append(r["ratio"])
+        worst = max(float(np.median(v)) for v in per_world.values())
+        print(f"  {name}: success {len(ok)}/{len(rs)}; ratio median {np.median(ratios):.3f} (target <= 1.25), "
+              f"max {ratios.max():.3f}, worst world median {worst:.3f} (target <= 1.6); "
+              f"limits max {max(r['limits'] for r in ok):.4f} (<= 1); dense valid {sum(r['dense_ok'] for r in ok)}/"
+              f"{len(ok)}; plan time median {np.median([r['plan_s'] for r in rs]):.3f} s, max "
+              f"{max(r['plan_s'] for r in rs):.3f} s (target <= 0.5); timing median "
+              f"{np.median([r['exec_s'] for r in ok]):.2f} s")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--generated", type=int, default=5, help="number of generated worlds")
+    ap.add_argument("--world-seed", type=int, default=0)
+    ap.add_argument("--planners", default="ccavoa,rrt_connect_joint")
+    ap.add_argument("--timing", default="time-optimal")
+    ap.add_argument("--worlds", default=None, help="comma-separated bundled worlds (default: every arm world)")
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args(argv)
+    names = a.worlds.split(",") if a.worlds else [w for w in bundled_worlds() if load_world(w).is_arm]
+    worlds = [load_world(w) for w in names] + generated_worlds(a.generated, a.world_seed)
+    rows: list[dict] = []
+    cache: dict = {}
+    for w in worlds:
+        rows += run(w, a.planners.split(","), a.seeds, a.timing, cache)
+    summary(rows)
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({"rows": rows, "args": vars(a)}, f, indent=1)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
