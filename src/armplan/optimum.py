@@ -232,30 +232,51 @@ class _Graph:
                 pb.append(c2[m] + sgn * r2[m, None] * nvec)
         return np.concatenate(out_i), np.concatenate(out_j), np.concatenate(pa), np.concatenate(pb)
 
+    def _in_bounds(self, p: np.ndarray) -> np.ndarray:
+        return np.all((p >= self.lo - self.eps) & (p <= self.hi + self.eps), axis=-1)
+
+    @staticmethod
+    def _supporting(q: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Is the line through a corner with direction ``u`` a supporting line of its box? ``q`` is
+        ``sx * sy`` of the corner's edge directions (``0`` for start and goal: always true). Shortest
+        paths only bend at a corner along supporting lines (the reduced visibility graph)."""
+        return q * u[:, 0] * u[:, 1] <= 1e-12 * (u * u).sum(1)
+
     def _build(self) -> None:
         lo, hi = self.blo, self.bhi
         corners = np.concatenate([np.stack([lo[:, 0], lo[:, 1]], 1), np.stack([hi[:, 0], lo[:, 1]], 1),
                                   np.stack([hi[:, 0], hi[:, 1]], 1), np.stack([lo[:, 0], hi[:, 1]], 1)])
-        corners = corners[self._free(corners)] if len(corners) else corners.reshape(0, 2)
+        # sx * sy of the two box edges leaving each corner: (+,+), (-,+), (-,-), (+,-)
+        cq = np.repeat([1.0, -1.0, 1.0, -1.0], len(lo))
+        if len(corners):
+            keep = self._free(corners)
+            corners, cq = corners[keep], cq[keep]
         # fixed nodes: start, goal, free corners (circle = -1)
-        P = np.concatenate([self.start[None], self.goal[None], corners])
+        P = np.concatenate([self.start[None], self.goal[None], corners.reshape(-1, 2)])
+        Q = np.concatenate([[0.0, 0.0], cq])
         nodes = [P]
         circle = [np.full(len(P), -1, dtype=np.int64)]
         ea, eb, el = [], [], []  # edges: node index a, node index b, length
         nP = len(P)
 
-        # point-to-point segments (start, goal, corners)
+        # point-to-point segments (start, goal, corners), supporting at both corner ends
         I, J = np.triu_indices(nP, 1)
         if len(I):
+            u = P[J] - P[I]
+            m = self._supporting(Q[I], u) & self._supporting(Q[J], u)
+            I, J = I[m], J[m]
             clear = self._clear(P[I], P[J])
             ea.append(I[clear])
             eb.append(J[clear])
             el.append(np.linalg.norm(P[J[clear]] - P[I[clear]], axis=1))
         count = nP
-        # tangents from the fixed points to each disk
+        # tangents from the fixed points to each disk (a tangent point inside another obstacle makes
+        # its segment end inside it, which the segment test rejects: only the bounds are checked here)
         pi_, ki, T = self._point_tangents(P)
         if len(pi_):
-            ok = self._free(T, ki) & self._clear(P[pi_], T)
+            ok = self._in_bounds(T) & self._supporting(Q[pi_], T - P[pi_])
+            pi_, ki, T = pi_[ok], ki[ok], T[ok]
+            ok = self._clear(P[pi_], T)
             pi_, ki, T = pi_[ok], ki[ok], T[ok]
             idx = count + np.arange(len(T))
             count += len(T)
@@ -267,7 +288,7 @@ class _Graph:
         # bitangents of disk pairs
         bi, bj, A, B = self._bitangents()
         if len(bi):
-            ok = self._free(A, bi) & self._free(B, bj)
+            ok = self._in_bounds(A) & self._in_bounds(B)
             bi, bj, A, B = bi[ok], bj[ok], A[ok], B[ok]
             ok = self._clear(A, B)
             bi, bj, A, B = bi[ok], bj[ok], A[ok], B[ok]
