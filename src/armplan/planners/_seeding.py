@@ -1,0 +1,120 @@
+"""Global seeds shared by the planners: a random roadmap, and paths turned into vultures.
+
+* :func:`roadmap_paths` builds a random roadmap (uniform free samples, k nearest neighbours, every
+  edge checked with the exact ``problem.segments_free``), grows it until start and goal connect,
+  and returns the shortest roadmap path plus via-node alternatives in other homotopy classes.
+  Memetic uses it as its global stage; CC-AVOA's ``init="roadmap"`` uses it to seed vultures.
+* :func:`waypoints_on_path` places ``k`` waypoints on a path so that the polyline start ->
+  waypoints -> goal **is** that path (every vertex kept, the spare waypoints spread along the
+  longest segments): a valid path stays valid when encoded as a vulture.
+
+Both use only the :class:`~armplan.problem.Problem` interface, so they work in any point world.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..problem import Problem
+
+#: the roadmap stops growing here (memory bound, independent of any iteration budget)
+MAX_SAMPLES = 200_000
+
+
+def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | None, samples: int,
+                  neighbors: int, candidates: int = 1) -> tuple[list[np.ndarray] | None, int]:
+    """Roadmap paths from start to goal, shortest first, and the number of segment checks.
+
+    ``samples`` free-space candidates are drawn per round until start and goal connect; ``None``
+    when the deadline passes first or the roadmap reaches :data:`MAX_SAMPLES` points (a world
+    whose start and goal are not connected ends there, with a clean failure).
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+    from scipy.spatial import cKDTree
+
+    d = problem.dim
+    lo, hi = problem.lower, problem.upper
+    pts = np.empty((0, d))
+    checks = 0
+    while True:
+        cand = lo + rng.random((samples, d)) * (hi - lo)
+        pts = np.concatenate([pts, cand[problem.points_free(cand)]])
+        allp = np.concatenate([problem.start[None], problem.goal[None], pts])
+        m = len(allp)
+        kk = min(neighbors + 1, m)
+        _, idx = cKDTree(allp).query(allp, kk)
+        i = np.repeat(np.arange(m), kk - 1)
+        j = idx[:, 1:].ravel()
+        # symmetric kNN graph: an edge once, whichever end found it
+        pairs = np.unique(np.stack([np.minimum(i, j), np.maximum(i, j)], 1), axis=0)
+        pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+        if deadline is not None and time.perf_counter() >= deadline:
+            return None, checks
+        free = problem.segments_free(allp[pairs[:, 0]], allp[pairs[:, 1]])
+        checks += len(pairs)
+        e = pairs[free]
+        w = np.linalg.norm(allp[e[:, 0]] - allp[e[:, 1]], axis=1)
+        g = coo_matrix((w, (e[:, 0], e[:, 1])), shape=(m, m)).tocsr()
+        dist, pred = dijkstra(g, directed=False, indices=[0, 1], return_predecessors=True)
+        if np.isfinite(dist[0, 1]):
+            return alternatives(allp, dist, pred, candidates), checks
+        if deadline is not None and time.perf_counter() >= deadline:
+            return None, checks
+        if len(pts) >= MAX_SAMPLES:
+            return None, checks
+
+
+def alternatives(allp: np.ndarray, dist: np.ndarray, pred: np.ndarray, candidates: int) -> list[np.ndarray]:
+    """The shortest roadmap path plus via-node alternatives in other homotopy classes.
+
+    A via node v gives the path start -> v -> goal of length ``d_s(v) + d_g(v)``. Nodes are taken
+    in order of that length; a node is a new candidate when it lies farther than a tenth of the
+    bounds diagonal from every candidate so far (a cheap proxy for "another class").
+    """
+    def chain(src: int, v: int) -> list[int]:
+        out = [v]
+        while out[-1] != src:
+            out.append(int(pred[src, out[-1]]))
+        return out
+
+    via = dist[0] + dist[1]
+    best = via[1]
+    sep = 0.1 * float(np.linalg.norm(allp.max(0) - allp.min(0)))
+    paths = [allp[chain(0, 1)[::-1]]]
+    for v in np.argsort(via):
+        if len(paths) >= int(candidates) or via[v] > 1.25 * best:
+            break
+        if not np.isfinite(via[v]):
+            break
+        far = all(np.min(np.linalg.norm(q - allp[v], axis=1)) > sep for q in paths)
+        if far:
+            idx = chain(0, int(v))[::-1] + chain(1, int(v))[1:]
+            paths.append(allp[idx])
+    return paths
+
+
+def waypoints_on_path(path: np.ndarray, k: int) -> np.ndarray:
+    """``k`` interior waypoints ``(k, dim)`` whose polyline with the path's ends is the path itself.
+
+    Needs ``len(path) - 2 <= k`` interior vertices; the ``k - (len(path) - 2)`` spare waypoints are
+    inserted one at a time into the currently longest piece (at its midpoint), so they spread
+    along the long straight segments.
+    """
+    path = np.asarray(path, dtype=float)
+    inner = len(path) - 2
+    if inner > k:
+        raise ValueError(f"waypoints_on_path: the path has {inner} interior vertices, more than k = {k}")
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    parts = np.ones(len(seg), dtype=int)  # pieces each segment is cut into
+    for _ in range(k - inner):
+        parts[int(np.argmax(seg / parts))] += 1
+    out = []
+    for s in range(len(seg)):
+        a, b = path[s], path[s + 1]
+        if s > 0:
+            out.append(a)
+        for q in range(1, parts[s]):
+            out.append(a + (q / parts[s]) * (b - a))
+    return np.array(out).reshape(k, path.shape[1])
