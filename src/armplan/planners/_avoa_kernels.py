@@ -222,3 +222,108 @@ if nb is not None:
             elif i2 == -3 or v < v2:
                 i2, v2 = idx, v
         return i1, i2
+
+
+# ------------------------------------------------------------------------------------------------
+# the fused run (armplan.planners._avoa_fused): whole blocks of iterations in one call each
+
+draw_block = run_block = None
+
+if nb is not None:
+    from ..geometry.fast import _fused_kernel as _fitness  # repair + decode + score, one population
+
+    @_jit
+    def draw_block(rng, m, tau, g, hunger_paper, p1, pa, pb, cauchy, Ub, Fb, Cb, moves, Gb, XIb, k4b):  # pragma: no cover
+        """:func:`draw_iteration` for ``m`` iterations in a row (the same stream, in the same order),
+        into row ``j`` of the block arrays; ``tau[j]``, ``g[j]`` are iteration j's schedule."""
+        for j in range(m):
+            k4b[j] = draw_iteration(rng, Ub[j], tau[j], g[j], hunger_paper, p1, pa, pb, cauchy, Fb[j], Cb[j],
+                                    moves, Gb[j], XIb[j])
+
+    @_jit
+    def _track(Xe, fe, best_x, best_f):  # pragma: no cover
+        """The base loop's bookkeeping of one evaluation: NaN -> inf, first minimiser, strict improvement."""
+        i = 0
+        for q in range(fe.shape[0]):
+            if fe[q] != fe[q]:
+                fe[q] = math.inf
+            if fe[q] < fe[i]:
+                i = q
+        if fe[i] < best_f[0]:
+            best_f[0] = fe[i]
+            for c in range(Xe.shape[1]):
+                best_x[c] = Xe[i, c]
+
+    @_jit
+    def run_block(m, X, fit, Xn, f, Xm, fm, Ub, Fb, Cb, Gb, Pw, Cc, k4b, levy_c, b1, b2, bf, lb, ub, l1, eps,
+                  sigma, cmode, amode, best_x, best_f, count, hist, kept, L, fk, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
+                  alpha, beta, binary, big_m, char):  # pragma: no cover
+        """Run up to ``m`` AVOA / CC-AVOA iterations on the pre-drawn block; returns how many finished.
+
+        Stops early (before evaluating) at an iteration whose move produced NaN: the caller runs that
+        one through the reference step (the S12 guard draws from the rng). ``cmode``: 0 no Cauchy,
+        1 greedy, 2 always; ``amode``: the guide archive rule (0 matlab, 1 current_top2, 2 elitist).
+        ``X``/``fit``, the archive ``b1, b2, bf``, ``best_x, best_f``, ``count``, ``hist[j]`` and
+        ``kept`` are updated in place, in exactly the order of the reference loop.
+        """
+        n, D = X.shape
+        for j in range(m):
+            k4 = k4b[j]
+            G = Gb[j]
+            P = Pw[j]
+            for r in range(k4):  # the Levy steps from numpy's power (see levy_steps)
+                for c in range(D):
+                    L[r, c] = levy_c * G[r, c] / P[r, c]
+            if apply_moves(X, Fb[j], Cb[j], Ub[j, 2:].reshape((n, 5)), L, b1, b2, lb, ub, l1, eps, Xn) > 0:
+                return j
+            if cmode == 2:
+                cauchy_mutant(Xn, Cc[j], sigma, lb, ub, Xm)
+                _fitness(Xm, fk, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
+                       alpha, beta, binary, big_m, char, fm)
+                _track(Xm, fm, best_x, best_f)
+                count[0] += n
+                kept[0] += n
+                X[:, :] = Xm
+                fit[:] = fm
+            else:
+                _fitness(Xn, fk, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
+                       alpha, beta, binary, big_m, char, f)
+                _track(Xn, f, best_x, best_f)
+                count[0] += n
+                if cmode == 1:
+                    cauchy_mutant(Xn, Cc[j], sigma, lb, ub, Xm)
+                    _fitness(Xm, fk, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi,
+                           do_repair, alpha, beta, binary, big_m, char, fm)
+                    _track(Xm, fm, best_x, best_f)
+                    count[0] += n
+                    kept[0] += greedy_select(Xn, f, Xm, fm)
+                X[:, :] = Xn
+                fit[:] = f
+            # S2: the guide archive from the kept population
+            if amode == 0:
+                i1, i2 = archive_matlab(fit, bf[0], bf[1])
+                if i2 >= 0:
+                    b2[:] = X[i2]
+                    bf[1] = fit[i2]
+                if i1 >= 0:
+                    b1[:] = X[i1]
+                    bf[0] = fit[i1]
+            else:
+                i1, i2 = archive_top2(fit, bf[0], bf[1], amode == 2)
+                o1 = b1.copy()
+                o2 = b2.copy()
+                f1, f2 = bf[0], bf[1]
+                if i1 >= 0:
+                    b1[:] = X[i1]
+                    bf[0] = fit[i1]
+                elif i1 == -2:
+                    b1[:] = o2
+                    bf[0] = f2
+                if i2 >= 0:
+                    b2[:] = X[i2]
+                    bf[1] = fit[i2]
+                elif i2 == -1:
+                    b2[:] = o1
+                    bf[1] = f1
+            hist[j] = best_f[0]
+        return m

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from ..problem import Problem
+from ..problems.base import Problem
 
 #: the roadmap stops growing here (memory bound, independent of any iteration budget)
 MAX_SAMPLES = 200_000

@@ -97,6 +97,16 @@ U_Z, U_GUIDE, U_BRANCH, U_Q1, U_Q2 = range(5)
 N_UNIFORM = 5
 
 
+#: iterations whose ``tau``/``g(tau)`` are precomputed per run; later ones are computed per block, so
+#: memory does not grow with the iteration budget
+SCHEDULE_CAP = 1 << 14
+
+
+def schedule_tau(t0: int, t1: int, T: int, one_based: bool) -> np.ndarray:
+    """``tau`` of iterations ``t0 .. t1 - 1`` of ``T`` (``t / T``, or ``(t + 1) / T`` one-based)."""
+    return (np.arange(t0, t1) + (1 if one_based else 0)) / T
+
+
 def levy_sigma(beta: float = LEVY_BETA) -> float:
     """Mantegna's ``sigma_u`` for Levy index ``beta`` (0.696575... for beta = 1.5)."""
     num = math.gamma(1 + beta) * math.sin(math.pi * beta / 2)
@@ -362,7 +372,7 @@ class AVOA(PopulationPlanner):
         p = self.params
         n, d = state.X.shape
         T = int(state.T)
-        tau = (np.arange(T) + (1 if p["t_index"] == "one_based" else 0)) / T
+        tau = schedule_tau(0, min(T, SCHEDULE_CAP), T, p["t_index"] == "one_based")
         pa, pb = (p["p3"], p["p2"]) if p["prob_map"] == "code" else (p["p2"], p["p3"])
         sig = levy_sigma(LEVY_BETA)
         lb = np.ascontiguousarray(state.lb, dtype=float)
@@ -403,6 +413,28 @@ class AVOA(PopulationPlanner):
         Xn = self.move(state, dr)
         state.X, state.fit = self._evaluate_offspring(state, Xn, evaluate, dr.xi)
         self._update_bests(state)
+
+    def _iterate(self, state: PopulationState, evaluate: Callable[[np.ndarray], np.ndarray], objective: Any,
+                 t0: int, max_ev: int | None, deadline: float | None, best: dict[str, Any], count: list[int],
+                 hist: list[float]) -> str:
+        """The fused loop (:mod:`armplan.planners._avoa_fused`, same numbers) when the objective is a
+        compiled point-world objective, the numba backend runs and no subclass changed a step; else
+        the reference loop."""
+        fargs = getattr(objective, "fused_args", None)
+        cmode = self._fused_mode()
+        if (fargs is None or cmode is None or not self._run(state).numba or type(state.rng) is not np.random.Generator
+                or best["x"] is None or _K.run_block is None):
+            return super()._iterate(state, evaluate, objective, t0, max_ev, deadline, best, count, hist)
+        from ._avoa_fused import fused_iterate
+
+        return fused_iterate(self, state, evaluate, fargs, t0, max_ev, deadline, best, count, hist, cmode)
+
+    def _fused_mode(self) -> int | None:
+        """0 for plain AVOA, or ``None`` when a subclass changed the iteration (no fused loop)."""
+        cls = type(self)
+        same = all(getattr(cls, m) is getattr(AVOA, m) for m in
+                   ("step", "draw", "move", "_evaluate_offspring", "_update_bests", "_draws_cauchy"))
+        return 0 if same else None
 
     def _evaluate_offspring(self, state: PopulationState, Xn: np.ndarray,
                             evaluate: Callable[[np.ndarray], np.ndarray],
@@ -446,8 +478,9 @@ class AVOA(PopulationPlanner):
         if 0 <= t < len(r.tau):
             tau, g = float(r.tau[t]), float(r.g[t])
         else:
-            tau = (t + (1 if self.params["t_index"] == "one_based" else 0)) / state.T
-            g = float(hunger_g(tau, float(self.params["w"])))
+            # past the precomputed schedule: the same array formula, so the fused loop agrees
+            ta = schedule_tau(t, t + 1, state.T, self.params["t_index"] == "one_based")
+            tau, g = float(ta[0]), float(np.asarray(hunger_g(ta, float(self.params["w"])))[0])
         if r.numba and type(rng) is np.random.Generator:
             k4 = _K.draw_iteration(rng, r.u, tau, g, r.hunger_paper, r.p1, r.pa, r.pb, r.cauchy, r.F, r.code,
                                    state.data["moves"], r.G, r.xi)

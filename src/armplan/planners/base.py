@@ -376,20 +376,26 @@ class PopulationPlanner(Planner):
         state.fit = evaluate(state.X)
         self.setup(state)
         hist: list[float] = []
-        stop = "iterations"
-        per = self.evals_per_iteration(n)
-        for t in range(T):
+        stop = self._iterate(state, evaluate, objective, 0, max_ev, deadline, best, count, hist)
+        return OptimizeResult(x=best["x"], fun=best["f"], iterations=len(hist), evaluations=count[0],
+                              history=np.array(hist), stop=stop)
+
+    def _iterate(self, state: PopulationState, evaluate: Callable[[np.ndarray], np.ndarray], objective: Any,
+                 t0: int, max_ev: int | None, deadline: float | None, best: dict[str, Any], count: list[int],
+                 hist: list[float]) -> str:
+        """Iterations ``t0 .. T - 1`` of the loop (appending the best-so-far to ``hist``); returns
+        why it stopped (``"iterations"``, ``"evaluations"`` or ``"time"``). A subclass may run the
+        same iterations faster (AVOA's fused kernels) as long as every number stays the same."""
+        per = self.evals_per_iteration(len(state.X))
+        for t in range(t0, state.T):
             if max_ev is not None and count[0] + per > max_ev:
-                stop = "evaluations"
-                break
+                return "evaluations"
             if deadline is not None and time.perf_counter() >= deadline:
-                stop = "time"
-                break
+                return "time"
             state.t = t
             self.step(state, evaluate)
             hist.append(best["f"])
-        return OptimizeResult(x=best["x"], fun=best["f"], iterations=len(hist), evaluations=count[0],
-                              history=np.array(hist), stop=stop)
+        return "iterations"
 
     def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
         d = problem.dim

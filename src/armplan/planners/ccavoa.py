@@ -121,6 +121,17 @@ class CCAVOA(AVOA):
               "per iteration); 'always': the literal reading (N)", choices=CAUCHY_MODES),
     )
 
+    def _fused_mode(self) -> int | None:
+        cls = type(self)
+        same = all(getattr(cls, m) is getattr(CCAVOA, m) for m in
+                   ("step", "draw", "move", "_evaluate_offspring", "_update_bests", "_draws_cauchy", "_mutate",
+                    "_cauchy_sigma"))
+        if not same:
+            return None
+        if not self.params["cauchy"]:
+            return 0
+        return 1 if self.params["cauchy_mode"] == "greedy" else 2
+
     def _greedy(self) -> bool:
         return bool(self.params["cauchy"]) and self.params["cauchy_mode"] == "greedy"
 

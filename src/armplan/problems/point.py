@@ -69,7 +69,7 @@ class PointProblem(Problem):
         if resolve(self.backend) == "numpy":
             return super().population_objective(k, repair)
         from ..geometry import fast
-        from ..geometry.distance import PUSH_MARGIN
+        from ..geometry.distance import PUSH_MARGIN, REL_TOL
 
         lo, hi = np.array(self.lower, dtype=float), np.array(self.upper, dtype=float)
         start, goal = np.array(self.start, dtype=float), np.array(self.goal, dtype=float)
@@ -85,4 +85,8 @@ class PointProblem(Problem):
                 X[...] = Y
             return f
 
+        # the kernel's own arguments, for loops that call it from compiled code (armplan.planners._avoa_fused)
+        objective.fused_args = (int(k), start, goal, *fast._push_args(self._obs), REL_TOL, PUSH_MARGIN, 3, lo, hi,  # type: ignore[attr-defined]
+                                bool(repair), float(self.alpha), float(self.beta), self.penalty == "binary",
+                                float(self.big_m), float(self._char))
         return objective
