@@ -17,11 +17,14 @@ import armplan
 from armplan.optimum import shortest_path_length
 from armplan.problem import PointProblem
 
+#: the paper's CC-AVOA (preset="paper"): the run this target is about
+PAPER = {"init": "chaotic"}
+
 
 def timed_runs(problem: PointProblem, runs: int, planner: str = "ccavoa") -> tuple[list[float], list[float]]:
     times, lengths = [], []
     for seed in range(runs):
-        pl = armplan.planners.get(planner)
+        pl = armplan.planners.get(planner, **PAPER)
         t = time.perf_counter()
         r = pl.solve(problem, rng=seed)
         times.append(time.perf_counter() - t)
@@ -36,7 +39,7 @@ def main() -> None:
     args = ap.parse_args()
     fast = PointProblem(args.world)
     ref = PointProblem(args.world, backend="numpy")
-    armplan.planners.get("ccavoa", iterations=2).solve(fast, rng=0)  # JIT compile outside the timing
+    armplan.planners.get("ccavoa", iterations=2, **PAPER).solve(fast, rng=0)  # JIT compile outside the timing
     tf, lf = timed_runs(fast, args.runs)
     tr, _ = timed_runs(ref, max(3, args.runs // 3))
     opt = shortest_path_length(armplan.load_world(args.world)) if fast.dim == 2 else float("nan")

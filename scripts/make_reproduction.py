@@ -67,10 +67,15 @@ def main() -> int:
     if not a.resume and Path(a.store).exists():
         Path(a.store).unlink()  # a fresh measurement unless resuming
     kw = dict(jobs=a.jobs, store=a.store, resume=True, progress=True)
-    c1 = run_campaign(WORLDS, ["rrt", "astar", "avoa", "ccavoa"], a.runs, **kw)
-    c2 = run_campaign(WORLDS, [("avoa", "avoa", {}), ("ccavoa-T250", "ccavoa", {"iterations": 250})], a.runs, **kw)
+    # the paper's CC-AVOA: init="chaotic" is preset="paper" (the default seeds from a roadmap, docs/avoa.md)
+    paper = {"init": "chaotic"}
+    c1 = run_campaign(WORLDS, ["rrt", "astar", "avoa", ("ccavoa", "ccavoa", paper)], a.runs, **kw)
+    c2 = run_campaign(WORLDS, [("avoa", "avoa", {}), ("ccavoa-T250", "ccavoa", {"iterations": 250, **paper})],
+                      a.runs, **kw)
     om = [p for p in OMPL if p in planners.names()]
-    c3 = run_campaign(WORLDS, ["memetic", "ccavoa"] + om, a.budget_runs, budget_s=0.1, **kw)
+    # memetic with its roadmap seed (its default uses the exact 2-D graph, which would make section 3 moot)
+    c3 = run_campaign(WORLDS, [("memetic", "memetic", {"seed": "roadmap"}), ("ccavoa", "ccavoa", paper)] + om,
+                      a.budget_runs, budget_s=0.1, **kw)
     s1, s2, s3 = c1.summary(), c2.summary(), c3.summary()
     t1 = c1.tests("length") + c1.tests("nodes") + c1.tests("time_s")
     t2 = c2.tests("length") + c2.tests("time_s")

@@ -465,13 +465,29 @@ def shortest_path(world: World | str, arc_step: float = 0.05, margin: float = 1e
     length, seq = _Graph(w).dijkstra()
     if not seq:
         return length, np.zeros((0, 2))
+    return float(length), shortest_polyline(w, arc_step, margin, length)[1]
+
+
+def shortest_polyline(world: World | str, arc_step: float = 0.05, margin: float = 1e-6,
+                      exact: float | None = None) -> tuple[float, np.ndarray]:
+    """The valid polyline of :func:`shortest_path` alone (one graph instead of two when the grown
+    obstacles leave the optimum's gaps open): ``(length of the grown optimum, polyline)``.
+
+    ``exact``: the exact length when known; it tells whether growing closed a gap (then the polyline
+    follows the exact graph instead). ``(inf, empty)`` when no path exists.
+    """
+    w = _as_world(world)
+    _check_exact(w)
     g = _Graph(w, margin * float(np.linalg.norm(w.upper - w.lower)))
-    grown, seq_g = g.dijkstra()
-    if not (seq_g and grown <= length * (1 + 1e-4)):  # the grown obstacles may close a gap that was open
-        g = _Graph(w)
-        g.dijkstra()
-        seq_g = seq
-    return float(length), g.polyline(seq_g, arc_step)
+    grown, seq = g.dijkstra()
+    if exact is None and not seq:
+        exact = _Graph(w).dijkstra()[0]
+    if exact is not None and math.isfinite(exact) and not (seq and grown <= exact * (1 + 1e-4)):
+        g = _Graph(w)  # the grown obstacles closed a gap that was open
+        grown, seq = g.dijkstra()
+    if not seq:
+        return math.inf, np.zeros((0, 2))
+    return float(grown), g.polyline(seq, arc_step)
 
 
 def shortest_path_length(world: World | str) -> float:
@@ -493,4 +509,4 @@ def best_known_length(world: World | str) -> float | None:
     return float(v) if v is not None else None
 
 
-__all__ = ["best_known_length", "exact_applies", "shortest_path", "shortest_path_length"]
+__all__ = ["best_known_length", "exact_applies", "shortest_path", "shortest_path_length", "shortest_polyline"]

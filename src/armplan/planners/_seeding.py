@@ -20,15 +20,19 @@ from ..problems.base import Problem
 
 #: the roadmap stops growing here (memory bound, independent of any iteration budget)
 MAX_SAMPLES = 200_000
+#: segment checks between two deadline checks
+_CHUNK = 4096
 
 
 def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | None, samples: int,
-                  neighbors: int, candidates: int = 1) -> tuple[list[np.ndarray] | None, int]:
+                  neighbors: int, candidates: int = 1, max_rounds: int | None = None
+                  ) -> tuple[list[np.ndarray] | None, int]:
     """Roadmap paths from start to goal, shortest first, and the number of segment checks.
 
     ``samples`` free-space candidates are drawn per round until start and goal connect; ``None``
-    when the deadline passes first or the roadmap reaches :data:`MAX_SAMPLES` points (a world
-    whose start and goal are not connected ends there, with a clean failure).
+    when the deadline passes first, after ``max_rounds`` rounds, or when the roadmap reaches
+    :data:`MAX_SAMPLES` points (a world whose start and goal are not connected ends there, with a
+    clean failure).
     """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
@@ -38,8 +42,14 @@ def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | 
     lo, hi = problem.lower, problem.upper
     pts = np.empty((0, d))
     checks = 0
+    rounds = 0
+    M = np.int64(MAX_SAMPLES + 2)
+    known = np.zeros(0, dtype=np.int64)      # sorted keys i * M + j of the pairs checked so far
+    known_free = np.zeros(0, dtype=bool)
     while True:
-        cand = lo + rng.random((samples, d)) * (hi - lo)
+        rounds += 1
+        # constant rounds first, then doubling: the total work stays linear in the final size
+        cand = lo + rng.random((samples * max(1, 2 ** (rounds - 3)), d)) * (hi - lo)
         pts = np.concatenate([pts, cand[problem.points_free(cand)]])
         allp = np.concatenate([problem.start[None], problem.goal[None], pts])
         m = len(allp)
@@ -50,10 +60,22 @@ def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | 
         # symmetric kNN graph: an edge once, whichever end found it
         pairs = np.unique(np.stack([np.minimum(i, j), np.maximum(i, j)], 1), axis=0)
         pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-        if deadline is not None and time.perf_counter() >= deadline:
-            return None, checks
-        free = problem.segments_free(allp[pairs[:, 0]], allp[pairs[:, 1]])
-        checks += len(pairs)
+        keys = pairs[:, 0].astype(np.int64) * M + pairs[:, 1]
+        pos = np.searchsorted(known, keys)
+        seen = (pos < len(known)) & (known[np.minimum(pos, len(known) - 1)] == keys) if len(known) else \
+            np.zeros(len(keys), dtype=bool)
+        free = np.zeros(len(keys), dtype=bool)
+        free[seen] = known_free[pos[seen]]
+        new = np.nonzero(~seen)[0]
+        # only the new pairs are checked, in chunks, so that a deadline is never overrun by much
+        for c in range(0, len(new), _CHUNK):
+            if deadline is not None and time.perf_counter() >= deadline:
+                return None, checks
+            q = new[c:c + _CHUNK]
+            free[q] = problem.segments_free(allp[pairs[q, 0]], allp[pairs[q, 1]])
+            checks += len(q)
+        o = np.argsort(keys)
+        known, known_free = keys[o], free[o]
         e = pairs[free]
         w = np.linalg.norm(allp[e[:, 0]] - allp[e[:, 1]], axis=1)
         g = coo_matrix((w, (e[:, 0], e[:, 1])), shape=(m, m)).tocsr()
@@ -62,7 +84,7 @@ def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | 
             return alternatives(allp, dist, pred, candidates), checks
         if deadline is not None and time.perf_counter() >= deadline:
             return None, checks
-        if len(pts) >= MAX_SAMPLES:
+        if len(pts) >= MAX_SAMPLES or (max_rounds is not None and rounds >= max_rounds):
             return None, checks
 
 

@@ -350,11 +350,17 @@ class AVOA(PopulationPlanner):
 
     def __init__(self, preset: str | None = None, **params: Any) -> None:
         if preset is not None:
-            if preset not in PRESETS:
+            presets = self.presets()
+            if preset not in presets:
                 raise UnknownNameError(f"planner '{self.name}': unknown preset '{preset}'"
-                                       f"{did_you_mean(preset, PRESETS)}; valid: {', '.join(sorted(PRESETS))}")
-            params = {**PRESETS[preset], **params}
+                                       f"{did_you_mean(preset, presets)}; valid: {', '.join(sorted(presets))}")
+            params = {**presets[preset], **params}
         super().__init__(**params)
+
+    @classmethod
+    def presets(cls) -> dict[str, dict[str, Any]]:
+        """Named parameter sets (``preset=NAME``)."""
+        return PRESETS
 
     def uses_numba(self) -> bool:
         """Whether this planner runs the numba kernels (``backend`` and numba's availability)."""

@@ -397,10 +397,17 @@ class PopulationPlanner(Planner):
             hist.append(best["f"])
         return "iterations"
 
-    def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
-        d = problem.dim
+    def _waypoints(self, problem: Problem) -> int:
+        """``K``: the ``waypoints`` parameter, else the problem's default, else the paper's D = 40."""
         # a problem may know a better default (the arm needs fewer waypoints than a grid world)
-        k = self.params["waypoints"] or getattr(problem, "default_waypoints", None) or default_waypoints(d)
+        return (self.params["waypoints"] or getattr(problem, "default_waypoints", None)
+                or default_waypoints(problem.dim))
+
+    def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
+        return self._plan_k(problem, rng, deadline, self._waypoints(problem))
+
+    def _plan_k(self, problem: Problem, rng: np.random.Generator, deadline: float | None, k: int) -> Outcome:
+        """Optimise ``k`` waypoints and turn the best vulture into an outcome."""
         lb = np.tile(problem.lower, k)
         ub = np.tile(problem.upper, k)
         # the repair (paper step 6) is fused into the objective: it edits the population in place

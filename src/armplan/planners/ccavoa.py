@@ -26,12 +26,18 @@ from typing import Callable, ClassVar
 
 import numpy as np
 
+import time
+
 from ..params import Param, extend
+from ..problems.base import Problem
 from . import _avoa_kernels as _K
-from .avoa import AVOA
-from .base import PopulationState, register
+from ._seeding import roadmap_paths, waypoints_on_path
+from .avoa import AVOA, MATLAB_SWITCHES
+from .base import Outcome, PopulationState, prune, register
 
 CAUCHY_MODES = ("greedy", "always")
+#: initialisations: ``chaotic`` (the paper), ``roadmap`` (seeded), ``auto`` (roadmap in point worlds)
+INITS = ("auto", "chaotic", "roadmap")
 
 #: initial values of the Logistic map that lead to a fixed point or to 0 at eta = 4
 _DEGENERATE = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
@@ -119,6 +125,17 @@ class CCAVOA(AVOA):
               range=(0.0, None), open=(True, False)),
         Param("cauchy_mode", "greedy", "str", "'greedy': keep a mutant only if strictly better (2N evaluations "
               "per iteration); 'always': the literal reading (N)", choices=CAUCHY_MODES),
+        # beyond the paper (docs/avoa.md, "Why the population never reaches a feasible path")
+        Param("init", "auto", "str", "initial population: 'chaotic' (the paper), 'roadmap' (seed init_share of "
+              "the vultures with roadmap paths), 'auto' (roadmap in point worlds, chaotic in arm worlds)",
+              choices=INITS),
+        Param("init_share", 0.2, "float", "fraction of the vultures seeded from roadmap paths (at least one per path)",
+              range=(0.0, 1.0), open=(True, False)),
+        Param("init_paths", 4, "int", "roadmap paths in distinct homotopy classes to seed from", range=(1, None)),
+        Param("init_samples", None, "int", "roadmap samples per round (null: 400 in 2-D, 1200 in 3-D)",
+              range=(10, None)),
+        Param("init_rounds", 10, "int", "roadmap rounds before the chaotic population is used alone",
+              range=(1, None)),
     )
 
     def _fused_mode(self) -> int | None:
@@ -138,11 +155,64 @@ class CCAVOA(AVOA):
     def evals_per_iteration(self, n: int) -> int:
         return 2 * n if self._greedy() else n
 
+    @classmethod
+    def presets(cls) -> dict[str, dict[str, Any]]:
+        """AVOA's switch presets, plus ``"paper"``: the faithful CC-AVOA (chaotic initialisation only)."""
+        return {**super().presets(), "paper": {**MATLAB_SWITCHES, "init": "chaotic"}}
+
     def initialize(self, rng: np.random.Generator, lb: np.ndarray, ub: np.ndarray, n: int) -> np.ndarray:
-        """Logistic-map population mapped linearly to the box (or AVOA's S1 when ablated)."""
+        """Logistic-map population mapped linearly to the box (or AVOA's S1 when ablated); with a
+        roadmap initialisation, the first ``init_share`` of the vultures are the roadmap paths
+        (exactly, then cycled with a small Gaussian spread of 1 % of the box)."""
         if not self.params["chaotic_init"]:
-            return super().initialize(rng, lb, ub, n)
-        return lb + logistic_population(rng, n, len(lb), float(self.params["eta"])) * (ub - lb)
+            X = super().initialize(rng, lb, ub, n)
+        else:
+            X = lb + logistic_population(rng, n, len(lb), float(self.params["eta"])) * (ub - lb)
+        seeds = getattr(self, "_seed_rows", None)
+        if seeds:
+            m = min(n, max(len(seeds), int(round(float(self.params["init_share"]) * n))))
+            for i in range(m):
+                x = seeds[i % len(seeds)]
+                if i >= len(seeds):
+                    x = x + rng.normal(0.0, 0.01, x.shape) * (ub - lb)
+                X[i] = x
+        return X
+
+    def init_mode(self, problem: Problem) -> str:
+        """``"roadmap"`` or ``"chaotic"`` for this problem (``init="auto"``: roadmap in point worlds;
+        in arm worlds every roadmap edge is a continuous whole-arm motion check, which costs more
+        than the whole CC-AVOA run, so they keep the paper's initialisation)."""
+        mode = self.params["init"]
+        if mode == "auto":
+            return "chaotic" if getattr(problem.world, "is_arm", False) else "roadmap"
+        return mode
+
+    def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
+        if self.init_mode(problem) != "roadmap":
+            return super()._plan(problem, rng, deadline)
+        p = self.params
+        t0 = time.perf_counter()
+        samples = p["init_samples"] or (400 if problem.dim == 2 else 1200)
+        paths, checks = roadmap_paths(problem, rng, deadline, int(samples), 12, int(p["init_paths"]),
+                                      max_rounds=int(p["init_rounds"]))
+        t_roadmap = time.perf_counter() - t0
+        k = self._waypoints(problem)
+        rows: list[np.ndarray] = []
+        if paths:
+            pruned = [prune(problem, q) for q in paths]
+            if p["waypoints"] is None:  # enough waypoints for every bend of the roadmap paths
+                k = max(k, max(len(q) - 2 for q in pruned))
+            rows = [waypoints_on_path(q, k).ravel() for q in pruned if len(q) - 2 <= k]
+        self._seed_rows = rows
+        try:
+            out = self._plan_k(problem, rng, deadline, k)
+        finally:
+            self._seed_rows = None
+        out.extras.update(roadmap_checks=checks, roadmap_paths=len(rows), roadmap_s=t_roadmap, waypoints=k)
+        if not rows and out.path is None:
+            out.message += (f"; the roadmap initialisation found no path either ({p['init_rounds']} rounds of "
+                            f"{samples} samples): start and goal may not be connected")
+        return out
 
     def setup(self, state: PopulationState) -> None:
         super().setup(state)

@@ -1,12 +1,17 @@
 """Memetic planner: a global seed path, then an exact-collision-aware local refinement.
 
-Two stages, both inside the wall-time budget:
+Two stages, both inside the wall-time budget (``time_limit_s``, default 1 s: an anytime planner
+needs one; a world without a path ends with a clean ``budget-exhausted`` failure within it, and the
+roadmap's memory is bounded by ``_seeding.MAX_SAMPLES`` points whatever the budget):
 
-1. **Seed** (global search, picks the homotopy class). ``seed="roadmap"`` (default): a random
-   roadmap (uniform free samples, k nearest neighbours, every edge checked with the exact
-   ``problem.segments_free``) searched with Dijkstra, grown until start and goal connect.
-   ``seed="ccavoa"``: a short CC-AVOA run (``armplan.planners.get("ccavoa")``, unchanged) on
-   ``seed_share`` of the budget.
+1. **Seed** (global search, picks the homotopy class). ``seed="auto"`` (default): in a 2-D point
+   world whose exact tangent visibility graph (:mod:`armplan.optimum`) is estimated to fit in
+   ``seed_share`` of the budget, that optimum is the answer (nothing is left to refine; a world
+   without a path is then a proven ``no-solution``); otherwise the roadmap. ``seed="roadmap"``: a
+   random roadmap (uniform free samples, k nearest neighbours, every edge checked with the exact
+   ``problem.segments_free``; :func:`armplan.planners._seeding.roadmap_paths`) searched with
+   Dijkstra, grown until start and goal connect (only new edges are checked, in chunks between
+   deadline checks). ``seed="ccavoa"``: a short CC-AVOA run on ``seed_share`` of the budget.
 2. **Refinement** (local search, the "meme"): an elastic band with an exact line search. The
    path is resampled to spacing ``h``; each interior point moves towards the chord of its two
    neighbours (length is convex along that move, so every accepted move shortens the path); a
@@ -32,9 +37,10 @@ import numpy as np
 from ..params import Param
 from ..problems import Problem
 from ..result import Status
-from .base import TIME_LIMIT, Outcome, Planner, prune, register
+from ._seeding import roadmap_paths
+from .base import Outcome, Planner, prune, register
 
-SEEDS = ("roadmap", "ccavoa")
+SEEDS = ("auto", "roadmap", "ccavoa")
 
 
 def _resample(path: np.ndarray, h: float) -> np.ndarray:
@@ -86,13 +92,17 @@ class Memetic(Planner):
                                   "elastic-band refinement; anytime")
     reference: ClassVar[str] = "armplan (memetic: global metaheuristic/roadmap + local refinement)"
     PARAMS: ClassVar[tuple[Param, ...]] = (
-        TIME_LIMIT,
-        Param("seed", "roadmap", "str", "global stage: a random roadmap searched with Dijkstra, or a short "
-              "CC-AVOA run", choices=SEEDS),
+        # an anytime planner needs a budget: without one a world with no path would grow the roadmap
+        # to its memory bound (issue 11: runs of 5-17 s with the old default of none)
+        Param("time_limit_s", 1.0, "float", "wall-time budget in seconds (kept within a chunk of checks); "
+              "null: none (the roadmap stops at its memory bound)", range=(0, None), open=(True, False)),
+        Param("seed", "auto", "str", "global stage: 'auto' (the exact 2-D graph when it fits in seed_share of "
+              "the budget, else the roadmap), a random roadmap searched with Dijkstra, or a short CC-AVOA run",
+              choices=SEEDS),
         Param("samples", None, "int", "roadmap samples per growth round; null: 400 in 2-D, 1200 in 3-D",
               range=(10, None)),
         Param("neighbors", 12, "int", "roadmap neighbours k per node", range=(2, None)),
-        Param("seed_share", 0.5, "float", "share of the time budget the CC-AVOA seed may use",
+        Param("seed_share", 0.5, "float", "share of the time budget the seed (exact graph, CC-AVOA) may use",
               range=(0.0, 1.0), open=(True, True)),
         Param("sweeps", 30, "int", "elastic-band sweeps per refinement round", range=(1, None)),
         Param("tol", 1e-7, "float", "stop refining when a round gains less than this fraction of the length",
@@ -106,72 +116,30 @@ class Memetic(Planner):
 
     # -- stage 1 ---------------------------------------------------------------------------------
     def _roadmap(self, problem: Problem, rng: np.random.Generator, deadline: float | None
-                 ) -> tuple[np.ndarray | None, int]:
-        from scipy.sparse import coo_matrix
-        from scipy.sparse.csgraph import dijkstra
-        from scipy.spatial import cKDTree
-
-        d = problem.dim
+                 ) -> tuple[list[np.ndarray] | None, int]:
         # 3-D: 1200 samples pick the right side of the spheres more often (measured over 24 seeds at
         # 0.1 s: median gap 0.11 % with 1200, 0.16 % with 800; docs/benchmarks.md)
-        n = self.params["samples"] or (400 if d == 2 else 1200)
-        k = self.params["neighbors"]
-        lo, hi = problem.lower, problem.upper
-        pts = np.empty((0, d))
-        checks = 0
-        while True:
-            cand = lo + rng.random((n, d)) * (hi - lo)
-            pts = np.concatenate([pts, cand[problem.points_free(cand)]])
-            allp = np.concatenate([problem.start[None], problem.goal[None], pts])
-            m = len(allp)
-            kk = min(k + 1, m)
-            dist, idx = cKDTree(allp).query(allp, kk)
-            i = np.repeat(np.arange(m), kk - 1)
-            j = idx[:, 1:].ravel()
-            keep = i < j
-            # symmetric kNN graph: an edge once, whichever end found it
-            pairs = np.unique(np.stack([np.minimum(i, j), np.maximum(i, j)], 1)[keep | (i > j)], axis=0)
-            pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-            free = problem.segments_free(allp[pairs[:, 0]], allp[pairs[:, 1]])
-            checks += len(pairs)
-            e = pairs[free]
-            w = np.linalg.norm(allp[e[:, 0]] - allp[e[:, 1]], axis=1)
-            g = coo_matrix((w, (e[:, 0], e[:, 1])), shape=(m, m)).tocsr()
-            dist, pred = dijkstra(g, directed=False, indices=[0, 1], return_predecessors=True)
-            if np.isfinite(dist[0, 1]):
-                return self._alternatives(allp, dist, pred), checks
-            if deadline is not None and time.perf_counter() >= deadline:
-                return None, checks
-            if len(pts) > 200_000:
-                return None, checks
+        n = self.params["samples"] or (400 if problem.dim == 2 else 1200)
+        return roadmap_paths(problem, rng, deadline, int(n), int(self.params["neighbors"]),
+                             int(self.params["candidates"]))
 
-    def _alternatives(self, allp: np.ndarray, dist: np.ndarray, pred: np.ndarray) -> list[np.ndarray]:
-        """The shortest roadmap path plus via-node alternatives in other homotopy classes.
+    def _exact_seed(self, problem: Problem, deadline: float | None) -> list[np.ndarray] | None:
+        """The exact 2-D optimum as the seed (``seed="auto"`` in 2-D point worlds), when its cost
+        estimate fits in the seed's share of the budget; ``None`` otherwise."""
+        from ..optimum import exact_applies, shortest_polyline
 
-        A via node v gives the path start -> v -> goal of length ``d_s(v) + d_g(v)``. Nodes are
-        taken in order of that length; a node is a new candidate when it lies farther than a tenth
-        of the bounds diagonal from every candidate so far (a cheap proxy for "another class").
-        """
-        def chain(src: int, v: int) -> list[int]:
-            out = [v]
-            while out[-1] != src:
-                out.append(int(pred[src, out[-1]]))
-            return out
-
-        via = dist[0] + dist[1]
-        best = via[1]
-        sep = 0.1 * float(np.linalg.norm(allp.max(0) - allp.min(0)))
-        paths = [allp[chain(0, 1)[::-1]]]
-        for v in np.argsort(via):
-            if len(paths) >= int(self.params["candidates"]) or via[v] > 1.25 * best:
-                break
-            if not np.isfinite(via[v]):
-                break
-            far = all(np.min(np.linalg.norm(q - allp[v], axis=1)) > sep for q in paths)
-            if far:
-                idx = chain(0, int(v))[::-1] + chain(1, int(v))[1:]
-                paths.append(allp[idx])
-        return paths
+        w = problem.world
+        if not exact_applies(w) or not hasattr(problem, "obstacles"):
+            return None
+        if deadline is not None:
+            o = w.obstacles
+            m = 2 + 4 * o.n_boxes
+            # measured on the suite: about 3e-9 s per candidate-obstacle pair plus 1 ms per circle
+            est = 3e-9 * (m * m + 2 * m * o.n_spheres + 2 * o.n_spheres ** 2) * (len(o) + 1) + 1e-3 * o.n_spheres
+            if est > self.params["seed_share"] * max(0.0, deadline - time.perf_counter()):
+                return None
+        _, poly = shortest_polyline(w)
+        return [poly] if len(poly) else []
 
     def _ccavoa_seed(self, problem: Problem, rng: np.random.Generator, deadline: float | None
                      ) -> tuple[np.ndarray | None, int]:
@@ -238,6 +206,13 @@ class Memetic(Planner):
     def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
         t0 = time.perf_counter()
         seed_deadline = None if deadline is None else t0 + self.params["seed_share"] * (deadline - t0)
+        if self.params["seed"] == "auto":
+            exact = self._exact_seed(problem, deadline)
+            if exact == []:  # the exact graph proves that no path exists
+                return Outcome(None, Status.NO_SOLUTION, "memetic: no path exists (exact 2-D visibility graph)")
+            if exact is not None:  # the optimum itself: nothing left to refine
+                return Outcome(exact[0], Status.EXACT, "exact seed (2-D visibility graph)", iterations=1,
+                               extras={"seed": "exact", "seed_s": time.perf_counter() - t0})
         if self.params["seed"] == "ccavoa":
             paths, n0 = self._ccavoa_seed(problem, rng, seed_deadline)
         else:
