@@ -9,7 +9,8 @@ from armplan.planners.avoa import AVOA
 from armplan.planners.base import PopulationPlanner
 from armplan.problems.point import PointProblem
 
-CONFIGS = [("ccavoa", {}), ("ccavoa", {"cauchy_mode": "always"}), ("ccavoa", {"cauchy": False}),
+CONFIGS = [("ccavoa", {}), ("ccavoa", {"init": "chaotic"}), ("ccavoa", {"cauchy_mode": "always"}),
+           ("ccavoa", {"cauchy": False}),
            ("avoa", {}), ("avoa", {"preset": "mealpy", "repair": False}),
            ("avoa", {"best_update": "top2_elitist"}), ("ccavoa", {"penalty_free": True})]
 
@@ -57,8 +58,8 @@ def test_nan_guard_falls_back_to_the_reference_step(monkeypatch):
     fused loop hands that iteration to the reference step and still matches it."""
     seen = 0
     for seed in range(12):
-        a, steps = _run("ccavoa", {}, "2d-dense", seed, True, monkeypatch, iterations=200)
-        b, _ = _run("ccavoa", {}, "2d-dense", seed, False, monkeypatch, iterations=200)
+        a, steps = _run("ccavoa", {"init": "chaotic"}, "2d-dense", seed, True, monkeypatch, iterations=200)
+        b, _ = _run("ccavoa", {"init": "chaotic"}, "2d-dense", seed, False, monkeypatch, iterations=200)
         assert np.array_equal(a.history, b.history) and a.length == b.length
         seen += steps
         if seen:
