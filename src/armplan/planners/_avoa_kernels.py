@@ -255,6 +255,19 @@ if nb is not None:
                 best_x[c] = Xe[i, c]
 
     @_jit
+    def _set_guide(b, bf, slot, i, X, fit, o1, o2, f1, f2):  # pragma: no cover
+        """Guide ``slot`` from an :func:`archive_top2` code: a row of X, or the old Best1 / Best2."""
+        if i >= 0:
+            b[:] = X[i]
+            bf[slot] = fit[i]
+        elif i == -1:
+            b[:] = o1
+            bf[slot] = f1
+        else:
+            b[:] = o2
+            bf[slot] = f2
+
+    @_jit
     def run_block(m, X, fit, Xn, f, Xm, fm, Ub, Fb, Cb, Gb, Pw, Cc, k4b, levy_c, b1, b2, bf, lb, ub, l1, eps,
                   sigma, cmode, amode, best_x, best_f, count, hist, kept, L, fk, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
                   alpha, beta, binary, big_m, char):  # pragma: no cover
@@ -313,17 +326,7 @@ if nb is not None:
                 o1 = b1.copy()
                 o2 = b2.copy()
                 f1, f2 = bf[0], bf[1]
-                if i1 >= 0:
-                    b1[:] = X[i1]
-                    bf[0] = fit[i1]
-                elif i1 == -2:
-                    b1[:] = o2
-                    bf[0] = f2
-                if i2 >= 0:
-                    b2[:] = X[i2]
-                    bf[1] = fit[i2]
-                elif i2 == -1:
-                    b2[:] = o1
-                    bf[1] = f1
+                _set_guide(b1, bf, 0, i1, X, fit, o1, o2, f1, f2)
+                _set_guide(b2, bf, 1, i2, X, fit, o1, o2, f1, f2)
             hist[j] = best_f[0]
         return m
