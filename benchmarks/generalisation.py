@@ -11,7 +11,9 @@ every ompl:*) get ``time_limit_s = --budget``; the others (ccavoa, avoa) run the
 budget (the paper's N = 50, T = 500). A failed run on a solvable world counts as an infinite gap,
 so a 95th percentile is finite only when at least 95 % of runs succeed. On ``nopath`` worlds a run
 is correct when it fails cleanly (a status, no path); ``max t/budget`` is its longest wall time
-over the budget.
+over the budget. 3-D worlds on which no long reference run found a path (``null`` in the best-known
+file; in suite v1 the 3-D ``narrow`` worlds, whose square hole is 0.6-1.5 wide in a 50-wide wall)
+are "unknown": not in the success rate, shown as "paths found / worlds".
 
     .venv/bin/python benchmarks/generalisation.py --seeds 1000:1010 --planners memetic,ccavoa \\
         --set ccavoa.preset=paper --budget 0.1
@@ -100,7 +102,9 @@ def summarise(rows: list[dict[str, Any]], budget: float | None) -> dict[str, Any
            "gap_p95": float(np.percentile(gaps, 95, method="higher")) if gaps else None,
            "t_med": float(np.median([r["time_s"] for r in solv])) if solv else None,
            "t_max": max((r["time_s"] for r in rows), default=None),
-           "nopath_n": len(nop), "nopath_ok": sum(not r["success"] for r in nop) / len(nop) if nop else None}
+           "nopath_n": len(nop), "nopath_ok": sum(not r["success"] for r in nop) / len(nop) if nop else None,
+           "unknown_n": sum(r["solvable"] is None for r in rows),
+           "unknown_found": sum(r["success"] for r in rows if r["solvable"] is None)}
     if budget is not None and rows and rows[0]["budgeted"]:
         out["t_over"] = max(r["time_s"] for r in rows) / budget
     return out
@@ -120,13 +124,14 @@ def _fmt(v: Any, pct: bool = False, ms: bool = False) -> str:
 
 def table(title: str, summ: dict[str, dict[str, Any]]) -> str:
     lines = [f"\n**{title}**\n", "| planner | solvable | success | median gap | p95 gap | median time | max t/budget "
-             "| no-path worlds | clean failures |", "|---|---|---|---|---|---|---|---|---|"]
+             "| no-path worlds | clean failures | unknown worlds: path found |", "|---|---|---|---|---|---|---|---|---|---|"]
     for label, s in summ.items():
         over = "-" if s.get("t_over") is None else f"{s['t_over']:.2f}"
+        unk = f"{s['unknown_found']}/{s['unknown_n']}" if s["unknown_n"] else "-"
         lines.append(f"| {label} | {s['n']} | {_fmt(s['success'])} | {_fmt(s['gap_med'], pct=True)} | "
                      f"{_fmt(s['gap_p95'], pct=True)} | {_fmt(s['t_med'], ms=True)} | "
                      f"{over} | "
-                     f"{s['nopath_n']} | {_fmt(s['nopath_ok'])} |")
+                     f"{s['nopath_n']} | {_fmt(s['nopath_ok'])} | {unk} |")
     return "\n".join(lines)
 
 
@@ -144,7 +149,18 @@ def main() -> None:
     ap.add_argument("--make-best-known", action="store_true", help="compute missing 3-D best-known lengths first")
     ap.add_argument("--long-s", type=float, default=5.0, help="budget of one best-known run")
     ap.add_argument("--json", default=None, help="write every run as JSON here")
+    ap.add_argument("--from-json", default=None, nargs="+", help="only print the tables of saved runs")
     a = ap.parse_args()
+    if a.from_json:
+        rows = [r for f in a.from_json for r in json.loads(Path(f).read_text())]
+        labels = list(dict.fromkeys(r["planner"] for r in rows))
+        for d in sorted({r["dim"] for r in rows}):
+            kinds = list(dict.fromkeys(r["kind"] for r in rows if r["dim"] == d))
+            for k in [None] + kinds:
+                sel = [r for r in rows if r["dim"] == d and (k is None or r["kind"] == k)]
+                print(table(f"{d}-D, {k or 'all kinds'}", {l: summarise([r for r in sel if r["planner"] == l], a.budget)
+                                                             for l in labels if any(r["planner"] == l for r in sel)}))
+        return
     lo, _, hi = a.seeds.partition(":")
     seeds = range(int(lo), int(hi)) if hi else [int(lo)]
     dims = [int(d) for d in a.dims.split(",")]
