@@ -7,7 +7,8 @@ import pytest
 from armplan.errors import InputError
 from armplan.planners import get
 from armplan.problems import ArmProblem, DualLoopArmProblem, JointProblem, make_problem
-from armplan.problems.objectives import JointTiming, rest_to_rest_time
+from armplan.problems.objectives import JointTiming
+from armplan.trajectory.bounds import rest_to_rest_time
 from armplan.robot.collision import dense_path_clearance
 
 
@@ -29,14 +30,14 @@ def _reference_time(d: float, v: float, a: float) -> float:
 @pytest.mark.parametrize("d", [1e-3, 0.05, 0.3, 1.0, 3.0])
 def test_rest_to_rest_time_matches_simulation(d):
     v, a = 2.0, 4.0
-    assert rest_to_rest_time(np.array([d]), np.array([v]), np.array([a]))[0] == pytest.approx(
+    assert rest_to_rest_time(np.zeros(1), np.array([d]), np.array([v]), np.array([a])) == pytest.approx(
         _reference_time(d, v, a), rel=1e-9)
 
 
 def test_stop_to_stop_duration_is_sum_of_slowest_joints(model):
     tm = JointTiming(model)
     q = model.random_configurations(4, 3)
-    seg = [max(rest_to_rest_time(np.abs(b - a), tm.vel, tm.acc)) for a, b in zip(q[:-1], q[1:])]
+    seg = [rest_to_rest_time(a, b, tm.vel, tm.acc) for a, b in zip(q[:-1], q[1:])]
     assert tm.duration(q) == pytest.approx(sum(seg), rel=1e-12)
     assert tm.travel(q) == pytest.approx(float((np.abs(np.diff(q, axis=0)) / tm.vel).sum()), rel=1e-12)
     # removing a node never makes the stop-to-stop motion longer (subadditive segment costs)

@@ -8,7 +8,8 @@
   as its slowest joint (a FANUC ``J`` move with ``FINE``). Per joint the time-optimal rest-to-rest
   profile over a distance ``d`` is the trapezoid ``d / v + v / a`` (``d >= v^2 / a``), else the triangle
   ``2 sqrt(d / a)``. It is exact for that timing law and a lower bound of any timing that also limits jerk;
-  it is cheap (closed form per segment), so it is the surrogate inside the fitness. The exact,
+  it is cheap (closed form per segment, :func:`armplan.trajectory.bounds.rest_to_rest_time`), so it is the
+  surrogate inside the fitness. The exact,
   jerk-limited duration of the final trajectory is computed once at the end (``finalize``).
 * ``joint`` -- weighted joint travel ``sum_k sum_j |dq_kj| / v_j`` (s): each joint's travel in seconds
   at its own top speed, summed over joints (the wear and energy proxy of a programmer's "short in joint
@@ -25,6 +26,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..params import Param
+from ..trajectory.bounds import rest_to_rest_time
 from ..trajectory.limits import model_limits
 
 OBJECTIVES = ("length", "time", "joint")
@@ -45,15 +47,6 @@ def check_objective(objective: Any) -> str:
     return str(OBJECTIVE.validate(objective))
 
 
-def rest_to_rest_time(d: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> np.ndarray:
-    """Time-optimal rest-to-rest time of joint moves ``d (..., n)`` (rad, any sign) under per-joint
-    ``vel``, ``acc`` (module docstring), ``(..., n)`` seconds."""
-    d = np.abs(d)
-    tri = d < vel * vel / acc
-    with np.errstate(invalid="ignore"):
-        return np.where(tri, 2.0 * np.sqrt(d / acc), d / vel + vel / acc)
-
-
 class JointTiming:
     """The joint-path measures of the objectives for one robot model (limits read once)."""
 
@@ -64,9 +57,9 @@ class JointTiming:
 
     def segment_times(self, q: np.ndarray) -> np.ndarray:
         """``(..., M, 6)`` joint paths (FANUC) -> ``(..., M-1)`` stop-to-stop segment durations (s)."""
-        dq = np.diff(np.asarray(q, dtype=float), axis=-2)
-        t = rest_to_rest_time(dq, self.vel, self.acc)
-        return t.max(axis=-1)
+        q = np.asarray(q, dtype=float)
+        # the joint line itself, not another turn of a joint: the motion that was checked
+        return rest_to_rest_time(q[..., :-1, :], q[..., 1:, :], self.vel, self.acc)
 
     def duration(self, q: np.ndarray) -> np.ndarray:
         """Stop-to-stop duration (s) of joint paths ``(..., M, 6)``."""

@@ -1,7 +1,8 @@
 """Joint-space shortcutting after any planner, every candidate motion proven free by the rigorous check.
 
-Random shortcutting (Geraerts & Overmars 2007, "Creating high-quality paths for motion planning"):
-pick two points on the joint path (on segments ``i < j``, at uniform fractions), and replace the
+Corner cuts, then random shortcutting (Geraerts & Overmars 2007, "Creating high-quality paths for
+motion planning"): each interior node is first replaced, where that is better and free, by a point of
+the segment before it joined straight to the next node; then pick two points on the joint path (on segments ``i < j``, at uniform fractions), and replace the
 piece between them by the straight joint line when that is (1) better for the problem's objective and
 (2) proven free by :meth:`JointProblem.segments_free` (the continuous whole-arm check with the margin;
 both new nodes inside the limits and their flange inside the bounds). The two cut pieces lie on joint
@@ -26,7 +27,8 @@ from ..result import PlanResult
 
 from .objectives import SHORTCUT_ITERATIONS as _ITER
 
-SHORTCUT_ITERATIONS = _ITER.default  #: candidate shortcuts tried per path (default)
+SHORTCUT_ITERATIONS = _ITER.default  #: random candidate shortcuts tried per path (default)
+CORNER_FRACTIONS = (0.5, 0.8, 0.95)  #: where on the segment before a node its corner cut starts
 
 
 def shortcut_joint_path(q: np.ndarray, cost: Callable[[np.ndarray], float],
@@ -47,12 +49,20 @@ def shortcut_joint_path(q: np.ndarray, cost: Callable[[np.ndarray], float],
     q = np.array(q, dtype=float)
     best = cost(q)
     accepted = checked = 0
-    for _ in range(int(iterations)):
+    # first, deterministically, every corner cut short: node k replaced by a point of the segment before it
+    # (which also removes tiny segments a population leaves next to a node), then random pairs
+    corners = [(k - 1, t, k, 1.0) for k in range(len(q) - 2, 0, -1) for t in CORNER_FRACTIONS]
+    for it in range(len(corners) + int(iterations)):
         n = len(q)
         if n < 3:
             break
-        i, j = np.sort(rng.choice(n - 1, size=2, replace=False))
-        ta, tb = rng.random(2)
+        if it < len(corners):
+            i, ta, j, tb = corners[it]
+            if j >= n - 1:
+                continue
+        else:
+            i, j = np.sort(rng.choice(n - 1, size=2, replace=False))
+            ta, tb = rng.random(2)
         a = q[i] + ta * (q[i + 1] - q[i])
         b = q[j] + tb * (q[j + 1] - q[j])
         parts = [q[:i + 1], a[None]] if ta > 0.0 else [q[:i + 1]]
