@@ -2,7 +2,7 @@
 
 Plans each arm world with ``avoa`` and ``ccavoa`` (paper setting N=50, T=500) over seeds, runs
 both through the same joint-space pipeline (IK, QP smoothing, quintic timing from the joint
-limits, 10 ms samples; ``armplan.robot.outputs.build_trajectory``) and compares the peak joint
+limits, 10 ms samples; ``armplan.trajectory.execute``) and compares the peak joint
 jerk max_i max_t |d3 q_i / dt3| (rad/s^3), seed by seed.
 
     .venv/bin/python scripts/arm_jerk.py --seeds 10 --jobs 2 > docs/arm-jerk.md
@@ -20,16 +20,16 @@ from scipy.stats import mannwhitneyu, wilcoxon
 def one(args: tuple[str, str, int]) -> dict:
     world, planner, seed = args
     import armplan
-    from armplan.robot.outputs import build_trajectory
+    from armplan.trajectory import execute
 
     prob = armplan.make_problem(world)
     r = armplan.planners.get(planner).solve(prob, rng=seed)
     out = {"world": world, "planner": planner, "seed": seed, "success": r.success, "time_s": r.time_s}
     if r.success:
-        tr = build_trajectory(prob, np.asarray(r.extras["joint_path"]))
-        jerk = np.abs(np.array(tr["jerk"]))
+        ex = execute(prob, r)
+        jerk = np.abs(ex.samples.jerk)
         out.update(peak_jerk=float(jerk.max()), peak_jerk_joint=jerk.max(axis=0).tolist(), nodes=r.nodes,
-                   length_mm=r.length * 1e3, duration_s=tr["duration_s"], mode=tr["mode"])
+                   length_mm=r.length * 1e3, duration_s=ex.duration, mode=ex.mode)
     return out
 
 

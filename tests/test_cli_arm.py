@@ -10,7 +10,7 @@ from armplan.cli import main
 from armplan.robot import load_robot
 from armplan.robot.kinematics import fk
 
-ARM_KEYS = {"joint_path", "clearance_mm", "robot", "trajectory"}
+ARM_KEYS = {"joint_path", "joint_names", "clearance_mm", "robot", "margin_mm", "trajectory", "flange_clearance_mm"}
 
 
 @pytest.fixture(scope="module")
@@ -66,21 +66,46 @@ def test_trajectory_at_rest_sampled_and_within_limits(arm_plan):
 
 
 def test_exports_read_back(arm_plan, capsys):
-    from armplan.export import read_csv, read_ls
+    from armplan.export import parse_ls, read_csv
 
     _, d, plan, folder = arm_plan
     for fmt, name in (("ls", "P.LS"), ("csv", "p.csv"), ("ros-json", "p.json")):
         assert main(["export", str(plan), "--format", fmt, "-o", str(folder / name)]) == 0
-    qls = read_ls((folder / "P.LS").read_text())  # rad, FANUC convention (the file holds degrees, 3 decimals)
-    np.testing.assert_allclose(qls, np.array(d["joint_path"]), atol=np.radians(0.0005) + 1e-12)
+    tr = d["trajectory"]
+    # .LS: the execution's waypoints (rad after reading; the file holds degrees, 3 decimals), FINE at its stops
+    prog = parse_ls((folder / "P.LS").read_text())
+    np.testing.assert_allclose(prog.points, np.array(tr["waypoints"]), atol=np.radians(0.0005) + 1e-12)
+    assert prog.terms == ["FINE" if c == 0 else f"CNT{c}" for c in tr["cnt"]]
+    assert f"armplan {d['world']}" in prog.remarks and f"margin {d['margin_mm']:.1f} mm" in prog.remarks
+    np.testing.assert_allclose(prog.points[[0, -1]], np.array(d["joint_path"])[[0, -1]], atol=np.radians(0.0005))
     csv = read_csv((folder / "p.csv").read_text())
-    np.testing.assert_allclose(csv["q"], d["trajectory"]["q"], atol=1e-8)
+    np.testing.assert_allclose(csv["q"], tr["q"], atol=1e-10)
     ros = json.loads((folder / "p.json").read_text())
+    assert ros["joint_names"] == d["joint_names"] == tr["joint_names"]
     pts = ros["points"]
     q0 = np.array(d["joint_path"][0])
     np.testing.assert_allclose(pts[0]["positions"][2], q0[1] + q0[2], atol=1e-9)  # URDF j3 = J2 + J3
     last = pts[-1]["time_from_start"]
-    assert last["sec"] + last["nanosec"] * 1e-9 == pytest.approx(d["trajectory"]["t"][-1], abs=1e-6)
+    assert last["sec"] + last["nanosec"] * 1e-9 == pytest.approx(tr["t"][-1], abs=1e-6)
+    names = "joint_1,joint_2,joint_3,joint_4,joint_5,joint_6"
+    assert main(["export", str(plan), "--format", "ros-json", "-o", str(folder / "n.json"), "--joint-names",
+                 names]) == 0
+    assert json.loads((folder / "n.json").read_text())["joint_names"] == names.split(",")
+    capsys.readouterr()
+    assert main(["export", str(plan), "--format", "ros-json", "-o", str(folder / "n.json"), "--joint-names",
+                 "a,b"]) == 2
+    assert "joint_names: must be 6 distinct" in capsys.readouterr().err
+
+
+def test_export_needs_a_trajectory(tmp_path, capsys):
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps({"world": "arm-seed", "success": False, "trajectory": None}))
+    assert main(["export", str(f), "--format", "ls", "-o", str(tmp_path / "x.ls")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "trajectory: missing (the plan failed)" in err
+    f.write_text("{not json")
+    assert main(["export", str(f), "--format", "ls", "-o", str(tmp_path / "x.ls")]) == 2
+    assert "not valid JSON" in capsys.readouterr().err
 
 
 def test_unreachable_goal_says_why(tmp_path, capsys):

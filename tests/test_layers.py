@@ -21,14 +21,14 @@ SRC = Path(armplan.__file__).resolve().parent
 
 #: layer of each unit (lower imports nothing from higher); the table of docs/design.md
 LAYERS: dict[str, int] = {
-    "errors": 0, "_validate": 0, "params": 0, "backend": 0,
+    "errors": 0, "_validate": 0, "_json": 0, "params": 0, "backend": 0,
     "geometry": 1, "result": 1,
     "world": 2,
     "robot": 3,
     "trajectory": 4,
     "problems": 5, "problem": 5,
     "planners": 6, "optimum": 6,
-    "outputs": 7, "export": 7,
+    "export": 7,
     "report": 8, "viz": 8,
     "bench": 9, "cli": 9, "__main__": 9, "armplan": 9,
 }

@@ -22,6 +22,15 @@ from .world import World, bundled_worlds, load_world
 __version__ = "0.1.0"
 
 
+def __getattr__(name: str):
+    # the heavier subpackages load on first use: ``armplan.trajectory.execute(...)``, ``armplan.export``
+    if name in ("trajectory", "export", "robot", "geometry", "viz", "bench"):
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'armplan' has no attribute {name!r}")
+
+
 def plan(world: str | World, planner: str = "ccavoa", rng: int | None = 0, **params) -> PlanResult:
     """Plan on a world with a registered planner in one call (see :mod:`armplan.planners`)."""
     return planners.get(planner, **params).solve(make_problem(world), rng=rng)

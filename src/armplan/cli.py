@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 from typing import Any, Sequence
@@ -16,6 +15,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import __version__
+from ._json import jsonable as _jsonable
 from .errors import ArmplanError, InputError, UnknownNameError, did_you_mean
 from .params import Param
 
@@ -40,22 +40,6 @@ def parse_sets(items: Sequence[str] | None) -> dict[str, Any]:
         k, v = it.split("=", 1)
         out[k.strip()] = _value(v)
     return out
-
-
-def _jsonable(x: Any) -> Any:
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        return float(x) if math.isfinite(x) else None
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if hasattr(x, "value") and isinstance(getattr(x, "value"), str):  # enums
-        return x.value
-    return x
 
 
 # ------------------------------------------------------------------------------------------------
@@ -192,29 +176,26 @@ def cmd_plan(args: argparse.Namespace) -> int:
     result = planner.solve(problem, rng=args.seed, time_limit_s=args.time_limit)
     if isinstance(problem, JointProblem):  # the outputs speak of the flange path and its joint path
         result, problem = problem.to_arm_result(result), problem.arm
-    s = world.scale
-    out: dict[str, Any] = {
-        "world": world.name, "planner": planner.name, "seed": result.seed, "success": result.success,
-        "status": result.status.value, "message": result.message,
-        "path": None if result.path is None else (result.path / s).tolist(),
-        "length": result.length / s if result.success else None,
-        "nodes": result.nodes, "raw_nodes": result.raw_nodes, "time_s": result.time_s,
-        "evaluations": result.evaluations, "iterations": result.iterations,
-    }
-    if world.is_arm:
-        from .outputs import arm_outputs
+    from .export.plan_json import arm_keys, plan_dict
 
-        out.update(arm_outputs(problem, result, trajectory=not args.no_trajectory))
+    out = plan_dict(world, planner.name, result)
+    execution = None
+    if world.is_arm:
+        if result.success and not args.no_trajectory:
+            from .trajectory import execute
+
+            execution = execute(problem, result, timing=args.timing, blend=args.blend)
+        out.update(arm_keys(problem, result, execution))
     if args.plot:
         _plot(world, problem, result, args.plot)
-        if out.get("trajectory"):
+        if execution is not None:
             from .viz.trajectory import plot_trajectory
 
             p = Path(args.plot)
             out["trajectory_plot"] = str(p.with_name(p.stem + "-trajectory" + p.suffix))
-            plot_trajectory(out["trajectory"], out["trajectory_plot"], model=problem.robot,
+            plot_trajectory(execution.samples, out["trajectory_plot"], model=problem.robot,
                             title=f"{world.name}: {planner.name} joint trajectory "
-                                  f"({out['trajectory']['mode']}, payload {out['trajectory']['payload_kg']:g} kg)")
+                                  f"({execution.mode}, payload {execution.payload_kg:g} kg)")
     if args.html:
         from .report import write_plan_report
 
@@ -231,6 +212,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
             if world.is_arm and out.get("clearance_mm") is not None:
                 print(f"  whole-arm clearance {out['clearance_mm']:.1f} mm; joint path of {len(out['joint_path'])} "
                       f"configurations")
+            if execution is not None:
+                ends = ", ".join("FINE" if c == 0 else f"CNT{c}" for c in execution.cnt)
+                print(f"  motion: {execution.duration:.2f} s ({execution.mode}, {execution.timing}), clearance "
+                      f"{execution.clearance_m * 1e3:.1f} mm along it; {len(execution.cnt)} points: {ends}")
         else:
             print(f"{world.name}: {planner.name} found no valid path ({result.status.value}): {result.message}")
         ref = out.get("reference_path")
@@ -261,15 +246,20 @@ def _plot(world, problem, result, file: str) -> None:
 
 
 def cmd_export(args: argparse.Namespace) -> int:
+    from . import _validate as V
     from .export import export_file
+    from .export.plan_json import execution_from_plan
 
     try:
-        data = json.loads(Path(args.result).read_text())
-    except FileNotFoundError:
+        text = Path(args.result).read_text()
+    except (FileNotFoundError, IsADirectoryError):
         raise InputError(f"{args.result}: file not found") from None
-    except json.JSONDecodeError as e:
-        raise InputError(f"{args.result}: not valid JSON ({e.msg} at line {e.lineno})") from None
-    export_file(data, args.format, args.output, name=args.name)
+    data = V.loads_json(InputError, text, args.result)
+    ex = execution_from_plan(data, args.result)
+    names = None
+    if args.joint_names is not None:
+        names = [n.strip() for n in args.joint_names.split(",")]
+    export_file(ex, args.format, args.output, name=args.name, joint_names=names)
     print(f"wrote {args.output} ({args.format})", file=sys.stderr)
     return 0
 
@@ -311,6 +301,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="arm worlds: cycle-time (default: time objective, joint-space search, shortcut) or paper "
                          "(the paper's Cartesian length formulation, unchanged)")
     sp.add_argument("--no-trajectory", action="store_true", help="arm worlds: skip the timed trajectory")
+    sp.add_argument("--timing", default=None, help="arm worlds: trajectory timing method (default: "
+                    "armplan.trajectory.DEFAULT_TIMING)")
+    sp.add_argument("--blend", default="checked", choices=["checked", "none"],
+                    help="arm worlds: CNT where the blended corner is proven free (checked) or FINE everywhere")
     sp.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     sp.add_argument("--plot", metavar="FILE.png")
     sp.add_argument("--html", metavar="FILE.html", help="also write the interactive report (see 'armplan report')")
@@ -340,6 +334,8 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--format", required=True, choices=["ls", "csv", "ros-json"])
     se.add_argument("-o", "--output", required=True)
     se.add_argument("--name", default="ARMPLAN", help="program name for .LS (A-Z, 0-9, _)")
+    se.add_argument("--joint-names", default=None, metavar="A,B,C,D,E,F",
+                    help="ros-json: the 6 joint names (default: the robot's URDF names)")
     se.set_defaults(func=cmd_export)
 
     sr = sub.add_parser("report", help="interactive offline HTML report of a plan JSON or a campaign store")

@@ -26,8 +26,32 @@ UNIT_SCALE = {"unit": 1.0, "mm": 1e-3, "m": 1.0}
 KNOWN_ROBOTS = ("fanuc_r2000ic_165f", "fanuc_r2000ic_165f_paper")
 KNOWN_FRAMES = ("fanuc_world", "base_link")
 _REQUIRED = ("format", "name", "bounds", "start", "goal", "obstacles")
-_OPTIONAL = ("description", "units", "robot", "frame", "reference_path")
+_OPTIONAL = ("description", "units", "robot", "frame", "reference_path", "tool", "user_frame")
+#: FANUC frame-number ranges: UTOOL 1..10 (0 = the bare faceplate), UFRAME 0..9 (0 = WORLD)
+_FRAME_NUMBERS = {"tool": (0, 10), "user_frame": (0, 9)}
 _OBSTACLE_KEYS = {"sphere": ("type", "center", "radius"), "box": ("type", "center", "size")}
+
+
+@dataclass(frozen=True)
+class ControllerFrame:
+    """A controller frame an arm program refers to: a tool frame (TCP) or a user frame. SI.
+
+    Attributes
+    ----------
+    number : int, the controller's frame number (FANUC ``UTOOL_NUM`` 0..10 / ``UFRAME_NUM`` 0..9)
+    xyz : (3,) m, origin: the TCP in the flange frame (tool) or the frame in the world frame (user frame)
+    wpr : (3,) rad, FANUC W, P, R (rotations about the fixed x, y, z axes, applied in that order)
+    """
+
+    number: int
+    xyz: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    wpr: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+
+#: when a world names no tool: UTOOL 1 with its TCP on the flange centre (FANUC's faceplate frame)
+DEFAULT_TOOL = ControllerFrame(1)
+#: when a world names no user frame: UFRAME 0, the controller's WORLD frame
+DEFAULT_USER_FRAME = ControllerFrame(0)
 
 
 @dataclass(frozen=True)
@@ -47,6 +71,9 @@ class World:
     frame : str, ``fanuc_world`` or ``base_link`` (arm worlds)
     reference_path : (n, dim) array or None, a published path for comparison
     reference_source : str or None
+    tool, user_frame : :class:`ControllerFrame` or None, arm worlds: the tool (TCP) and user frame
+        an exported program names (``None``: not given; exports use :data:`DEFAULT_TOOL` and
+        :data:`DEFAULT_USER_FRAME`). Planning uses the flange, not the TCP.
     extras : dict of the file's ``x-`` keys
     source : str, where the world came from (path or ``bundled:NAME``)
     """
@@ -65,6 +92,8 @@ class World:
     frame: str = "fanuc_world"
     reference_path: np.ndarray | None = field(default=None, repr=False)
     reference_source: str | None = None
+    tool: ControllerFrame | None = None
+    user_frame: ControllerFrame | None = None
     extras: dict = field(default_factory=dict, repr=False)
     source: str = ""
 
@@ -205,6 +234,13 @@ def world_from_dict(data: Any, source: str = "<dict>") -> World:
         ref = np.array([_vector(p, f"{w}.reference_path.points[{i}]", dim) for i, p in enumerate(pts)])
         ref_src = _string(rp.get("source", ""), f"{w}.reference_path.source")
 
+    frames: dict[str, ControllerFrame] = {}
+    for key in ("tool", "user_frame"):
+        if key in data:
+            if robot is None:
+                raise WorldError(f"{w}.{key}: only arm worlds (with 'robot') have a {key.replace('_', ' ')}")
+            frames[key] = _controller_frame(data[key], f"{w}.{key}", key, scale)
+
     obstacles = Obstacles(dim, np.array(sc).reshape(-1, dim), np.array(sr), np.array(bc).reshape(-1, dim),
                           np.array(bh).reshape(-1, dim))
     for label, p in (("start", start), ("goal", goal)):
@@ -216,7 +252,20 @@ def world_from_dict(data: Any, source: str = "<dict>") -> World:
                  lower=_ro(lower * s), upper=_ro(upper * s), start=_ro(start * s), goal=_ro(goal * s),
                  obstacles=obstacles.scaled(s), robot=robot, frame=frame,
                  reference_path=None if ref is None else _ro(ref * s), reference_source=ref_src,
-                 extras=extras, source=source)
+                 extras=extras, source=source, **frames)
+
+
+def _controller_frame(v: Any, where: str, key: str, scale: float) -> ControllerFrame:
+    if not isinstance(v, dict):
+        raise _fail(where, "must be an object with 'number' and optional 'xyz', 'wpr_deg'", v)
+    _keys(v, where, ("number",), ("xyz", "wpr_deg"))
+    lo, hi = _FRAME_NUMBERS[key]
+    n = v["number"]
+    if not isinstance(n, int) or isinstance(n, bool) or not lo <= n <= hi:
+        raise _fail(f"{where}.number", f"must be an integer {lo}..{hi}", n)
+    xyz = _vector(v.get("xyz", [0, 0, 0]), f"{where}.xyz", 3) * scale
+    wpr = np.radians(_vector(v.get("wpr_deg", [0, 0, 0]), f"{where}.wpr_deg", 3))
+    return ControllerFrame(n, _ro(xyz), _ro(wpr))
 
 
 def _ro(a: np.ndarray) -> np.ndarray:

@@ -96,7 +96,7 @@ def test_ccavoa_plans_whole_arm(world):
     pr = ArmProblem(world)
     r = get("ccavoa", population=30, iterations=150, waypoints=pr.default_waypoints).solve(pr, rng=0)
     assert r, r.message
-    q = np.array(r.extras["joint_path"])
+    q = np.array(r.joint_path)
     assert np.allclose(pr.flange_positions(q), r.path, atol=1e-9)
     assert r.extras["clearance_m"] >= pr.margin
     dense_check(pr, q)

@@ -14,7 +14,7 @@ def test_rrt_connect_joint_returns_a_valid_joint_path():
     pr = ArmProblem("arm-seed")
     r = get("rrt_connect_joint").solve(pr, rng=0)
     assert r, r.message
-    q = np.array(r.extras["joint_path"])
+    q = np.array(r.joint_path)
     assert q.shape == (len(r.path), 6)
     assert np.allclose(pr.flange_positions(q), r.path, atol=1e-9)
     assert np.allclose(r.path[0], pr.start) and np.allclose(r.path[-1], pr.goal)
@@ -26,6 +26,6 @@ def test_same_seed_same_result():
     pr = ArmProblem("arm-workcell")
     a = get("rrt_connect_joint").solve(pr, rng=2)
     b = get("rrt_connect_joint").solve(pr, rng=2)
-    assert bool(a) == bool(b) and np.array_equal(a.extras.get("joint_path"), b.extras.get("joint_path"))
+    assert bool(a) == bool(b) and np.array_equal(a.joint_path, b.joint_path)
     if a:
-        dense_check(pr, np.array(a.extras["joint_path"]))
+        dense_check(pr, np.array(a.joint_path))

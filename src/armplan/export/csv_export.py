@@ -1,4 +1,9 @@
-"""CSV export of a sampled trajectory (FANUC joint convention, SI units in the header)."""
+"""CSV export of an execution's samples: FANUC joint convention, degrees, units in every column name.
+
+Columns ``t_s, q1_deg..q6_deg, qd1_deg_s.., qdd1_deg_s2.., jerk1_deg_s3.., tau1_Nm..tau6_Nm``: the
+samples of :attr:`Execution.samples` (every ``dt_s``, 10 ms), i.e. the checked motion itself. The
+reader converts back to SI (rad, rad/s, ...), so a read-back compares with the execution directly.
+"""
 from __future__ import annotations
 
 import csv
@@ -8,24 +13,25 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ._common import trajectory
+from ._common import execution
 
-_UNITS = {"q": "rad", "qd": "rad_s", "qdd": "rad_s2", "tau": "Nm"}
-
-
-def _header(keys: list[str]) -> list[str]:
-    return ["t_s"] + [f"{k}{j}_{_UNITS[k]}" for k in keys for j in range(1, 7)]
+#: column unit suffix and the factor from SI to the file's unit
+_UNITS = {"q": ("deg", 180 / np.pi), "qd": ("deg_s", 180 / np.pi), "qdd": ("deg_s2", 180 / np.pi),
+          "jerk": ("deg_s3", 180 / np.pi), "tau": ("Nm", 1.0)}
 
 
-def to_csv(result: dict[str, Any], precision: int = 10) -> str:
-    """CSV text: ``t_s, q1_rad..q6_rad, qd1_rad_s.., qdd1_rad_s2.., tau1_Nm..`` (columns present in
-    ``result["trajectory"]``; ``q`` and ``t`` required). Joint values are FANUC convention."""
-    tr = trajectory(result)
-    keys = [k for k in ("q", "qd", "qdd", "tau") if k in tr]
+def _cols(k: str) -> list[str]:
+    return [f"{k}{j}_{_UNITS[k][0]}" for j in range(1, 7)]
+
+
+def to_csv(ex: Any, precision: int = 12) -> str:
+    """CSV text of ``ex.samples`` (see the module docstring); ``precision`` significant digits."""
+    s = execution(ex).samples
+    keys = [k for k in ("q", "qd", "qdd", "jerk", "tau") if getattr(s, k) is not None]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(_header(keys))
-    data = np.column_stack([tr["t"]] + [tr[k] for k in keys])
+    w.writerow(["t_s"] + [c for k in keys for c in _cols(k)])
+    data = np.column_stack([s.t] + [getattr(s, k) * _UNITS[k][1] for k in keys])
     fmt = f"{{:.{int(precision)}g}}"
     for row in data:
         w.writerow([fmt.format(x) for x in row])
@@ -33,23 +39,20 @@ def to_csv(result: dict[str, Any], precision: int = 10) -> str:
 
 
 def read_csv(text: str) -> dict[str, np.ndarray]:
-    """Parse :func:`to_csv` output back to ``{"t": (K,), "q": (K, 6), ...}``."""
+    """Parse :func:`to_csv` output back to SI ``{"t": (K,), "q": (K, 6) rad, "qd", "qdd", "jerk", "tau"}``."""
     rows = list(csv.reader(io.StringIO(text)))
     if not rows:
         raise InputError("csv: empty")
     head = rows[0]
     if not head or head[0] != "t_s":
         raise InputError(f"csv: first column must be 't_s', got {head[:1]}")
-    keys = []
-    for k in ("q", "qd", "qdd", "tau"):
-        cols = [f"{k}{j}_{_UNITS[k]}" for j in range(1, 7)]
-        if all(c in head for c in cols):
-            keys.append((k, [head.index(c) for c in cols]))
     try:
         data = np.array([[float(x) for x in r] for r in rows[1:] if r], dtype=float).reshape(-1, len(head))
     except ValueError as e:
         raise InputError(f"csv: non-numeric value ({e})") from None
     out = {"t": data[:, 0]}
-    for k, idx in keys:
-        out[k] = data[:, idx]
+    for k in _UNITS:
+        cols = _cols(k)
+        if all(c in head for c in cols):
+            out[k] = data[:, [head.index(c) for c in cols]] / _UNITS[k][1]
     return out

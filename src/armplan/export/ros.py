@@ -1,19 +1,19 @@
-"""ROS ``trajectory_msgs/JointTrajectory`` as a JSON-ready dict (URDF joint convention).
+"""ROS ``trajectory_msgs/JointTrajectory`` of an execution, as a JSON-ready dict (URDF joint convention).
 
-Positions, velocities and accelerations are converted from FANUC to URDF convention
-(``j3 = J2 + J3``, linear, so also for rates); torques about the FANUC joints are mapped to the URDF
-joints by virtual work (``tau3_u = tau_J3``, ``tau2_u = tau_J2 - tau_J3``). ``time_from_start`` is
-``builtin_interfaces/Duration`` ``{sec, nanosec}`` (ROS 2).
+The message's own units (REP 103): rad, rad/s, rad/s^2, N m; this is the one export in SI, because the
+message type defines them. Positions, velocities and accelerations are converted from FANUC to URDF
+convention with the robot model's map (``j3 = J2 + J3``, linear, so also for rates); torques about the
+FANUC joints are mapped to the URDF joints by virtual work (``tau3_u = tau_J3``, ``tau2_u = tau_J2 -
+tau_J3``). ``time_from_start`` is ``builtin_interfaces/Duration`` ``{sec, nanosec}`` (ROS 2). Joint
+names default to the execution's (the robot's URDF names).
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Sequence
 
-
+from ..errors import InputError
 from ..robot.dynamics import fanuc_to_urdf, torque_fanuc_to_urdf
-from ._common import trajectory
-
-JOINT_NAMES = ["J1", "J2", "J3", "J4", "J5", "J6"]
+from ._common import execution
 
 
 def _duration(t: float) -> dict[str, int]:
@@ -21,24 +21,22 @@ def _duration(t: float) -> dict[str, int]:
     return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
 
 
-def to_ros_json(result: dict[str, Any], frame_id: str = "base_link",
-                joint_names: list[str] | None = None) -> dict[str, Any]:
-    """``trajectory_msgs/JointTrajectory`` dict from ``result["trajectory"]`` (see module docstring)."""
-    tr = trajectory(result)
-    names = list(joint_names or JOINT_NAMES)
-    conv = {"positions": fanuc_to_urdf(tr["q"])}
-    if "qd" in tr:
-        conv["velocities"] = fanuc_to_urdf(tr["qd"])
-    if "qdd" in tr:
-        conv["accelerations"] = fanuc_to_urdf(tr["qdd"])
-    if "tau" in tr:
-        conv["effort"] = torque_fanuc_to_urdf(tr["tau"])
+def to_ros_json(ex: Any, frame_id: str = "base_link", joint_names: Sequence[str] | None = None) -> dict[str, Any]:
+    """``trajectory_msgs/JointTrajectory`` dict of ``ex.samples`` (see the module docstring)."""
+    ex = execution(ex)
+    s = ex.samples
+    names = list(ex.joint_names if joint_names is None else joint_names)
+    if len(names) != 6 or len(set(names)) != 6 or not all(isinstance(n, str) and n for n in names):
+        raise InputError(f"joint_names: must be 6 distinct non-empty names, got {names!r}")
+    conv = {"positions": fanuc_to_urdf(s.q), "velocities": fanuc_to_urdf(s.qd),
+            "accelerations": fanuc_to_urdf(s.qdd)}
+    if s.tau is not None:
+        conv["effort"] = torque_fanuc_to_urdf(s.tau)
     points = []
-    for i, t in enumerate(tr["t"]):
+    for i, t in enumerate(s.t):
         pt = {k: [float(x) for x in v[i]] for k, v in conv.items()}
-        for k in ("positions", "velocities", "accelerations", "effort"):
-            pt.setdefault(k, [])
-        pt["time_from_start"] = _duration(float(t - tr["t"][0]))
+        pt.setdefault("effort", [])
+        pt["time_from_start"] = _duration(float(t - s.t[0]))
         points.append(pt)
     return {"header": {"frame_id": frame_id, "stamp": {"sec": 0, "nanosec": 0}},
             "joint_names": names, "points": points}

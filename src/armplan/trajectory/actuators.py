@@ -160,13 +160,44 @@ class ActuatorReport:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary."""
-        out: dict[str, Any] = {k: getattr(self, k).tolist() for k in
-                               ("peak", "rms", "energy", "energy_signed", "vel_peak", "acc_peak",
-                                "peak_margin", "rms_margin", "vel_margin", "acc_margin")}
+        out: dict[str, Any] = {k: getattr(self, k).tolist() for k in _REPORT_KEYS}
         out.update(violations=list(self.violations), D=self.D, D_raw=self.D_raw,
                    hard_violation=self.hard_violation, duration=self.duration,
-                   limits_status=dict(self.limits.status))
+                   limits_status=dict(self.limits.status),
+                   limits={k: getattr(self.limits, k).tolist() for k in _LIMIT_KEYS})
         return out
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], where: str = "actuators") -> "ActuatorReport":
+        """Inverse of :meth:`to_dict`; a missing key raises ``InputError`` naming it."""
+        if not isinstance(data, dict):
+            raise InputError(f"{where}: must be an object")
+
+        def vec(d: dict, k: str, w: str) -> np.ndarray:
+            if d.get(k) is None:
+                raise InputError(f"{w}.{k}: missing")
+            a = np.asarray(d[k], dtype=float)
+            if a.shape != (6,):
+                raise InputError(f"{w}.{k}: must have 6 values, got shape {a.shape}")
+            return a
+
+        lim_d = data.get("limits")
+        if not isinstance(lim_d, dict):
+            raise InputError(f"{where}.limits: missing")
+        limits = ActuatorLimits(**{k: vec(lim_d, k, f"{where}.limits") for k in _LIMIT_KEYS},
+                                status=dict(data.get("limits_status") or {}))
+        for k in ("D", "D_raw", "hard_violation", "duration"):
+            if k not in data:
+                raise InputError(f"{where}.{k}: missing")
+        return cls(**{k: vec(data, k, where) for k in _REPORT_KEYS},
+                   violations=tuple(str(v) for v in data.get("violations", ())), D=float(data["D"]),
+                   D_raw=float(data["D_raw"]), hard_violation=bool(data["hard_violation"]),
+                   duration=float(data["duration"]), limits=limits)
+
+
+_LIMIT_KEYS = ("tau_peak", "tau_cont", "vel", "acc")
+_REPORT_KEYS = ("peak", "rms", "energy", "energy_signed", "vel_peak", "acc_peak",
+                "peak_margin", "rms_margin", "vel_margin", "acc_margin")
 
 
 def actuator_report(

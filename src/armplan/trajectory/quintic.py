@@ -389,6 +389,33 @@ class TrajectorySamples:
             d["tau"] = self.tau.tolist()
         return d
 
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], where: str = "samples") -> "TrajectorySamples":
+        """Inverse of :meth:`to_dict` (``tau`` optional); shapes checked, errors name the key."""
+        t = _field(data, "t", where, 1)
+        arrs = {k: _field(data, k, where, 2, (len(t), None)) for k in ("q", "qd", "qdd", "jerk")}
+        J = arrs["q"].shape[1]
+        for k, a in arrs.items():
+            if a.shape != (len(t), J):
+                raise InputError(f"{where}.{k}: must have shape ({len(t)}, {J}), got {a.shape}")
+        tau = None if data.get("tau") is None else _field(data, "tau", where, 2, (len(t), J))
+        return cls(t=t, tau=tau, **arrs)
+
+
+def _field(data: Any, key: str, where: str, ndim: int, shape: tuple | None = None) -> np.ndarray:
+    """``data[key]`` as a finite float array of ``ndim`` dimensions (``None`` in ``shape`` = any)."""
+    if not isinstance(data, dict) or data.get(key) is None:
+        raise InputError(f"{where}.{key}: missing")
+    try:
+        a = np.asarray(data[key], dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{where}.{key}: must be numbers") from None
+    if a.ndim != ndim or (shape is not None and any(s is not None and s != n for s, n in zip(shape, a.shape))):
+        want = "x".join("n" if s is None else str(s) for s in shape) if shape else f"{ndim}-D"
+        raise InputError(f"{where}.{key}: must have shape {want}, got {a.shape}")
+    V.require_finite(a, f"{where}.{key}")
+    return a
+
 
 @dataclass(frozen=True)
 class JointTrajectory:
@@ -460,9 +487,27 @@ class JointTrajectory:
         return _peak_bound(c, h, 1)[0].max(axis=0), _peak_bound(c, h, 2)[0].max(axis=0)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready description (knots and coefficients)."""
-        return {"knots": self.knots.tolist(), "coeffs": self.coeffs.tolist(),
-                "waypoints": self.waypoints.tolist(), "time_scaling": self.time_scaling}
+        """JSON-ready description (knots and coefficients; limits when known)."""
+        d = {"knots": self.knots.tolist(), "coeffs": self.coeffs.tolist(),
+             "waypoints": self.waypoints.tolist(), "time_scaling": self.time_scaling}
+        for k in ("vmax", "amax"):
+            if getattr(self, k) is not None:
+                d[k] = getattr(self, k).tolist()
+        return d
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], where: str = "trajectory") -> "JointTrajectory":
+        """Inverse of :meth:`to_dict`; shapes checked, errors name the key."""
+        knots = _field(data, "knots", where, 1)
+        m = len(knots) - 1
+        if m < 1 or np.any(np.diff(knots) <= 0):
+            raise InputError(f"{where}.knots: must be at least 2 strictly increasing times")
+        coeffs = _field(data, "coeffs", where, 3, (m, 6, None))
+        J = coeffs.shape[2]
+        wp = _field(data, "waypoints", where, 2, (None, J))
+        lim = {k: (_field(data, k, where, 1, (J,)) if data.get(k) is not None else None) for k in ("vmax", "amax")}
+        return cls(knots=knots, coeffs=coeffs, waypoints=wp, time_scaling=str(data.get("time_scaling", "given")),
+                   **lim)
 
 
 def fit_quintic(waypoints: Any, times: Any) -> JointTrajectory:

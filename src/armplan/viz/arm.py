@@ -55,7 +55,7 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
     draw_world(ax, world, paths, shadows=False)  # the floor here is the robot's, not the bounds' bottom
     model = problem.robot
     frame = world.frame
-    jp = result.extras.get("joint_path") if result.success else None
+    jp = result.joint_path if result.success else None
     if jp is not None:
         jp = np.asarray(jp)
         # the flange along the real joint motion (not just the straight Cartesian chords)

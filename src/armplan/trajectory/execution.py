@@ -1,0 +1,385 @@
+"""From a plan to a motion a controller can run: ``execute(problem, result) -> Execution``.
+
+Pipeline after a valid joint path (paper sec. 4.5), every step checked with the problem's rigorous
+whole-arm check (``problem.validate_joint_path``: joint limits, and every joint-space chord between
+consecutive points free):
+
+1. **Smoothing** (QP, OSQP) of the waypoints inside a trust region, kept only when the smoothed
+   chords pass the check (``smoothing`` says what happened).
+2. **Corners**: each interior waypoint gets the largest ``CNT`` whose blend region is proven free
+   (:mod:`armplan.trajectory.blend`), else ``FINE``; the motion **stops** at every ``FINE`` waypoint.
+3. **Timing** (``timing``, a name in :data:`TIMINGS` or a callable with the signature of
+   :func:`quintic_timing`): today the C4 quintic spline per run between stops (paper sec. 4.5.2),
+   timed from the joint velocity and acceleration limits.
+4. The timed motion, sampled every ``dt`` (10 ms), is checked again as a chain of joint chords
+   between samples. If it touches anything the path is densified (points inserted on the checked
+   chords; x2, then x4) and timed again; as a last resort every waypoint becomes a stop (rest-to-rest
+   moves along exactly the checked chords). ``mode`` says which was used.
+5. **Torques**: RNEA with the payload and friction; if the actuator report shows a torque limit
+   broken, the timing is slowed down (up to 3x, ``slowdown``); a violation slowing cannot cure
+   (gravity) stays in the report.
+
+The :class:`Execution` is the one motion every export writes: the ``.LS`` program holds its
+``waypoints`` with ``FINE`` exactly where ``stops`` is true and ``CNTn`` elsewhere, CSV and ROS hold
+its ``samples``; both pass through every waypoint at ``waypoint_times`` and come to rest at the stops.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, NamedTuple
+
+import numpy as np
+
+from .._json import jsonable
+from ..errors import InputError, unknown
+from ..world import DEFAULT_TOOL, DEFAULT_USER_FRAME, ControllerFrame
+from .actuators import ActuatorReport, actuator_report, default_actuator_limits
+from .blend import CNT_LEVELS, corner_cnt, densify
+from .quintic import JointTrajectory, TrajectorySamples, _field, quintic_trajectory
+from .smoothing import smooth_waypoints
+
+__all__ = ["Execution", "MotionMetrics", "Timed", "TIMINGS", "DEFAULT_TIMING", "BLENDS", "DT",
+           "execute", "execute_joint_path", "quintic_timing"]
+
+DT = 0.01  #: s, sample period of the checked motion (the issue asks for <= 10 ms)
+SLOWDOWNS = (1.0, 1.25, 1.5, 2.0, 3.0)
+DENSIFY = (1, 2, 4)
+BLENDS = ("checked", "none")
+DEFAULT_PAYLOAD_KG = 165.0
+UNITS = {"t": "s", "q": "rad", "qd": "rad/s", "qdd": "rad/s^2", "jerk": "rad/s^3", "tau": "N m"}
+CONVENTION = "FANUC (J3 from the horizontal)"
+
+
+class Timed(NamedTuple):
+    """What a timing method returns: the trajectory and the time it passes each waypoint (s)."""
+
+    trajectory: JointTrajectory
+    times: np.ndarray
+
+
+def quintic_timing(waypoints: np.ndarray, model: Any, slowdown: float, stops: np.ndarray) -> Timed:
+    """C4 quintic spline (paper sec. 4.5.2) through each run of ``waypoints (n, 6)`` between two stops.
+
+    ``stops (n,)`` is true at the first and last waypoint and wherever the motion must come to rest
+    (velocity and acceleration zero); between stops the spline passes through the waypoints. A run of
+    two waypoints is the rest-to-rest quintic, which moves along exactly the straight chord.
+    """
+    Q = np.asarray(waypoints, float)
+    idx = np.flatnonzero(stops)
+    knots, coeffs, t0 = [0.0], [], 0.0
+    for a, b in zip(idx[:-1], idx[1:]):
+        tr = quintic_trajectory(Q[a:b + 1], model=model, slowdown=slowdown)
+        coeffs.append(tr.coeffs)
+        knots.extend(t0 + tr.knots[1:])
+        t0 += tr.duration
+    traj = JointTrajectory(knots=np.array(knots), coeffs=np.concatenate(coeffs), waypoints=Q.copy(),
+                           vmax=tr.vmax, amax=tr.amax, time_scaling=tr.time_scaling)
+    return Timed(traj, traj.knots.copy())
+
+
+#: timing methods by name; each maps ``(waypoints, model, slowdown, stops)`` to a :class:`Timed`
+TIMINGS: dict[str, Callable[..., Timed]] = {"quintic": quintic_timing}
+DEFAULT_TIMING = "quintic"
+
+
+@dataclass(frozen=True)
+class MotionMetrics:
+    """Figures of the executed motion (SI).
+
+    duration_s : s; flange_travel_m : m, length of the flange's path along the samples;
+    joint_travel : (6,) rad, sum of ``|dq|`` along the samples; peak_jerk : (6,) rad/s^3, at the samples;
+    clearance_m : smallest bare-capsule clearance along the motion, a rigorous lower bound over the chain
+    of joint chords between samples (within 0.1 mm of the true minimum of that chain; margin not subtracted).
+    """
+
+    duration_s: float
+    flange_travel_m: float
+    joint_travel: np.ndarray
+    peak_jerk: np.ndarray
+    clearance_m: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready, lengths in mm: ``duration_s, flange_travel_mm, joint_travel_rad, peak_jerk_rad_s3,
+        clearance_mm``."""
+        return {"duration_s": self.duration_s, "flange_travel_mm": self.flange_travel_m * 1e3,
+                "joint_travel_rad": self.joint_travel.tolist(), "peak_jerk_rad_s3": self.peak_jerk.tolist(),
+                "clearance_mm": self.clearance_m * 1e3}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], where: str = "metrics") -> "MotionMetrics":
+        """Inverse of :meth:`to_dict`."""
+        for k in ("duration_s", "flange_travel_mm", "clearance_mm"):
+            if not isinstance(d, dict) or d.get(k) is None:
+                raise InputError(f"{where}.{k}: missing")
+        return cls(float(d["duration_s"]), float(d["flange_travel_mm"]) / 1e3,
+                   _field(d, "joint_travel_rad", where, 1, (6,)), _field(d, "peak_jerk_rad_s3", where, 1, (6,)),
+                   float(d["clearance_mm"]) / 1e3)
+
+
+@dataclass(frozen=True)
+class Execution:
+    """One checked, timed arm motion and what an export needs to write it (SI, FANUC joint convention).
+
+    Attributes
+    ----------
+    trajectory : :class:`~armplan.trajectory.JointTrajectory`, the timed motion
+    samples : :class:`~armplan.trajectory.TrajectorySamples` every ``dt_s`` from 0 to the end, with
+        ``tau`` (N m, RNEA with ``payload_kg`` and friction)
+    actuators : :class:`~armplan.trajectory.ActuatorReport` of the samples
+    waypoints : (n, 6) rad, the points the motion passes through (after smoothing / densifying)
+    waypoint_times : (n,) s, when it passes them
+    cnt : (n,) int, the blend of each waypoint: 0 = ``FINE`` (the motion stops), else ``CNTn``
+    joint_path : (m, 6) rad, the planner's joint path before smoothing
+    mode : ``spline``, ``spline-densified-x2``/``-x4`` or ``rest-to-rest``; smoothing : what the QP did
+    timing : name of the timing method; slowdown : the time stretch the torque limits needed
+    payload_kg, dt_s : float
+    metrics : :class:`MotionMetrics`
+    world, robot, planner : str; seed : int or None; frame : the planning frame
+    margin_m : the planning safety margin (m)
+    joint_names : the robot's joint names (its URDF names)
+    tool, user_frame : :class:`~armplan.world.ControllerFrame`, from the world file or the defaults
+        (UTOOL 1 at the flange, UFRAME 0 = WORLD); tool_given, user_frame_given say which
+    """
+
+    trajectory: JointTrajectory = field(repr=False)
+    samples: TrajectorySamples = field(repr=False)
+    actuators: ActuatorReport = field(repr=False)
+    waypoints: np.ndarray = field(repr=False)
+    waypoint_times: np.ndarray = field(repr=False)
+    cnt: np.ndarray = field(repr=False)
+    joint_path: np.ndarray = field(repr=False)
+    mode: str
+    smoothing: str
+    timing: str
+    slowdown: float
+    payload_kg: float
+    dt_s: float
+    metrics: MotionMetrics
+    world: str
+    robot: str
+    planner: str | None = None
+    seed: int | None = None
+    frame: str = "fanuc_world"
+    margin_m: float = 0.0
+    joint_names: tuple[str, ...] = ("J1", "J2", "J3", "J4", "J5", "J6")
+    tool: ControllerFrame = DEFAULT_TOOL
+    user_frame: ControllerFrame = DEFAULT_USER_FRAME
+    tool_given: bool = False
+    user_frame_given: bool = False
+
+    @property
+    def stops(self) -> np.ndarray:
+        """(n,) bool, the waypoints where the motion comes to rest (``FINE``)."""
+        return self.cnt == 0
+
+    @property
+    def duration(self) -> float:
+        """s."""
+        return float(self.samples.t[-1])
+
+    @property
+    def clearance_m(self) -> float:
+        """Smallest bare-capsule clearance along the executed motion (m, see :class:`MotionMetrics`)."""
+        return self.metrics.clearance_m
+
+    # -- the JSON edge --------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict (the ``trajectory`` key of ``armplan plan --json``; see ``docs/plan-json.md``).
+
+        Joint values stay in rad (FANUC convention), lengths are in mm, frame angles in degrees.
+        :meth:`from_dict` rebuilds an equal object.
+        """
+        out = self.samples.to_dict()
+        out["actuators"] = self.actuators.to_dict()
+        out.update({
+            "mode": self.mode, "smoothing": self.smoothing, "duration_s": self.duration, "slowdown": self.slowdown,
+            "waypoints": self.waypoints.tolist(), "knots": self.waypoint_times.tolist(), "cnt": self.cnt.tolist(),
+            "joint_path": self.joint_path.tolist(), "payload_kg": self.payload_kg, "dt_s": self.dt_s,
+            "timing": self.timing, "spline": self.trajectory.to_dict(), "metrics": self.metrics.to_dict(),
+            "world": self.world, "robot": self.robot, "planner": self.planner, "seed": self.seed,
+            "frame": self.frame, "margin_mm": self.margin_m * 1e3, "clearance_mm": self.clearance_m * 1e3,
+            "joint_names": list(self.joint_names),
+            "tool": _frame_dict(self.tool, self.tool_given), "user_frame": _frame_dict(self.user_frame,
+                                                                                      self.user_frame_given),
+            "units": dict(UNITS), "convention": CONVENTION,
+        })
+        return jsonable(out)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], where: str = "trajectory") -> "Execution":
+        """Inverse of :meth:`to_dict`; a missing or malformed key raises ``InputError`` naming it."""
+        if not isinstance(d, dict):
+            raise InputError(f"{where}: must be an object")
+        for k in ("mode", "smoothing", "slowdown", "payload_kg", "dt_s", "timing", "world", "robot",
+                  "margin_mm", "tool", "user_frame", "spline", "metrics", "actuators"):
+            if k not in d:
+                raise InputError(f"{where}.{k}: missing")
+        samples = TrajectorySamples.from_dict(d, where)
+        wp = _field(d, "waypoints", where, 2, (None, 6))
+        n = len(wp)
+        times = _field(d, "knots", where, 1, (n,))
+        cnt = np.asarray(_field(d, "cnt", where, 1, (n,)), dtype=int)
+        tool, tg = _frame_from(d["tool"], f"{where}.tool")
+        uf, ug = _frame_from(d["user_frame"], f"{where}.user_frame")
+        return cls(trajectory=JointTrajectory.from_dict(d["spline"], f"{where}.spline"), samples=samples,
+                   actuators=ActuatorReport.from_dict(d["actuators"], f"{where}.actuators"), waypoints=wp,
+                   waypoint_times=times, cnt=cnt, joint_path=_field(d, "joint_path", where, 2, (None, 6)),
+                   mode=str(d["mode"]), smoothing=str(d["smoothing"]), timing=str(d["timing"]),
+                   slowdown=float(d["slowdown"]), payload_kg=float(d["payload_kg"]), dt_s=float(d["dt_s"]),
+                   metrics=MotionMetrics.from_dict(d["metrics"], f"{where}.metrics"), world=str(d["world"]),
+                   robot=str(d["robot"]), planner=d.get("planner"), seed=d.get("seed"),
+                   frame=str(d.get("frame", "fanuc_world")), margin_m=float(d["margin_mm"]) / 1e3,
+                   joint_names=tuple(str(x) for x in d.get("joint_names") or ()) or cls.joint_names,
+                   tool=tool, user_frame=uf, tool_given=tg, user_frame_given=ug)
+
+
+def _frame_dict(f: ControllerFrame, given: bool) -> dict[str, Any]:
+    return {"number": int(f.number), "xyz_mm": (np.asarray(f.xyz) * 1e3).tolist(),
+            "wpr_deg": np.degrees(f.wpr).tolist(), "source": "world" if given else "default"}
+
+
+def _frame_from(d: Any, where: str) -> tuple[ControllerFrame, bool]:
+    if not isinstance(d, dict) or "number" not in d:
+        raise InputError(f"{where}.number: missing")
+    return (ControllerFrame(int(d["number"]), _field(d, "xyz_mm", where, 1, (3,)) / 1e3,
+                            np.radians(_field(d, "wpr_deg", where, 1, (3,)))), d.get("source") == "world")
+
+
+# ------------------------------------------------------------------------------------------------
+def execute(problem: Any, result: Any, *, timing: str | Callable[..., Timed] | None = None,
+            smoothing: bool = True, blend: str = "checked", payload_kg: float | None = None, dt: float = DT,
+            joint_names: tuple[str, ...] | list[str] | None = None) -> Execution:
+    """The checked, timed motion of a successful arm plan (see the module docstring).
+
+    Parameters
+    ----------
+    problem : the arm problem the result was planned on
+    result : :class:`~armplan.result.PlanResult` with a ``joint_path``
+    timing : name in :data:`TIMINGS` or a callable like :func:`quintic_timing`; ``None``:
+        :data:`DEFAULT_TIMING` (today ``quintic``)
+    smoothing : run the QP smoothing of the waypoints
+    blend : ``checked`` (``CNT`` where the blended corner is proven free) or ``none`` (stop everywhere)
+    payload_kg : payload for the torques (default: the problem's, else 165 kg)
+    dt : s, sample period (at most 0.01)
+    joint_names : names for exports (default: the robot's)
+    """
+    if getattr(result, "joint_path", None) is None or not result:
+        raise InputError("result: no joint path to execute (a failed plan, or a point world)")
+    return execute_joint_path(problem, result.joint_path, timing=timing, smoothing=smoothing, blend=blend,
+                              payload_kg=payload_kg, dt=dt, joint_names=joint_names, seed=result.seed,
+                              planner=result.planner)
+
+
+def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[..., Timed] | None = None,
+                       smoothing: bool = True, blend: str = "checked", payload_kg: float | None = None,
+                       dt: float = DT, joint_names: tuple[str, ...] | list[str] | None = None,
+                       seed: int | None = None, planner: str | None = None) -> Execution:
+    """:func:`execute` for a joint path ``(n, 6)`` (FANUC, rad) that passes ``problem.validate_joint_path``."""
+    from ..robot.collision import ArmCollision
+    from ..robot.dynamics import DEFAULT_FRICTION, rnea_fanuc
+
+    model = problem.robot
+    q0 = np.array(joint_path, dtype=float)
+    check = problem.validate_joint_path
+    v = check(q0)
+    if not v:
+        raise InputError(f"joint_path: not a valid motion on this problem ({v.reason})")
+    if timing is None:
+        timing = DEFAULT_TIMING
+    if isinstance(timing, str):
+        if timing not in TIMINGS:
+            raise unknown("timing", timing, TIMINGS)
+        tname, tfun = timing, TIMINGS[timing]
+    elif callable(timing):
+        tname, tfun = getattr(timing, "__name__", "custom"), timing
+    else:
+        raise InputError(f"timing: must be a name ({', '.join(TIMINGS)}) or a callable, got {timing!r}")
+    if blend not in BLENDS:
+        raise unknown("blend", blend, BLENDS)
+    if not (isinstance(dt, (int, float)) and 0 < dt <= DT):
+        raise InputError(f"dt: must be a number in (0, {DT}] s, got {dt!r}")
+    payload = getattr(problem, "payload_kg", DEFAULT_PAYLOAD_KG) if payload_kg is None else payload_kg
+    if not (isinstance(payload, (int, float)) and np.isfinite(payload) and payload >= 0):
+        raise InputError(f"payload_kg: must be a finite number >= 0, got {payload!r}")
+    names = tuple(model.joint_names) if joint_names is None else tuple(str(n) for n in joint_names)
+    if len(names) != 6:
+        raise InputError(f"joint_names: must name 6 joints, got {len(names)}")
+    coll = getattr(problem, "collision", None)
+    if not isinstance(coll, ArmCollision):
+        coll = ArmCollision(model, problem.world.obstacles, problem.margin, problem.frame)
+
+    q = q0
+    smooth_info = "off"
+    if smoothing and len(q) > 2:
+        sm = smooth_waypoints(q, model=model, collision_check=lambda Q: bool(check(Q)))
+        smooth_info = str(getattr(sm.status, "value", sm.status))
+        if sm:
+            q = np.asarray(sm.path, dtype=float)
+
+    def uniform(duration: float) -> np.ndarray:
+        # a uniform grid with step <= dt that ends exactly at the end (the actuator report integrates on it)
+        return np.linspace(0.0, duration, int(np.ceil(duration / dt - 1e-9)) + 1)
+
+    def sample(tr: JointTrajectory) -> TrajectorySamples:
+        t = uniform(tr.duration)
+        qq, qd, qdd = tr.sample(t)
+        return TrajectorySamples(t, qq, qd, qdd, tr.jerk(t))
+
+    corners: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def layout(factor: int) -> tuple[np.ndarray, np.ndarray]:
+        if factor not in corners:
+            Q, inserted = densify(q, factor)
+            if blend == "checked":
+                cnt = corner_cnt(coll, Q, CNT_LEVELS, straight=inserted)
+            else:
+                cnt = np.zeros(len(Q), dtype=int)
+            corners[factor] = (Q, cnt)
+        return corners[factor]
+
+    def timed(slowdown: float) -> tuple[str, np.ndarray, np.ndarray, Timed, TrajectorySamples]:
+        for factor in DENSIFY:
+            Q, cnt = layout(factor)
+            tm = tfun(Q, model, slowdown, cnt == 0)
+            s = sample(tm.trajectory)
+            if check(s.q):  # limits and whole-arm collision along the sampled motion
+                return ("spline" if factor == 1 else f"spline-densified-x{factor}"), Q, cnt, tm, s
+        cnt = np.zeros(len(q), dtype=int)
+        tm = tfun(q, model, slowdown, cnt == 0)
+        s = sample(tm.trajectory)
+        if not check(s.q):  # cannot happen for a timing that keeps to the chords; never hand it out
+            raise RuntimeError("rest-to-rest trajectory failed the whole-arm check")
+        return "rest-to-rest", q, cnt, tm, s
+
+    limits = default_actuator_limits(model)
+    # the timing meets the velocity and acceleration limits; torque limits are met by slowing down
+    # (inertial torques fall with the square of the time scale; gravity does not)
+    for slowdown in SLOWDOWNS:
+        mode, Q, cnt, tm, samples = timed(slowdown)
+        tau = rnea_fanuc(model.chain, samples.q, samples.qd, samples.qdd, payload=payload or None,
+                         friction=DEFAULT_FRICTION)
+        report = actuator_report(samples.t, samples.qd, samples.qdd, tau, limits)
+        if not report.violations:
+            break
+    samples = samples.with_tau(tau)
+    w = problem.world
+    return Execution(
+        trajectory=tm.trajectory, samples=samples, actuators=report, waypoints=Q, waypoint_times=np.asarray(tm.times),
+        cnt=cnt, joint_path=q0, mode=mode, smoothing=smooth_info, timing=tname, slowdown=float(slowdown),
+        payload_kg=float(payload), dt_s=float(dt), metrics=_metrics(problem, coll, samples), world=w.name,
+        robot=model.name, planner=planner, seed=seed, frame=problem.frame, margin_m=float(problem.margin),
+        joint_names=names, tool=w.tool or DEFAULT_TOOL, user_frame=w.user_frame or DEFAULT_USER_FRAME,
+        tool_given=w.tool is not None, user_frame_given=w.user_frame is not None)
+
+
+def _metrics(problem: Any, coll: Any, s: TrajectorySamples) -> MotionMetrics:
+    fl = problem.flange_positions(s.q)
+    # distinct consecutive samples only: a chord of length zero has nothing to check
+    keep = np.concatenate([[True], np.any(np.diff(s.q, axis=0) != 0, axis=1)])
+    qs = s.q[keep]
+    clr = float(coll.clearance(qs[:1])[0]) if len(qs) == 1 else min(
+        coll.motion(qs[i], qs[i + 1], clearance=True)[2] for i in range(len(qs) - 1))
+    return MotionMetrics(duration_s=float(s.t[-1]), flange_travel_m=float(np.linalg.norm(np.diff(fl, axis=0),
+                                                                                      axis=1).sum()),
+                         joint_travel=np.abs(np.diff(s.q, axis=0)).sum(axis=0), peak_jerk=np.abs(s.jerk).max(axis=0),
+                         clearance_m=clr)
