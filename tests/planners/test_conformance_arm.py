@@ -72,7 +72,7 @@ def solved(name: str, space: str):
 
 
 def joint_path_of(prob: ArmProblem | JointProblem, res) -> np.ndarray:
-    return np.asarray(res.extras["joint_path"], dtype=float)
+    return np.asarray(res.joint_path, dtype=float)
 
 
 def test_there_is_something_to_test():

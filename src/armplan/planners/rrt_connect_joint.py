@@ -11,7 +11,7 @@ The planner works on a :class:`~armplan.problems.joint.JointProblem` through the
 :class:`~armplan.problems.base.Problem` interface only; given an :class:`ArmProblem` it wraps it, plans,
 validates and prunes the joint path in joint space (the base class's machinery), and returns the result in
 the arm's form (:meth:`JointProblem.to_arm_result`): ``path`` = the flange positions of the joint nodes,
-``extras["joint_path"]`` = the joint path (FANUC, rad).
+``result.joint_path`` = the joint path (FANUC, rad).
 """
 from __future__ import annotations
 

@@ -17,7 +17,7 @@ robot's joint space through the public interface alone:
   the joint-space length (rad, Euclidean over the six joints).
 
 :meth:`JointProblem.to_arm_result` turns a result planned here into the arm problem's form
-(``path`` = flange positions of the joint nodes, ``extras["joint_path"]`` = the joint path).
+(``path`` = flange positions of the joint nodes, ``result.joint_path`` = the joint path).
 """
 from __future__ import annotations
 
@@ -201,7 +201,7 @@ class JointProblem(Problem):
     # -- back to the Cartesian form ------------------------------------------------------------
     def to_arm_result(self, result: PlanResult) -> PlanResult:
         """A result planned on this problem in the arm problem's form: ``path`` / ``raw_path`` are the flange
-        positions of the joint nodes, ``length`` the flange polyline length (m), ``extras["joint_path"]``
+        positions of the joint nodes, ``length`` the flange polyline length (m), ``joint_path``
         the joint path (FANUC rad, as :meth:`ArmProblem.finalize` gives it) and ``extras["joint_length_rad"]`` its joint-space length."""
         extras = dict(result.extras)
         raw = None if result.raw_path is None else self.flange_positions(result.raw_path)
