@@ -24,11 +24,18 @@ TS = datetime(2026, 1, 1, 12, 0, 0)
 
 
 @pytest.fixture(scope="module")
-def plan():
+def planned():
     problem = armplan.make_problem("arm-workcell")
     result = armplan.planners.get("ccavoa", iterations=100).solve(problem, rng=0)
     assert result, result.message
-    return problem, result, execute(problem, result)
+    return problem, result
+
+
+@pytest.fixture(scope="module", params=["quintic", "time-optimal"])
+def plan(planned, request):
+    """The execution of one plan, with each timing method: every export property holds for both."""
+    problem, result = planned
+    return problem, result, execute(problem, result, timing=request.param)
 
 
 def test_ls_layout_matches_reference_example():
@@ -54,12 +61,15 @@ def test_execution_is_one_checked_motion(plan):
     np.testing.assert_array_equal(ex.joint_path, result.joint_path)
     # the waypoints, their chords and the sampled motion all pass the rigorous whole-arm check
     assert problem.validate_joint_path(ex.waypoints) and problem.validate_joint_path(ex.samples.q)
-    # the timed motion passes through every waypoint at its time, and rests exactly at the stops
+    # the timed motion rests exactly at the stops, at its waypoint times; the quintic spline passes through
+    # the blended waypoints too, the time-optimal timing cuts their corners (as a controller's CNT does)
     q, qd, qdd = ex.trajectory.sample(ex.waypoint_times)
-    np.testing.assert_allclose(q, ex.waypoints, atol=1e-9)
+    np.testing.assert_allclose(q[ex.stops], ex.waypoints[ex.stops], atol=1e-9)
+    if ex.timing == "quintic":
+        np.testing.assert_allclose(q, ex.waypoints, atol=1e-9)
     assert ex.stops[0] and ex.stops[-1]
     np.testing.assert_allclose(qd[ex.stops], 0.0, atol=1e-9)
-    np.testing.assert_allclose(qdd[ex.stops], 0.0, atol=1e-9)
+    np.testing.assert_allclose(qdd[ex.stops], 0.0, atol=1e-9 if ex.timing == "quintic" else 1e-3)  # piece joins
     # ...and does not stop at a blended waypoint
     if (~ex.stops).any():
         assert np.abs(qd[~ex.stops]).max(axis=1).min() > 1e-3
@@ -113,13 +123,15 @@ def test_all_three_files_hold_the_execution(plan, tmp_path):
     eff = np.array([p["effort"] for p in msg["points"]])
     # power is convention independent: tau_u . qd_u = tau_f . qd_f
     np.testing.assert_allclose((eff * vel).sum(1), (ex.samples.tau * ex.samples.qd).sum(1), rtol=1e-9, atol=1e-6)
-    # the files agree with each other where the motion passes the waypoints
+    # the files agree with each other where the motion rests (at every waypoint for the quintic spline)
     k = _times_index(ex)
-    np.testing.assert_allclose(back["q"][k], prog.points, atol=np.radians(5e-4) + ex.dt_s * problem.robot.velocity.max())
+    at = slice(None) if ex.timing == "quintic" else ex.stops
+    np.testing.assert_allclose(back["q"][k][at], prog.points[at],
+                               atol=np.radians(5e-4) + ex.dt_s * problem.robot.velocity.max())
 
 
-def test_blend_none_stops_everywhere(plan):
-    problem, result, _ = plan
+def test_blend_none_stops_everywhere(planned):
+    problem, result = planned
     ex = execute(problem, result, blend="none")
     assert ex.stops.all()
     _, qd, _ = ex.trajectory.sample(ex.waypoint_times)
@@ -184,7 +196,8 @@ def test_execution_round_trip(plan):
         np.testing.assert_array_equal(getattr(back, k), getattr(ex, k))
     for k in ("t", "q", "qd", "qdd", "jerk", "tau"):
         np.testing.assert_array_equal(getattr(back.samples, k), getattr(ex.samples, k))
-    np.testing.assert_array_equal(back.trajectory.coeffs, ex.trajectory.coeffs)
+    assert type(back.trajectory) is type(ex.trajectory)
+    np.testing.assert_array_equal(back.trajectory.sample(ex.waypoint_times)[0], ex.trajectory.sample(ex.waypoint_times)[0])
     assert back.actuators.D == ex.actuators.D and back.actuators.limits.status == ex.actuators.limits.status
     assert to_ls(back, timestamp=TS) == to_ls(ex, timestamp=TS) and to_csv(back) == to_csv(ex)
     d.pop("cnt")
@@ -192,8 +205,8 @@ def test_execution_round_trip(plan):
         Execution.from_dict(d)
 
 
-def test_plan_result_round_trip(plan):
-    _, result, _ = plan
+def test_plan_result_round_trip(planned):
+    _, result = planned
     assert isinstance(result.joint_path, np.ndarray) and result.joint_path.shape == (result.nodes, 6)
     assert "joint_path" not in result.extras
     d = json.loads(json.dumps(result.to_dict()))
@@ -211,8 +224,9 @@ def test_plan_result_round_trip(plan):
         armplan.PlanResult.from_dict({**d, "status": "maybe"})
 
 
-def test_timing_is_a_parameter(plan):
-    problem, result, ex = plan
+def test_timing_is_a_parameter(planned):
+    problem, result = planned
+    ex = execute(problem, result, timing="quintic")
     from armplan.trajectory import quintic_timing
 
     def slow(waypoints, model, slowdown, stops):
@@ -224,8 +238,9 @@ def test_timing_is_a_parameter(plan):
         execute(problem, result, timing="fast")
 
 
-def test_errors(plan, tmp_path):
-    _, _, ex = plan
+def test_errors(planned, tmp_path):
+    problem, result = planned
+    ex = execute(problem, result, smoothing=False)
     for fn in (to_ls, to_csv, to_ros_json):
         with pytest.raises(InputError, match="exporters take an Execution"):
             fn({"joint_path": P18.tolist()})

@@ -180,7 +180,9 @@ def to_ls(
                          f"({', '.join(f'{x:.3f}' for x in np.degrees(Q[k]))} deg)")
     if speed is not None and not (isinstance(speed, (int, np.integer)) and 1 <= speed <= 100):
         raise InputError(f"speed: must be an integer 1..100, got {speed!r}")
-    vmax = ex.trajectory.vmax if ex.trajectory.vmax is not None else model.velocity
+    vmax = getattr(ex.trajectory, "vmax", None)
+    vmax = getattr(ex.trajectory, "vel", None) if vmax is None else vmax
+    vmax = model.velocity if vmax is None else vmax
     speeds = [int(speed)] * (len(Q) - 1) if speed is not None else _speeds(ex, np.asarray(vmax, float))
     terms = ["FINE" if c == 0 else f"CNT{int(c)}" for c in ex.cnt]
     if comment is None:

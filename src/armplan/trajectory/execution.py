@@ -25,6 +25,7 @@ its ``samples``; both pass through every waypoint at ``waypoint_times`` and come
 """
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass, field
 from typing import Any, Callable, NamedTuple
 
@@ -37,6 +38,7 @@ from .actuators import ActuatorReport, actuator_report, default_actuator_limits
 from .blend import CNT_LEVELS, corner_cnt, densify
 from .quintic import JointTrajectory, TrajectorySamples, _field, quintic_trajectory
 from .smoothing import smooth_waypoints
+from .topp import TimeOptimalTrajectory, time_optimal_timing
 
 __all__ = ["Execution", "MotionMetrics", "Timed", "TIMINGS", "DEFAULT_TIMING", "BLENDS", "DT",
            "execute", "execute_joint_path", "quintic_timing"]
@@ -77,9 +79,15 @@ def quintic_timing(waypoints: np.ndarray, model: Any, slowdown: float, stops: np
     return Timed(traj, traj.knots.copy())
 
 
-#: timing methods by name; each maps ``(waypoints, model, slowdown, stops)`` to a :class:`Timed`
-TIMINGS: dict[str, Callable[..., Timed]] = {"quintic": quintic_timing}
+#: timing methods by name; each maps ``(waypoints, model, slowdown, stops)`` to a :class:`Timed`-like
+#: ``(trajectory, times)``; a method that also takes ``check`` (the whole-arm check of sampled joint
+#: motions) or ``payload`` (kg) gets them as keywords. The trajectory is queried by time (``sample``,
+#: ``jerk``, ``duration``) and has ``to_dict``; one that exposes ``stops`` (per waypoint) may stop at
+#: more waypoints than asked, and the execution's ``cnt`` follows it.
+TIMINGS: dict[str, Callable[..., Any]] = {"quintic": quintic_timing, "time-optimal": time_optimal_timing}
 DEFAULT_TIMING = "quintic"
+#: trajectory types :meth:`Execution.from_dict` rebuilds, told apart by a key only the second has
+_TRAJECTORY_TYPES = (JointTrajectory, TimeOptimalTrajectory)
 
 
 @dataclass(frozen=True)
@@ -122,7 +130,8 @@ class Execution:
 
     Attributes
     ----------
-    trajectory : :class:`~armplan.trajectory.JointTrajectory`, the timed motion
+    trajectory : the timed motion, a :class:`~armplan.trajectory.JointTrajectory` (quintic timing) or a
+        :class:`~armplan.trajectory.TimeOptimalTrajectory` (``time-optimal``)
     samples : :class:`~armplan.trajectory.TrajectorySamples` every ``dt_s`` from 0 to the end, with
         ``tau`` (N m, RNEA with ``payload_kg`` and friction)
     actuators : :class:`~armplan.trajectory.ActuatorReport` of the samples
@@ -141,7 +150,7 @@ class Execution:
         (UTOOL 1 at the flange, UFRAME 0 = WORLD); tool_given, user_frame_given say which
     """
 
-    trajectory: JointTrajectory = field(repr=False)
+    trajectory: JointTrajectory | TimeOptimalTrajectory = field(repr=False)
     samples: TrajectorySamples = field(repr=False)
     actuators: ActuatorReport = field(repr=False)
     waypoints: np.ndarray = field(repr=False)
@@ -221,7 +230,8 @@ class Execution:
         cnt = np.asarray(_field(d, "cnt", where, 1, (n,)), dtype=int)
         tool, tg = _frame_from(d["tool"], f"{where}.tool")
         uf, ug = _frame_from(d["user_frame"], f"{where}.user_frame")
-        return cls(trajectory=JointTrajectory.from_dict(d["spline"], f"{where}.spline"), samples=samples,
+        kind = TimeOptimalTrajectory if isinstance(d["spline"], dict) and "pieces" in d["spline"] else JointTrajectory
+        return cls(trajectory=kind.from_dict(d["spline"], f"{where}.spline"), samples=samples,
                    actuators=ActuatorReport.from_dict(d["actuators"], f"{where}.actuators"), waypoints=wp,
                    waypoint_times=times, cnt=cnt, joint_path=_field(d, "joint_path", where, 2, (None, 6)),
                    mode=str(d["mode"]), smoothing=str(d["smoothing"]), timing=str(d["timing"]),
@@ -327,6 +337,15 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
 
     corners: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
+    def chain_free(Q: np.ndarray) -> bool:
+        # a piece of motion anywhere along the path (e.g. a blended corner): limits and the rigorous
+        # continuous check of every chord, without the start/goal condition of validate_joint_path
+        Q = np.asarray(Q, dtype=float)
+        return bool(model.within_limits(Q).all() and (len(Q) < 2 or coll.motions_free(Q[:-1], Q[1:]).all()))
+
+    accepted = _keywords(tfun)
+    extra = {k: v for k, v in (("check", chain_free), ("payload", payload)) if k in accepted}
+
     def layout(factor: int) -> tuple[np.ndarray, np.ndarray]:
         if factor not in corners:
             Q, inserted = densify(q, factor)
@@ -340,12 +359,12 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
     def timed(slowdown: float) -> tuple[str, np.ndarray, np.ndarray, Timed, TrajectorySamples]:
         for factor in DENSIFY:
             Q, cnt = layout(factor)
-            tm = tfun(Q, model, slowdown, cnt == 0)
+            tm = tfun(Q, model, slowdown, cnt == 0, **extra)
             s = sample(tm.trajectory)
             if check(s.q):  # limits and whole-arm collision along the sampled motion
-                return ("spline" if factor == 1 else f"spline-densified-x{factor}"), Q, cnt, tm, s
+                return ("spline" if factor == 1 else f"spline-densified-x{factor}"), Q, _stopped(cnt, tm), tm, s
         cnt = np.zeros(len(q), dtype=int)
-        tm = tfun(q, model, slowdown, cnt == 0)
+        tm = tfun(q, model, slowdown, cnt == 0, **extra)
         s = sample(tm.trajectory)
         if not check(s.q):  # cannot happen for a timing that keeps to the chords; never hand it out
             raise RuntimeError("rest-to-rest trajectory failed the whole-arm check")
@@ -370,6 +389,22 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
         robot=model.name, planner=planner, seed=seed, frame=problem.frame, margin_m=float(problem.margin),
         joint_names=names, tool=w.tool or DEFAULT_TOOL, user_frame=w.user_frame or DEFAULT_USER_FRAME,
         tool_given=w.tool is not None, user_frame_given=w.user_frame is not None)
+
+
+def _keywords(fn: Callable[..., Any]) -> set[str]:
+    try:
+        ps = inspect.signature(fn).parameters.values()
+    except (TypeError, ValueError):
+        return set()
+    return {p.name for p in ps if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)}
+
+
+def _stopped(cnt: np.ndarray, tm: Any) -> np.ndarray:
+    """``cnt`` with 0 wherever the timed trajectory says it comes to rest (a timing may refuse a blend)."""
+    st = getattr(tm.trajectory, "stops", None)
+    if st is None or np.shape(st) != cnt.shape:
+        return cnt
+    return np.where(np.asarray(st, bool), 0, cnt)
 
 
 def _metrics(problem: Any, coll: Any, s: TrajectorySamples) -> MotionMetrics:
