@@ -52,7 +52,7 @@ class PlanResult:
     extras : dict, planner- or problem-specific outputs (e.g. ``clearance_m`` for arm worlds)
 
     A ``joint_path`` handed in through ``extras`` (what :meth:`Problem.finalize` returns) is moved
-    to the attribute, so there is one place to read it.
+    to the attribute (replacing it), so there is one place to read it.
     """
 
     success: bool
@@ -77,8 +77,9 @@ class PlanResult:
         jp = self.joint_path
         if "joint_path" in self.extras:
             ex = dict(self.extras)
-            moved = ex.pop("joint_path")
-            jp = moved if jp is None else jp
+            # extras are the newer word: ``dataclasses.replace(r, extras={..., "joint_path": q})`` keeps the
+            # old attribute and hands the new joint path in extras
+            jp = ex.pop("joint_path")
             object.__setattr__(self, "extras", ex)
         if jp is not None:
             jp = np.array(jp, dtype=float)

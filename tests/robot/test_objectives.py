@@ -84,7 +84,7 @@ def test_shortcut_is_valid_never_worse_and_seeded(space):
     assert r, r.message
     info = r.extras["shortcut"]
     assert info["after"] <= info["before"] + 1e-12 and info["objective"] == "time"
-    q = np.asarray(r.extras["joint_path"], dtype=float)
+    q = np.asarray(r.joint_path, dtype=float)
     assert arm.timing.duration(q) == pytest.approx(info["after"], rel=1e-12)
     assert arm.validate_joint_path(q)
     best = dense_path_clearance(arm.robot, arm.world.obstacles, q, arm.frame)
@@ -93,7 +93,7 @@ def test_shortcut_is_valid_never_worse_and_seeded(space):
         np.testing.assert_allclose(arm.flange_positions(q), r.path, atol=1e-9)
         assert r.length == pytest.approx(arm.length(r.path), rel=1e-12) and r.nodes == len(r.path)
     r2 = get(name, **kw).solve(prob, rng=3)
-    np.testing.assert_array_equal(np.asarray(r2.extras["joint_path"]), q)
+    np.testing.assert_array_equal(np.asarray(r2.joint_path), q)
 
 
 def test_shortcut_off_by_default_keeps_the_paper_pipeline():

@@ -402,9 +402,9 @@ class ArmProblem(Problem):
     def polish(self, result: Any) -> Any:
         """With ``shortcut=True``: the joint-space shortcut pass (:mod:`armplan.problems.shortcut`) on the
         result's joint path; ``path`` becomes the flange positions of the new joint nodes."""
-        if not (self.shortcut and result.success and "joint_path" in result.extras):
+        if not (self.shortcut and result.success and result.joint_path is not None):
             return result
-        q, info = polish_result(self, result, np.asarray(result.extras["joint_path"], dtype=float),
+        q, info = polish_result(self, result, np.asarray(result.joint_path, dtype=float),
                                 self.shortcut_iterations)
         fl = self.flange_positions(q)
         extras = {**result.extras, **self.finalize(fl, joint_path=q), "shortcut": info}
