@@ -60,7 +60,7 @@ def main(seeds: int = 3) -> None:
                 if not r:
                     rows.append((0, 0, r.time_s, cpu, np.nan, np.nan))
                     continue
-                q = np.asarray(r.extras["joint_path"], dtype=float)
+                q = np.asarray(r.joint_path, dtype=float)
                 dense = dense_path_clearance(arm.robot, arm.world.obstacles, q, arm.frame) >= arm.margin - 1e-3
                 rows.append((1, int(dense), r.time_s, cpu, float(arm.timing.duration(q)), jerk_limited_duration(arm, q)))
             a = np.array(rows, dtype=float)

@@ -175,7 +175,7 @@ def run(world: Any, planner_names: list[str], seeds: int, timing: str, bound_cac
             row: dict[str, Any] = {"world": world.name, "planner": name, "seed": seed, "ok": bool(res.success),
                                    "plan_s": float(res.time_s), "bound_s": bound}
             if res.success:
-                jp = np.asarray(res.extras["joint_path"], dtype=float)
+                jp = np.asarray(res.joint_path, dtype=float)
                 t0 = time.perf_counter()
                 tr = timed(pr, jp, timing)
                 row["exec_s"] = time.perf_counter() - t0

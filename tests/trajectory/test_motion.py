@@ -16,7 +16,7 @@ def test_motion_figures_of_a_joint_plan():
     pr = make_problem(load_world("arm-seed"))
     res = planners.get("rrt_connect_joint").solve(pr, rng=0)
     assert res.success
-    jp = np.asarray(res.extras["joint_path"])
+    jp = np.asarray(res.joint_path)
     f = motion_figures(pr, jp, bound_s=1.0)
     tr = time_optimal_trajectory(jp, model=pr.robot, check=chord_check(pr))
     assert f.duration_s == tr.duration and f.ratio == tr.duration

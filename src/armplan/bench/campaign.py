@@ -119,8 +119,8 @@ def run_task(task: Task, warmup: bool = True) -> dict[str, Any]:
     res = planner.solve(problem, rng=task.seed, time_limit_s=task.budget_s)
     ok = bool(res.success)
     extras = _scalar_extras(res.extras)
-    if ok and res.extras.get("joint_path") is not None:  # arm worlds: how the robot would run the plan
-        extras.update(_motion(task.world, problem, res.extras["joint_path"]))
+    if ok and res.joint_path is not None:  # arm worlds: how the robot would run the plan
+        extras.update(_motion(task.world, problem, res.joint_path))
     length = float(res.length) if ok and math.isfinite(res.length) else None
     gap = None
     if length is not None and task.optimum is not None:
