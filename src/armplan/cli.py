@@ -14,9 +14,10 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import __version__
+from . import __version__, _jit
+from ._io import prepare_output
 from ._json import jsonable as _jsonable
-from .errors import ArmplanError, InputError, UnknownNameError, did_you_mean
+from .errors import ArmplanError, InputError, UnknownNameError, did_you_mean, one_line
 from .params import Param
 
 #: the ``--seed`` option (checked here so that its message names the option, not ``rng``)
@@ -152,6 +153,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from .world import load_world
 
     SEED.validate(args.seed, label="--seed")
+    if args.plot is not None:  # outputs are checked before any work (exit 2, one line)
+        prepare_output(args.plot, "--plot")
+    _jit.enable_notice()  # say so on stderr when the first run after install compiles the kernels
     world = load_world(args.world)
     params, prob_kw = route_sets(parse_sets(args.set), args.planner, world_kind(world))
     for key in ("iterations", "population", "waypoints"):  # the shortcuts are planner keys
@@ -250,6 +254,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     from .export import export_file
     from .export.plan_json import execution_from_plan
 
+    prepare_output(args.output, "-o/--output")
     try:
         text = Path(args.result).read_text()
     except (FileNotFoundError, IsADirectoryError):
@@ -355,13 +360,23 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _safe_streams() -> None:
+    # a name from a file may hold characters the terminal's encoding lacks: escape, never crash
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.reconfigure(errors="backslashreplace")  # type: ignore[union-attr]
+        except (AttributeError, ValueError, OSError):
+            pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    _safe_streams()
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except ArmplanError as e:
-        print(f"armplan: error: {e}", file=sys.stderr)
+        print(f"armplan: error: {one_line(str(e), 1000)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("armplan: interrupted", file=sys.stderr)

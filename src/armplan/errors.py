@@ -8,6 +8,7 @@ The CLI prints that line on stderr and exits with code 2.
 from __future__ import annotations
 
 import difflib
+import unicodedata
 from collections.abc import Iterable
 
 
@@ -36,6 +37,32 @@ class InputError(ArmplanError):
 
 class InvalidChoiceError(InputError, UnknownNameError):
     """A value that is not one of a parameter's choices (both a bad input and an unknown name)."""
+
+
+# characters that would break a one-line message or crash printing: controls (newlines, tabs,
+# escapes), line/paragraph separators, lone surrogates (not encodable), unassigned code points
+_UNSAFE = frozenset(("Cc", "Cs", "Zl", "Zp", "Cn"))
+
+
+def one_line(text: str, limit: int = 400) -> str:
+    """``text`` as one printable line: unsafe characters escaped (``\\n``, ``\\ud800``), cut to ``limit``.
+
+    Every message armplan prints for bad input goes through this, so a newline or a lone surrogate
+    inside a user's value can neither split the line nor crash the printing.
+    """
+    s = str(text)
+    out = []
+    n = 0
+    for ch in s:
+        if unicodedata.category(ch) in _UNSAFE:
+            o = ord(ch)
+            esc = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}.get(ch)
+            ch = esc or (f"\\x{o:02x}" if o < 0x100 else f"\\u{o:04x}" if o < 0x10000 else f"\\U{o:08x}")
+        out.append(ch)
+        n += len(ch)
+        if n > limit:
+            return "".join(out)[:limit - 3] + "..."
+    return "".join(out)
 
 
 def did_you_mean(name: str, valid: Iterable[str]) -> str:

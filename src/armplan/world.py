@@ -18,8 +18,9 @@ from typing import Any
 import numpy as np
 
 from . import _validate as V
-from .errors import WorldError, did_you_mean
+from .errors import WorldError, did_you_mean, one_line
 from .geometry.obstacles import Obstacles
+from .geometry.validate import point_issue
 
 FORMAT = "armplan-world/1"
 UNIT_SCALE = {"unit": 1.0, "mm": 1e-3, "m": 1.0}
@@ -30,6 +31,10 @@ _OPTIONAL = ("description", "units", "robot", "frame", "reference_path", "tool",
 #: FANUC frame-number ranges: UTOOL 1..10 (0 = the bare faceplate), UFRAME 0..9 (0 = WORLD)
 _FRAME_NUMBERS = {"tool": (0, 10), "user_frame": (0, 9)}
 _OBSTACLE_KEYS = {"sphere": ("type", "center", "radius"), "box": ("type", "center", "size")}
+COORD_LIMIT = 1e9
+"""Largest magnitude of any length in a world file, in file units. It keeps every squared distance,
+bounds diagonal and penalty far inside the float range, and the collision tolerance (1e-12 x scale)
+below a micro-unit; no real cell or grid comes near it (1e9 mm is 1000 km)."""
 
 
 @dataclass(frozen=True)
@@ -126,7 +131,7 @@ def _fail(where: str, problem: str, got: Any = None, show_got: bool = True) -> W
 
 
 def _number(v: Any, where: str, positive: bool = False) -> float:
-    return V.number(WorldError, v, where, positive)
+    return V.number(WorldError, v, where, positive, limit=COORD_LIMIT)
 
 
 def _vector(v: Any, where: str, dim: int | None, positive: bool = False) -> np.ndarray:
@@ -139,8 +144,8 @@ def _vector(v: Any, where: str, dim: int | None, positive: bool = False) -> np.n
     return np.array([_number(x, f"{where}[{i}]", positive) for i, x in enumerate(v)], dtype=float)
 
 
-def _string(v: Any, where: str) -> str:
-    return V.string(WorldError, v, where)
+def _string(v: Any, where: str, single_line: bool = False) -> str:
+    return V.string(WorldError, v, where, single_line)
 
 
 def _keys(obj: dict, where: str, required: tuple, optional: tuple = ()) -> None:
@@ -150,7 +155,7 @@ def _keys(obj: dict, where: str, required: tuple, optional: tuple = ()) -> None:
 def _choice(v: Any, where: str, valid: tuple) -> str:
     v = _string(v, where)
     if v not in valid:
-        raise WorldError(f"{where}: unknown value '{v}'{did_you_mean(v, valid)}; valid: {', '.join(valid)}")
+        raise WorldError(f"{where}: unknown value '{one_line(v, 60)}'{did_you_mean(v, valid)}; valid: {', '.join(valid)}")
     return v
 
 
@@ -168,7 +173,7 @@ def world_from_dict(data: Any, source: str = "<dict>") -> World:
     if "format" in data and data["format"] != FORMAT:
         raise _fail(f"{w}.format", f"unsupported format version (expected '{FORMAT}')", data["format"])
     _keys(data, w, _REQUIRED, _OPTIONAL)
-    name = _string(data["name"], f"{w}.name")
+    name = _string(data["name"], f"{w}.name", single_line=True)
     if not name.strip():
         raise _fail(f"{w}.name", "must not be empty", name)
     description = _string(data.get("description", ""), f"{w}.description")
@@ -193,6 +198,8 @@ def world_from_dict(data: Any, source: str = "<dict>") -> World:
     if not isinstance(obs, list):
         raise _fail(f"{w}.obstacles", "must be a list", obs)
     sc, sr, bc, bh = [], [], [], []
+    file_index: list[int] = []  # obstacle column (spheres, then boxes) -> index in the file
+    box_index: list[int] = []
     for i, o in enumerate(obs):
         where = f"{w}.obstacles[{i}]"
         if not isinstance(o, dict):
@@ -205,7 +212,9 @@ def world_from_dict(data: Any, source: str = "<dict>") -> World:
         if t == "sphere":
             sc.append(c)
             sr.append(_number(o["radius"], f"{where}.radius", positive=True))
+            file_index.append(i)
         else:
+            box_index.append(i)
             bc.append(c)
             bh.append(_vector(o["size"], f"{where}.size", dim, positive=True) / 2.0)
 
@@ -243,16 +252,18 @@ def world_from_dict(data: Any, source: str = "<dict>") -> World:
 
     obstacles = Obstacles(dim, np.array(sc).reshape(-1, dim), np.array(sr), np.array(bc).reshape(-1, dim),
                           np.array(bh).reshape(-1, dim))
-    for label, p in (("start", start), ("goal", goal)):
-        _check_point(p, f"{w}.{label}", lower, upper, obstacles, data["obstacles"])
+    file_index += box_index
 
     extras = {k: v for k, v in data.items() if str(k).startswith("x-")}
     s = scale
-    return World(name=name, description=description, dim=dim, units=units, scale=scale,
-                 lower=_ro(lower * s), upper=_ro(upper * s), start=_ro(start * s), goal=_ro(goal * s),
-                 obstacles=obstacles.scaled(s), robot=robot, frame=frame,
-                 reference_path=None if ref is None else _ro(ref * s), reference_source=ref_src,
-                 extras=extras, source=source, **frames)
+    world = World(name=name, description=description, dim=dim, units=units, scale=scale,
+                  lower=_ro(lower * s), upper=_ro(upper * s), start=_ro(start * s), goal=_ro(goal * s),
+                  obstacles=obstacles.scaled(s), robot=robot, frame=frame,
+                  reference_path=None if ref is None else _ro(ref * s), reference_source=ref_src,
+                  extras=extras, source=source, **frames)
+    for label in ("start", "goal"):
+        _check_point(world, label, file_index)
+    return world
 
 
 def _controller_frame(v: Any, where: str, key: str, scale: float) -> ControllerFrame:
@@ -274,23 +285,32 @@ def _ro(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def _check_point(p: np.ndarray, where: str, lower: np.ndarray, upper: np.ndarray, obs: Obstacles,
-                 raw: list) -> None:
-    if np.any(p < lower) or np.any(p > upper):
-        raise WorldError(f"{where}: {_fmt(p)} lies outside the bounds {_fmt(lower)}..{_fmt(upper)}")
-    si = 0
-    bi = 0
-    for i, o in enumerate(raw):
-        if o["type"] == "sphere":
-            c, r = obs.sphere_centers[si], obs.sphere_radii[si]
-            si += 1
-            if np.linalg.norm(p - c) < r:
-                raise WorldError(f"{where}: {_fmt(p)} lies inside obstacle {i} (sphere at {_fmt(c)}, radius {r:g})")
-        else:
-            c, h = obs.box_centers[bi], obs.box_half[bi]
-            bi += 1
-            if np.all(np.abs(p - c) < h):
-                raise WorldError(f"{where}: {_fmt(p)} lies inside obstacle {i} (box at {_fmt(c)}, size {_fmt(2 * h)})")
+def _check_point(world: World, label: str, file_index: list[int]) -> None:
+    """The start or goal must be free by the planners' own predicates, on the SI values they see.
+
+    (The file values would round differently when scaled, so the check runs after scaling.)
+    """
+    p = getattr(world, label)
+    issue = point_issue(p, world.lower, world.upper, world.obstacles)
+    if issue is None:
+        return
+    where, fp = f"world.{label}", _fmt(world.to_file_units(p))
+    if issue.kind == "bounds":
+        raise WorldError(f"{where}: {fp} lies outside the bounds {_fmt(world.to_file_units(world.lower))}.."
+                         f"{_fmt(world.to_file_units(world.upper))}")
+    obs, col, s = world.obstacles, issue.obstacle, world.scale
+    if col < obs.n_spheres:
+        what = (f"obstacle {file_index[col]} (sphere at {_fmt(obs.sphere_centers[col] / s)}, "
+                f"radius {obs.sphere_radii[col] / s:g})")
+    else:
+        j = col - obs.n_spheres
+        what = (f"obstacle {file_index[col]} (box at {_fmt(obs.box_centers[j] / s)}, "
+                f"size {_fmt(2 * obs.box_half[j] / s)})")
+    if issue.kind == "inside":
+        raise WorldError(f"{where}: {fp} lies inside {what}, depth {-issue.distance / s:.3g}")
+    raise WorldError(f"{where}: {fp} is {issue.distance / s:.3g} from the surface of {what}, closer than the "
+                     f"collision tolerance {issue.tolerance / s:.3g} (1e-12 x the coordinates' magnitude) the "
+                     "planners use: move it away from the obstacle")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -313,32 +333,23 @@ def load_world(path_or_name: str | Path) -> World:
     """
     s = str(path_or_name)
     p = Path(s)
-    if not p.exists() and "/" not in s and not s.endswith((".json", ".yaml", ".yml")):
+    try:
+        exists = p.exists()
+    except (OSError, ValueError) as e:  # a name too long for the file system, a NUL byte
+        raise WorldError(f"world {V.short(s)}: not a usable file name ({e})") from None
+    if not exists and "/" not in s and not s.endswith((".json", ".yaml", ".yml")):
         names = bundled_worlds()
         if s not in names:
             raise WorldError(f"world '{s}': no such file and no bundled world of that name"
                              f"{did_you_mean(s, names)}; bundled: {', '.join(names)}")
         text = (resources.files("armplan") / "worlds" / f"{s}.json").read_text()
         return _parse(text, f"bundled:{s}", yaml=False)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise WorldError(f"world '{s}': file not found") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise WorldError(f"world '{s}': cannot read file ({e.__class__.__name__}: {e})") from None
+    text = V.read_text(WorldError, p, f"world '{s}'")
     return _parse(text, s, yaml=p.suffix in (".yaml", ".yml"))
 
 
 def _parse(text: str, source: str, yaml: bool) -> World:
-    if yaml:
-        try:
-            import yaml as _yaml  # optional: the format allows YAML with the same structure
-        except ImportError:
-            raise WorldError(f"world '{source}': reading YAML needs PyYAML (pip install pyyaml)") from None
-        try:
-            data = _yaml.safe_load(text)
-        except _yaml.YAMLError as e:
-            raise WorldError(f"world '{source}': not valid YAML ({str(e).splitlines()[0]})") from None
-    else:
-        data = V.loads_json(WorldError, text, f"world '{source}'")
+    # YAML is optional (PyYAML) and limited to JSON's data model: no aliases, no duplicate keys
+    label = f"world '{source}'"
+    data = V.loads_yaml(WorldError, text, label, "world") if yaml else V.loads_json(WorldError, text, label, "world")
     return world_from_dict(data, source)

@@ -16,20 +16,27 @@ from __future__ import annotations
 import importlib
 import math
 import os
+import signal
 import socket
 import sys
+import threading
+import time
+from collections import deque
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
 from ..backend import single_thread
-from ..errors import InputError
+from ..errors import InputError, one_line
 from .store import Store, budget_key, dumps, now, params_hash
 from . import stats
 
 EXECUTORS = ("local", "dask")
+ERROR = "error"
+"""Status of a run whose planner raised, or whose worker process died (``message`` says which)."""
 
 
 @dataclass(frozen=True)
@@ -108,7 +115,32 @@ def _scalar_extras(extras: dict[str, Any]) -> dict[str, Any]:
 
 
 def run_task(task: Task, warmup: bool = True) -> dict[str, Any]:
-    """Run one task in this process and return its row (without the optimum-dependent gap)."""
+    """Run one task in this process and return its row.
+
+    Never raises for the planner's sake: a planner (or its problem) that raises gives a failed row
+    with status ``error`` and the exception in ``message``, and the campaign goes on.
+    """
+    t0 = time.perf_counter()
+    try:
+        return _run_task(task, warmup)
+    except Exception as e:  # noqa: BLE001 - any planner bug becomes a row, not a dead campaign
+        return failed_row(task, ERROR, f"{type(e).__name__}: {e}", time.perf_counter() - t0)
+
+
+def failed_row(task: Task, status: str, message: str, time_s: float = 0.0) -> dict[str, Any]:
+    """The row of a run that did not produce a result (an exception, a worker that died)."""
+    return {
+        "world": task.world_name, "planner": task.planner.name, "label": task.planner.label,
+        "params_hash": params_hash(task.planner.full_params), "seed": int(task.seed),
+        "budget_s": budget_key(task.budget_s), "params": dumps(task.planner.full_params),
+        "success": 0, "status": status, "message": one_line(message, 500),
+        "length": None, "nodes": None, "raw_nodes": None, "iterations": 0, "evaluations": 0,
+        "time_s": float(time_s), "optimum": task.optimum, "gap_pct": None, "path": None,
+        "history": dumps([]), "extras": dumps({}), "host": socket.gethostname(), "finished_at": now(),
+    }
+
+
+def _run_task(task: Task, warmup: bool) -> dict[str, Any]:
     problem = _problem(task.world)
     planner = _planner(task.planner)
     wkey = (task.world, task.planner.name, params_hash(task.planner.full_params))
@@ -181,16 +213,35 @@ def resolve_planners(planners: Sequence[Any], planner_params: dict[str, dict[str
     return out
 
 
+def not_applicable(spec: PlannerSpec, problem: Any) -> str | None:
+    """Why planner ``spec`` cannot run on ``problem`` at all (``Planner.not_applicable``, e.g. a
+    joint-space planner on a point world), or None. Such pairs are skipped with a note instead of
+    failing every seed."""
+    from .. import planners as reg
+
+    return reg.get(spec.name, **spec.params).not_applicable(problem)
+
+
 def make_tasks(worlds: Sequence[str], specs: Sequence[PlannerSpec], runs: int, seed: int,
-               budget_s: float | None) -> list[Task]:
+               budget_s: float | None, skipped: list[tuple[str, str, str]] | None = None) -> list[Task]:
+    """Every (world, planner, seed) task; pairs that cannot run are appended to ``skipped`` as
+    ``(world, planner label, reason)`` instead."""
     from ..optimum import best_known_length
     from ..world import load_world
 
     tasks = []
     for w in worlds:
         world = load_world(w)
-        opt = best_known_length(world)
+        problem = _problem(w)
+        opt = None
         for s in specs:
+            why = not_applicable(s, problem)
+            if why is not None:
+                if skipped is not None:
+                    skipped.append((world.name, s.label, why))
+                continue
+            if opt is None:
+                opt = best_known_length(world)
             for k in range(runs):
                 tasks.append(Task(world=w, world_name=world.name, planner=s, seed=seed + k,
                                   budget_s=budget_s, optimum=opt))
@@ -239,11 +290,18 @@ class Campaign:
     store : Store
     tasks : list of Task
     ran : int, runs executed by this call (the others were already stored)
+    skipped : list of ``(world, planner label, reason)`` pairs that cannot run and were skipped
     """
 
-    def __init__(self, store: Store, tasks: list[Task], specs: list[PlannerSpec], ran: int) -> None:
+    def __init__(self, store: Store, tasks: list[Task], specs: list[PlannerSpec], ran: int,
+                 skipped: list[tuple[str, str, str]] | None = None) -> None:
         self.store, self.tasks, self.specs, self.ran = store, tasks, specs, ran
+        self.skipped = list(skipped or [])
         self._keys = [t.key for t in tasks]
+
+    def errors(self) -> list[dict[str, Any]]:
+        """The runs that raised or whose worker died (status ``error``), with their messages."""
+        return [r for r in self.rows() if r["status"] == ERROR]
 
     @property
     def order(self) -> list[str]:
@@ -312,7 +370,11 @@ def run_campaign(worlds: Sequence[str] | str, planners: Sequence[Any] | str, run
         raise InputError(f"jobs: must be >= 1, got {jobs}")
 
     specs = resolve_planners(planners, planner_params)
-    tasks = make_tasks(list(worlds), specs, int(runs), int(seed), budget_s)
+    skipped: list[tuple[str, str, str]] = []
+    tasks = make_tasks(list(worlds), specs, int(runs), int(seed), budget_s, skipped)
+    if not tasks:
+        w, p, why = skipped[0]
+        raise InputError(f"planners: none applies to any of the worlds ({why})")
     st = store if isinstance(store, Store) else Store(store or ":memory:")
     have = st.existing_keys()
     todo = [t for t in tasks if t.key not in have]
@@ -339,43 +401,49 @@ def run_campaign(worlds: Sequence[str] | str, planners: Sequence[Any] | str, run
             _run_local(todo, jobs, warmup, done)
     finally:
         bar.close()
-    return Campaign(st, tasks, specs, len(todo))
-
-
-def _describe(t: Task) -> str:
-    return f"world '{t.world_name}', planner '{t.planner.label}', seed {t.seed}"
+    return Campaign(st, tasks, specs, len(todo), skipped)
 
 
 def _run_local(todo: list[Task], jobs: int, warmup: bool, done: Callable[[dict[str, Any]], None]) -> None:
     # Feed at most 2 x jobs tasks at a time: rows arrive in roughly task order and a kill leaves
-    # few runs in flight.
-    it = iter(todo)
-    with ProcessPoolExecutor(max_workers=jobs, initializer=_one_thread_per_worker) as ex:
+    # few runs in flight. A worker that dies (killed, out of memory, a crash in native code) breaks
+    # the pool, and the runs in flight cannot tell which of them did it: each is then run again
+    # alone in a fresh pool; one that breaks the pool alone is recorded as an error row. So one bad
+    # run neither stops the campaign nor costs the other runs their results.
+    queue = deque(todo)
+    suspects: deque[Task] = deque()
+    while queue or suspects:
         pending: dict[Future, Task] = {}
-
-        def top_up() -> None:
-            while len(pending) < 2 * jobs:
-                t = next(it, None)
-                if t is None:
-                    return
-                pending[ex.submit(run_task, t, warmup)] = t
-
-        top_up()
-        try:
-            while pending:
-                fin, _ = wait(list(pending), return_when=FIRST_COMPLETED)
-                for f in fin:
-                    t = pending.pop(f)
-                    try:
-                        row = f.result()
-                    except Exception as e:
-                        raise RuntimeError(f"run failed ({_describe(t)}): {type(e).__name__}: {e}") from e
-                    done(row)
-                top_up()
-        except BaseException:
-            for f in pending:
-                f.cancel()
-            raise
+        alone = False  # the one run in flight is a suspect running by itself
+        with ProcessPoolExecutor(max_workers=jobs, initializer=_worker_init, initargs=(os.getpid(),)) as ex:
+            try:
+                while queue or suspects or pending:
+                    alone = alone and bool(pending)
+                    if suspects or alone:
+                        if not pending:
+                            t = suspects.popleft()
+                            pending[ex.submit(run_task, t, warmup)] = t
+                            alone = True
+                    else:
+                        while queue and len(pending) < 2 * jobs:
+                            t = queue.popleft()
+                            pending[ex.submit(run_task, t, warmup)] = t
+                    fin, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+                    for f in fin:
+                        row = f.result()  # raises BrokenProcessPool while f is still pending
+                        del pending[f]
+                        done(row)
+            except BrokenProcessPool:
+                lost = sorted(pending.values(), key=todo.index)
+                if alone and len(lost) == 1:
+                    done(failed_row(lost[0], ERROR, "worker process died during this run (killed, out of "
+                                                    "memory, or a crash in native code)"))
+                else:
+                    suspects.extend(lost)
+            except BaseException:
+                for f in pending:
+                    f.cancel()
+                raise
 
 
 def _run_dask(todo: list[Task], scheduler: Any, done: Callable[[dict[str, Any]], None]) -> None:
@@ -398,12 +466,65 @@ def _run_dask(todo: list[Task], scheduler: Any, done: Callable[[dict[str, Any]],
             t = futs[f]
             try:
                 row = f.result()
-            except Exception as e:
-                raise RuntimeError(f"run failed on dask ({_describe(t)}): {type(e).__name__}: {e}") from e
+            except Exception as e:  # the worker died or dask lost the task: a failed row, go on
+                row = failed_row(t, ERROR, f"dask could not run it: {type(e).__name__}: {e}")
             done(row)
     finally:
         if own:
             client.close()
+
+
+def _worker_init(parent_pid: int) -> None:
+    """Set up a local worker process: die with the campaign, one thread, no compile notice."""
+    _exit_with_parent(parent_pid)
+    from .. import _jit
+
+    _jit.disable_notice()  # the coordinator owns stderr (progress bar)
+    _one_thread_per_worker()
+
+
+PR_SET_PDEATHSIG = 1
+
+
+def _exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
+    """Make this worker exit when the campaign process dies, even by SIGKILL.
+
+    On Linux the kernel sends SIGKILL to the worker when its parent dies (``prctl(PR_SET_PDEATHSIG)``);
+    everywhere, a daemon thread also checks every ``poll_s`` seconds that the parent is still there
+    (a worker whose parent died is re-parented, so ``os.getppid()`` changes).
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the watchdog still works
+            pass
+    ppid = os.getppid()
+
+    def gone() -> bool:
+        if os.getppid() != ppid:
+            return True
+        if ppid != parent_pid:  # started through a fork server: watch the campaign itself
+            try:
+                os.kill(parent_pid, 0)
+            except ProcessLookupError:
+                return True
+            except PermissionError:
+                pass
+        return False
+
+    if gone():  # the parent died before the prctl took effect
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(poll_s)
+            if gone():
+                os._exit(1)
+
+    threading.Thread(target=watch, name="armplan-parent-watchdog", daemon=True).start()
 
 
 def _one_thread_per_worker() -> None:

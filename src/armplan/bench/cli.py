@@ -16,7 +16,8 @@ import json
 import sys
 from typing import Any
 
-from ..errors import ArmplanError, InputError
+from .._io import prepare_output
+from ..errors import ArmplanError, InputError, one_line
 from .report import FORMATS, render
 
 
@@ -86,9 +87,23 @@ def run_bench(args: argparse.Namespace) -> int:
         raise InputError(f"--set: planner(s) {', '.join(unknown_sets)} not in --planners {args.planners}")
     if args.executor == "dask" and not args.scheduler:
         raise InputError("--scheduler: required with --executor dask (e.g. tcp://127.0.0.1:8786)")
+    # outputs are checked before any run (exit 2, one line)
+    if args.store is not None:
+        prepare_output(args.store, "--store")
+    if args.plot is not None:
+        prepare_output(args.plot, "--plot", directory=True)
     camp = run_campaign(args.worlds, planners, args.runs, seed=args.seed, jobs=args.jobs, budget_s=args.budget_s,
                         store=args.store, resume=args.resume, executor=args.executor, scheduler=args.scheduler,
                         progress=not args.quiet, planner_params=sets)
+    if not args.quiet:
+        for world, label, why in camp.skipped:
+            sys.stderr.write(f"note: skipped (world '{world}', planner '{label}'): {one_line(why, 300)}\n")
+        errors: dict[tuple[str, str], list[dict[str, Any]]] = {}
+        for r in camp.errors():
+            errors.setdefault((r["world"], r["label"]), []).append(r)
+        for (world, label), rs in errors.items():
+            sys.stderr.write(f"note: {len(rs)} run(s) of '{label}' on '{world}' failed with an error, "
+                             f"counted as failures (seed {rs[0]['seed']}: {one_line(rs[0]['message'], 200)})\n")
     summary = camp.summary()
     tests = camp.tests("length") + camp.tests("time_s") if args.fmt in ("table", "markdown") else None
     sys.stdout.write(render(summary, args.fmt, tests) + "\n")
@@ -111,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return run_bench(args)
     except ArmplanError as e:
-        sys.stderr.write(f"armplan bench: error: {e}\n")
+        sys.stderr.write(f"armplan bench: error: {one_line(str(e), 1000)}\n")
         return 2
 
 

@@ -12,6 +12,7 @@ import json
 from pathlib import Path
 from typing import Any, Sequence
 
+from .._io import prepare_output
 from ..errors import unknown
 from .csv_export import read_csv, to_csv
 from .fanuc_ls import LSProgram, ls_text, parse_ls, read_ls, to_ls
@@ -36,6 +37,6 @@ def export_file(ex: Any, fmt: str, path: str | Path, name: str | None = None,
         text = to_csv(ex)
     else:
         text = json.dumps(to_ros_json(ex, joint_names=joint_names), indent=1) + "\n"
-    out = Path(path)
+    out = prepare_output(path, "path")
     out.write_text(text, encoding="utf-8")
     return out

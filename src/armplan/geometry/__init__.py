@@ -20,15 +20,17 @@ from .distance import (
     segments_collide,
 )
 from .obstacles import Obstacles
-from .validate import PathCheck, dense_check, validate_path
+from .validate import PathCheck, PointIssue, dense_check, point_issue, validate_path
 
 __all__ = [
     "Obstacles",
     "PathCheck",
+    "PointIssue",
     "PUSH_MARGIN",
     "REL_TOL",
     "dense_check",
     "path_costs",
+    "point_issue",
     "points_collide",
     "points_in_bounds",
     "push_out",

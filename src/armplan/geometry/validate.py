@@ -111,6 +111,50 @@ def validate_path(path: np.ndarray, lower: np.ndarray, upper: np.ndarray, obs: O
     return PathCheck(True)
 
 
+@dataclass(frozen=True)
+class PointIssue:
+    """Why a point is not free, by the planners' own predicates.
+
+    kind : ``"bounds"`` (outside the closed bounds), ``"inside"`` (strictly inside an obstacle) or
+        ``"touching"`` (outside or on the surface, but closer than the collision tolerance)
+    obstacle : column of the obstacle (spheres first, then boxes), None for ``"bounds"``
+    distance : signed distance to that obstacle (< 0 inside), None for ``"bounds"``
+    tolerance : the collision tolerance ``REL_TOL x scale`` of that point/obstacle pair
+    text : one line, e.g. ``"lies inside sphere 2 (center (8, 6), radius 3), depth 0.5"``
+    """
+
+    kind: str
+    obstacle: int | None
+    distance: float | None
+    tolerance: float | None
+    text: str
+
+
+def point_issue(p: np.ndarray, lower: np.ndarray, upper: np.ndarray, obs: Obstacles) -> PointIssue | None:
+    """``None`` when ``p`` is free (the test of ``points_in_bounds`` and ``points_collide``), else why not.
+
+    The world loader and every point problem use this, so a start or goal the loader accepts is
+    one the planners accept, and a refusal says which obstacle and by how much.
+    """
+    q = np.asarray(p, dtype=float).reshape(1, -1)
+    lo, hi = _d._bounds(lower, upper, q.shape[1])
+    if not np.isfinite(q).all() or not _d.points_in_bounds(q, lo, hi)[0]:
+        return PointIssue("bounds", None, None, None, f"lies outside the bounds [{_fmt(lo)}, {_fmt(hi)}]")
+    _d._check_obs(obs)
+    hits = _d._collide_masks(q, q, obs)[0]
+    if not hits.any():
+        return None
+    col = int(np.argmax(hits))
+    sd = float(_d.segment_signed_distances(q, q, obs)[0, col])
+    mag = _d.sphere_mag(obs)[col] if col < obs.n_spheres else _d.box_mag(obs)[col - obs.n_spheres]
+    tol = _d.REL_TOL * max(float(np.abs(q).max()), float(mag))
+    if sd < 0:
+        return PointIssue("inside", col, sd, tol, f"lies inside {_obstacle(obs, col)}, depth {-sd:.3g}")
+    return PointIssue("touching", col, sd, tol,
+                      f"is {sd:.3g} from the surface of {_obstacle(obs, col)}: closer than the collision "
+                      f"tolerance {tol:.3g} ({_d.REL_TOL:g} x scale), which counts as touching")
+
+
 def dense_check(path: np.ndarray, lower: np.ndarray, upper: np.ndarray, obs: Obstacles,
                 step: float) -> bool:
     """Brute-force validity: sample every segment at spacing ``<= step`` and test each sample.

@@ -265,8 +265,8 @@ class _Run:
     key: tuple  # (N, D, planner, T, lb, ub) it was built for
     numba: bool
     cauchy: bool
-    tau: np.ndarray  # (T,) tau_t
-    g: np.ndarray  # (T,) g(tau_t)
+    tau: np.ndarray  # (min(T, SCHEDULE_CAP),) tau_t
+    g: np.ndarray  # (min(T, SCHEDULE_CAP),) g(tau_t)
     hunger_paper: bool
     p1: float
     pa: float

@@ -27,6 +27,7 @@ from typing import Any, Callable, ClassVar
 
 import numpy as np
 
+from .. import _jit
 from ..errors import InputError
 from ..params import FrozenParams, Param, by_name, check
 from ..params import defaults as param_defaults
@@ -176,7 +177,10 @@ class Planner(ABC):
         Returns ``(t0, generator, seed, deadline, early)``; ``early`` is the finished result when
         the start or the goal is invalid (a status, not an exception).
         """
-        t0 = time.perf_counter()
+        warm = getattr(problem, "warm_up", None)
+        if warm is not None:  # compile the problem's kernels before the clock starts
+            warm()
+        t0 = _jit.start_clock()  # time_s leaves out any numba compilation (see armplan._jit)
         reason = self.not_applicable(problem)
         if reason is not None:
             raise InputError(reason)
@@ -188,16 +192,22 @@ class Planner(ABC):
         early = None
         if bad is not None:
             early = PlanResult(False, bad[0], bad[1], self.name, dict(self.params), seed=seed,
-                               time_s=time.perf_counter() - t0)
+                               time_s=_jit.elapsed(t0)[0])
         return t0, gen, seed, deadline, early
 
     # -- turning a raw path into a trustworthy result ----------------------------------------
     def _finish(self, problem: Problem, out: Outcome, seed: int | None, t0: float) -> PlanResult:
+        def time_s() -> float:
+            t, comp = _jit.elapsed(t0)
+            if comp > 0:
+                out.extras["compile_s"] = comp
+            return t
+
         common = dict(planner=self.name, params=dict(self.params), seed=seed, iterations=out.iterations,
                       evaluations=out.evaluations, history=np.asarray(out.history, dtype=float))
         if out.path is None:
             return PlanResult(False, out.status if out.status != Status.EXACT else Status.NO_SOLUTION,
-                              out.message or "no valid path found", time_s=time.perf_counter() - t0,
+                              out.message or "no valid path found", time_s=time_s(),
                               extras=out.extras, **common)
         raw = np.asarray(out.path, dtype=float)
         raw_check = problem.validate(raw)
@@ -205,7 +215,7 @@ class Planner(ABC):
             status = Status.NO_SOLUTION if out.status == Status.EXACT else out.status
             msg = out.message or f"best path found is invalid: {raw_check.reason}"
             return PlanResult(False, status, msg, raw_path=raw, raw_nodes=len(raw),
-                              time_s=time.perf_counter() - t0, extras=out.extras, **common)
+                              time_s=time_s(), extras=out.extras, **common)
         base = raw
         if out.refined is not None:
             ref = np.asarray(out.refined, dtype=float)
@@ -219,10 +229,13 @@ class Planner(ABC):
         extras = {**out.extras, **problem.finalize(path)}
         res = PlanResult(True, Status.EXACT, out.message or "found a valid path", path=path, raw_path=raw,
                          length=problem.length(path), nodes=len(path), raw_nodes=len(raw),
-                         time_s=time.perf_counter() - t0, extras=extras, **common)
+                         time_s=0.0, extras=extras, **common)
         # a problem may improve a valid result (e.g. the arm's joint-space shortcut); part of the plan time
         res = problem.polish(res)
-        return dataclasses.replace(res, time_s=time.perf_counter() - t0)
+        t = time_s()
+        if "compile_s" in out.extras:
+            res = dataclasses.replace(res, extras={**res.extras, "compile_s": out.extras["compile_s"]})
+        return dataclasses.replace(res, time_s=t)
 
 
 def prune(problem: Problem, path: np.ndarray, max_dp: int = 80) -> np.ndarray:

@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from .._io import prepare_output
 from .world import _mpl, draw_world
 
 
@@ -107,7 +108,7 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7)
     if jp is None:  # equal aspect so the scene is not distorted
         ax.set_box_aspect(world.upper - world.lower)
-    out = Path(file)
+    out = prepare_output(file, "file")
     fig.savefig(out, dpi=120, bbox_inches="tight")  # tight_layout cannot place 3-D axes
     plt.close(fig)
     return out

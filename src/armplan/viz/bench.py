@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from .._io import prepare_output
+
 
 def _plt() -> Any:
     import matplotlib
@@ -73,8 +75,7 @@ def plot_campaign(campaign: Any, outdir: str | Path) -> list[Path]:
     from ..world import load_world
 
     plt = _plt()
-    out = Path(outdir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = prepare_output(outdir, "outdir", directory=True)
     rows = campaign.rows()
     order = campaign.order
     worlds = {t.world_name: t.world for t in campaign.tasks}

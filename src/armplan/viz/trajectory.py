@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from .._io import prepare_output
 from ..errors import InputError
 
 __all__ = ["plot_trajectory"]
@@ -76,7 +77,7 @@ def plot_trajectory(traj: Any, path: str | Path, title: str = "joint trajectory"
                 ax.set_xlabel("time (s)", fontsize=8)
     fig.suptitle(title + " (dashed red: limits)", fontsize=10)
     fig.tight_layout()
-    out = Path(path)
+    out = prepare_output(path, "path")
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out

@@ -11,6 +11,7 @@ from typing import Mapping
 
 import numpy as np
 
+from .._io import prepare_output
 from ..world import World
 
 #: light from the upper left, in front of the default 3-D view (matplotlib's LightSource angles)
@@ -115,7 +116,7 @@ def plot_paths(world: World, paths: Mapping[str, np.ndarray], file: str | Path, 
     fig = plt.figure(figsize=(6.5, 6))
     ax = fig.add_subplot(111, projection="3d" if world.dim == 3 else None)
     draw_world(ax, world, paths, title)
-    out = Path(file)
+    out = prepare_output(file, "file")
     if world.dim == 2:
         fig.tight_layout()
         fig.savefig(out, dpi=120)

@@ -1,0 +1,182 @@
+"""Command-line robustness (issue 11): outputs checked before any work, parents created the same way
+everywhere, memory independent of the iteration budget, the numba compile notice and timing."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tracemalloc
+
+import pytest
+
+from armplan import _io, _jit, planners
+from armplan.cli import main
+from armplan.errors import InputError
+from armplan.problem import PointProblem
+from armplan.world import load_world
+
+
+def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_error_line(err: str) -> str:
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("armplan: error: ") and "Traceback" not in err, err
+    return lines[0]
+
+
+@pytest.fixture
+def no_planning(monkeypatch):
+    """Fail the test if a command gets as far as loading a world (the output check must come first)."""
+    import armplan.world
+
+    def boom(*a, **k):
+        raise AssertionError("the world was loaded before the output path was checked")
+
+    monkeypatch.setattr(armplan.world, "load_world", boom)
+
+
+def unwritable_paths(tmp_path):
+    f = tmp_path / "a-file"
+    f.write_text("x")
+    yield "under a file", str(f / "plot.png"), "is a file, not a folder"
+    yield "a folder", str(tmp_path), "is a folder, not a file"
+    yield "in /proc", "/proc/armplan-no-such/plot.png", "cannot write"
+    yield "empty", "", "the path is empty"
+
+
+def test_plot_path_is_checked_before_planning(tmp_path, capsys, no_planning):
+    for label, path, why in unwritable_paths(tmp_path):
+        code, out, err = run_cli(capsys, "plan", "2d-dense", "--plot", path)
+        line = one_error_line(err)
+        assert code == 2 and line.startswith("armplan: error: --plot: ") and why in line, label
+        assert out == ""
+
+
+def test_export_output_is_checked_first(tmp_path, capsys):
+    for label, path, why in unwritable_paths(tmp_path):
+        code, _, err = run_cli(capsys, "export", str(tmp_path / "missing.json"), "--format", "csv", "-o", path)
+        line = one_error_line(err)
+        assert code == 2 and "-o/--output: " in line and why in line, label
+
+
+def test_bench_outputs_are_checked_before_any_run(tmp_path, capsys, monkeypatch):
+    import armplan.bench.campaign as C
+
+    monkeypatch.setattr(C, "run_campaign", lambda *a, **k: pytest.fail("the campaign started"))
+    f = tmp_path / "file"
+    f.write_text("x")
+    for opt, path, why in (("--plot", str(f), "exists and is not a folder"),
+                           ("--store", str(f / "runs.sqlite"), "is a file, not a folder"),
+                           ("--store", str(tmp_path), "is a folder")):
+        code, _, err = run_cli(capsys, "bench", "2d-sparse", "--planners", "rrt", "--runs", "1", opt, path)
+        assert code == 2 and f"{opt}: " in one_error_line(err) and why in err
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_read_only_folder(tmp_path, capsys):
+    d = tmp_path / "ro"
+    d.mkdir()
+    d.chmod(0o500)
+    try:
+        code, _, err = run_cli(capsys, "plan", "2d-sparse", "--planner", "rrt", "--plot", str(d / "p.png"))
+        assert code == 2 and "--plot: cannot write" in one_error_line(err)
+    finally:
+        d.chmod(0o700)
+
+
+def test_parent_folders_are_created_everywhere(tmp_path, capsys):
+    png = tmp_path / "a" / "b" / "plan.png"
+    code, out, err = run_cli(capsys, "plan", "2d-sparse", "--planner", "rrt", "--plot", str(png))
+    assert code == 0 and png.stat().st_size > 0, err
+    # the library writers use the same rule
+    from armplan.viz.world import plot_paths
+
+    w = load_world("2d-sparse")
+    assert plot_paths(w, {}, tmp_path / "c" / "d" / "w.png").exists()
+    assert _io.prepare_output(tmp_path / "e" / "f", "dir", directory=True).is_dir()
+
+
+def test_prepare_output_keeps_existing_files(tmp_path):
+    p = tmp_path / "keep.txt"
+    p.write_text("data")
+    assert _io.prepare_output(p, "-o") == p and p.read_text() == "data"
+    q = tmp_path / "new.txt"
+    _io.prepare_output(q, "-o")
+    assert not q.exists()  # the check leaves nothing behind
+    with pytest.raises(InputError, match="^-o: "):
+        _io.prepare_output(tmp_path, "-o")
+
+
+# ----------------------------------------------------------------------------------------------
+# memory must not grow with the iteration budget
+
+
+@pytest.mark.parametrize("name", ["ccavoa", "avoa"])
+def test_huge_iteration_budget_allocates_nothing_extra(name):
+    prob = PointProblem(load_world("2d-dense"))
+    small = planners.get(name, iterations=10, population=10)
+    small.solve(prob, rng=0, time_limit_s=0.2)  # imports and compiles outside the measurement
+
+    def peak(iterations: int) -> int:
+        p = planners.get(name, iterations=iterations, population=10)
+        tracemalloc.start()
+        try:
+            p.solve(prob, rng=0, time_limit_s=0.2)
+            return tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+
+    ref, huge = peak(1000), peak(100_000_000)
+    # 1e8 iterations used to allocate 3.3 GB before the first one; now the same as 1000, give or take
+    assert huge < ref + 20 * 2**20, (ref, huge)
+
+
+def test_iterations_cli_bounded(capsys):
+    tracemalloc.start()
+    try:
+        code, out, err = run_cli(capsys, "plan", "2d-dense", "--iterations", "100000000", "--time-limit", "0.2",
+                                 "--json")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert code in (0, 1) and json.loads(out)["iterations"] < 100_000_000, err
+    assert peak < 200 * 2**20
+
+
+# ----------------------------------------------------------------------------------------------
+# numba compilation: said on stderr, not counted in time_s
+
+
+def test_elapsed_leaves_out_compile_seconds(monkeypatch):
+    t0 = _jit.start_clock()
+    base = _jit.compile_seconds()
+    monkeypatch.setattr(_jit, "compile_seconds", lambda: base + 1000.0)  # as if a 1000 s compile happened
+    t, comp = _jit.elapsed(t0)
+    assert comp == pytest.approx(1000.0) and t == 0.0
+    t_plain, comp_plain = _jit.elapsed(float(t0))  # a plain float: no correction
+    assert comp_plain == 0.0 and t_plain >= 0.0
+
+
+@pytest.mark.slow
+def test_first_run_after_install_says_it_compiles_and_does_not_count_it(tmp_path):
+    """A fresh numba cache is what a first run after install sees (slow: compiles every kernel)."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")}
+    code = ("import json, sys, time; from armplan import planners; from armplan.problem import PointProblem;"
+            "from armplan import _jit; _jit.enable_notice();"
+            "p = PointProblem('2d-sparse'); t = time.perf_counter();"
+            "r = planners.get('ccavoa', iterations=5, population=4).solve(p, rng=0);"
+            "wall = time.perf_counter() - t;"
+            "print(json.dumps({'time_s': r.time_s, 'compile_s': r.extras.get('compile_s', 0.0), 'wall': wall}))")
+    first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+    assert first.returncode == 0, first.stderr
+    assert first.stderr.splitlines() == [_jit.NOTICE]
+    f = json.loads(first.stdout)
+    assert f["compile_s"] > 0 and f["time_s"] <= f["wall"] - f["compile_s"] + 1e-3
+    second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+    s = json.loads(second.stdout)
+    assert second.stderr == "" and s["compile_s"] == 0.0  # cached: nothing compiled, nothing said
