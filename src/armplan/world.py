@@ -169,7 +169,7 @@ def world_from_dict(data: Any, source: str = "<dict>") -> World:
     """
     w = "world"
     if not isinstance(data, dict):
-        raise _fail(w, "must be a JSON object", type(data).__name__)
+        raise _fail(w, "must be a JSON object", data)
     if "format" in data and data["format"] != FORMAT:
         raise _fail(f"{w}.format", f"unsupported format version (expected '{FORMAT}')", data["format"])
     _keys(data, w, _REQUIRED, _OPTIONAL)

@@ -1,0 +1,320 @@
+"""Fuzzing the world loader and the planners behind it (issue 11, "Malformed files, fuzzed").
+
+Hypothesis mutates valid world files (deleted keys, changed types, huge and non-finite numbers, deep
+nesting, duplicate keys, unicode, truncation, YAML with and without aliases, starts on obstacle
+surfaces) and holds one rule for every file:
+
+    it either loads and plans cleanly with a tiny budget (exit 0 or 1, one JSON object on stdout,
+    nothing on stderr, no warning), or gives exit 2 and exactly one stderr line naming the field
+    (``world.<path>: ...``) or the file (``world '<file>': ...``),
+
+within bounded time (a 60 s watchdog per file) and memory (traced peak under 256 MiB per file).
+The CLI runs in-process (``armplan.cli.main``) for speed; a few cases also run as real processes.
+
+Size: ``ARMPLAN_TEST_SIZE=small`` (default, CI) runs 200 files, ``large`` runs 3,300.
+"""
+from __future__ import annotations
+
+import copy
+import io
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import tracemalloc
+import warnings
+from contextlib import redirect_stderr, redirect_stdout
+from importlib import resources
+
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+from armplan import _jit
+from armplan.cli import main
+
+yaml = pytest.importorskip("yaml")
+
+N_FILES = {"small": 200, "large": 3300}[os.environ.get("ARMPLAN_TEST_SIZE", "small").strip().lower() or "small"]
+BASES = {n: json.loads((resources.files("armplan") / "worlds" / f"{n}.json").read_text())
+         for n in ("2d-sparse", "2d-dense", "3d-moderate", "arm-seed")}
+ERROR_LINE = re.compile(r"^armplan: error: world(\.|:|\[| '| \")")
+MEMORY_LIMIT = 256 * 2**20
+
+
+# ----------------------------------------------------------------------------------------------
+# a serialiser that can write what json.dumps cannot: raw literals and duplicate keys
+
+
+class Raw:
+    """A literal written verbatim (huge integers, NaN, deep nesting)."""
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+
+
+class Pairs:
+    """An object written from key/value pairs, so a key can appear twice."""
+
+    def __init__(self, pairs: list) -> None:
+        self.pairs = pairs
+
+
+def dump(v) -> str:
+    if isinstance(v, Raw):
+        return v.text
+    if isinstance(v, Pairs):
+        return "{" + ", ".join(f"{json.dumps(str(k))}: {dump(x)}" for k, x in v.pairs) + "}"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{json.dumps(str(k))}: {dump(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, list):
+        return "[" + ", ".join(dump(x) for x in v) + "]"
+    return json.dumps(v)  # floats nan/inf become NaN/Infinity, which strict JSON refuses
+
+
+def plain(v):
+    """The tree without Raw/Pairs, for YAML (Raw literals become what YAML can say)."""
+    if isinstance(v, Raw):
+        t = v.text
+        if t in ("NaN", "Infinity", "-Infinity"):
+            return {"NaN": math.nan, "Infinity": math.inf, "-Infinity": -math.inf}[t]
+        return t  # a string where a number was: a changed type
+    if isinstance(v, Pairs):
+        return {str(k): plain(x) for k, x in v.pairs}
+    if isinstance(v, dict):
+        return {k: plain(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [plain(x) for x in v]
+    return v
+
+
+# ----------------------------------------------------------------------------------------------
+# mutations
+
+
+def paths_of(v, here=()):
+    yield here
+    if isinstance(v, dict):
+        for k, x in v.items():
+            yield from paths_of(x, here + (k,))
+    elif isinstance(v, list):
+        for i, x in enumerate(v):
+            yield from paths_of(x, here + (i,))
+
+
+def get(v, path):
+    for k in path:
+        v = v[k]
+    return v
+
+
+def put(root, path, value):
+    if not path:
+        return value
+    get(root, path[:-1])[path[-1]] = value
+    return root
+
+
+WEIRD_STRINGS = ["", " ", "\n", "a\nb", "\r\n", "\t", "\x00", "\x1b[31mred", "\ud800", "x\udfffy", "\u2028",
+                 "\u202egnp.", "名字", "🤖" * 50, "a" * 10_000, "2d-dense", "sphere", "box", "mm", "m", "unit",
+                 "fanuc_r2000ic_165f", "armplan-world/1", "x-", "NaN", "1e999"]
+NUMBERS = [0, -0.0, 1, -1, 0.5, 1e-300, 5e-324, 1e300, -1e300, 1e308, -1e308, 1e9, -1e9, 1e9 + 1, 2**53 + 1,
+           2**63, -(2**63), 10**20, True, False]
+RAW_NUMBERS = ["NaN", "Infinity", "-Infinity", "1e999", "-1e999", "1" + "0" * 400, "9" * 5000, "-" + "9" * 5000,
+               "1." + "0" * 5000 + "1", "0e99999", "1E-99999"]
+
+values = st.one_of(
+    st.sampled_from(NUMBERS),
+    st.sampled_from(RAW_NUMBERS).map(Raw),
+    st.sampled_from(WEIRD_STRINGS),
+    st.none(),
+    st.just([]), st.just({}), st.just([1, 2]), st.just([1, 2, 3]), st.just([[1, 2]]), st.just({"a": 1}),
+    st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=4),
+    st.integers(min_value=-(10**12), max_value=10**12),
+    st.floats(allow_nan=False, allow_infinity=False, width=64),
+    st.text(max_size=20),
+).map(copy.deepcopy)  # st.just values are shared objects: never mutate them in place
+
+
+@st.composite
+def mutated_tree(draw):
+    name = draw(st.sampled_from(sorted(BASES)))
+    d = copy.deepcopy(BASES[name])
+    for _ in range(draw(st.integers(1, 3))):
+        paths = list(paths_of(d))
+        path = draw(st.sampled_from(paths))
+        kind = draw(st.sampled_from(["delete", "replace", "replace", "nest", "duplicate", "unknown_key",
+                                     "near_surface", "near_surface", "swap_bounds", "scale", "wrap", "nudge",
+                                     "nudge", "extension"]))
+        try:
+            node = get(d, path)
+        except (KeyError, IndexError, TypeError):
+            continue
+        if kind == "delete" and path:
+            parent = get(d, path[:-1])
+            if isinstance(parent, (dict, list)):
+                del parent[path[-1]]
+        elif kind == "replace":
+            d = put(d, path, draw(values))
+        elif kind == "nest":
+            depth = draw(st.sampled_from([2, 63, 64, 65, 200, 990, 5000, 100_000]))
+            inner = dump(node) if not isinstance(node, (Raw, Pairs)) else "0"
+            d = put(d, path, Raw("[" * depth + inner + "]" * depth))
+        elif kind == "duplicate" and isinstance(node, dict) and node:
+            k = draw(st.sampled_from(sorted(node, key=str)))
+            pairs = list(node.items()) + [(k, draw(values))]
+            d = put(d, path, Pairs(pairs))
+        elif kind == "unknown_key" and isinstance(node, dict):
+            node[draw(st.sampled_from(WEIRD_STRINGS + ["x-extra", "radius", "Center"]))] = draw(values)
+        elif kind == "near_surface" and isinstance(d, dict) and isinstance(d.get("obstacles"), list) and d["obstacles"]:
+            o = d["obstacles"][draw(st.integers(0, len(d["obstacles"]) - 1))]
+            try:
+                c = [float(x) for x in o["center"]]
+                r = float(o["radius"]) if o.get("type") == "sphere" else float(o["size"][0]) / 2
+                eps = draw(st.sampled_from([-1e-9, -1e-13, 0.0, 1e-15, 1e-13, 1e-12, 1e-11, 1e-9]))
+                d[draw(st.sampled_from(["start", "goal"]))] = [c[0] + r * (1 + eps)] + c[1:]
+            except (KeyError, TypeError, ValueError, IndexError, AttributeError):
+                pass
+        elif kind == "swap_bounds" and isinstance(d, dict) and isinstance(d.get("bounds"), dict):
+            b = d["bounds"]
+            b["lower"], b["upper"] = b.get("upper"), b.get("lower")
+        elif kind == "scale" and isinstance(node, (int, float)) and not isinstance(node, bool):
+            d = put(d, path, node * draw(st.sampled_from([-1, 0, 1e-300, 1e6, 1e12, 1e300])))
+        elif kind == "nudge" and isinstance(node, (int, float)) and not isinstance(node, bool):
+            d = put(d, path, node * draw(st.sampled_from([0.5, 0.99, 1.01, 2.0])) + draw(st.sampled_from([0, 0.1, -3])))
+        elif kind == "extension" and isinstance(d, dict):
+            d["x-" + draw(st.sampled_from(WEIRD_STRINGS))] = draw(values)
+        elif kind == "wrap":
+            d = put(d, path, [node] if draw(st.booleans()) else {"value": node})
+    return d
+
+
+@st.composite
+def world_file(draw):
+    """``(suffix, text)`` of a mutated world file."""
+    tree = draw(mutated_tree())
+    form = draw(st.sampled_from(["json", "json", "json", "yaml", "yaml_alias", "truncated", "bytes"]))
+    if form in ("yaml", "yaml_alias"):
+        try:
+            text = yaml.safe_dump(plain(tree), allow_unicode=draw(st.booleans()))
+        except (yaml.YAMLError, RecursionError, ValueError):
+            text = dump(tree)  # JSON is YAML too
+        if form == "yaml_alias":
+            text = "x-anchor: &a [1, 2, 3]\nx-use: *a\n" + text
+        return ".yaml", text
+    text = dump(tree)
+    if form == "truncated":
+        cut = draw(st.integers(0, max(0, len(text) - 1)))
+        text = text[:cut]
+    elif form == "bytes" and text:
+        i = draw(st.integers(0, len(text) - 1))
+        text = text[:i] + draw(st.sampled_from(["\x00", "\ufeff", "é", '"', "{", "]", ",", "\\", "\ud800"])) + text[i + 1:]
+    return ".json", text
+
+
+# ----------------------------------------------------------------------------------------------
+# the rule
+
+PLANS = [
+    ["--planner", "ccavoa", "--iterations", "3", "--population", "4"],
+    ["--planner", "avoa", "--iterations", "3", "--population", "4"],
+    ["--planner", "rrt", "--set", "max_iterations=200"],
+    ["--planner", "memetic", "--time-limit", "0.05"],
+    ["--planner", "astar", "--set", "max_expansions=2000"],
+]
+
+
+class Hang(Exception):
+    pass
+
+
+def _alarm(signum, frame):
+    raise Hang("a single file took more than 60 s")
+
+
+def cli(argv: list[str]) -> tuple[int, str, str, list, int]:
+    out, err = io.StringIO(), io.StringIO()
+    old = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(60)
+    tracemalloc.start()
+    try:
+        with warnings.catch_warnings(record=True) as caught, redirect_stdout(out), redirect_stderr(err):
+            warnings.simplefilter("always")
+            try:
+                code = main(argv)
+            except SystemExit as e:  # argparse
+                code = int(e.code or 0)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+    return code, out.getvalue(), err.getvalue(), list(caught), peak
+
+
+def check_rule(path: str, plan: list[str]) -> str:
+    code, out, err, caught, peak = cli(["validate", path])
+    assert peak < MEMORY_LIMIT, f"validate used {peak / 2**20:.0f} MiB"
+    assert not caught, [str(w.message) for w in caught]
+    if code == 2:
+        lines = err.splitlines()
+        assert len(lines) == 1 and ERROR_LINE.match(lines[0]), err
+        assert out == ""
+        return "refused"
+    assert code == 0 and err == "" and out.startswith("ok: "), (code, out, err)
+    if "arm world" in out:  # arm worlds load; planning them is the arm suite's business (slow)
+        return "loaded"
+    code, out, err, caught, peak = cli(["plan", path, "--json", *plan])
+    err = "".join(line for line in err.splitlines(True) if line.rstrip("\n") != _jit.NOTICE)  # first compile
+    assert not caught, [str(w.message) for w in caught]
+    assert peak < MEMORY_LIMIT, f"plan used {peak / 2**20:.0f} MiB"
+    if code == 2:  # a world that loads may still be refused by a planner's own parameter check
+        lines = err.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("armplan: error: ") and out == "", err
+        return "refused-by-planner"
+    assert code in (0, 1) and err == "", (code, err)
+    res = json.loads(out)
+    assert res["status"] in ("exact", "no-solution", "budget-exhausted", "invalid-start", "invalid-goal"), res
+    assert res["status"] not in ("invalid-start", "invalid-goal"), f"the loader accepted it: {res['message']}"
+    return "planned"
+
+
+@settings(max_examples=N_FILES, deadline=None, suppress_health_check=list(HealthCheck))
+@given(f=world_file(), plan=st.sampled_from(PLANS))
+def test_every_mutated_file_loads_and_plans_or_is_refused_in_one_line(tmp_path_factory, f, plan):
+    suffix, text = f
+    p = tmp_path_factory.mktemp("fuzz") / f"world{suffix}"
+    p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    event(check_rule(str(p), plan))
+
+
+# ----------------------------------------------------------------------------------------------
+# a few real processes: the same rule through the installed entry point
+
+BOMB = "a: &a [lol, lol, lol, lol, lol, lol, lol, lol, lol]\n" + "".join(
+    f"{c}: &{c} [{', '.join(['*' + p] * 9)}]\n" for p, c in zip("abcdefgh", "bcdefghi"))
+SUBPROCESS_CASES = {
+    "deep.json": "[" * 100_000 + "]" * 100_000,
+    "bomb.yaml": BOMB,
+    "surrogate.json": json.dumps({**BASES["2d-sparse"], "name": "\ud800"}),
+    "bigint.json": dump({**BASES["2d-sparse"], "start": [Raw("9" * 5000), 0]}),
+    "truncated.json": json.dumps(BASES["2d-dense"])[:100],
+    "huge-bounds.json": json.dumps({**BASES["2d-sparse"], "bounds": {"lower": [-1e308, -1e308],
+                                                                       "upper": [1e308, 1e308]}}),
+}
+
+
+@pytest.mark.parametrize("name", sorted(SUBPROCESS_CASES))
+def test_real_process(tmp_path, name):
+    p = tmp_path / name
+    p.write_text(SUBPROCESS_CASES[name], encoding="utf-8", errors="surrogatepass")
+    env = {**os.environ, "PYTHONIOENCODING": "utf-8"}
+    r = subprocess.run([sys.executable, "-m", "armplan.cli", "plan", str(p), "--planner", "rrt"],
+                       capture_output=True, env=env, timeout=120)
+    err = r.stderr.decode("utf-8")
+    assert r.returncode == 2 and r.stdout == b"", err
+    lines = err.splitlines()
+    assert len(lines) == 1 and ERROR_LINE.match(lines[0]), err
