@@ -293,3 +293,17 @@ def _env():
     import os
 
     return {k: v for k, v in os.environ.items() if k != "PYTHONIOENCODING"}
+
+
+def test_planners_say_why_an_endpoint_is_invalid():
+    import dataclasses
+
+    from armplan import planners
+
+    w = load_world("2d-sparse")
+    cases = {(16.0, 10.0): "from the surface of sphere 0 (center (12, 10), radius 4): closer than the collision "
+                           "tolerance", (15.0, 10.0): "lies inside sphere 0", (-1.0, 0.0): "lies outside the bounds"}
+    for p, why in cases.items():
+        prob = PointProblem(dataclasses.replace(w, start=np.array(p)))  # a World built around the loader
+        res = planners.get("rrt").solve(prob, rng=0)
+        assert res.status.value == "invalid-start" and why in res.message, res.message

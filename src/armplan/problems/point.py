@@ -9,6 +9,7 @@ from .. import geometry as geo
 from ..backend import BACKEND, resolve
 from ..params import Param, extend
 from ..errors import InputError
+from ..result import Status
 from ..world import World
 from .base import PathCosts, Problem, Validation
 
@@ -54,6 +55,15 @@ class PointProblem(Problem):
     def points_free(self, p: np.ndarray) -> np.ndarray:
         p = np.asarray(p, dtype=float)
         return geo.points_in_bounds(p, self.lower, self.upper) & ~geo.points_collide(p, self._obs)
+
+    def check_endpoints(self) -> tuple[Status, str] | None:
+        """As the base class, saying why: outside the bounds, inside an obstacle, or within the
+        collision tolerance of its surface (the world loader refuses the same points)."""
+        for status, label, p in ((Status.INVALID_START, "start", self.start), (Status.INVALID_GOAL, "goal", self.goal)):
+            issue = geo.point_issue(p, self.lower, self.upper, self._obs)
+            if issue is not None:
+                return status, f"{label} {self._fmt(p)} is not a valid state: it {issue.text}"
+        return None
 
     def validate(self, path: np.ndarray) -> Validation:
         chk = geo.validate_path(np.asarray(path, dtype=float), self.lower, self.upper, self._obs)
