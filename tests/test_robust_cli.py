@@ -168,15 +168,35 @@ def test_first_run_after_install_says_it_compiles_and_does_not_count_it(tmp_path
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")}
     code = ("import json, sys, time; from armplan import planners; from armplan.problem import PointProblem;"
             "from armplan import _jit; _jit.enable_notice();"
-            "p = PointProblem('2d-sparse'); t = time.perf_counter();"
-            "r = planners.get('ccavoa', iterations=5, population=4).solve(p, rng=0);"
+            "p = PointProblem('2d-sparse'); t = time.perf_counter(); c = _jit.compile_seconds();"
+            "r = planners.get('ccavoa', iterations=5, population=4).solve(p, rng=0, time_limit_s=600);"
             "wall = time.perf_counter() - t;"
-            "print(json.dumps({'time_s': r.time_s, 'compile_s': r.extras.get('compile_s', 0.0), 'wall': wall}))")
-    first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+            "print(json.dumps({'time_s': r.time_s, 'compile_s': _jit.compile_seconds() - c, 'wall': wall,"
+            " 'iterations': r.iterations}))")
+    first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=900)
     assert first.returncode == 0, first.stderr
     assert first.stderr.splitlines() == [_jit.NOTICE]
     f = json.loads(first.stdout)
-    assert f["compile_s"] > 0 and f["time_s"] <= f["wall"] - f["compile_s"] + 1e-3
-    second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+    # every second of compilation happened during the call, none of it is in time_s
+    assert f["compile_s"] > 0 and f["time_s"] <= f["wall"] - f["compile_s"] + 1e-3 and f["iterations"] == 5
+    second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=900)
     s = json.loads(second.stdout)
     assert second.stderr == "" and s["compile_s"] == 0.0  # cached: nothing compiled, nothing said
+
+
+def test_compilation_happens_before_the_clock(monkeypatch):
+    """The problem's and the planner's kernels are warmed up before ``solve`` starts timing."""
+    calls = []
+    prob = PointProblem(load_world("2d-sparse"))
+    real = _jit.start_clock
+
+    def clock():
+        calls.append(("clock", set(_jit._warm)))
+        return real()
+
+    monkeypatch.setattr(_jit, "start_clock", clock)
+    monkeypatch.setattr(_jit, "_warm", set())
+    planners.get("ccavoa", iterations=3, population=4).solve(prob, rng=0)
+    [(_, warmed)] = calls
+    kinds = {k[0] for k in warmed}
+    assert kinds == {"problem", "planner"}

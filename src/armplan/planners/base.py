@@ -150,6 +150,13 @@ class Planner(ABC):
     def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
         """Run the algorithm; return the raw path (start ... goal) or None with a status."""
 
+    def warm_up(self, problem: Problem) -> None:
+        """Compile this planner's numba kernels before :meth:`solve` starts its clock (default: none).
+
+        Called by every solve; use :func:`armplan._jit.warm_up` so the work happens once per process.
+        Compilation that still happens inside a solve is left out of ``time_s`` but not of a deadline.
+        """
+
     def solve(self, problem: Problem, rng: RngLike = None, *, time_limit_s: float | None = None) -> PlanResult:
         """Plan on ``problem``. Same seed, same result (wall-time budgets aside).
 
@@ -177,9 +184,11 @@ class Planner(ABC):
         Returns ``(t0, generator, seed, deadline, early)``; ``early`` is the finished result when
         the start or the goal is invalid (a status, not an exception).
         """
+        # compile the problem's and the planner's kernels before the clock starts (once per process)
         warm = getattr(problem, "warm_up", None)
-        if warm is not None:  # compile the problem's kernels before the clock starts
-            warm()
+        if warm is not None:
+            _jit.warm_up(("problem", type(problem)), warm)
+        self.warm_up(problem)
         t0 = _jit.start_clock()  # time_s leaves out any numba compilation (see armplan._jit)
         reason = self.not_applicable(problem)
         if reason is not None:
@@ -343,6 +352,18 @@ class PopulationPlanner(Planner):
     @abstractmethod
     def step(self, state: PopulationState, evaluate: Callable[[np.ndarray], np.ndarray]) -> None:
         """One iteration: move the population and evaluate it (``state.t`` is 0-based)."""
+
+    def warm_up(self, problem: Problem) -> None:
+        """A tiny untimed run (2 iterations, 4 vultures) compiles the step kernels before the clock
+        starts, so that a first solve after install does not spend its time budget compiling."""
+        def tiny() -> None:
+            p = {**self.params, "population": 4, "iterations": 2, "max_evaluations": None, "time_limit_s": None}
+            try:
+                type(self)(**p)._plan(problem, np.random.default_rng(0), None)
+            except Exception:  # noqa: BLE001 - best effort: the real solve reports any real problem
+                pass
+
+        _jit.warm_up(("planner", type(self), type(problem), str(self.params.get("backend"))), tiny)
 
     def evals_per_iteration(self, n: int) -> int:
         """Objective evaluations one :meth:`step` makes for population size ``n``."""

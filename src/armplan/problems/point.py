@@ -56,6 +56,14 @@ class PointProblem(Problem):
         p = np.asarray(p, dtype=float)
         return geo.points_in_bounds(p, self.lower, self.upper) & ~geo.points_collide(p, self._obs)
 
+    def warm_up(self) -> None:
+        """Compile the population kernels (fused repair + fitness, push-out) on a tiny batch, so a
+        planner's clock does not run while numba compiles (see :mod:`armplan._jit`)."""
+        X = np.tile(np.asarray(self.start, dtype=float), (2, 2))
+        for repair in (True, False):
+            self.population_objective(2, repair=repair)(X.copy())
+        self.repair(X.reshape(2, 2, self.dim))
+
     def check_endpoints(self) -> tuple[Status, str] | None:
         """As the base class, saying why: outside the bounds, inside an obstacle, or within the
         collision tolerance of its surface (the world loader refuses the same points)."""
