@@ -44,6 +44,7 @@ class PlanView:
     trajectory_mode: str | None = None
     payload_kg: float | None = None
     tau_peak: np.ndarray | None = None
+    executed_clearance_mm: float | None = None
     raw: dict = field(default_factory=dict, repr=False)
 
 
@@ -112,5 +113,7 @@ def plan_view(data: dict[str, Any], world: Any = None) -> PlanView:
         jerk=_arr(_get(traj, "jerk"), "trajectory.jerk", 2), tau=tau,
         trajectory_mode=_get(traj, "mode"), payload_kg=_get(traj, "payload_kg"),
         tau_peak=_arr(_get(act, "limits", "tau_peak"), "actuators.limits.tau_peak", 1),
+        executed_clearance_mm=_get(traj, "clearance_mm") if _get(traj, "clearance_mm") is not None
+        else _get(traj, "metrics", "clearance_mm"),
         raw=data,
     )

@@ -192,7 +192,9 @@ def arm_report(view: PlanView) -> str:
                              + (" PENETRATION" if mc["clearance_m"] < 0 else ""),
                              line=dict(color="#ff0000", width=6), marker=dict(size=[7, 4], color="#ff0000",
                                                                               symbol=["x", "circle"])))
-            rows.append(("min clearance along the trajectory",
+            if view.executed_clearance_mm is not None:
+                rows.append(("clearance of the executed motion (JSON)", f"{float(view.executed_clearance_mm):.1f} mm"))
+            rows.append(("min clearance along the trajectory samples",
                          f"{mc['clearance_m'] * 1e3:.1f} mm at {when}, capsule {mc['capsule']} (bare capsules)"))
             payload["min_clearance_frame_time"] = float(t[mc["index"]])
         fi = _pick(len(t), MAX_FRAMES)
