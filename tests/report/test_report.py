@@ -183,3 +183,27 @@ def test_run_duration_reads_a_column_or_extras():
 def test_cli_report_of_a_campaign(campaign_store, tmp_path, capsys):
     assert main(["report", str(campaign_store), "-o", str(tmp_path / "c.html")]) == 0
     assert "campaign report" in capsys.readouterr().err
+
+
+def test_box_world_gets_the_exact_optimum_too(tmp_path):
+    from armplan.optimum import shortest_path_length
+    from armplan.world import load_world
+
+    f = tmp_path / "boxes.json"
+    f.write_text(json.dumps({"format": "armplan-world/1", "name": "boxes", "bounds": {"lower": [0, 0], "upper": [10, 10]},
+                             "start": [0.5, 0.5], "goal": [9.5, 9.5],
+                             "obstacles": [{"type": "box", "center": [5, 5], "size": [3, 3]}]}))
+    w = load_world(str(f))
+    d = {"world": str(f), "planner": "x", "success": True, "path": [[0.5, 0.5], [3.4, 6.6], [9.5, 9.5]],
+         "length": 12.0}
+    html = write_plan_report(d, tmp_path / "b.html").read_text()
+    names = [tr.get("name") for tr in _data(html)["figures"]["scene"]["data"]]
+    assert "exact optimum" in names
+    assert f"{shortest_path_length(w):.6g}" in html
+
+
+def test_chromium_lookup_honours_the_environment(monkeypatch, tmp_path):
+    from armplan.report.browser import find_chromium
+
+    monkeypatch.setenv("ARMPLAN_CHROMIUM", str(tmp_path / "no-browser"))
+    assert find_chromium() is None  # then the browser tests skip, saying why

@@ -12,12 +12,12 @@ from .adapter import PlanView
 
 
 def optimum(world: Any) -> tuple[float | None, np.ndarray | None, str]:
-    """``(length, polyline or None, kind)`` in file units: exact for 2-D circle worlds
+    """``(length, polyline or None, kind)`` in file units: exact for 2-D point worlds
     (:func:`armplan.optimum.shortest_path`), else the world's best-known length, else nothing."""
-    from ..optimum import best_known_length, shortest_path
+    from ..optimum import best_known_length, exact_applies, shortest_path
 
     s = world.scale
-    if world.dim == 2 and not world.obstacles.n_boxes and not world.is_arm:
+    if exact_applies(world):
         L, poly = shortest_path(world)
         if np.isfinite(L):
             return L / s, (np.asarray(poly) / s if len(poly) else None), "exact optimum"

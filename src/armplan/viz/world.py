@@ -1,8 +1,8 @@
 """Draw a point world (2-D or 3-D) with one or more paths. Lengths in the world file's units.
 
 3-D spheres are shaded surfaces under one light (so their depth reads), 2-D axes are labelled,
-the limits leave room so the start and goal markers at the corners are drawn whole, and 2-D worlds
-of circles show the exact optimum (:func:`armplan.optimum.shortest_path`) dashed.
+the limits leave room so the start and goal markers at the corners are drawn whole, and 2-D point worlds
+show the exact optimum (:func:`armplan.optimum.shortest_path`) dashed.
 """
 from __future__ import annotations
 
@@ -48,7 +48,7 @@ def draw_world(ax, world: World, paths: Mapping[str, np.ndarray] | None = None, 
                optimum: bool = True, shadows: bool = True) -> None:
     """Draw ``world`` and ``paths`` (name -> (n, dim) SI array) on a matplotlib axes (2-D or 3-D).
 
-    ``optimum``: on 2-D worlds of circles, draw the exact shortest path dashed with its length.
+    ``optimum``: on 2-D point worlds, draw the exact shortest path dashed with its length.
     ``shadows``: on 3-D worlds, draw each path's shadow on the bottom of the bounds (a depth cue).
     """
     s = world.scale
@@ -67,9 +67,9 @@ def draw_world(ax, world: World, paths: Mapping[str, np.ndarray] | None = None, 
         ax.set_xlim(plo[0], phi[0])
         ax.set_ylim(plo[1], phi[1])
         ax.set_aspect("equal")
-        if optimum and not obs.n_boxes and not world.is_arm:
-            from ..optimum import shortest_path
+        from ..optimum import exact_applies, shortest_path
 
+        if optimum and exact_applies(world):
             L, poly = shortest_path(world)
             if np.isfinite(L) and len(poly):
                 ax.plot(*(np.asarray(poly) / s).T, "--", color="k", lw=1.3, label=f"exact optimum ({L / s:.4g})")
