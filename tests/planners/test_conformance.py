@@ -247,6 +247,9 @@ def test_time_limit_stops_an_impossible_search(name, how):
         if "time_limit_s" not in registry[name].defaults:
             pytest.skip(f"{name} has no time_limit_s parameter")
         p, kw = {**p, "time_limit_s": TIME_LIMIT_S}, {}
+    # Compilation is not part of a budget (the first run after install compiles for up to a minute,
+    # and time_s leaves it out): run once untimed so the wall clock below measures planning only.
+    planners.get(name, **p).solve(prob, rng=0, **kw)
     t = time.perf_counter()
     res = planners.get(name, **p).solve(prob, rng=0, **kw)
     wall = time.perf_counter() - t
