@@ -11,22 +11,10 @@ import tracemalloc
 import pytest
 
 from armplan import _io, _jit, planners
-from armplan.cli import main
 from armplan.errors import InputError
 from armplan.problem import PointProblem
 from armplan.world import load_world
-
-
-def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_error_line(err: str) -> str:
-    lines = err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("armplan: error: ") and "Traceback" not in err, err
-    return lines[0]
+from cli_helpers import one_error_line, run_cli
 
 
 @pytest.fixture

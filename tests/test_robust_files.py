@@ -15,26 +15,13 @@ import numpy as np
 import pytest
 
 from armplan import _validate as V
-from armplan.cli import main
 from armplan.errors import WorldError, one_line
 from armplan.geometry import REL_TOL, point_issue
 from armplan.problem import PointProblem
 from armplan.world import load_world, world_from_dict
+from cli_helpers import one_error_line, run_cli
 
 BASE = json.loads((resources.files("armplan") / "worlds" / "2d-sparse.json").read_text())
-
-
-def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_error_line(err: str) -> str:
-    lines = err.splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("armplan: error: ") and "Traceback" not in err
-    return lines[0]
 
 
 def write(tmp_path, name: str, text: str):

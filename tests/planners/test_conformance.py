@@ -25,6 +25,8 @@ from armplan.problem import PointProblem
 from armplan.result import Status
 from armplan.world import World, bundled_worlds, load_world, world_from_dict
 
+from ._endpoints import bad_endpoint
+
 POINT_WORLDS = [n for n in bundled_worlds() if not load_world(n).is_arm]
 # joint-space planners (requires_arm) are covered by tests/robot
 # (planners registered by the test suite itself, e.g. the bench toy planner, are not product planners)
@@ -260,24 +262,13 @@ def test_time_limit_stops_an_impossible_search(name, how):
         assert res.time_s <= wall
 
 
-def _bad_endpoint(world: World, which: str, how: str) -> World:
-    o = world.obstacles
-    if how == "obstacle":
-        p = o.sphere_centers[0] if o.n_spheres else o.box_centers[0]
-    else:
-        p = world.upper + 0.1 * (world.upper - world.lower)
-    p = np.array(p, dtype=float)
-    p.setflags(write=False)
-    return dataclasses.replace(world, **{which: p})
-
-
 @pytest.mark.parametrize("how", ["obstacle", "out-of-bounds"])
 @pytest.mark.parametrize("which", ["start", "goal"])
 @pytest.mark.parametrize("world", POINT_WORLDS)
 @pytest.mark.parametrize("name", PLANNERS)
 def test_invalid_endpoint_gives_status(name, world, which, how):
     skip_if_not_applicable(name, world)
-    prob = PointProblem(_bad_endpoint(load_world(world), which, how))
+    prob = PointProblem(bad_endpoint(load_world(world), which, how, beyond=0.1))
     res = planners.get(name, **params_for(name)).solve(prob, rng=0)
     assert not res and res.path is None
     assert res.status == (Status.INVALID_START if which == "start" else Status.INVALID_GOAL)

@@ -28,6 +28,8 @@ from armplan.result import Status
 from armplan.robot.collision import dense_path_clearance
 from armplan.world import load_world
 
+from ._endpoints import bad_endpoint
+
 WORLD = "arm-seed"
 SKIP = {"astar", "memetic"}
 PLANNERS = [n for n in planners.names() if registry[n].__module__.startswith("armplan.") and n not in SKIP
@@ -154,25 +156,13 @@ def test_budgets_respected(name, space):
             assert res.status in (Status.BUDGET_EXHAUSTED, Status.NO_SOLUTION) and res.path is None
 
 
-def _bad_world(which: str, how: str):
-    w = load_world(WORLD)
-    o = w.obstacles
-    if how == "obstacle":
-        p = o.sphere_centers[0] if o.n_spheres else o.box_centers[0]
-    else:  # far beyond the reach of the arm (and the bounds)
-        p = w.upper + 2.0 * (w.upper - w.lower)
-    p = np.array(p, dtype=float)
-    p.setflags(write=False)
-    return dataclasses.replace(w, **{which: p})
-
-
 @pytest.mark.parametrize("how", ["obstacle", "unreachable"])
 @pytest.mark.parametrize("which", ["start", "goal"])
 @pytest.mark.parametrize("space", SPACES)
 @pytest.mark.parametrize("name", PLANNERS)
 def test_invalid_endpoint_gives_status(name, space, which, how):
     skip_if_not_applicable(name, space)
-    prob = make(space, _bad_world(which, how))
+    prob = make(space, bad_endpoint(load_world(WORLD), which, how, beyond=2.0))
     res = planners.get(name, **params_for(name)).solve(prob, rng=0)
     assert not res and res.path is None
     assert res.status == (Status.INVALID_START if which == "start" else Status.INVALID_GOAL)
