@@ -17,3 +17,11 @@ def one_error_line(err: str) -> str:
     assert len(lines) == 1, err
     assert lines[0].startswith("armplan: error: ") and "Traceback" not in err, err
     return lines[0]
+
+
+def without_compile_notice(err: str) -> str:
+    """``err`` without the one compile notice (:data:`armplan._jit.NOTICE`), which a first run in a process
+    with a cold numba cache prints: tests that want silence must not depend on the cache's state."""
+    from armplan import _jit
+
+    return "".join(line for line in err.splitlines(True) if line.rstrip("\n") != _jit.NOTICE)

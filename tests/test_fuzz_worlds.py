@@ -33,8 +33,8 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from armplan import _jit
 from armplan.cli import main
+from cli_helpers import without_compile_notice
 
 yaml = pytest.importorskip("yaml")
 
@@ -268,7 +268,7 @@ def check_rule(path: str, plan: list[str]) -> str:
     if "arm world" in out:  # arm worlds load; planning them is the arm suite's business (slow)
         return "loaded"
     code, out, err, caught, peak = cli(["plan", path, "--json", *plan])
-    err = "".join(line for line in err.splitlines(True) if line.rstrip("\n") != _jit.NOTICE)  # first compile
+    err = without_compile_notice(err)  # a first compile in this process says so
     assert not caught, [str(w.message) for w in caught]
     assert peak < MEMORY_LIMIT, f"plan used {peak / 2**20:.0f} MiB"
     if code == 2:  # a world that loads may still be refused by a planner's own parameter check

@@ -16,6 +16,8 @@ from armplan.errors import InputError, InvalidChoiceError, UnknownNameError
 from armplan.params import FrozenParams, Param, check, describe, extend
 from armplan.planners.base import Planner
 
+from cli_helpers import without_compile_notice
+
 INT = Param("n", 3, "int", "a count", range=(2, None))
 FLOAT = Param("x", 0.5, "float", "a share", range=(0.0, 1.0), open=(True, False))
 BOOL = Param("flag", True, "bool", "a switch")
@@ -324,7 +326,7 @@ def test_cli_set_depth_on_an_arm_world_and_problems_listing(capsys):
     code = main(["plan", "arm-seed", "--iterations", "3", "--population", "6", "--no-trajectory", "--json",
                  "--set", "depth=4"])
     out, err = capsys.readouterr()
-    assert code in (0, 1) and err == "" and json.loads(out)["world"] == "arm-seed"
+    assert code in (0, 1) and without_compile_notice(err) == "" and json.loads(out)["world"] == "arm-seed"
     assert main(["plan", "2d-dense", "--set", "backend=numpy"]) == 2
     assert "planner.backend" in capsys.readouterr().err
     assert main(["problems", "--json"]) == 0
@@ -335,3 +337,35 @@ def test_cli_set_depth_on_an_arm_world_and_problems_listing(capsys):
     assert rows["arm"]["params"]["depth"]["range"] == [1, 20] and "dual_loop" in rows["arm"]["params"]
     assert rows["point"]["shared_with_planners"]["backend"] == ["avoa", "ccavoa"]
     assert "margin" not in rows["point"]["params"] and "samples" not in rows["arm"]["params"]
+
+
+def test_planner_docstring_is_the_one_source_of_its_docs():
+    """description = the docstring's first paragraph, reference = its References section, and the
+    docstring's Parameters section is written from PARAMS (every declared name, its doc)."""
+    planners.names()  # import the built-in planners
+    for cls in (planners.base.registry[n] for n in ("rrt", "rrt_connect_joint", "astar", "visibility")):
+        doc = cls.__doc__
+        assert cls.description and " ".join(doc.split("\n\n")[0].split()) == cls.description
+        assert cls.reference and cls.reference.split(",")[0] in doc.split("References\n----------\n")[1]
+        section = doc.split("Parameters\n----------\n")[1]
+        assert section.index("\nReferences\n") > 0
+        for p in cls.PARAMS:
+            assert f"{p.name} : {p.type}" in section and p.doc in section
+
+    class Doc(Planner):
+        """One line
+        summary.
+
+        References
+        ----------
+        Someone, 2000
+        """
+
+        name = "doc-test"
+        PARAMS = (INT,)
+
+        def _plan(self, problem, rng, deadline):  # pragma: no cover - never run
+            raise AssertionError
+
+    assert Doc.description == "One line summary." and Doc.reference == "Someone, 2000"
+    assert "n : int, >= 2, default 3\n    a count" in Doc.__doc__

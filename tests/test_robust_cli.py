@@ -172,6 +172,28 @@ def test_first_run_after_install_says_it_compiles_and_does_not_count_it(tmp_path
     assert second.stderr == "" and s["compile_s"] == 0.0  # cached: nothing compiled, nothing said
 
 
+def test_one_compile_notice_for_every_kernel_family(monkeypatch, capsys):
+    """Several compilations in one process (point, arm, trajectory kernels) say so once, through ``_jit``;
+    library code (e.g. building an ArmProblem) prints nothing itself."""
+    import io
+
+    import numba
+
+    from armplan.problems import ArmProblem
+
+    ArmProblem("arm-seed")
+    assert capsys.readouterr().err == ""
+    monkeypatch.setitem(_jit._state, "noticed", False)
+    stream = io.StringIO()
+    _jit.enable_notice(stream)
+    try:
+        for k in range(3):  # three fresh (uncached) kernels: three compilations
+            numba.njit(lambda x, k=k: x + k)(1.0)
+    finally:
+        _jit.disable_notice()
+    assert stream.getvalue().splitlines() == [_jit.NOTICE]
+
+
 def test_compilation_happens_before_the_clock(monkeypatch):
     """The problem's and the planner's kernels are warmed up before ``solve`` starts timing."""
     calls = []

@@ -22,7 +22,9 @@ import threading
 import time
 from typing import Any, Callable, TextIO
 
-NOTICE = ("armplan: compiling numba kernels (first run after install or an update; "
+#: the one compile notice of a process (library code never prints; the CLI enables it); it covers every
+#: kernel family, the arm's included, so a first arm run says it once
+NOTICE = ("armplan: compiling numba kernels (first run after install or an update, up to a minute or two; "
           "cached for later runs, not counted in time_s)...")
 
 _lock = threading.Lock()

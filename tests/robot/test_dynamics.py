@@ -174,3 +174,20 @@ def test_batch_equals_single(chain):
     batch = dyn.rnea(chain, q, qd, qdd, payload=165.0)
     for k in range(5):
         np.testing.assert_allclose(dyn.rnea(chain, q[k], qd[k], qdd[k], payload=165.0)[0], batch[k])
+
+
+def test_one_rnea_for_both_conventions(chain):
+    """``rnea_fanuc`` is ``rnea(..., convention="fanuc")``: the same numbers on both backends, friction
+    on the FANUC joint velocities; a bad convention or a non-6-joint FANUC call names the field."""
+    rng = np.random.default_rng(11)
+    q, qd, qdd = _states(rng, 80)
+    for backend in ("numpy", "numba"):
+        tf = dyn.rnea(chain, q, qd, qdd, payload=165.0, friction=dyn.DEFAULT_FRICTION, backend=backend,
+                      convention="fanuc")
+        np.testing.assert_array_equal(tf, dyn.rnea_fanuc(chain, q, qd, qdd, payload=165.0,
+                                                         friction=dyn.DEFAULT_FRICTION, backend=backend))
+        tu = dyn.rnea(chain, dyn.fanuc_to_urdf(q), dyn.fanuc_to_urdf(qd), dyn.fanuc_to_urdf(qdd), payload=165.0,
+                      backend=backend)
+        np.testing.assert_allclose(tf, dyn.torque_urdf_to_fanuc(tu) + dyn.DEFAULT_FRICTION.torque(qd), atol=1e-9)
+    with pytest.raises(InputError, match="^convention: must be one of urdf, fanuc"):
+        dyn.rnea(chain, q, qd, qdd, convention="FANUC")

@@ -21,7 +21,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import time
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 
@@ -37,33 +37,25 @@ CELLS_PER_AXIS = 50
 
 @register
 class AStar(Planner):
-    """A* on a regular grid with exact cell and edge checks.
+    """A* on a regular grid (8-/26-connected), exact cell and edge checks, Euclidean heuristic; optimal on
+    its grid
 
-    Parameters
+    Each axis gets ``round(extent / resolution)`` cells (at least 1), so the cells tile the bounds
+    exactly; budgets that run out end with status ``budget-exhausted``.
+
+    References
     ----------
-    resolution : float or None
-        Cell size in world units; ``None``: the geometric mean of the bound extents / 50
-        (1.0 on the 50 x 50 and 50 x 50 x 50 worlds). Each axis gets ``round(extent / resolution)``
-        cells (at least 1), so the cells tile the bounds exactly.
-    max_expansions : int or None
-        Expansion budget (status ``budget-exhausted``); ``None``: the grid size bounds the search.
-    max_cells : int
-        Refuse grids with more cells than this (``InputError``), rather than run out of memory.
-    time_limit_s : float or None
-        Wall-time budget (status ``budget-exhausted``).
+    P. E. Hart, N. J. Nilsson, B. Raphael, A formal basis for the heuristic determination of minimum
+    cost paths, IEEE Trans. SSC 4(2):100-107, 1968
     """
 
-    name: ClassVar[str] = "astar"
-    description: ClassVar[str] = ("A* on a regular grid (8-/26-connected), exact cell and edge checks, "
-                                  "Euclidean heuristic; optimal on its grid")
-    reference: ClassVar[str] = ("P. E. Hart, N. J. Nilsson, B. Raphael, A formal basis for the heuristic "
-                                "determination of minimum cost paths, IEEE Trans. SSC 4(2):100-107, 1968")
-    PARAMS: ClassVar[tuple[Param, ...]] = (
-        Param("resolution", None, "float", "cell size in world units; null: geometric mean of the bound extents / 50",
-              range=(0.0, None), open=(True, False)),
+    name = "astar"
+    PARAMS = (
+        Param("resolution", None, "float", "cell size in world units; null: geometric mean of the bound extents / 50 "
+              "(1.0 on the 50 x 50 and 50 x 50 x 50 worlds)", range=(0.0, None), open=(True, False)),
         Param("max_expansions", None, "int", "expansion budget; null: the grid size bounds the search",
               range=(1, None)),
-        Param("max_cells", 4_000_000, "int", "refuse grids with more cells than this (memory guard)",
+        Param("max_cells", 4_000_000, "int", "refuse grids with more cells than this (InputError, a memory guard)",
               range=(1, None)),
         TIME_LIMIT,
     )

@@ -19,6 +19,8 @@ nearest multiple of 3 to the paper's D = 40).
 from __future__ import annotations
 
 import dataclasses
+import inspect
+import re
 import time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
@@ -46,6 +48,22 @@ def register(cls: type["Planner"]) -> type["Planner"]:
         raise ValueError(f"planner name '{cls.name}' registered twice")
     registry[cls.name] = cls
     return cls
+
+
+def _doc_summary(doc: str) -> tuple[str, str]:
+    """``(first paragraph, References section)`` of a numpy-style docstring, each on one line."""
+    summary = " ".join(doc.split("\n\n", 1)[0].split())
+    m = re.search(r"^References\n-{3,}\n(.*?)(?:\n\n|\Z)", doc, re.S | re.M)
+    return summary, " ".join(m.group(1).split()) if m else ""
+
+
+def _params_section(params: tuple[Param, ...]) -> str:
+    """A numpy-style ``Parameters`` section written from the declarations (their one source)."""
+    rows = []
+    for p in params:
+        bound = p.interval_text() or (f"one of {', '.join(map(str, p.choices))}" if p.choices else "")
+        rows.append(f"{p.name} : {p.type}{', ' + bound if bound else ''}, default {p.default!r}\n    {p.doc}")
+    return "Parameters\n----------\n" + "\n".join(rows)
 
 
 def make_rng(rng: RngLike) -> tuple[np.random.Generator, int | None]:
@@ -89,9 +107,12 @@ class Outcome:
 class Planner(ABC):
     """A planner: hyperparameters only; :meth:`solve` takes the problem.
 
-    Subclasses set ``name``, ``description``, ``PARAMS`` (one :class:`~armplan.params.Param` per
-    tunable: default, type, range or choices, doc) and implement :meth:`_plan`. ``defaults`` is
-    derived from ``PARAMS``. ``params`` is read-only; :meth:`with_params` makes a validated copy.
+    Subclasses set ``name``, ``PARAMS`` (one :class:`~armplan.params.Param` per tunable: default,
+    type, range or choices, doc) and implement :meth:`_plan`. The class docstring is the one source of
+    the planner's documentation: its first paragraph is ``description`` and its ``References`` section
+    is ``reference`` (unless the class sets them), and a ``Parameters`` section is written into it from
+    ``PARAMS``. ``defaults`` is derived from ``PARAMS``. ``params`` is read-only; :meth:`with_params`
+    makes a validated copy.
     """
 
     name: ClassVar[str] = ""
@@ -112,6 +133,16 @@ class Planner(ABC):
             cls.PARAMS = tuple(Param.infer(k, v) for k, v in cls.__dict__["defaults"].items())
         by_name(cls.PARAMS)  # a name declared twice is a bug in the class
         cls.defaults = FrozenParams(param_defaults(cls.PARAMS))
+        doc = inspect.cleandoc(cls.__dict__.get("__doc__") or "")
+        if doc:
+            summary, reference = _doc_summary(doc)
+            if "description" not in cls.__dict__:
+                cls.description = summary
+            if "reference" not in cls.__dict__ and reference:
+                cls.reference = reference
+            if cls.PARAMS and not re.search(r"^Parameters\n-{3,}$", doc, re.M):
+                head, refs, tail = doc.partition("\nReferences\n")  # numpydoc order: Parameters first
+                cls.__doc__ = f"{head.rstrip()}\n\n{_params_section(cls.PARAMS)}\n{refs}{tail}".rstrip()
 
     def __init__(self, **params: Any) -> None:
         self._params = check(self.PARAMS, params, owner=f"planner '{self.name}'")

@@ -13,7 +13,6 @@ checked.
 from __future__ import annotations
 
 import time
-from typing import ClassVar
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -59,31 +58,21 @@ class _Nearest:
 
 @register
 class RRT(Planner):
-    """RRT with goal bias.
+    """Rapidly-exploring random tree with goal bias; exact edge checks, raw path = tree branch (many
+    short edges)
 
-    Parameters
+    Budgets that run out end with status ``budget-exhausted``.
+
+    References
     ----------
-    step_size : float or None
-        Maximum edge length in world units; ``None``: 2 % of the bounds diagonal
-        (1.41 on a 50 x 50 world, 1.73 on 50 x 50 x 50).
-    goal_bias : float in [0, 1]
-        Probability of sampling the goal instead of a uniform point (default 0.05).
-    max_iterations : int
-        Samples to draw before giving up (status ``budget-exhausted``).
-    max_nodes : int
-        Tree size at which to give up (status ``budget-exhausted``).
-    time_limit_s : float or None
-        Wall-time budget (status ``budget-exhausted`` when it runs out without a path).
+    S. M. LaValle, Rapidly-exploring random trees: a new tool for path planning, Tech. Rep. TR 98-11,
+    Iowa State University, 1998
     """
 
-    name: ClassVar[str] = "rrt"
-    description: ClassVar[str] = ("Rapidly-exploring random tree with goal bias; exact edge checks, "
-                                  "raw path = tree branch (many short edges)")
-    reference: ClassVar[str] = ("S. M. LaValle, Rapidly-exploring random trees: a new tool for path planning, "
-                                "Tech. Rep. TR 98-11, Iowa State University, 1998")
-    PARAMS: ClassVar[tuple[Param, ...]] = (
-        Param("step_size", None, "float", "maximum edge length in world units; null: 2 % of the bounds diagonal",
-              range=(0.0, None), open=(True, False)),
+    name = "rrt"
+    PARAMS = (
+        Param("step_size", None, "float", "maximum edge length in world units; null: 2 % of the bounds diagonal "
+              "(1.41 on a 50 x 50 world, 1.73 on 50 x 50 x 50)", range=(0.0, None), open=(True, False)),
         Param("goal_bias", 0.05, "float", "probability of sampling the goal instead of a uniform point",
               range=(0.0, 1.0)),
         Param("max_iterations", 20000, "int", "samples to draw before giving up", range=(1, None)),

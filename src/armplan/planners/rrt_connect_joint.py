@@ -16,7 +16,7 @@ the arm's form (:meth:`JointProblem.to_arm_result`): ``path`` = the flange posit
 from __future__ import annotations
 
 import time
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 
@@ -29,23 +29,20 @@ from .base import TIME_LIMIT, Outcome, Planner, register
 
 @register
 class RRTConnectJoint(Planner):
-    """RRT-Connect in joint space between the IK configurations of start and goal (arm problems only).
+    """RRT-Connect in the 6-D joint space; edges checked with the rigorous continuous whole-arm check;
+    returns a joint path
 
-    Parameters
+    Arm and joint problems only: it joins the IK configurations of start and goal.
+
+    References
     ----------
-    step_size : float, maximum edge length in joint space (rad, Euclidean over the 6 FANUC joints)
-    max_iterations : int, extensions before giving up (status ``budget-exhausted``)
-    max_nodes : int, total tree size at which to give up
-    time_limit_s : float or None, wall-time budget
+    J. J. Kuffner, S. M. LaValle, RRT-Connect: an efficient approach to single-query path planning,
+    IEEE ICRA 2000
     """
 
-    name: ClassVar[str] = "rrt_connect_joint"
-    requires_arm: ClassVar[bool] = True  #: joint-space planner: arm and joint problems only
-    description: ClassVar[str] = ("RRT-Connect in the 6-D joint space; edges checked with the rigorous "
-                                  "continuous whole-arm check; returns a joint path")
-    reference: ClassVar[str] = ("J. J. Kuffner, S. M. LaValle, RRT-Connect: an efficient approach to single-query "
-                                "path planning, IEEE ICRA 2000")
-    PARAMS: ClassVar[tuple[Param, ...]] = (
+    name = "rrt_connect_joint"
+    requires_arm = True  #: joint-space planner: arm and joint problems only
+    PARAMS = (
         Param("step_size", 0.3, "float", "maximum edge length in joint space (rad, Euclidean over the 6 joints)",
               range=(0.0, None), open=(True, False)),
         Param("max_iterations", 5000, "int", "extensions before giving up", range=(1, None)),

@@ -10,7 +10,6 @@ planner's path; ``extras["exact_length"]`` is the exact optimum, ``length`` the 
 from __future__ import annotations
 
 import math
-from typing import ClassVar
 
 import numpy as np
 
@@ -22,21 +21,23 @@ from .base import TIME_LIMIT, Outcome, Planner, register
 
 @register
 class Visibility(Planner):
-    """Exact 2-D shortest path (tangent visibility graph with arcs)."""
+    """Exact 2-D shortest path among circles and boxes (tangent visibility graph with arcs); 2-D point
+    worlds only
 
-    name: ClassVar[str] = "visibility"
-    description: ClassVar[str] = ("exact 2-D shortest path among circles and boxes (tangent visibility graph "
-                                  "with arcs); 2-D point worlds only")
-    reference: ClassVar[str] = ("Lozano-Perez & Wesley 1979 (visibility graphs); tangent graphs with arcs, e.g. "
-                                "Liu & Arimoto 1992")
-    PARAMS: ClassVar[tuple[Param, ...]] = (
+    References
+    ----------
+    Lozano-Perez & Wesley 1979 (visibility graphs); tangent graphs with arcs, e.g. Liu & Arimoto 1992
+    """
+
+    name = "visibility"
+    PARAMS = (
         Param("arc_step", 0.05, "float", "radians per chord of the polygon that replaces every arc",
               range=(0.0, 1.0), open=(True, False)),
         Param("margin", 1e-6, "float", "obstacle growth relative to the bounds diagonal (the path must pass "
               "the conservative validator)", range=(0.0, 1e-3), open=(True, False)),
         TIME_LIMIT,
     )
-    supports_time_budget: ClassVar[bool] = False
+    supports_time_budget = False
 
     def not_applicable(self, problem: Problem) -> str | None:
         from ..optimum import exact_applies

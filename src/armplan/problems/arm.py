@@ -42,7 +42,7 @@ import numpy as np
 from ..errors import InputError
 from ..params import Param, check, extend
 from ..result import Status
-from ..robot.collision import DEFAULT_MARGIN, ArmCollision, MotionCheck, PathCostSettings, announce_compilation
+from ..robot.collision import DEFAULT_MARGIN, ArmCollision, MotionCheck, PathCostSettings
 from ..robot.ik import LIMIT_MARGIN, ApproachIK, SearchIK, _geometry
 from ..robot.kinematics import fk
 from ..robot.model import RobotModel, load_robot
@@ -111,7 +111,6 @@ class ArmProblem(Problem):
                  objective: str = "length", shortcut: bool = False, shortcut_iterations: int = SHORTCUT_ITERATIONS.default,
                  **kw: Any) -> None:
         super().__init__(world, **kw)
-        announce_compilation()
         w = self.world
         if not w.is_arm and robot is None:
             raise InputError(f"world '{w.name}' is a point world: use armplan.PointProblem")

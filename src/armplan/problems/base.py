@@ -69,6 +69,11 @@ class Validation:
         return self.valid
 
 
+def _from_world(attr: str, doc: str) -> Any:
+    """A read-only property that answers with ``self.world.<attr>``."""
+    return property(lambda self: getattr(self.world, attr), doc=doc)
+
+
 class Problem(ABC):
     """A planning problem in a box-bounded Cartesian space of dimension ``dim``.
 
@@ -99,30 +104,13 @@ class Problem(ABC):
         self.penalty = v["penalty"]
         self.big_m = v["big_m"]
 
-    # -- geometry of the planning space ------------------------------------------------------
-    @property
-    def dim(self) -> int:
-        return self.world.dim
-
-    @property
-    def lower(self) -> np.ndarray:
-        return self.world.lower
-
-    @property
-    def upper(self) -> np.ndarray:
-        return self.world.upper
-
-    @property
-    def start(self) -> np.ndarray:
-        return self.world.start
-
-    @property
-    def goal(self) -> np.ndarray:
-        return self.world.goal
-
-    @property
-    def name(self) -> str:
-        return self.world.name
+    # -- geometry of the planning space: the world's box (JointProblem overrides it with the joint box) --
+    dim = _from_world("dim", "Dimension of the planning space.")
+    lower = _from_world("lower", "``(dim,)`` lower corner of the planning box.")
+    upper = _from_world("upper", "``(dim,)`` upper corner of the planning box.")
+    start = _from_world("start", "``(dim,)`` start point.")
+    goal = _from_world("goal", "``(dim,)`` goal point.")
+    name = _from_world("name", "The world's name.")
 
     def describe(self) -> dict[str, Any]:
         """Parameters of the problem (for results and storage)."""

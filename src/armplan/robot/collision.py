@@ -50,8 +50,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
-import sys
 from typing import NamedTuple
 
 import numba as nb
@@ -966,26 +964,3 @@ def dense_path_clearance(model: RobotModel, obstacles: Obstacles, q: np.ndarray,
             best = min(best, float((sd - rad).min()))
     return best
 
-
-_ANNOUNCED = [False]
-
-
-def _needs_compiling(kernel: object) -> bool:
-    """Will the first call of a cached numba kernel compile it (no signature loaded, no on-disk index)?"""
-    if getattr(kernel, "signatures", None):
-        return False
-    try:
-        return not os.path.exists(kernel._cache._cache_file._index_path)  # type: ignore[attr-defined]
-    except AttributeError:  # numba internals moved: assume the worst, the notice is harmless
-        return True
-
-
-def announce_compilation() -> None:
-    """Say on stderr, once per process, that the arm kernels are being compiled (the first run on a machine
-    spends about a minute there; later runs load them from numba's on-disk cache in about a second)."""
-    if _ANNOUNCED[0]:
-        return
-    _ANNOUNCED[0] = True
-    if any(_needs_compiling(k) for k in (path_cost_kernel, motion_kernel, batch_clearances)):
-        print("armplan: compiling the arm kernels (first run on this machine only, about a minute; not counted "
-              "in time_s) ...", file=sys.stderr, flush=True)

@@ -6,8 +6,8 @@ joint frame at q = 0, ``axes (6,3)`` unit joint axes in the joint frame, ``masse
 J6_link -> flange, ``gravity (3,)`` in base_link. Any object with these attributes works.
 
 * :func:`rnea` — recursive Newton-Euler inverse dynamics over a whole stack of states
-  ``(n, 6)`` at once, URDF joint values; :func:`rnea_fanuc` — the same with FANUC joint values
-  (J3 measured against the horizontal) and torques about the FANUC joints.
+  ``(n, 6)`` at once, URDF joint values, or FANUC joint values (J3 measured against the horizontal)
+  and torques about the FANUC joints with ``convention="fanuc"`` (:func:`rnea_fanuc` for short).
 * :func:`kinetic_energy`, :func:`potential_energy` — used by the energy-balance tests.
 
 FANUC <-> URDF torques (virtual work). With ``q_urdf = M q_fanuc`` and ``M = I + e3 e2^T``
@@ -226,6 +226,11 @@ def _payload_terms(chain: Any, p: Payload) -> tuple[float, np.ndarray, np.ndarra
 
 # ----------------------------------------------------------------------------- RNEA
 
+#: joint conventions :func:`rnea` accepts: ``"urdf"`` (the chain's own joints) and ``"fanuc"``
+#: (J3 measured against the horizontal; the FANUC JSON models' public values)
+CONVENTIONS = ("urdf", "fanuc")
+
+
 def rnea(
     chain: Any,
     q: np.ndarray,
@@ -234,30 +239,50 @@ def rnea(
     payload: float | Payload | None = None,
     friction: Friction | None = None,
     backend: str = "auto",
+    convention: str = "urdf",
 ) -> np.ndarray:
-    """Inverse dynamics by the recursive Newton-Euler algorithm, URDF joint convention.
+    """Inverse dynamics by the recursive Newton-Euler algorithm.
 
     Parameters
     ----------
     chain : Chain (see module docstring)
     q, qd, qdd : (n, 6) or (6,) joint positions (rad), velocities (rad/s), accelerations (rad/s^2)
+        in ``convention``
     payload : kg point mass at the flange, a :class:`Payload`, or None / 0 for none
-    friction : :class:`Friction` applied to these (URDF) joint velocities, or None
+    friction : :class:`Friction` applied to the joint velocities ``qd`` as given (in ``convention``:
+        for ``"fanuc"`` the actuator axes), or None
     backend : ``"numba"`` (compiled, serial), ``"numpy"`` (vectorised reference) or
         ``"auto"`` (numba from 64 samples on, when numba imports); see :mod:`armplan.backend`
+    convention : ``"urdf"`` or ``"fanuc"``. With ``"fanuc"`` the states are mapped to URDF
+        (``j3 = J2 + J3``) and the rigid-body torques back by virtual work
+        (``tau_J2 = tau2_u + tau3_u``, ``tau_J3 = tau3_u``; module docstring)
 
     Returns
     -------
-    tau : (n, 6) joint torques (N m) about the URDF joint axes, gravity included.
+    tau : (n, 6) joint torques (N m) about the joints of ``convention``, gravity included.
     """
+    if convention not in CONVENTIONS:
+        raise InputError(f"convention: must be one of {', '.join(CONVENTIONS)}, got {convention!r}")
     nj = _revolute_dof(chain)
+    if convention == "fanuc" and nj != 6:
+        raise InputError(f"convention: 'fanuc' is for 6-joint FANUC chains, this chain has {nj} joints")
     q = np.ascontiguousarray(_check_states("q", q, dof=nj))
     n = q.shape[0]
     qd = np.ascontiguousarray(_check_states("qd", qd, n, nj))
     qdd = np.ascontiguousarray(_check_states("qdd", qdd, n, nj))
-    pl = _payload(payload)
-    last = nj - 1
+    if convention == "fanuc":
+        tau = torque_urdf_to_fanuc(_rnea_urdf(chain, fanuc_to_urdf(q), fanuc_to_urdf(qd), fanuc_to_urdf(qdd),
+                                              _payload(payload), backend))
+    else:
+        tau = _rnea_urdf(chain, q, qd, qdd, _payload(payload), backend)
+    return tau + friction.torque(qd) if friction is not None else tau
 
+
+def _rnea_urdf(chain: Any, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, pl: Payload | None,
+               backend: str) -> np.ndarray:
+    """Rigid-body RNEA torques (no friction) on checked URDF states ``(n, nj)``."""
+    nj, n = q.shape[1], q.shape[0]
+    last = nj - 1
     axes = np.asarray(chain.axes, float)
     origins = np.asarray(chain.origins, float)
     masses = np.asarray(chain.masses, float)
@@ -275,7 +300,7 @@ def rnea(
         tau = _rnea_kernel(q, qd, qdd, np.ascontiguousarray(origins[:, :3, :3]),
                            np.ascontiguousarray(origins[:, :3, 3]), np.ascontiguousarray(axes),
                            ms, np.ascontiguousarray(cs), np.ascontiguousarray(Is), g)
-        return tau + friction.torque(qd) if friction is not None else tau
+        return tau
 
     R = _joint_rotations(chain, q)
     w = np.zeros((n, 3))
@@ -317,37 +342,17 @@ def rnea(
             f = F[i]
             nm = N[i]
         tau[:, i] = nm @ axes[i]
-    if friction is not None:
-        tau = tau + friction.torque(qd)
     return tau
 
 
-def rnea_fanuc(
-    chain: Any,
-    q: np.ndarray,
-    qd: np.ndarray,
-    qdd: np.ndarray,
-    payload: float | Payload | None = None,
-    friction: Friction | None = None,
-    backend: str = "auto",
-) -> np.ndarray:
-    """:func:`rnea` with FANUC joint values; returns torques about the FANUC joints.
 
-    ``q, qd, qdd`` are FANUC-convention ``(n, 6)`` (J3 against the horizontal); they are mapped to
-    URDF (``j3 = J2 + J3``), the rigid-body torques are mapped back by virtual work
-    (``tau_J2 = tau2_u + tau3_u``, ``tau_J3 = tau3_u``) and ``friction`` is added on the FANUC
-    joint velocities (the actuator axes).
+def rnea_fanuc(chain: Any, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, **kwargs: Any) -> np.ndarray:
+    """:func:`rnea` with ``convention="fanuc"``: FANUC joint values in, torques about the FANUC joints out.
+
+    ``q, qd, qdd`` are FANUC-convention ``(n, 6)`` (J3 against the horizontal); ``kwargs`` are
+    :func:`rnea`'s (``payload``, ``friction`` on the FANUC joint velocities, ``backend``).
     """
-    q = _check_states("q", q)
-    n = q.shape[0]
-    qd = _check_states("qd", qd, n)
-    qdd = _check_states("qdd", qdd, n)
-    tau_u = rnea(chain, fanuc_to_urdf(q), fanuc_to_urdf(qd), fanuc_to_urdf(qdd), payload=payload,
-                 backend=backend)
-    tau = torque_urdf_to_fanuc(tau_u)
-    if friction is not None:
-        tau = tau + friction.torque(qd)
-    return tau
+    return rnea(chain, q, qd, qdd, convention="fanuc", **kwargs)
 
 
 def gravity_torques(chain: Any, q: np.ndarray, payload: float | Payload | None = None) -> np.ndarray:

@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -34,10 +34,32 @@ PRISMATIC = 1  #: :attr:`Chain.kinds` value of a prismatic joint
 FANUC_JOINT_MAP = np.eye(6) + np.eye(6, k=-1) * (np.arange(6) == 1)[None, :]
 
 
-def _ro(a: Any) -> np.ndarray:
-    a = np.array(a, dtype=float)
+def _ro(a: Any, dtype: Any = float) -> np.ndarray:
+    """A read-only copy of ``a`` (model data never changes after loading)."""
+    a = np.array(a, dtype=dtype)
     a.setflags(write=False)
     return a
+
+
+def _set_fields(obj: Any, **values: Any) -> None:
+    """Set fields of a frozen dataclass from its ``__post_init__`` (the normalised, read-only values)."""
+    for k, v in values.items():
+        object.__setattr__(obj, k, v)
+
+
+class _ReadOnlyArrays:
+    """Mixin of the frozen model dataclasses: after :meth:`_defaults` has filled the fields given as
+    None, every field named in ``_ARRAYS`` becomes a read-only copy of its dtype."""
+
+    _ARRAYS: ClassVar[dict[str, Any]] = {}
+
+    def _defaults(self) -> dict[str, Any]:
+        """Values of the optional fields that were given as None."""
+        return {}
+
+    def __post_init__(self) -> None:
+        _set_fields(self, **self._defaults())
+        _set_fields(self, **{k: _ro(getattr(self, k), dtype) for k, dtype in self._ARRAYS.items()})
 
 
 def rpy_matrix(rpy: np.ndarray) -> np.ndarray:
@@ -58,7 +80,7 @@ def transform(xyz: Any, rpy: Any = (0.0, 0.0, 0.0)) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class Chain:
+class Chain(_ReadOnlyArrays):
     """Kinematic and inertial chain of a serial arm, the contract used by FK and by dynamics (RNEA).
 
     Joint variables of the chain are **URDF convention** (for the FANUC JSON models
@@ -96,12 +118,12 @@ class Chain:
     gravity: np.ndarray = field(repr=False)
     kinds: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
 
-    def __post_init__(self) -> None:
-        for k in ("origins", "axes", "masses", "coms", "inertias", "flange", "base", "gravity"):
-            object.__setattr__(self, k, _ro(getattr(self, k)))
-        kinds = np.zeros(len(self.origins), dtype=np.int64) if self.kinds is None else np.array(self.kinds, np.int64)
-        kinds.setflags(write=False)
-        object.__setattr__(self, "kinds", kinds)
+    _ARRAYS: ClassVar[dict[str, Any]] = {
+        **dict.fromkeys(("origins", "axes", "masses", "coms", "inertias", "flange", "base", "gravity"), float),
+        "kinds": np.int64}
+
+    def _defaults(self) -> dict[str, Any]:
+        return {"kinds": np.zeros(len(self.origins))} if self.kinds is None else {}
 
     @property
     def dof(self) -> int:
@@ -110,7 +132,7 @@ class Chain:
 
 
 @dataclass(frozen=True)
-class Capsules:
+class Capsules(_ReadOnlyArrays):
     """Link envelopes as capsules (segment ``p0``-``p1`` plus ``radius``), structure of arrays.
 
     ``link`` is the index of the frame each capsule is fixed to: -1 for base_link (fixed),
@@ -127,14 +149,11 @@ class Capsules:
     radius: np.ndarray = field(repr=False)
     owner: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "link", np.array(self.link, dtype=np.int64))
-        self.link.setflags(write=False)
-        own = self.link + 1 if self.owner is None else np.array(self.owner, dtype=np.int64)
-        own.setflags(write=False)
-        object.__setattr__(self, "owner", own)
-        for k in ("p0", "p1", "radius"):
-            object.__setattr__(self, k, _ro(getattr(self, k)))
+    _ARRAYS: ClassVar[dict[str, Any]] = {"link": np.int64, "owner": np.int64, "p0": float, "p1": float,
+                                         "radius": float}
+
+    def _defaults(self) -> dict[str, Any]:
+        return {"owner": np.asarray(self.link, np.int64) + 1} if self.owner is None else {}
 
     def __len__(self) -> int:
         return len(self.names)
@@ -214,19 +233,17 @@ class RobotModel:
         jm = self.joint_map
         if jm is None:
             jm = FANUC_JOINT_MAP if n == N_JOINTS else np.eye(n)
-        object.__setattr__(self, "joint_map", _ro(jm))
         # sparse form of the map: exact for the FANUC map (q3 + q2), cheap for the identity
         off = np.array(jm, dtype=float) - np.eye(n)
-        object.__setattr__(self, "_map_off", _ro(off))
-        object.__setattr__(self, "_inv_off", _ro(np.linalg.inv(jm) - np.eye(n)))
-        object.__setattr__(self, "_map_identity", not off.any())
+        _set_fields(self, joint_map=_ro(jm), _map_off=_ro(off), _inv_off=_ro(np.linalg.inv(jm) - np.eye(n)),
+                    _map_identity=not off.any())
         if self.effort is None:
-            object.__setattr__(self, "effort", _ro(np.full(n, np.inf)))
+            _set_fields(self, effort=_ro(np.full(n, np.inf)))
         if self.jerk is None and self.acceleration is not None:
             # the bundled models' estimate (no published jerk limits): 4 x acceleration
-            object.__setattr__(self, "jerk", _ro(4.0 * np.asarray(self.acceleration, dtype=float)))
+            _set_fields(self, jerk=_ro(4.0 * np.asarray(self.acceleration, dtype=float)))
         if self.fanuc_flange is None:
-            object.__setattr__(self, "fanuc_flange", _ro(np.eye(4)))
+            _set_fields(self, fanuc_flange=_ro(np.eye(4)))
 
     # -- conventions ---------------------------------------------------------------------
     @property

@@ -14,12 +14,23 @@ except Exception:  # pragma: no cover
 
 if nb is not None:
     @nb.njit(cache=True)
-    def _cubic(e0, e1, e2, e3, t):  # pragma: no cover - compiled
-        return ((e3 * t + e2) * t + e1) * t + e0
+    def _horner(c, t):  # pragma: no cover - compiled
+        """``sum_i c[i] t^i`` (Horner, highest power first)."""
+        v = c[c.shape[0] - 1]
+        for i in range(c.shape[0] - 2, -1, -1):
+            v = v * t + c[i]
+        return v
 
     @nb.njit(cache=True)
-    def _quartic(c, t):  # pragma: no cover
-        return (((c[4] * t + c[3]) * t + c[2]) * t + c[1]) * t + c[0]
+    def _load_quintic(coeffs, b, k, j, pc, vc, ac):  # pragma: no cover
+        """Joint ``j``'s quintic of segment ``k`` and its derivatives: power coefficients of the
+        position (6), velocity (5) and acceleration (4) into ``pc``, ``vc``, ``ac``."""
+        for i in range(6):
+            pc[i] = coeffs[b, k, i, j]
+        for i in range(5):
+            vc[i] = (i + 1) * pc[i + 1]
+        for i in range(4):
+            ac[i] = ((i + 1) * (i + 2)) * pc[i + 2]
 
     @nb.njit(cache=True)
     def _quad_roots(a, b, c, h, out):  # pragma: no cover
@@ -55,33 +66,26 @@ if nb is not None:
         r = np.zeros((B, m))
         pts = np.empty(8)
         jr = np.empty(2)
+        pc = np.empty(6)
         vc = np.empty(5)
+        ac = np.empty(4)
         for b in range(B):
             for k in range(m):
                 H = h[b, k]
                 best = 0.0
                 for j in range(J):
-                    c1 = coeffs[b, k, 1, j]
-                    c2 = coeffs[b, k, 2, j]
-                    c3 = coeffs[b, k, 3, j]
-                    c4 = coeffs[b, k, 4, j]
-                    c5 = coeffs[b, k, 5, j]
                     # velocity quartic, acceleration cubic, jerk quadratic
-                    vc[0] = c1
-                    vc[1] = 2 * c2
-                    vc[2] = 3 * c3
-                    vc[3] = 4 * c4
-                    vc[4] = 5 * c5
-                    e0, e1, e2, e3 = 2 * c2, 6 * c3, 12 * c4, 20 * c5
+                    _load_quintic(coeffs, b, k, j, pc, vc, ac)
+                    e1, e2, e3 = ac[1], ac[2], ac[3]
                     nj = _quad_roots(3 * e3, 2 * e2, e1, H, jr)
                     if nj == 2 and jr[0] > jr[1]:
                         tmp = jr[0]
                         jr[0] = jr[1]
                         jr[1] = tmp
                     # acceleration peak: ends and jerk roots
-                    amx = max(abs(e0), abs(_cubic(e0, e1, e2, e3, H)))
+                    amx = max(abs(ac[0]), abs(_horner(ac, H)))
                     for i in range(nj):
-                        amx = max(amx, abs(_cubic(e0, e1, e2, e3, jr[i])))
+                        amx = max(amx, abs(_horner(ac, jr[i])))
                     # velocity peak: ends and acceleration roots (monotone pieces between jerk roots)
                     np_ = 0
                     pts[np_] = 0.0
@@ -91,14 +95,14 @@ if nb is not None:
                         np_ += 1
                     pts[np_] = H
                     np_ += 1
-                    vmx = max(abs(vc[0]), abs(_quartic(vc, H)))
+                    vmx = max(abs(vc[0]), abs(_horner(vc, H)))
                     for i in range(np_ - 1):
                         lo = pts[i]
                         hi = pts[i + 1]
-                        flo = _cubic(e0, e1, e2, e3, lo)
-                        fhi = _cubic(e0, e1, e2, e3, hi)
+                        flo = _horner(ac, lo)
+                        fhi = _horner(ac, hi)
                         if flo == 0.0:
-                            vmx = max(vmx, abs(_quartic(vc, lo)))
+                            vmx = max(vmx, abs(_horner(vc, lo)))
                             continue
                         if flo * fhi > 0.0:
                             continue
@@ -109,7 +113,7 @@ if nb is not None:
                             hi = tmp
                         x = 0.5 * (lo + hi)
                         for _ in range(50):
-                            fx = _cubic(e0, e1, e2, e3, x)
+                            fx = _horner(ac, x)
                             if fx < 0.0:
                                 lo = x
                             else:
@@ -122,7 +126,7 @@ if nb is not None:
                                 x = xn
                                 break
                             x = xn
-                        vmx = max(vmx, abs(_quartic(vc, x)))
+                        vmx = max(vmx, abs(_horner(vc, x)))
                     rv = vmx / vmax[j]
                     ra = np.sqrt(amx / amax[j])
                     if rv > best:
@@ -140,6 +144,9 @@ if nb is not None:
         q = np.empty((B, K, J))
         qd = np.empty((B, K, J))
         qdd = np.empty((B, K, J))
+        pc = np.empty(6)
+        vc = np.empty(5)
+        ac = np.empty(4)
         for b in range(B):
             T = 0.0
             for k in range(m):
@@ -154,15 +161,10 @@ if nb is not None:
                     seg += 1
                 x = ts - start
                 for j in range(J):
-                    c0 = coeffs[b, seg, 0, j]
-                    c1 = coeffs[b, seg, 1, j]
-                    c2 = coeffs[b, seg, 2, j]
-                    c3 = coeffs[b, seg, 3, j]
-                    c4 = coeffs[b, seg, 4, j]
-                    c5 = coeffs[b, seg, 5, j]
-                    q[b, s, j] = ((((c5 * x + c4) * x + c3) * x + c2) * x + c1) * x + c0
-                    qd[b, s, j] = (((5 * c5 * x + 4 * c4) * x + 3 * c3) * x + 2 * c2) * x + c1
-                    qdd[b, s, j] = ((20 * c5 * x + 12 * c4) * x + 6 * c3) * x + 2 * c2
+                    _load_quintic(coeffs, b, seg, j, pc, vc, ac)
+                    q[b, s, j] = _horner(pc, x)
+                    qd[b, s, j] = _horner(vc, x)
+                    qdd[b, s, j] = _horner(ac, x)
         return t, q, qd, qdd
 else:  # pragma: no cover
     peak_ratios = None
