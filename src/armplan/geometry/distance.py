@@ -47,8 +47,7 @@ from itertools import combinations
 import numpy as np
 
 from ..errors import InputError
-from ..backend import resolve
-from .obstacles import Obstacles
+from .obstacles import Obstacles, box_mag, sphere_mag
 
 REL_TOL = 1e-12
 """Relative safety margin of the collision predicates (see module docstring)."""
@@ -102,17 +101,6 @@ def _bounds(lower: np.ndarray, upper: np.ndarray, dim: int) -> tuple[np.ndarray,
 
 def _seg_mag(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.maximum(np.abs(a).max(axis=-1, initial=0.0), np.abs(b).max(axis=-1, initial=0.0))
-
-
-def sphere_mag(obs: Obstacles) -> np.ndarray:
-    """Per-sphere magnitude ``max(|c|_inf, r)`` entering the tolerance."""
-    return np.maximum(np.abs(obs.sphere_centers).max(axis=-1, initial=0.0), obs.sphere_radii)
-
-
-def box_mag(obs: Obstacles) -> np.ndarray:
-    """Per-box magnitude ``max(|c|_inf, max h)`` entering the tolerance."""
-    return np.maximum(np.abs(obs.box_centers).max(axis=-1, initial=0.0),
-                      obs.box_half.max(axis=-1, initial=0.0))
 
 
 def _sphere_d2(a: np.ndarray, b: np.ndarray, obs: Obstacles) -> np.ndarray:
@@ -358,37 +346,8 @@ def _penetration(a: np.ndarray, b: np.ndarray, obs: Obstacles) -> np.ndarray:
     return ps + pb
 
 
-def path_costs(paths: np.ndarray, obs: Obstacles, backend: str = "auto"
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Length, penetration and number of colliding segments of a population of polylines.
-
-    Parameters
-    ----------
-    paths : (P, M, d) array of P polylines of M points each
-    obs : Obstacles of dimension d
-    backend : ``"auto"``, ``"numba"`` or ``"numpy"`` (:mod:`armplan.backend`); both give the same numbers
-
-    Returns
-    -------
-    length : (P,) sum of segment lengths
-    penetration : (P,) sum over segments of :func:`segment_penetration`
-    n_colliding : (P,) int64, segments for which :func:`segments_collide` is true
-
-    Notes
-    -----
-    A segment with a NaN or inf coordinate counts as colliding and adds ``+inf`` to both the
-    length and the penetration, so that such a path ranks last instead of poisoning a sort.
-    """
-    _check_obs(obs)
-    paths = _points(paths, "paths", obs.dim, ndim=3, finite=False)
-    if resolve(backend) == "numpy":
-        return _path_costs_numpy(paths, obs)
-    from . import fast  # numba is imported (and the kernel compiled) on first use only
-
-    return fast.path_costs(paths, obs)
-
-
-def _path_costs_numpy(paths: np.ndarray, obs: Obstacles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def path_costs(paths: np.ndarray, obs: Obstacles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Numpy reference of :func:`armplan.geometry.path_costs` (arguments already checked)."""
     P, M, d = paths.shape
     if M < 2:
         return np.zeros(P), np.zeros(P), np.zeros(P, dtype=np.int64)
@@ -413,38 +372,13 @@ def _path_costs_numpy(paths: np.ndarray, obs: Obstacles) -> tuple[np.ndarray, np
     return length, penetration, hit.reshape(shape).sum(axis=1).astype(np.int64)
 
 
-def push_out(waypoints: np.ndarray, obs: Obstacles, lower: np.ndarray, upper: np.ndarray,
-             passes: int = 3, backend: str = "auto") -> np.ndarray:
-    """Move waypoints that lie inside an obstacle to just outside its surface (repair step).
-
-    A waypoint inside a sphere moves radially (from the exact centre: along the first axis)
-    to distance ``r + PUSH_MARGIN * scale``; one inside a box moves through its nearest face
-    to ``PUSH_MARGIN * scale`` beyond it, where ``scale = max(|p|_inf, |c|_inf, r or max h)``.
-    Obstacles are visited in order, for up to ``passes`` rounds (a move can land in another
-    obstacle); the result is then clipped to the bounds. It is not guaranteed to be free.
-
-    Parameters
-    ----------
-    waypoints : (P, K, d) array (any (..., d) is accepted)
-    obs : Obstacles of dimension d
-    lower, upper : (d,) bounds
-
-    Returns
-    -------
-    new array of the same shape
-    """
-    _check_obs(obs)
-    w = np.asarray(waypoints, dtype=float)
-    if w.ndim < 1 or w.shape[-1] != obs.dim:
-        raise InputError(f"waypoints: must have shape (P, K, {obs.dim}), got {w.shape}")
-    lo, hi = _bounds(lower, upper, obs.dim)
-    q = w.reshape(-1, obs.dim).copy()
-    if resolve(backend) == "numba" and np.isfinite(q).all():
-        from . import fast  # the repair runs once per evaluation: the compiled loop is the fast path
-
-        return fast.push_out(q, obs, lo, hi, max(1, int(passes)), PUSH_MARGIN).reshape(w.shape)
+def push_out_points(q: np.ndarray, obs: Obstacles, lo: np.ndarray, hi: np.ndarray, passes: int,
+                    margin: float) -> np.ndarray:
+    """Numpy reference of :func:`armplan.geometry.push_out` on points ``q (n, d)`` (checked; may be
+    edited in place); returns the repaired, clipped points."""
+    q = np.array(q, dtype=float)
     smag, bmag = sphere_mag(obs), box_mag(obs)
-    for _ in range(max(1, int(passes))):
+    for _ in range(passes):
         moved = False
         for s in range(obs.n_spheres):
             c, r = obs.sphere_centers[s], obs.sphere_radii[s]
@@ -460,7 +394,7 @@ def push_out(waypoints: np.ndarray, obs: Obstacles, lower: np.ndarray, upper: np
             unit[:, 0] = 1.0
             nz = di > 0.0
             unit[nz] = dd[nz] / di[nz, None]
-            q[inside] = c + unit * (r + PUSH_MARGIN * mag[inside])[:, None]
+            q[inside] = c + unit * (r + margin * mag[inside])[:, None]
         for j in range(obs.n_boxes):
             c, h = obs.box_centers[j], obs.box_half[j]
             mag = np.maximum(np.abs(q).max(axis=1), bmag[j])
@@ -473,7 +407,7 @@ def push_out(waypoints: np.ndarray, obs: Obstacles, lower: np.ndarray, upper: np
             depth = h - np.abs(diff[idx])
             k = depth.argmin(axis=1)  # nearest face
             sign = np.where(diff[idx, k] >= 0.0, 1.0, -1.0)
-            q[idx, k] = c[k] + sign * (h[k] + PUSH_MARGIN * mag[idx])
+            q[idx, k] = c[k] + sign * (h[k] + margin * mag[idx])
         if not moved:
             break
-    return np.clip(q, lo, hi).reshape(w.shape)
+    return np.clip(q, lo, hi)

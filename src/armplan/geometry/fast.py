@@ -12,7 +12,8 @@ import math
 import numba
 import numpy as np
 
-from .distance import REL_TOL, box_mag, sphere_mag
+from . import distance
+from .distance import REL_TOL
 from .obstacles import Obstacles
 
 _INF = math.inf
@@ -182,43 +183,20 @@ def _path_costs_kernel(paths, sx, sy, sz, sr, smag, bc, bh, bmag, rel,
 
 
 def path_costs(paths: np.ndarray, obs: Obstacles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Numba backend of :func:`armplan.geometry.path_costs` (arguments already checked)."""
+    """Numba implementation of :func:`armplan.geometry.path_costs` (arguments already checked)."""
     P, M, d = paths.shape
-    if M < 2 or d > 3:
-        from .distance import _path_costs_numpy  # trivial, or a dimension the kernel has no slots for
-
-        return _path_costs_numpy(paths, obs)
+    if M < 2 or d > 3:  # trivial, or a dimension the kernel has no slots for: the reference
+        return distance.path_costs(paths, obs)
     paths = np.ascontiguousarray(paths, dtype=np.float64)
     if not paths.flags.writeable:
         paths = paths.copy()  # a read-only array is another numba type: one more compilation
     length = np.empty(P)
     pen = np.empty(P)
     ncol = np.empty(P, dtype=np.int64)
-    sx, sy, sz, sr, smag, bc, bh, bmag = _prepared(obs)
+    ka = obs.kernel_arrays
+    sx, sy, sz, sr, smag, bc, bh, bmag = ka.sx, ka.sy, ka.sz, ka.sr, ka.smag, ka.bc, ka.bh, ka.bmag
     _path_costs_kernel(paths, sx, sy, sz, sr, smag, bc, bh, bmag, REL_TOL, length, pen, ncol)
     return length, pen, ncol
-
-
-# per obstacle set, computed once per Obstacles object (they are immutable): sphere centres as
-# separate coordinate arrays (zeros past d), radii, boxes and the tolerance magnitudes, all as
-# fresh writable C arrays, so that every call has the same numba signature (Obstacles holds
-# read-only arrays, and read-only is a distinct type that would compile a second kernel)
-_cache: dict[int, tuple[Obstacles, tuple[np.ndarray, ...]]] = {}
-
-
-def _prepared(obs: Obstacles) -> tuple[np.ndarray, ...]:
-    hit = _cache.get(id(obs))
-    if hit is not None and hit[0] is obs:
-        return hit[1]
-    c = obs.sphere_centers
-    cols = tuple(np.array(c[:, k], dtype=np.float64) if k < obs.dim else np.zeros(len(c)) for k in range(3))
-    fresh = [np.array(x, dtype=np.float64, order="C") for x in
-             (obs.sphere_radii, sphere_mag(obs), obs.box_centers, obs.box_half, box_mag(obs))]
-    prep = cols + (fresh[0], fresh[1], fresh[2], fresh[3], fresh[4])
-    if len(_cache) > 64:
-        _cache.clear()
-    _cache[id(obs)] = (obs, prep)
-    return prep
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -310,12 +288,12 @@ def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi)
 
 @numba.njit(cache=True, fastmath=False)
 def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
-                  alpha, beta, binary, big_m, char, out):  # pragma: no cover - compiled
-    """Repair (in place, if ``do_repair``), decode and score a population of flat vultures ``X (N, k * d)``.
+                  length, pen, ncol, oob):  # pragma: no cover - compiled
+    """Repair (in place, if ``do_repair``), decode and cost a population of flat vultures ``X (N, k * d)``.
 
     Per vulture: its waypoints repaired as :func:`_push_rows`, the path start -> waypoints -> goal
-    costed exactly as :func:`_path_costs_kernel`, then the fitness ``alpha L + beta C`` of
-    :meth:`armplan.problems.base.Problem.fitness`.
+    costed exactly as :func:`_path_costs_kernel` (``length``, ``pen``, ``ncol``) and whether a
+    waypoint leaves the bounds (``oob``). Raw terms only: the problem applies its weights.
     """
     N = X.shape[0]
     d = start.shape[0]
@@ -343,8 +321,11 @@ def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, pa
                     finite = False
                 elif x < lo[c] or x > hi[c]:
                     inb = False
-        if not finite:
-            out[p] = _INF
+        if not finite:  # as the reference: infinite length and penetration, colliding, not in bounds
+            length[p] = _INF
+            pen[p] = _INF
+            ncol[p] = k + 1
+            oob[p] = True
             continue
         lsum = 0.0
         psum = 0.0
@@ -369,49 +350,42 @@ def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, pa
             x0 = x1
             y0 = y1
             z0 = z1
-        colliding = nc > 0 or not inb
-        pen = 0.0
-        if colliding:
-            if binary:
-                pen = big_m
-            else:
-                pen = 1.0 + psum / char + (0.0 if inb else 1.0)
-        out[p] = alpha * lsum + beta * pen
+        length[p] = lsum
+        pen[p] = psum
+        ncol[p] = nc
+        oob[p] = not inb
 
 
-def push_out(q: np.ndarray, obs: Obstacles, lo: np.ndarray, hi: np.ndarray, passes: int,
-             margin: float) -> np.ndarray:
-    """Numba backend of :func:`armplan.geometry.push_out` on ``(n, d)`` points (edited in place)."""
+def _push_args(obs: Obstacles) -> tuple[np.ndarray, ...]:
+    ka = obs.kernel_arrays
+    return ka.sc, ka.sr, ka.smag, ka.bc, ka.bh, ka.bmag
+
+
+def push_out_points(q: np.ndarray, obs: Obstacles, lo: np.ndarray, hi: np.ndarray, passes: int,
+                    margin: float) -> np.ndarray:
+    """Numba implementation of :func:`armplan.geometry.push_out` on points ``q (n, d)`` (checked; edited
+    in place). Points with a NaN or inf coordinate go to the reference, which the kernel does not cover."""
     q = np.ascontiguousarray(q, dtype=np.float64)
+    if not np.isfinite(q).all():
+        return distance.push_out_points(q, obs, lo, hi, passes, margin)
     _push_out_kernel(q, *_push_args(obs), REL_TOL, margin, int(passes), np.array(lo, dtype=np.float64),
                      np.array(hi, dtype=np.float64))
     return q
 
 
-_push_cache: dict[int, tuple[Obstacles, tuple[np.ndarray, ...]]] = {}
+def fused_costs(X: np.ndarray, k: int, start: np.ndarray, goal: np.ndarray, obs: Obstacles, lo: np.ndarray,
+                hi: np.ndarray, repair: bool, passes: int, margin: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Repair ``X (N, k * d)`` in place (if ``repair``) and cost its paths in one kernel call.
 
-
-def _push_args(obs: Obstacles) -> tuple[np.ndarray, ...]:
-    hit = _push_cache.get(id(obs))
-    if hit is None or hit[0] is not obs:
-        if len(_push_cache) > 64:
-            _push_cache.clear()
-        hit = (obs, tuple(np.array(x, dtype=np.float64, order="C") for x in
-                          (obs.sphere_centers, obs.sphere_radii, sphere_mag(obs), obs.box_centers, obs.box_half,
-                           box_mag(obs))))
-        _push_cache[id(obs)] = hit
-    return hit[1]
-
-
-def fused_fitness(X: np.ndarray, k: int, start: np.ndarray, goal: np.ndarray, obs: Obstacles, lo: np.ndarray,
-                  hi: np.ndarray, repair: bool, alpha: float, beta: float, binary: bool, big_m: float,
-                  char: float, passes: int, margin: float) -> np.ndarray:
-    """Repair ``X (N, k * d)`` in place (if ``repair``) and return its fitness ``(N,)`` in one kernel call.
-
+    Returns ``(length, penetration, n_colliding, out_of_bounds)``, each ``(N,)``: the terms of
+    :func:`path_costs` for the paths start -> waypoints -> goal plus whether a waypoint leaves
+    ``[lo, hi]``; :class:`~armplan.problems.point.PointProblem` turns them into its fitness.
     ``X`` must be a C-contiguous float64 array (it is edited in place); ``lo``, ``hi``, ``start``,
     ``goal`` float64 ``(d,)``.
     """
-    out = np.empty(len(X))
+    n = len(X)
+    length, pen, ncol, oob = np.empty(n), np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_)
     _fused_kernel(X, int(k), start, goal, *_push_args(obs), REL_TOL, margin, int(passes), lo, hi, bool(repair),
-                  float(alpha), float(beta), bool(binary), float(big_m), float(char), out)
-    return out
+                  length, pen, ncol, oob)
+    return length, pen, ncol, oob

@@ -7,6 +7,8 @@ paper's point worlds (scale 1).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -15,6 +17,32 @@ def _ro(a: np.ndarray) -> np.ndarray:
     a = np.ascontiguousarray(a, dtype=float)
     a.setflags(write=False)
     return a
+
+
+class KernelArrays(NamedTuple):
+    """The obstacle arrays the numba kernels take: fresh, writable, C-contiguous float64 (a read-only
+    array is another numba type and would compile every kernel a second time)."""
+
+    sx: np.ndarray  #: (S,) sphere centre x
+    sy: np.ndarray  #: (S,) sphere centre y (zeros in 1-D)
+    sz: np.ndarray  #: (S,) sphere centre z (zeros in 2-D)
+    sc: np.ndarray  #: (S, dim) sphere centres
+    sr: np.ndarray  #: (S,) radii
+    smag: np.ndarray  #: (S,) tolerance magnitudes, :func:`sphere_mag`
+    bc: np.ndarray  #: (B, dim) box centres
+    bh: np.ndarray  #: (B, dim) box half extents
+    bmag: np.ndarray  #: (B,) tolerance magnitudes, :func:`box_mag`
+
+
+def sphere_mag(obs: "Obstacles") -> np.ndarray:
+    """Per-sphere magnitude ``max(|c|_inf, r)`` entering the tolerance."""
+    return np.maximum(np.abs(obs.sphere_centers).max(axis=-1, initial=0.0), obs.sphere_radii)
+
+
+def box_mag(obs: "Obstacles") -> np.ndarray:
+    """Per-box magnitude ``max(|c|_inf, max h)`` entering the tolerance."""
+    return np.maximum(np.abs(obs.box_centers).max(axis=-1, initial=0.0),
+                      obs.box_half.max(axis=-1, initial=0.0))
 
 
 @dataclass(frozen=True)
@@ -45,6 +73,18 @@ class Obstacles:
             raise ValueError("sphere_centers and sphere_radii differ in length")
         if len(self.box_centers) != len(self.box_half):
             raise ValueError("box_centers and box_half differ in length")
+
+    @cached_property
+    def kernel_arrays(self) -> KernelArrays:
+        """The arrays of :class:`KernelArrays`, built once per (immutable) obstacle set and kept on it."""
+        c = self.sphere_centers
+
+        def fresh(a: np.ndarray) -> np.ndarray:
+            return np.array(a, dtype=np.float64, order="C")
+
+        cols = [fresh(c[:, k]) if k < self.dim else np.zeros(len(c)) for k in range(3)]
+        return KernelArrays(*cols, fresh(c), fresh(self.sphere_radii), fresh(sphere_mag(self)),
+                            fresh(self.box_centers), fresh(self.box_half), fresh(box_mag(self)))
 
     @classmethod
     def empty(cls, dim: int) -> "Obstacles":

@@ -123,7 +123,11 @@ class Problem(ABC):
 
     def fitness(self, paths: np.ndarray) -> np.ndarray:
         """``alpha * L + beta * C`` for a batch of paths ``(P, M, dim)``."""
-        c = self.path_costs(paths)
+        return self.weigh(self.path_costs(paths))
+
+    def weigh(self, c: PathCosts) -> np.ndarray:
+        """The fitness ``alpha * L + beta * C`` of costs ``c`` (paper step 3): the one place the
+        weights and the penalty model are applied (fused kernels return raw terms and call this)."""
         if self.penalty == "binary":
             pen = np.where(c.colliding, self.big_m, 0.0)
         else:

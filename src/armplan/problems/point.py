@@ -43,8 +43,12 @@ class PointProblem(Problem):
         paths = np.asarray(paths, dtype=float)
         length, pen, ncol = geo.path_costs(paths, self._obs, backend=self.backend)
         out = ~geo.points_in_bounds(paths, self.lower, self.upper).all(axis=-1)
-        colliding = (ncol > 0) | out
-        return PathCosts(length=length, violation=pen / self._char + out, colliding=colliding)
+        return self._costs(length, pen, ncol, out)
+
+    def _costs(self, length: np.ndarray, pen: np.ndarray, ncol: np.ndarray, out: np.ndarray) -> PathCosts:
+        """The geometry's raw terms as :class:`PathCosts`: penetration normalised by the bounds diagonal
+        (so that ``beta`` keeps its meaning in any unit), plus one per path that leaves the bounds."""
+        return PathCosts(length=length, violation=pen / self._char + out, colliding=(ncol > 0) | out)
 
     def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         a = np.asarray(a, dtype=float)
@@ -91,14 +95,14 @@ class PointProblem(Problem):
 
         lo, hi = np.array(self.lower, dtype=float), np.array(self.upper, dtype=float)
         start, goal = np.array(self.start, dtype=float), np.array(self.goal, dtype=float)
-        args = (self._obs, lo, hi, repair, self.alpha, self.beta, self.penalty == "binary", self.big_m, self._char,
-                3, PUSH_MARGIN)
+        args = (self._obs, lo, hi, repair, 3, PUSH_MARGIN)
 
         def objective(X: np.ndarray) -> np.ndarray:
+            # the kernel returns the raw terms; the weights are applied by Problem.weigh alone
             if X.dtype == np.float64 and X.flags.c_contiguous and X.flags.writeable:
-                return fast.fused_fitness(X, k, start, goal, *args)
+                return self.weigh(self._costs(*fast.fused_costs(X, k, start, goal, *args)))
             Y = np.ascontiguousarray(X, dtype=np.float64).copy()
-            f = fast.fused_fitness(Y, k, start, goal, *args)
+            f = self.weigh(self._costs(*fast.fused_costs(Y, k, start, goal, *args)))
             if repair:
                 X[...] = Y
             return f
