@@ -81,3 +81,38 @@ def test_explicit_numba_without_numba_is_an_error(monkeypatch):
     with pytest.raises(armplan.errors.InputError, match="numba"):
         quintic.sample_batch(np.ones((1, 1)), np.zeros((1, 1, 6, 6)), 3, backend="numba")
     assert "resolve(backend)" in inspect.getsource(dynamics.rnea)
+
+
+@numba_only
+def test_avoa_operators_have_the_same_signatures():
+    from armplan.planners import _avoa_ops
+
+    ref, nb = _avoa_ops.implementation("numpy"), _avoa_ops.implementation("numba")
+    assert _avoa_ops.implementation("auto") is nb and ref is not nb
+    for name in _avoa_ops.Ops._fields:
+        assert _same_signature(getattr(ref, name), getattr(nb, name)), name
+
+
+def test_planners_do_not_branch_on_the_backend():
+    src = pathlib.Path(armplan.__file__).parent / "planners"
+    for f in ("avoa.py", "ccavoa.py"):
+        code = (src / f).read_text()
+        assert "r.numba" not in code and "_K." not in code and "import _avoa_kernels" not in code, f
+        assert "if resolve(" not in code, f
+
+
+@numba_only
+@pytest.mark.parametrize("penalty", ["graded", "binary"])
+def test_fused_loop_applies_the_problems_weights(penalty, monkeypatch):
+    """The compiled loop weighs the raw terms with the problem's own formula: same numbers as the
+    reference loop (which calls Problem.weigh) for weights other than the defaults."""
+    from armplan.planners.avoa import AVOA
+    from armplan.planners.base import PopulationPlanner
+
+    prob = PointProblem("2d-dense", penalty=penalty, alpha=1.5, beta=40.0, big_m=3.0)
+    pl = armplan.planners.get("ccavoa", iterations=40, init="chaotic")
+    a = pl.solve(prob, rng=3)
+    monkeypatch.setattr(AVOA, "_iterate", PopulationPlanner._iterate)
+    b = pl.solve(prob, rng=3)
+    assert np.array_equal(a.history, b.history) and a.extras["best_fitness"] == b.extras["best_fitness"]
+    assert a.length == b.length

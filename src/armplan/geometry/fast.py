@@ -217,7 +217,7 @@ def _columns(sc, d):  # pragma: no cover - compiled
 @numba.njit(cache=True, fastmath=False)
 def _push_rows(q, scx, scy, scz, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi):  # pragma: no cover
     """Repair the points ``q (n, d)`` in place: the numpy reference's sequence of moves (obstacles in
-    order, up to ``passes`` rounds), then the clip to the bounds. Serial; callers parallelise."""
+    order, up to ``passes`` rounds), then the clip to the bounds (serial, see armplan.backend)."""
     n, d = q.shape
     S = sr.shape[0]
     B = bh.shape[0]
@@ -298,8 +298,7 @@ def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, pa
     N = X.shape[0]
     d = start.shape[0]
     scx, scy, scz = _columns(sc, d)
-    # serial on purpose: at N = 50 a call is ~20-40 us, and numba's thread pool made it slower and
-    # erratic (up to 100x) whenever the other core was busy (measured); callers parallelise runs
+    # serial: the threading policy of armplan.backend
     a = np.zeros(d)  # box scratch
     v = np.zeros(d)
     for p in range(N):

@@ -38,7 +38,8 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
     """Iterations ``t0 .. T - 1`` of ``planner`` (an AVOA or CC-AVOA) on a fused point objective.
 
     Same contract as :meth:`~armplan.planners.base.PopulationPlanner._iterate`; ``fargs`` is the
-    objective's ``fused_args``, ``cmode`` 0 (no Cauchy), 1 (greedy) or 2 (always).
+    objective's ``fused_args`` (the raw-term kernel's arguments, and those of the problem's weighing,
+    see :func:`armplan.planners._avoa_kernels._evaluate`), ``cmode`` 0 (no Cauchy), 1 (greedy) or 2 (always).
     """
     from .avoa import LEVY_BETA, MOVES, hunger_g, schedule_tau
     from .ccavoa import cauchy_variates
@@ -60,6 +61,8 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
     f, fm = np.empty(n), np.empty(n)
     L = np.empty((n, D))
     hb = np.empty(B)
+    geo, wts = fargs
+    work = (np.empty(n), np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_))
     kept = np.zeros(1, dtype=np.int64)
     cnt = np.zeros(1, dtype=np.int64)
     best_f = np.empty(1)
@@ -96,7 +99,7 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
             Pw = np.abs(Gb[:m, :, D:]) ** (1.0 / LEVY_BETA)
         Cc = cauchy_variates(XIb[:m]) if cauchy else XIb[:m]
         done = _K.run_block(m, X, fit, Xn, f, Xm, fm, Ub, Fb, Cb, Gb, Pw, Cc, k4b, r.levy_c, b1, b2, bf, r.lb, r.ub,
-                            r.l1, r.eps, sigma, cmode, amode, best_x, best_f, cnt, hb, kept, L, *fargs)
+                            r.l1, r.eps, sigma, cmode, amode, best_x, best_f, cnt, hb, kept, L, geo, wts, work)
         # hand the state back in the reference loop's form
         data["best1_f"], data["best2_f"] = float(bf[0]), float(bf[1])
         data["moves"] += np.bincount(Cb[:done].ravel(), minlength=len(MOVES))

@@ -230,7 +230,13 @@ if nb is not None:
 draw_block = run_block = None
 
 if nb is not None:
-    from ..geometry.fast import _fused_kernel as _fitness  # repair + decode + score, one population
+    from ..geometry.fast import _fused_kernel as _raw_costs  # repair + decode + raw cost terms, one population
+    from ..problems.base import weigh_terms
+    from ..problems.point import point_terms
+
+    # the problems' own formulas, compiled from the same source (the weights are applied there only)
+    _point_terms = _jit(point_terms)
+    _weigh_terms = _jit(weigh_terms)
 
     @_jit
     def draw_block(rng, m, tau, g, hunger_paper, p1, pa, pb, cauchy, Ub, Fb, Cb, moves, Gb, XIb, k4b):  # pragma: no cover
@@ -241,8 +247,18 @@ if nb is not None:
                                     moves, Gb[j], XIb[j])
 
     @_jit
-    def _track(Xe, fe, best_x, best_f):  # pragma: no cover
-        """The base loop's bookkeeping of one evaluation: NaN -> inf, first minimiser, strict improvement."""
+    def _evaluate(Xe, fe, geo, wts, work, best_x, best_f, count):  # pragma: no cover
+        """One evaluation of the population ``Xe`` into ``fe``, as the base loop's ``evaluate``.
+
+        The point objective (``PointProblem.population_objective``): the geometry's raw terms
+        (``geo``: the kernel's arguments; ``work``: its four output arrays), then ``point_terms`` and
+        ``weigh_terms`` (``wts = (char, alpha, beta, binary, big_m)``). Then the bookkeeping: NaN ->
+        inf, the first minimiser, a strict improvement of the best so far, the evaluation count.
+        """
+        length, pen, ncol, oob = work
+        _raw_costs(Xe, *geo, length, pen, ncol, oob)
+        lt, viol, col = _point_terms(length, pen, ncol, oob, wts[0])
+        fe[:] = _weigh_terms(lt, viol, col, wts[1], wts[2], wts[3], wts[4])
         i = 0
         for q in range(fe.shape[0]):
             if fe[q] != fe[q]:
@@ -253,6 +269,7 @@ if nb is not None:
             best_f[0] = fe[i]
             for c in range(Xe.shape[1]):
                 best_x[c] = Xe[i, c]
+        count[0] += fe.shape[0]
 
     @_jit
     def _set_guide(b, bf, slot, i, X, fit, o1, o2, f1, f2):  # pragma: no cover
@@ -269,15 +286,15 @@ if nb is not None:
 
     @_jit
     def run_block(m, X, fit, Xn, f, Xm, fm, Ub, Fb, Cb, Gb, Pw, Cc, k4b, levy_c, b1, b2, bf, lb, ub, l1, eps,
-                  sigma, cmode, amode, best_x, best_f, count, hist, kept, L, fk, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
-                  alpha, beta, binary, big_m, char):  # pragma: no cover
+                  sigma, cmode, amode, best_x, best_f, count, hist, kept, L, geo, wts, work):  # pragma: no cover
         """Run up to ``m`` AVOA / CC-AVOA iterations on the pre-drawn block; returns how many finished.
 
         Stops early (before evaluating) at an iteration whose move produced NaN: the caller runs that
         one through the reference step (the S12 guard draws from the rng). ``cmode``: 0 no Cauchy,
         1 greedy, 2 always; ``amode``: the guide archive rule (0 matlab, 1 current_top2, 2 elitist).
         ``X``/``fit``, the archive ``b1, b2, bf``, ``best_x, best_f``, ``count``, ``hist[j]`` and
-        ``kept`` are updated in place, in exactly the order of the reference loop.
+        ``kept`` are updated in place, in exactly the order of the reference loop. ``geo``, ``wts``,
+        ``work``: the objective, see :func:`_evaluate`.
         """
         n, D = X.shape
         for j in range(m):
@@ -289,26 +306,17 @@ if nb is not None:
                     L[r, c] = levy_c * G[r, c] / P[r, c]
             if apply_moves(X, Fb[j], Cb[j], Ub[j, 2:].reshape((n, 5)), L, b1, b2, lb, ub, l1, eps, Xn) > 0:
                 return j
-            if cmode == 2:
+            if cmode == 2:  # 'always': the mutant replaces x' unevaluated
                 cauchy_mutant(Xn, Cc[j], sigma, lb, ub, Xm)
-                _fitness(Xm, fk, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
-                       alpha, beta, binary, big_m, char, fm)
-                _track(Xm, fm, best_x, best_f)
-                count[0] += n
+                _evaluate(Xm, fm, geo, wts, work, best_x, best_f, count)
                 kept[0] += n
                 X[:, :] = Xm
                 fit[:] = fm
             else:
-                _fitness(Xn, fk, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
-                       alpha, beta, binary, big_m, char, f)
-                _track(Xn, f, best_x, best_f)
-                count[0] += n
-                if cmode == 1:
+                _evaluate(Xn, f, geo, wts, work, best_x, best_f, count)
+                if cmode == 1:  # greedy: the mutant of the evaluated (repaired) x', kept if strictly better
                     cauchy_mutant(Xn, Cc[j], sigma, lb, ub, Xm)
-                    _fitness(Xm, fk, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi,
-                           do_repair, alpha, beta, binary, big_m, char, fm)
-                    _track(Xm, fm, best_x, best_f)
-                    count[0] += n
+                    _evaluate(Xm, fm, geo, wts, work, best_x, best_f, count)
                     kept[0] += greedy_select(Xn, f, Xm, fm)
                 X[:, :] = Xn
                 fit[:] = f

@@ -22,7 +22,8 @@ parameter                 default ([M])      meaning of the alternatives
 then the move is a pure function of the population, the draws and the guides (:func:`plan_moves`
 turns the uniforms into hunger rates and move codes, :func:`apply_moves` moves every vulture).
 Both exist twice: the vectorised numpy reference here (boolean masks per move) and numba loops in
-:mod:`armplan.planners._avoa_kernels`; ``backend`` picks one (``'auto'``: numba when it imports).
+:mod:`armplan.planners._avoa_kernels`, with the same signatures behind one dispatch
+(:mod:`armplan.planners._avoa_ops`); ``backend`` picks one (``'auto'``: numba when it imports).
 Both backends consume the same random stream, so they follow the same trajectory up to the ulp
 differences of ``cos``/``sin``/``pow`` (which chaos amplifies over long runs).
 
@@ -60,7 +61,7 @@ import numpy as np
 from ..backend import BACKEND, resolve
 from ..errors import UnknownNameError, did_you_mean
 from ..params import Param, extend
-from . import _avoa_kernels as _K
+from ._avoa_ops import Ops, implementation
 from .base import PopulationPlanner, PopulationState, register
 
 #: The switch values under which AVOA reproduces mealpy 3.0.2 ``OriginalAVOA`` statistically
@@ -263,7 +264,7 @@ class _Run:
     """Per-run constants and work arrays (built once in ``setup``; ``state.data["_run"]``)."""
 
     key: tuple  # (N, D, planner, T, lb, ub) it was built for
-    numba: bool
+    ops: Ops  # the backend's operators (armplan.planners._avoa_ops)
     cauchy: bool
     tau: np.ndarray  # (min(T, SCHEDULE_CAP),) tau_t
     g: np.ndarray  # (min(T, SCHEDULE_CAP),) g(tau_t)
@@ -278,12 +279,6 @@ class _Run:
     lb: np.ndarray
     ub: np.ndarray
     sigma: np.ndarray | None  # Cauchy scale (CC-AVOA)
-    u: np.ndarray  # (2 + 5N,) work arrays of the numba path
-    U: np.ndarray
-    F: np.ndarray
-    code: np.ndarray
-    G: np.ndarray
-    xi: np.ndarray
 
 
 _MODES = {"matlab": 0, "current_top2": 1, "top2_elitist": 2}
@@ -383,14 +378,12 @@ class AVOA(PopulationPlanner):
         sig = levy_sigma(LEVY_BETA)
         lb = np.ascontiguousarray(state.lb, dtype=float)
         ub = np.ascontiguousarray(state.ub, dtype=float)
-        u = np.empty(2 + N_UNIFORM * n)
-        return _Run(key=(n, d, self, T, state.lb, state.ub), numba=self.uses_numba(),
+        return _Run(key=(n, d, self, T, state.lb, state.ub), ops=implementation(self.params["backend"]),
                     cauchy=self._draws_cauchy(), tau=tau, g=np.asarray(hunger_g(tau, float(p["w"])), dtype=float),
                     hunger_paper=p["hunger"] == "paper", p1=float(p["p1"]), pa=float(pa), pb=float(pb),
                     l1=float(p["l1"]), levy_c=float(p["levy_scale"]) * (sig if p["levy_std"] == "sigma" else sig ** 2),
                     eps=float(p["denominator_eps"]), mode=_MODES[p["best_update"]], lb=lb, ub=ub,
-                    sigma=self._cauchy_sigma(lb, ub), u=u, U=u[2:].reshape(n, N_UNIFORM), F=np.empty(n),
-                    code=np.empty(n, dtype=np.int64), G=np.empty((n, 2 * d)), xi=np.empty((n, d)))
+                    sigma=self._cauchy_sigma(lb, ub))
 
     def _run(self, state: PopulationState) -> _Run:
         """The run constants of ``state`` (rebuilt if the state's shape, T or box changed)."""
@@ -423,17 +416,11 @@ class AVOA(PopulationPlanner):
     def _iterate(self, state: PopulationState, evaluate: Callable[[np.ndarray], np.ndarray], objective: Any,
                  t0: int, max_ev: int | None, deadline: float | None, best: dict[str, Any], count: list[int],
                  hist: list[float]) -> str:
-        """The fused loop (:mod:`armplan.planners._avoa_fused`, same numbers) when the objective is a
-        compiled point-world objective, the numba backend runs and no subclass changed a step; else
-        the reference loop."""
-        fargs = getattr(objective, "fused_args", None)
-        cmode = self._fused_mode()
-        if (fargs is None or cmode is None or not self._run(state).numba or type(state.rng) is not np.random.Generator
-                or best["x"] is None or _K.run_block is None):
-            return super()._iterate(state, evaluate, objective, t0, max_ev, deadline, best, count, hist)
-        from ._avoa_fused import fused_iterate
-
-        return fused_iterate(self, state, evaluate, fargs, t0, max_ev, deadline, best, count, hist, cmode)
+        """The backend's loop: the numba one runs the fused loop (:mod:`armplan.planners._avoa_fused`,
+        same numbers) when the objective is a compiled point-world objective and no subclass changed a
+        step (:meth:`_fused_mode`); else, and for numpy, the reference loop."""
+        return self._run(state).ops.iterate(self, state, evaluate, objective, t0, max_ev, deadline, best, count,
+                                            hist)
 
     def _fused_mode(self) -> int | None:
         """0 for plain AVOA, or ``None`` when a subclass changed the iteration (no fused loop)."""
@@ -451,32 +438,18 @@ class AVOA(PopulationPlanner):
     # -- S2: the guide archive ---------------------------------------------------------------
     def _update_bests(self, state: PopulationState) -> None:
         """Update Best1/Best2 from the evaluated population ``state.X, state.fit`` (see
-        :func:`archive_update`; the numba backend runs the sequential scan)."""
-        d, X = state.data, state.X
-        r = self._run(state)
-        if not r.numba:
-            (d["best1_x"], d["best1_f"]), (d["best2_x"], d["best2_f"]) = archive_update(
-                X, state.fit, (d["best1_x"], d["best1_f"]), (d["best2_x"], d["best2_f"]), self.params["best_update"])
-            return
-        f = np.ascontiguousarray(state.fit, dtype=float)
-        if r.mode == 0:
-            i1, i2 = _K.archive_matlab(f, float(d["best1_f"]), float(d["best2_f"]))
-            if i2 >= 0:
-                d["best2_x"], d["best2_f"] = X[i2].copy(), float(f[i2])
-            if i1 >= 0:
-                d["best1_x"], d["best1_f"] = X[i1].copy(), float(f[i1])
-            return
-        i1, i2 = _K.archive_top2(f, float(d["best1_f"]), float(d["best2_f"]), r.mode == 2)
-        old = {-1: (d["best1_x"], d["best1_f"]), -2: (d["best2_x"], d["best2_f"])}
-        (d["best1_x"], d["best1_f"]), (d["best2_x"], d["best2_f"]) = (
-            old[i] if i < 0 else (X[i].copy(), float(f[i])) for i in (i1, i2))
+        :func:`archive_update`)."""
+        d = state.data
+        (d["best1_x"], d["best1_f"]), (d["best2_x"], d["best2_f"]) = self._run(state).ops.archive_update(
+            state.X, state.fit, (d["best1_x"], d["best1_f"]), (d["best2_x"], d["best2_f"]), self.params["best_update"])
 
     # -- S3-S9: draws, then the pure move ------------------------------------------------------
     def draw(self, state: PopulationState) -> Draws:
         """Draw items 1-3 of the module docstring for iteration ``state.t``.
 
         The numba backend draws the same numbers with one compiled call (needs a real
-        ``numpy.random.Generator``; any other rng object goes through the numpy calls).
+        ``numpy.random.Generator``; any other rng object goes through the numpy calls). Counts the
+        moves in ``state.data["moves"]``.
         """
         r, rng = self._run(state), state.rng
         n, d = state.X.shape
@@ -487,12 +460,7 @@ class AVOA(PopulationPlanner):
             # past the precomputed schedule: the same array formula, so the fused loop agrees
             ta = schedule_tau(t, t + 1, state.T, self.params["t_index"] == "one_based")
             tau, g = float(ta[0]), float(np.asarray(hunger_g(ta, float(self.params["w"])))[0])
-        if r.numba and type(rng) is np.random.Generator:
-            k4 = _K.draw_iteration(rng, r.u, tau, g, r.hunger_paper, r.p1, r.pa, r.pb, r.cauchy, r.F, r.code,
-                                   state.data["moves"], r.G, r.xi)
-            return Draws(-2.0 + 4.0 * float(r.u[0]), float(r.u[1]), r.U, r.F, r.code, r.G[:k4],
-                         r.xi if r.cauchy else None)
-        dr = draw(rng, n, d, tau, g, r.hunger_paper, r.p1, r.pa, r.pb, r.cauchy)
+        dr = r.ops.draw(rng, n, d, tau, g, r.hunger_paper, r.p1, r.pa, r.pb, r.cauchy)
         state.data["moves"] += np.bincount(dr.code, minlength=len(MOVES))
         return dr
 
@@ -506,13 +474,7 @@ class AVOA(PopulationPlanner):
         d = state.data
         X = state.X
         L = levy_steps(dr.G, r.levy_c)
-        if r.numba:
-            Xn = np.empty(X.shape)
-            n_nan = _K.apply_moves(np.ascontiguousarray(X, dtype=float), dr.F, dr.code, dr.U, L,
-                                   np.ascontiguousarray(d["best1_x"], dtype=float),
-                                   np.ascontiguousarray(d["best2_x"], dtype=float), r.lb, r.ub, r.l1, r.eps, Xn)
-        else:
-            Xn, n_nan = apply_moves(X, dr.F, dr.code, dr.U, L, d["best1_x"], d["best2_x"], r.lb, r.ub, r.l1, r.eps)
+        Xn, n_nan = r.ops.apply_moves(X, dr.F, dr.code, dr.U, L, d["best1_x"], d["best2_x"], r.lb, r.ub, r.l1, r.eps)
         if n_nan:  # S12 (draw item 4): 0/0 in X3 (or inf - inf) gives NaN, which a clamp would not remove
             bad = np.isnan(Xn)
             cols = np.nonzero(bad)[1]

@@ -30,7 +30,6 @@ import time
 
 from ..params import Param, extend
 from ..problems.base import Problem
-from . import _avoa_kernels as _K
 from ._seeding import roadmap_paths, waypoints_on_path
 from .avoa import AVOA, MATLAB_SWITCHES
 from .base import Outcome, PopulationState, prune, register
@@ -229,12 +228,7 @@ class CCAVOA(AVOA):
         r = self._run(state)
         if xi is None:
             xi = state.rng.random(X.shape)
-        C = cauchy_variates(xi)
-        if not r.numba:
-            return cauchy_mutant(X, C, r.sigma, r.lb, r.ub)
-        out = np.empty(X.shape)
-        _K.cauchy_mutant(np.ascontiguousarray(X, dtype=float), C, r.sigma, r.lb, r.ub, out)
-        return out
+        return r.ops.cauchy_mutant(X, cauchy_variates(xi), r.sigma, r.lb, r.ub)
 
     def _evaluate_offspring(self, state: PopulationState, Xn: np.ndarray,
                             evaluate: Callable[[np.ndarray], np.ndarray],
@@ -248,10 +242,6 @@ class CCAVOA(AVOA):
         f = evaluate(Xn)  # evaluate() may repair Xn in place; the mutant starts from the repaired x'
         Xm = self._mutate(state, Xn, xi)
         fm = evaluate(Xm)
-        if self._run(state).numba and Xn.flags.c_contiguous and Xn.dtype == np.float64:
-            f = np.array(f, dtype=float)  # own, writable copy: selected in place
-            kept = _K.greedy_select(Xn, f, Xm, np.ascontiguousarray(fm, dtype=float))
-        else:
-            Xn, f, kept = greedy_select(Xn, f, Xm, fm)
+        Xn, f, kept = self._run(state).ops.greedy_select(Xn, f, Xm, fm)
         state.data["cauchy_kept"] += int(kept)
         return Xn, f

@@ -56,6 +56,19 @@ class PathCosts:
     colliding: np.ndarray
 
 
+def weigh_terms(length: np.ndarray, violation: np.ndarray, colliding: np.ndarray, alpha: float, beta: float,
+                binary: bool, big_m: float) -> np.ndarray:
+    """The fitness ``alpha * L + beta * C`` (paper step 3), ``C = M`` (binary) or ``1 + violation``
+    (graded) for a colliding path and 0 otherwise: **the one place the formula is written**.
+
+    :meth:`Problem.weigh` runs it on numpy arrays; compiled loops that need the fitness between two
+    kernel calls (:mod:`armplan.planners._avoa_kernels`) compile this same function with numba
+    (array expressions only, so both give the same numbers bit for bit).
+    """
+    pen = np.where(colliding, big_m, 0.0) if binary else np.where(colliding, 1.0 + violation, 0.0)
+    return alpha * length + beta * pen
+
+
 @dataclass(frozen=True)
 class Validation:
     """Exact verdict on one path: ``valid``, and if not, ``reason`` and the first bad ``segment``."""
@@ -126,13 +139,13 @@ class Problem(ABC):
         return self.weigh(self.path_costs(paths))
 
     def weigh(self, c: PathCosts) -> np.ndarray:
-        """The fitness ``alpha * L + beta * C`` of costs ``c`` (paper step 3): the one place the
-        weights and the penalty model are applied (fused kernels return raw terms and call this)."""
-        if self.penalty == "binary":
-            pen = np.where(c.colliding, self.big_m, 0.0)
-        else:
-            pen = np.where(c.colliding, 1.0 + c.violation, 0.0)
-        return self.alpha * c.length + self.beta * pen
+        """The fitness ``alpha * L + beta * C`` of costs ``c`` (paper step 3), by :func:`weigh_terms`."""
+        return weigh_terms(c.length, c.violation, c.colliding, self.alpha, self.beta, self.penalty == "binary",
+                           self.big_m)
+
+    def weights(self) -> tuple[float, float, bool, float]:
+        """``(alpha, beta, binary, big_m)``: the arguments :func:`weigh_terms` takes after the costs."""
+        return float(self.alpha), float(self.beta), self.penalty == "binary", float(self.big_m)
 
     @abstractmethod
     def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -14,6 +14,18 @@ from ..world import World
 from .base import PathCosts, Problem, Validation
 
 
+def point_terms(length: np.ndarray, pen: np.ndarray, ncol: np.ndarray, out: np.ndarray, char: float
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(length, violation, colliding)`` of a point path from the geometry's raw terms: penetration
+    normalised by the bounds diagonal ``char`` (so that ``beta`` keeps its meaning in any unit), plus
+    one for a path that leaves the bounds; colliding if a segment collides or a point is out.
+
+    Array expressions only: compiled loops compile this same function (see
+    :func:`~armplan.problems.base.weigh_terms`).
+    """
+    return length, pen / char + out, (ncol > 0) | out
+
+
 class PointProblem(Problem):
     """A point robot in a 2-D or 3-D world of spheres and boxes (paper sections 2-3).
 
@@ -46,9 +58,8 @@ class PointProblem(Problem):
         return self._costs(length, pen, ncol, out)
 
     def _costs(self, length: np.ndarray, pen: np.ndarray, ncol: np.ndarray, out: np.ndarray) -> PathCosts:
-        """The geometry's raw terms as :class:`PathCosts`: penetration normalised by the bounds diagonal
-        (so that ``beta`` keeps its meaning in any unit), plus one per path that leaves the bounds."""
-        return PathCosts(length=length, violation=pen / self._char + out, colliding=(ncol > 0) | out)
+        """The geometry's raw terms as :class:`PathCosts` (:func:`point_terms`)."""
+        return PathCosts(*point_terms(length, pen, ncol, out, self._char))
 
     def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         a = np.asarray(a, dtype=float)
@@ -107,8 +118,9 @@ class PointProblem(Problem):
                 X[...] = Y
             return f
 
-        # the kernel's own arguments, for loops that call it from compiled code (armplan.planners._avoa_fused)
-        objective.fused_args = (int(k), start, goal, *fast._push_args(self._obs), REL_TOL, PUSH_MARGIN, 3, lo, hi,  # type: ignore[attr-defined]
-                                bool(repair), float(self.alpha), float(self.beta), self.penalty == "binary",
-                                float(self.big_m), float(self._char))
+        # for loops that call the kernel from compiled code (armplan.planners._avoa_fused): the raw-term
+        # kernel's own arguments, then those of point_terms and weigh_terms, which such a loop compiles
+        objective.fused_args = (  # type: ignore[attr-defined]
+            (int(k), start, goal, *fast._push_args(self._obs), REL_TOL, PUSH_MARGIN, 3, lo, hi, bool(repair)),
+            (float(self._char), *self.weights()))
         return objective
