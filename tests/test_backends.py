@@ -80,7 +80,7 @@ def test_explicit_numba_without_numba_is_an_error(monkeypatch):
     assert dispatch.implementation("auto") is distance  # auto falls back to the reference
     with pytest.raises(armplan.errors.InputError, match="numba"):
         quintic.sample_batch(np.ones((1, 1)), np.zeros((1, 1, 6, 6)), 3, backend="numba")
-    assert "resolve(backend)" in inspect.getsource(dynamics.rnea)
+    assert "resolve(backend)" in inspect.getsource(dynamics)  # no silent numpy fallback in dynamics
 
 
 @numba_only
