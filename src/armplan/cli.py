@@ -143,6 +143,21 @@ def route_sets(sets: dict[str, Any], planner: str, kind: str) -> tuple[dict[str,
     return to_planner, to_problem
 
 
+#: the planner of the default arm plan (``--preset cycle-time``): docs/arm-motions.md
+CYCLE_TIME_PLANNER = "cycle_time"
+
+
+def default_planner(is_arm: bool, args: argparse.Namespace, sets: dict[str, Any]) -> str:
+    """The planner when ``--planner`` is not given: on arm worlds under the cycle-time preset the cycle-time
+    planner, else CC-AVOA (also when a population key such as ``--iterations`` is given, or the paper's
+    formulation or the dual loop is asked for)."""
+    paper = (args.preset or sets.get("preset") or sets.get("problem.preset")) == "paper"
+    population = any(getattr(args, k) is not None for k in ("iterations", "population", "waypoints"))
+    if is_arm and not (paper or args.dual_loop or population or "dual_loop" in sets or sets.get("objective") == "dual"):
+        return CYCLE_TIME_PLANNER
+    return "ccavoa"
+
+
 #: CC-AVOA iterations of the cycle-time preset (joint space converges in fewer; keeps a warm plan < 0.5 s)
 CYCLE_TIME_ITERATIONS = 150
 
@@ -157,7 +172,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
         prepare_output(args.plot, "--plot")
     _jit.enable_notice()  # say so on stderr when the first run after install compiles the kernels
     world = load_world(args.world)
-    params, prob_kw = route_sets(parse_sets(args.set), args.planner, world_kind(world))
+    sets = parse_sets(args.set)
+    if args.planner is None:
+        args.planner = default_planner(world.is_arm, args, sets)
+    params, prob_kw = route_sets(sets, args.planner, world_kind(world))
     for key in ("iterations", "population", "waypoints"):  # the shortcuts are planner keys
         v = getattr(args, key)
         if v is not None:
@@ -292,7 +310,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = sub.add_parser("plan", help="plan a path on a world (a file or a bundled world name)")
     sp.add_argument("world")
-    sp.add_argument("--planner", default="ccavoa", help="registered planner name (see 'armplan planners')")
+    sp.add_argument("--planner", default=None, help="registered planner name (see 'armplan planners'); default: "
+                    "cycle_time on arm worlds (the cycle-time preset), ccavoa otherwise and with --iterations, "
+                    "--population, --waypoints, --preset paper or --dual-loop")
     sp.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     sp.add_argument("--iterations", type=int)
     sp.add_argument("--population", type=int)

@@ -17,7 +17,7 @@ from ..errors import UnknownNameError
 from .base import Planner, PopulationPlanner, registry
 
 # Built-in planners register themselves on import.
-_BUILTIN = ("avoa", "ccavoa", "rrt", "astar", "memetic", "rrt_connect_joint", "visibility")
+_BUILTIN = ("avoa", "ccavoa", "rrt", "astar", "memetic", "rrt_connect_joint", "cycle_time", "visibility")
 _OPTIONAL = ("ompl_planners", "mealpy_planners")  # register only when their library is installed
 _loaded: set[str] = set()
 

@@ -39,6 +39,9 @@ PROBLEM_PARAMS: dict[str, tuple[Param, ...]] = {
                         choices=(*OBJECTIVES, "dual")),
                   Param("space", "cartesian", "str", "cartesian: waypoints are flange positions (ArmProblem); joint: "
                         "waypoints are configurations (JointProblem)", choices=("cartesian", "joint")),
+                  Param("ends", "ik", "str", "space=joint: ik (paths start and end at the arm IK's configurations) or "
+                        "free (at any free configuration with the flange at the start / goal point)",
+                        choices=("ik", "free")),
                   Param("preset", None, "str", "arm presets: paper (the paper's formulation) or cycle-time (time "
                         "objective, joint space, shortcut); explicit keys win", choices=("paper", "cycle-time")),
                   drop=("samples",)),
@@ -54,7 +57,7 @@ DUAL_LOOP_KEYS = tuple(p.name for p in DUAL_LOOP_PARAMS)
 #: joint-space shortcut pass afterwards (docs/robot.md, "Arm objectives, shortcut pass and presets").
 ARM_PRESETS: dict[str, dict[str, Any]] = {
     "paper": {"space": "cartesian"},
-    "cycle-time": {"space": "joint", "objective": "time", "shortcut": True},
+    "cycle-time": {"space": "joint", "objective": "time", "shortcut": True, "ends": "free"},
 }
 SPACES = ("cartesian", "joint")
 
@@ -84,8 +87,10 @@ def _arm(world: World, **kw: Any) -> Problem:
     space = kw.pop("space", "cartesian")
     if space not in SPACES:
         raise InputError(f"space: must be one of {', '.join(SPACES)}, got {space!r}")
+    # a Cartesian problem checks a planner's joint path by its flange positions, so its ends are free anyway
+    ends = kw.pop("ends", "ik")
     if space == "joint":
-        return JointProblem(_arm(world, **kw))
+        return JointProblem(_arm(world, **kw), ends=ends)
     if kw.get("objective") == "dual":  # the paper's dual loop: length + collision + dynamic penalty
         kw.pop("objective")
         kw["dual_loop"] = True

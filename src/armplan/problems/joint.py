@@ -6,7 +6,10 @@ box of real vectors (RRT, RRT-Connect, the OMPL adapters, the population planner
 robot's joint space through the public interface alone:
 
 * the box is the joint limits (``lower``/``upper``, FANUC, rad); ``dim`` = 6;
-* ``start`` / ``goal`` are the arm problem's IK configurations of its flange start and goal;
+* ``start`` / ``goal`` are the arm problem's IK configurations of its flange start and goal; with
+  ``ends="free"`` a path may instead begin and end at **any** free configuration that puts the flange at
+  the start and goal points (any orientation and IK branch, :mod:`armplan.problems.ends`), as the
+  obstacle-free duration bound assumes; ``start`` / ``goal`` stay the preferred pair;
 * a *state* is valid when it is within every joint limit (box and coupled J2+J3), its flange lies
   inside the world's bounds and the whole arm keeps the margin;
 * a *motion* is the joint-space line between two states (a FANUC ``J`` move), checked with the
@@ -32,10 +35,12 @@ from ..result import PlanResult, Status
 from ..world import World
 from .arm import ArmProblem
 from .base import PathCosts, Problem, Validation
+from .ends import EndSets, end_configurations
 from .objectives import check_objective
 from .shortcut import polish_result, replace_path
 
 NODE_TOL = 1e-9  #: rad, how close a path's first/last node must be to the start/goal configuration
+ENDS = ("ik", "free")
 
 
 class JointProblem(Problem):
@@ -49,6 +54,8 @@ class JointProblem(Problem):
     objective : ``"length"`` (Euclidean joint-space length, rad), ``"time"`` (stop-to-stop cycle time, s) or
         ``"joint"`` (weighted joint travel, s), see :mod:`armplan.problems.objectives`; default: the arm's
     shortcut : joint-space shortcut pass after the planner (:mod:`armplan.problems.shortcut`); default: the arm's
+    ends : ``"ik"`` (default: a path starts and ends at :attr:`start` / :attr:`goal`) or ``"free"`` (at any free
+        configuration with the flange at the start / goal point, module docstring)
     **arm_kw : :class:`ArmProblem` keys (``margin``, ``orientation``, ``depth``, ...) when ``arm`` is a world
     """
 
@@ -56,7 +63,7 @@ class JointProblem(Problem):
 
     def __init__(self, arm: ArmProblem | World | str, *, alpha: float = 1.0, beta: float | None = None,
                  penalty: str = "graded", big_m: float = 1.0, objective: str | None = None,
-                 shortcut: bool | None = None, **arm_kw: Any) -> None:
+                 shortcut: bool | None = None, ends: str = "ik", **arm_kw: Any) -> None:
         if not isinstance(arm, ArmProblem):
             arm = ArmProblem(arm, **arm_kw)
         elif arm_kw:
@@ -75,6 +82,9 @@ class JointProblem(Problem):
         self.objective = check_objective(arm.objective if objective is None else objective)
         self.shortcut = arm.shortcut if shortcut is None else bool(shortcut)
         self.shortcut_iterations = arm.shortcut_iterations
+        if ends not in ENDS:
+            raise InputError(f"ends: must be one of {', '.join(ENDS)}, got {ends!r}")
+        self.ends = ends
 
     # -- the planning space --------------------------------------------------------------------
     @property
@@ -99,11 +109,26 @@ class JointProblem(Problem):
 
     def describe(self) -> dict[str, Any]:
         return {**self.arm.describe(), "space": "joint", "objective": self.objective, "shortcut": self.shortcut,
+                "ends": self.ends,
                 "alpha": self.alpha, "beta": self.beta, "penalty": self.penalty, "big_m": self.big_m}
 
     def flange_positions(self, q: np.ndarray) -> np.ndarray:
         """Flange positions ``(n, 3)`` (planning frame, m) of configurations ``(n, 6)``."""
         return self.arm.flange_positions(q)
+
+    def end_sets(self, n_orientations: int = 128, rng: np.random.Generator | int = 0) -> EndSets:
+        """Free configurations at the start and at the goal a path may begin / end at: with ``ends="free"``
+        :func:`~armplan.problems.ends.end_configurations` (:attr:`start` / :attr:`goal` first when they are
+        free), with ``"ik"`` just :attr:`start` and :attr:`goal`."""
+        own = [self.start[None], self.goal[None]]
+        if self.ends == "ik":
+            return EndSets(*own)
+        sets = end_configurations(self.arm, n_orientations, rng)
+        out = []
+        for k, (mine, q) in enumerate(zip(own, sets)):
+            rest = q[np.abs(q - mine).max(axis=1) > NODE_TOL] if len(q) else q
+            out.append(np.concatenate([mine, rest]) if self._ends_ok[k] else rest)
+        return EndSets(*out)
 
     def sample(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """``(n, 6)`` configurations uniform inside every joint limit (box and coupled)."""
@@ -156,12 +181,13 @@ class JointProblem(Problem):
         return ok
 
     def validate(self, path: np.ndarray) -> Validation:
-        """Exact check of a joint path ``(n, 6)``: it starts at :attr:`start`, ends at :attr:`goal`, every node's
-        flange is inside the bounds, and :meth:`ArmProblem.validate_joint_path` accepts it."""
+        """Exact check of a joint path ``(n, 6)``: it starts at :attr:`start`, ends at :attr:`goal` (``ends="free"``:
+        its end nodes put the flange at the start and goal points), every node's flange is inside the bounds,
+        and :meth:`ArmProblem.validate_joint_path` accepts it (which checks the flange at both ends)."""
         q = np.asarray(path, dtype=float)
         if q.ndim != 2 or q.shape[1] != 6 or len(q) < 2 or not np.all(np.isfinite(q)):
             return Validation(False, "joint path must be a finite (n >= 2, 6) array")
-        if np.abs(q[0] - self.start).max() > NODE_TOL or np.abs(q[-1] - self.goal).max() > NODE_TOL:
+        if self.ends == "ik" and (np.abs(q[0] - self.start).max() > NODE_TOL or np.abs(q[-1] - self.goal).max() > NODE_TOL):
             return Validation(False, "joint path does not start at the start and end at the goal configuration")
         out = self._flange_out(q)
         for i in np.flatnonzero(out)[:1]:
@@ -169,7 +195,17 @@ class JointProblem(Problem):
         return self.arm.validate_joint_path(q)
 
     def check_endpoints(self) -> tuple[Status, str] | None:
-        return self.arm.check_endpoints()
+        """The arm's check; with ``ends="free"`` an end where the arm IK's configuration collides is still valid
+        when another free configuration puts the flange there."""
+        bad = self.arm.check_endpoints()
+        if bad is None or self.ends != "free" or "the arm collides" not in bad[1]:
+            return bad
+        sets = end_configurations(self.arm, 64, 0)
+        for k, status in enumerate((Status.INVALID_START, Status.INVALID_GOAL)):
+            if not len(sets[k]):
+                return bad if bad[0] == status else (status, f"{('start', 'goal')[k]}: no free configuration "
+                                                             f"puts the flange there")
+        return None
 
     def finalize(self, path: np.ndarray) -> dict[str, Any]:
         """The arm's outputs of the joint path (``joint_path``, clearance, ...) and ``flange_path`` (m)."""

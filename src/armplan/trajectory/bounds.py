@@ -27,7 +27,8 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["DurationBound", "rest_to_rest_time", "duration_bound", "world_duration_bound"]
+__all__ = ["DurationBound", "rest_to_rest_time", "double_s_time", "line_time", "duration_bound",
+           "world_duration_bound"]
 
 TWO_PI = 2.0 * np.pi
 
@@ -52,9 +53,51 @@ class DurationBound:
                 "limiting_joint": int(self.joint) + 1, "evaluated_pairs": int(self.evaluated)}
 
 
-def _joint_times(d: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> np.ndarray:
+def _joint_times(d: np.ndarray, vel: np.ndarray, acc: np.ndarray, jerk: np.ndarray | None = None) -> np.ndarray:
     d = np.abs(d)
+    if jerk is not None:
+        return double_s_time(d, vel, acc, jerk)
     return np.where(d <= vel ** 2 / acc, 2.0 * np.sqrt(d / acc), d / vel + vel / acc)
+
+
+def double_s_time(d: Any, vel: Any, acc: Any, jerk: Any) -> np.ndarray:
+    """Time-optimal rest-to-rest duration (s) over a distance ``d`` with velocity, acceleration **and jerk**
+    limits (the symmetric "double S" profile, Biagiotti & Melchiorri, *Trajectory Planning for Automatic
+    Machines and Robots*, 2008, sec. 3.4), elementwise. ``d = 0`` takes no time.
+
+    Cases: the jerk ramps reach ``acc`` when ``vel jerk >= acc^2``; the profile cruises at ``vel`` when ``d``
+    exceeds the distance of its acceleration and deceleration phases; otherwise the peak speed is lower, and
+    without a constant-acceleration phase when ``d < 2 acc^3 / jerk^2``.
+    """
+    d = np.abs(np.asarray(d, float))
+    v, a, j = (np.asarray(x, float) for x in (vel, acc, jerk))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        full = v * j >= a * a
+        tj = np.where(full, a / j, np.sqrt(v / j))  # jerk phase of a full-speed acceleration
+        ta = np.where(full, tj + v / a, 2.0 * tj)   # its whole acceleration phase
+        cruise = ta + d / v                          # reaches vel (needs d >= v ta)
+        tj2 = a / j
+        no_cruise = np.where(d >= 2.0 * a ** 3 / j ** 2, tj2 + 2.0 * np.sqrt((tj2 / 2.0) ** 2 + d / a),
+                             4.0 * np.cbrt(d / (2.0 * j)))
+        t = np.where(d >= v * ta, cruise, no_cruise)
+    return np.where(d > 0.0, t, 0.0)
+
+
+def line_time(qa: Any, qb: Any, vel: Any, acc: Any, jerk: Any, headroom: float = 0.0) -> np.ndarray:
+    """Time-optimal rest-to-rest duration (s) along the joint **line** ``qa -> qb``, all joints synchronised on
+    the line (a FANUC ``J`` move ending ``FINE``), ``(..., J) -> (...)``.
+
+    On the line ``q = qa + s (qb - qa)``, ``s`` in ``[0, 1]``, the limits become ``|s'| <= min_j vel_j / |d_j|``
+    (and likewise for acceleration and jerk), so the duration is :func:`double_s_time` of ``s`` over 1.
+    ``headroom``: the fraction of every limit left unused (the time-optimal timing keeps 1 %).
+    """
+    d = np.abs(np.asarray(qb, float) - np.asarray(qa, float))
+    k = 1.0 - float(headroom)
+    with np.errstate(divide="ignore"):
+        lim = [k * np.min(np.where(d > 0.0, np.asarray(x, float) / d, np.inf), axis=-1) for x in (vel, acc, jerk)]
+    moving = np.isfinite(lim[0])
+    safe = [np.where(moving, x, 1.0) for x in lim]
+    return np.where(moving, double_s_time(np.ones_like(safe[0]), *safe), 0.0)
 
 
 def _distances(qa: np.ndarray, qb: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -67,10 +110,12 @@ def _distances(qa: np.ndarray, qb: np.ndarray, lo: np.ndarray, hi: np.ndarray) -
     return d
 
 
-def rest_to_rest_time(qa: Any, qb: Any, vel: Any, acc: Any, lower: Any = None, upper: Any = None) -> np.ndarray:
+def rest_to_rest_time(qa: Any, qb: Any, vel: Any, acc: Any, lower: Any = None, upper: Any = None,
+                      jerk: Any = None) -> np.ndarray:
     """Minimum rest-to-rest time ``T(qa, qb)`` (s) of the module docstring, ``(..., 6) -> (...)``.
 
-    ``lower, upper`` (rad) enable the other turns of joints whose range exceeds 2 pi.
+    ``lower, upper`` (rad) enable the other turns of joints whose range exceeds 2 pi. ``jerk`` (per joint):
+    each joint's time is the jerk-limited :func:`double_s_time` instead (the floor of jerk-limited motions).
     """
     qa, qb = np.asarray(qa, float), np.asarray(qb, float)
     vel, acc = np.asarray(vel, float), np.asarray(acc, float)
@@ -78,7 +123,7 @@ def rest_to_rest_time(qa: Any, qb: Any, vel: Any, acc: Any, lower: Any = None, u
         d = _distances(qa, qb, np.asarray(lower, float), np.asarray(upper, float))
     else:
         d = np.abs(qb - qa)
-    return _joint_times(d, vel, acc).max(axis=-1)
+    return _joint_times(d, vel, acc, None if jerk is None else np.asarray(jerk, float)).max(axis=-1)
 
 
 def _poses(p: np.ndarray, R: np.ndarray) -> np.ndarray:
