@@ -1,8 +1,10 @@
 """Arm motions a robot programmer would run: cycle time against the obstacle-free bound (issue 9 targets).
 
 Per arm world (the bundled ones and seeded worlds of our own making: pillars, shelves, gates, an
-obstacle on the straight joint path, start and goal on opposite sides of the robot) and per planner
-(default: the CLI's default planner and the joint-space RRT-Connect, in the same process), it plans,
+obstacle on the straight joint path, start and goal on opposite sides of the robot, a tight cell under a
+low ceiling between walls) and per planner (default: the default arm plan -- ``cycle_time`` on the
+``cycle-time`` preset, what ``armplan plan`` runs -- and the joint-space RRT-Connect on the plain arm
+problem, in the same process), it plans,
 times the planner's joint path (``--timing time-optimal``: :mod:`armplan.trajectory.topp`, corner
 blends checked with the problem's continuous whole-arm check; ``quintic``: the paper's spline, not
 re-checked here) and prints
@@ -13,22 +15,29 @@ re-checked here) and prints
   over 1 ms samples of the executed motion (<= 1 means no limit exceeded); ``jerk`` the peak jerk ratio;
 * ``dense`` the smallest bare-capsule clearance (mm) of the motion sampled at 1 ms under the
   independent numpy reference check (``dense_path_clearance``), and whether it keeps the margin;
-* ``plan_s`` the planner's ``time_s`` (warm: every planner is run once untimed per world first),
-  ``timing`` the time of the timing step (corner checks, LPs, verification).
+* ``plan_s`` the planner's ``time_s`` (wall, warm: every planner is run once untimed per world first),
+  ``cpu_s`` the CPU time of the solve on its one thread (what the machine's load does not inflate),
+  ``timing`` the time of the timing step (corner checks, LPs, verification);
+* ``ratio_j = T / bound_j``: against the same bound **with** the jerk limits (each joint's double-S
+  profile, :func:`armplan.trajectory.bounds.duration_bound` ``jerk=True``), the floor of any jerk-limited motion.
+
+A planner is ``name`` (on the paper's arm problem) or ``name@preset`` (``cycle_time`` means
+``cycle_time@cycle-time``). ``--busy`` runs a busy neighbour process (``while True: pass``) throughout.
 
 Targets (issue 9): median ratio <= 1.25, every ratio <= 1.6, 100 % success, no limit exceeded,
 every plan valid under the dense check, planning <= 0.5 s.
 
 Usage::
 
-    PYTHONPATH=src python benchmarks/arm_motions.py [--seeds 3] [--generated 6] [--planners ccavoa,rrt_connect_joint]
-        [--timing time-optimal] [--world-seed 0] [--json out.json]
+    PYTHONPATH=src python benchmarks/arm_motions.py [--seeds 3] [--generated 6] [--planners cycle_time,rrt_connect_joint]
+        [--timing time-optimal] [--world-seed 1] [--busy] [--json out.json]
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import subprocess
 import sys
 import time
 from typing import Any
@@ -45,7 +54,7 @@ from armplan.trajectory.bounds import world_duration_bound
 from armplan.trajectory.path import chord_check
 from armplan.world import bundled_worlds, load_world, world_from_dict
 
-KINDS = ("pillars", "shelf", "gate", "blocker", "opposite")
+KINDS = ("pillars", "shelf", "gate", "blocker", "opposite", "tight")
 
 
 # ------------------------------------------------------------------------------------------------ worlds
@@ -96,6 +105,12 @@ def _candidate(kind: str, rng: np.random.Generator, i: int) -> dict:
             obs.append(_box(_polar(r, mid, (hi + 2.0) / 2), [260, 260, (2.0 - hi) * 1e3]))
     elif kind == "blocker":
         pass  # placed after the start and goal configurations are known (see _world)
+    elif kind == "tight":
+        # a tight cell: a low ceiling over the work zone and walls just beyond the start and the goal
+        top = max(z0, z1) + rng.uniform(0.9, 1.2)
+        obs.append(_box([0.0, 0.0, (top + 0.1) * 1e3], [5000, 5000, 200]))
+        for r, th in ((r0, th0), (r1, th1)):
+            obs.append(_box(_polar(r + rng.uniform(0.45, 0.6), th, 0.6), [150, 1400, 1800]))
     return {"format": "armplan-world/1", "name": f"gen-{kind}-{i}", "units": "mm", "frame": "fanuc_world",
             "robot": "fanuc_r2000ic_165f",
             "description": f"generated ({kind}, seed {i}) by benchmarks/arm_motions.py",
@@ -161,31 +176,46 @@ def timed(problem: Any, joint_path: np.ndarray, timing: str) -> Any:
     raise SystemExit(f"--timing: must be time-optimal or quintic, got {timing!r}")
 
 
+def _planner(spec: str) -> tuple[str, str | None]:
+    name, _, preset = spec.partition("@")
+    if name == "cycle_time" and not preset:
+        preset = "cycle-time"
+    return name, preset or None
+
+
 def run(world: Any, planner_names: list[str], seeds: int, timing: str, bound_cache: dict) -> list[dict]:
-    pr = make_problem(world)
     if world.name not in bound_cache:
-        bound_cache[world.name] = world_duration_bound(pr).duration_s
-    bound = bound_cache[world.name]
+        pr0 = make_problem(world)
+        bound_cache[world.name] = (world_duration_bound(pr0).duration_s, world_duration_bound(pr0, jerk=True).duration_s)
+    bound, bound_j = bound_cache[world.name]
     rows = []
-    for name in planner_names:
+    for spec in planner_names:
+        name, preset = _planner(spec)
+        pr = make_problem(world, preset=preset) if preset else make_problem(world)
+        arm = getattr(pr, "arm", pr)
         pl = planners.get(name)
-        pl.solve(pr, rng=10_000, time_limit_s=0.5)  # warm-up (compiles), not counted
+        pl.solve(pr, rng=10_000)  # warm-up (compiles), not counted
         for seed in range(seeds):
+            c0 = time.thread_time()
             res = pl.solve(pr, rng=seed)
-            row: dict[str, Any] = {"world": world.name, "planner": name, "seed": seed, "ok": bool(res.success),
-                                   "plan_s": float(res.time_s), "bound_s": bound}
+            cpu = time.thread_time() - c0
+            if pr is not arm:
+                res = pr.to_arm_result(res)
+            row: dict[str, Any] = {"world": world.name, "planner": spec, "seed": seed, "ok": bool(res.success),
+                                   "plan_s": float(res.time_s), "cpu_s": cpu, "bound_s": bound, "bound_j_s": bound_j}
             if res.success:
                 jp = np.asarray(res.joint_path, dtype=float)
                 t0 = time.perf_counter()
-                tr = timed(pr, jp, timing)
+                tr = timed(arm, jp, timing)
                 row["exec_s"] = time.perf_counter() - t0
-                lim, s = limit_ratios(pr, tr)
-                clr = dense_path_clearance(pr.robot, world.obstacles, s.q, pr.frame)
+                lim, s = limit_ratios(arm, tr)
+                clr = dense_path_clearance(arm.robot, world.obstacles, s.q, arm.frame)
                 corners = getattr(getattr(tr, "path", None), "corner", ())
-                row.update(T=tr.duration, ratio=tr.duration / bound,
+                row.update(T=tr.duration, ratio=tr.duration / bound, ratio_j=tr.duration / bound_j,
                            limits=max(lim["vel"], lim["acc"], lim["jerk"], lim["torque"]), jerk=lim["jerk"],
                            torque=lim["torque"], pos_excess=lim["pos"], dense_mm=clr * 1e3,
-                           dense_ok=bool(clr >= pr.margin - 1e-4 and lim["pos"] <= 1e-9),
+                           dense_ok=bool(clr >= arm.margin - 1e-4 and lim["pos"] <= 1e-9),
+                           nodes=len(jp), found_by=res.extras.get("found_by", ""),
                            corners=f"{sum(c == 'blend' for c in corners)}/{len(corners)} blended" if corners
                            else f"{len(jp) - 2} corners")
             rows.append(row)
@@ -197,8 +227,9 @@ def _fmt(r: dict) -> str:
     if not r["ok"]:
         return f"{r['world']:<18} {r['planner']:<18} {r['seed']:>3}  FAILED  plan {r['plan_s']:.3f} s"
     return (f"{r['world']:<18} {r['planner']:<18} {r['seed']:>3}  T {r['T']:6.3f} s  bound {r['bound_s']:5.3f} s  "
-            f"ratio {r['ratio']:5.2f}  limits {r['limits']:5.3f}  jerk {r['jerk']:5.3f}  dense {r['dense_mm']:6.1f} mm "
-            f"{'ok' if r['dense_ok'] else 'BAD'}  plan {r['plan_s']:6.3f} s  timing {r['exec_s']:5.2f} s  {r['corners']}")
+            f"ratio {r['ratio']:5.2f} (jerk bound {r['ratio_j']:4.2f})  limits {r['limits']:5.3f}  jerk {r['jerk']:5.3f}  "
+            f"dense {r['dense_mm']:6.1f} mm {'ok' if r['dense_ok'] else 'BAD'}  plan {r['plan_s']:6.3f} s  "
+            f"cpu {r['cpu_s']:6.3f} s  timing {r['exec_s']:5.2f} s  {r['nodes']} nodes {r['corners']} {r['found_by']}")
 
 
 def summary(rows: list[dict]) -> None:
@@ -210,24 +241,28 @@ def summary(rows: list[dict]) -> None:
             print(f"  {name}: 0/{len(rs)} succeeded")
             continue
         ratios = np.array([r["ratio"] for r in ok])
-        per_world = {}
+        per_world: dict[str, list[float]] = {}
         for r in ok:
             per_world.setdefault(r["world"], []).append(r["ratio"])
         worst = max(float(np.median(v)) for v in per_world.values())
-        print(f"  {name}: success {len(ok)}/{len(rs)}; ratio median {np.median(ratios):.3f} (target <= 1.25), "
-              f"max {ratios.max():.3f}, worst world median {worst:.3f} (target <= 1.6); "
-              f"limits max {max(r['limits'] for r in ok):.4f} (<= 1); dense valid {sum(r['dense_ok'] for r in ok)}/"
-              f"{len(ok)}; plan time median {np.median([r['plan_s'] for r in rs]):.3f} s, max "
-              f"{max(r['plan_s'] for r in rs):.3f} s (target <= 0.5); timing median "
-              f"{np.median([r['exec_s'] for r in ok]):.2f} s")
+        print(f"  {name}: success {len(ok)}/{len(rs)} (target 100 %); ratio median {np.median(ratios):.3f} "
+              f"(target <= 1.25), max {ratios.max():.3f}, worst world median {worst:.3f} (target <= 1.6); "
+              f"against the jerk-limited bound: median {np.median([r['ratio_j'] for r in ok]):.3f}, max "
+              f"{max(r['ratio_j'] for r in ok):.3f}; limits max {max(r['limits'] for r in ok):.4f} (target <= 1); "
+              f"dense valid {sum(r['dense_ok'] for r in ok)}/{len(ok)} (target all); plan time median "
+              f"{np.median([r['plan_s'] for r in rs]):.3f} s wall, {np.median([r['cpu_s'] for r in rs]):.3f} s cpu, "
+              f"max {max(r['plan_s'] for r in rs):.3f} s wall, {max(r['cpu_s'] for r in rs):.3f} s cpu "
+              f"(target <= 0.5); timing median {np.median([r['exec_s'] for r in ok]):.2f} s")
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--generated", type=int, default=5, help="number of generated worlds")
-    ap.add_argument("--world-seed", type=int, default=0)
-    ap.add_argument("--planners", default="ccavoa,rrt_connect_joint")
+    ap.add_argument("--generated", type=int, default=12, help="number of generated worlds (kinds in turn)")
+    ap.add_argument("--world-seed", type=int, default=1, help="seed of the generated worlds (the cycle-time "
+                    "planner was tuned on world seed 0; report on another)")
+    ap.add_argument("--planners", default="cycle_time,rrt_connect_joint")
+    ap.add_argument("--busy", action="store_true", help="run a busy neighbour process throughout")
     ap.add_argument("--timing", default="time-optimal")
     ap.add_argument("--worlds", default=None, help="comma-separated bundled worlds (default: every arm world)")
     ap.add_argument("--json", default=None)
@@ -236,8 +271,14 @@ def main(argv: list[str] | None = None) -> int:
     worlds = [load_world(w) for w in names] + generated_worlds(a.generated, a.world_seed)
     rows: list[dict] = []
     cache: dict = {}
-    for w in worlds:
-        rows += run(w, a.planners.split(","), a.seeds, a.timing, cache)
+    busy = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if a.busy else None
+    try:
+        for w in worlds:
+            rows += run(w, a.planners.split(","), a.seeds, a.timing, cache)
+    finally:
+        if busy is not None:
+            busy.kill()
+            busy.wait()
     summary(rows)
     if a.json:
         with open(a.json, "w") as f:

@@ -46,6 +46,7 @@ from .base import TIME_LIMIT, Outcome, Planner, register
 
 HEADROOM = 0.01  #: the time-optimal timing keeps 1 % of every limit (trajectory.topp.DEFAULT_HEADROOM)
 RANKED_PAIRS = 4000  #: end pairs whose line time is computed (preselected by the cheaper speed-only time)
+VIA_CHUNK = 256  #: two-segment candidates per batched check
 
 
 @register
@@ -66,7 +67,7 @@ class CycleTime(Planner):
         Param("stop_ratio", 1.03, "float", "stop at a direct move within this factor of the best line of any pair",
               range=(1.0, None)),
         Param("vias", 1500, "int", "candidate via configurations of the two-segment search", range=(0, 1_000_000)),
-        Param("via_checks", 500, "int", "two-segment candidates / 4 the batched check may spend",
+        Param("via_checks", 1024, "int", "two-segment candidates (fastest first) the batched check may spend",
               range=(0, 1_000_000)),
         Param("roots", 6, "int", "start and goal configurations each RRT-Connect tree is rooted at", range=(1, 1000)),
         Param("step_s", 0.2, "float", "RRT-Connect step (s at full joint speed, Euclidean over the joints)",
@@ -107,6 +108,7 @@ class _Search:
         self.vel, self.acc, self.jerk = (np.asarray(x, float) for x in (lim.vel, lim.acc, lim.jerk))
         self.evals = 0
         self.cache: dict[bytes, bool] = {}
+        self.nodes: dict[bytes, bool] = {}
 
     # -- measures ---------------------------------------------------------------------------------
     def seg_times(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -115,12 +117,23 @@ class _Search:
     def cost(self, q: np.ndarray) -> float:
         return float(self.seg_times(q[:-1], q[1:]).sum())
 
+    def node_ok(self, q: np.ndarray) -> bool:
+        """Within the joint limits and the flange inside the world's bounds (cached per node)."""
+        key = q.tobytes()
+        hit = self.nodes.get(key)
+        if hit is None:
+            hit = self.nodes[key] = bool(self.jp.robot.within_limits(q[None])[0] and not self.jp._flange_out(q[None])[0])
+        return hit
+
     def free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """The joint line ``a -> b`` is free: what :meth:`JointProblem.segments_free` checks, with the node checks
+        cached (the rigorous continuous whole-arm check runs once per line)."""
         key = a.tobytes() + b.tobytes()
         hit = self.cache.get(key)
         if hit is None:
             self.evals += 1
-            hit = self.cache[key] = bool(self.jp.segments_free(a[None], b[None])[0])
+            hit = self.node_ok(a) and self.node_ok(b) and bool(self.jp.arm.motion(a, b).free)
+            self.cache[key] = hit
         return hit
 
     def late(self) -> bool:
@@ -232,13 +245,16 @@ class _Search:
         ib = np.argsort(TB, axis=1, kind="stable")[:, :k]  # (|V|, k) best goals per via
         tot = np.take_along_axis(TA.T, ia, 1)[:, :, None] + np.take_along_axis(TB, ib, 1)[:, None, :]  # (|V|,k,k)
         order = np.argsort(tot, axis=None, kind="stable")
-        order = order[tot.ravel()[order] < bound][: int(p["via_checks"]) * 4]
+        order = order[tot.ravel()[order] < bound][: int(p["via_checks"])]
         if not len(order):
             return None
         v, a, b = np.unravel_index(order, tot.shape)
         C = np.stack([Ss[ia[v, a]], V[v], Gs[ib[v, b]]], 1)
-        ok = np.flatnonzero(self.valid_batch(C))
-        return C[ok[0]] if len(ok) else None  # in cost order: the first valid one is the fastest
+        for c in range(0, len(C), VIA_CHUNK):  # in cost order: the first valid one is the fastest
+            ok = np.flatnonzero(self.valid_batch(C[c:c + VIA_CHUNK]))
+            if len(ok):
+                return C[c + ok[0]]
+        return None
 
     def refine(self, q: np.ndarray, S: np.ndarray, G: np.ndarray) -> np.ndarray:
         """Batched local search in the time metric: each round moves the interior nodes by random steps
@@ -269,7 +285,7 @@ class _Search:
             if not len(better):
                 sigma *= 0.8
                 continue
-            better = better[np.argsort(c[better], kind="stable")]
+            better = better[np.argsort(c[better], kind="stable")][:8]
             ok = self.valid_batch(C[better])
             if ok.any():
                 i = better[int(np.argmax(ok))]

@@ -152,7 +152,8 @@ def _branches(model: Any, T: np.ndarray, frame: str | None) -> np.ndarray:
 
 
 def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = None, *,
-                   n_orientations: int = 256, refine: int = 12, rounds: int = 40, seed: int = 0) -> DurationBound:
+                   n_orientations: int = 256, refine: int = 12, rounds: int = 40, seed: int = 0,
+                   jerk: bool = False) -> DurationBound:
     """Lower bound on the duration of any motion between two flange positions (module docstring).
 
     Parameters
@@ -161,6 +162,8 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
     n_orientations : random flange orientations tried per end; refine : best pairs refined, for
         ``rounds`` rounds of the local search
     seed : seed of the orientation sample
+    jerk : also keep the model's jerk limits (each joint's :func:`double_s_time`): the floor of any jerk-limited
+        motion, obstacles ignored (the issue's bound, the default, has none)
 
     Raises
     ------
@@ -172,6 +175,7 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
     pa, pb = np.asarray(p_start, float).reshape(3), np.asarray(p_goal, float).reshape(3)
     vel, acc = np.asarray(model.velocity, float), np.asarray(model.acceleration, float)
     lo, hi = np.asarray(model.lower, float), np.asarray(model.upper, float)
+    jk = np.asarray(model.jerk, float) if jerk else None
     rng = np.random.default_rng(seed)
     Ra = Rotation.random(n_orientations, random_state=rng)
     Rb = Rotation.random(n_orientations, random_state=rng)
@@ -186,7 +190,7 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
     best = np.full(len(A), np.inf)
     arg = np.zeros(len(A), dtype=int)
     for c in range(0, len(B), 256):  # pairwise in chunks
-        t = rest_to_rest_time(A[:, None], B[None, c:c + 256], vel, acc, lo, hi)
+        t = rest_to_rest_time(A[:, None], B[None, c:c + 256], vel, acc, lo, hi, jk)
         k = np.argmin(t, axis=1)
         tk = t[np.arange(len(A)), k]
         better = tk < best
@@ -211,7 +215,7 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
         S = _branches(model, np.concatenate([Ta, Tb]), frame)
         qa = S[:K * lam][np.arange(K * lam), np.repeat(ba, lam)]
         qb = S[K * lam:][np.arange(K * lam), np.repeat(bb, lam)]
-        t = rest_to_rest_time(qa, qb, vel, acc, lo, hi)
+        t = rest_to_rest_time(qa, qb, vel, acc, lo, hi, jk)
         t = np.where(np.isnan(t), np.inf, t).reshape(K, lam)
         evaluated += K * lam
         k = np.argmin(t, axis=1)
@@ -224,10 +228,10 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
         qa = _ik_all(model, pa, R[:1], frame)[0, ba[i]]
         qb = _ik_all(model, pb, R[1:], frame)[0, bb[i]]
         if not (np.isnan(qa[0]) or np.isnan(qb[0])):
-            cands.append((float(rest_to_rest_time(qa, qb, vel, acc, lo, hi)), qa, qb))
+            cands.append((float(rest_to_rest_time(qa, qb, vel, acc, lo, hi, jk)), qa, qb))
     t, qa, qb = min(cands, key=lambda c: c[0])
     d = _distances(qa, qb, lo, hi)
-    joint = int(np.argmax(_joint_times(d, vel, acc)))
+    joint = int(np.argmax(_joint_times(d, vel, acc, jk)))
     return DurationBound(float(t), np.asarray(qa).copy(), np.asarray(qb).copy(), joint, evaluated)
 
 
