@@ -40,13 +40,16 @@ from ..errors import InputError
 from ..params import Param
 from ..problems import ArmProblem, JointProblem, Problem
 from ..result import PlanResult, Status
-from ..trajectory.bounds import line_time
+from ..trajectory.bounds import double_s_time, line_time
 from ..trajectory.limits import model_limits
 from .base import TIME_LIMIT, Outcome, Planner, register
 
 HEADROOM = 0.01  #: the time-optimal timing keeps 1 % of every limit (trajectory.topp.DEFAULT_HEADROOM)
 RANKED_PAIRS = 4000  #: end pairs whose line time is computed (preselected by the cheaper speed-only time)
 VIA_CHUNK = 256  #: two-segment candidates per batched check
+#: share of the most blending could save that the ranking credits (``_Search.path_times``); measured on the
+#: bundled worlds the time-optimal blended timing saved 0-50 % of it (docs/arm-motions.md)
+BLEND_GAIN = 0.35
 
 
 @register
@@ -66,7 +69,7 @@ class CycleTime(Planner):
               range=(0, 1_000_000)),
         Param("stop_ratio", 1.03, "float", "stop at a direct move within this factor of the best line of any pair",
               range=(1.0, None)),
-        Param("vias", 1500, "int", "candidate via configurations of the two-segment search", range=(0, 1_000_000)),
+        Param("vias", 1000, "int", "candidate via configurations of the two-segment search", range=(0, 1_000_000)),
         Param("via_checks", 1024, "int", "two-segment candidates (fastest first) the batched check may spend",
               range=(0, 1_000_000)),
         Param("roots", 6, "int", "start and goal configurations each RRT-Connect tree is rooted at", range=(1, 1000)),
@@ -114,8 +117,32 @@ class _Search:
     def seg_times(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return line_time(a, b, self.vel, self.acc, self.jerk, HEADROOM)
 
+    def path_times(self, q: np.ndarray) -> np.ndarray:
+        """The ranking measure of joint paths ``(..., M, 6)`` (s): the stop-to-stop duration ``T_stop`` less
+        ``BLEND_GAIN`` of what blending the corners could save at most, ``T_stop - T_joint``, where ``T_joint``
+        lets every joint run each of its monotone stretches (consecutive moves in one direction) as one
+        double-S move (:func:`double_s_time`) -- a lower bound of any timing through these corners. The
+        time-optimal timing of a blended path lands between the two."""
+        q = np.asarray(q, dtype=float)
+        stop = self.seg_times(q[..., :-1, :], q[..., 1:, :]).sum(axis=-1)
+        if q.shape[-2] < 3 or BLEND_GAIN == 0.0:
+            return stop
+        d = np.diff(q, axis=-2)
+        v, a, j = ((1.0 - HEADROOM) * x for x in (self.vel, self.acc, self.jerk))
+        run, sg = np.abs(d[..., 0, :]), np.sign(d[..., 0, :])
+        t = np.zeros_like(run)
+        for k in range(1, d.shape[-2]):
+            x = d[..., k, :]
+            sx = np.sign(x)
+            same = (sx == sg) | (sx == 0) | (sg == 0)
+            t += np.where(same, 0.0, double_s_time(run, v, a, j))
+            run = np.where(same, run + np.abs(x), np.abs(x))
+            sg = np.where(sg == 0, sx, np.where(same, sg, sx))
+        joint = (t + double_s_time(run, v, a, j)).max(axis=-1)
+        return stop - BLEND_GAIN * np.maximum(stop - joint, 0.0)
+
     def cost(self, q: np.ndarray) -> float:
-        return float(self.seg_times(q[:-1], q[1:]).sum())
+        return float(self.path_times(q))
 
     def node_ok(self, q: np.ndarray) -> bool:
         """Within the joint limits and the flange inside the world's bounds (cached per node)."""
@@ -185,7 +212,8 @@ class _Search:
         return self.outcome(best, best_c, how, done, extras)
 
     def outcome(self, q: np.ndarray, c: float, how: str, restarts: int, extras: dict) -> Outcome:
-        extras.update(stop_to_stop_s=c, found_by=how, restarts=restarts, motion_checks=self.evals)
+        extras.update(stop_to_stop_s=float(self.seg_times(q[:-1], q[1:]).sum()), rank_s=c, found_by=how,
+                      restarts=restarts, motion_checks=self.evals)
         return Outcome(q, Status.EXACT, "", restarts, self.evals, extras=extras)
 
     def rank_pairs(self, S: np.ndarray, G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -250,6 +278,7 @@ class _Search:
             return None
         v, a, b = np.unravel_index(order, tot.shape)
         C = np.stack([Ss[ia[v, a]], V[v], Gs[ib[v, b]]], 1)
+        C = C[np.argsort(self.path_times(C), kind="stable")]
         for c in range(0, len(C), VIA_CHUNK):  # in cost order: the first valid one is the fastest
             ok = np.flatnonzero(self.valid_batch(C[c:c + VIA_CHUNK]))
             if len(ok):
@@ -280,7 +309,7 @@ class _Search:
                 swap = self.rng.random(lam) < 0.3
                 C[swap, end] = E[cand[self.rng.integers(0, len(cand), int(swap.sum()))]]
             inl = self.jp.robot.within_limits(C.reshape(-1, 6)).reshape(lam, m).all(axis=1)
-            c = self.seg_times(C[:, :-1], C[:, 1:]).sum(axis=1)
+            c = self.path_times(C)
             better = np.flatnonzero(inl & (c < best - 1e-9))
             if not len(better):
                 sigma *= 0.8
