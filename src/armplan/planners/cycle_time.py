@@ -356,11 +356,11 @@ class _Search:
             return qb.copy() if n <= step else qa + (qb - qa) * (step / n)
 
         def branch(t: int, i: int) -> list[np.ndarray]:
-            out = [Q[t][i]]
-            while par[t][i] >= 0:
-                i = int(par[t][i])
-                out.append(Q[t][i])
-            return out
+            """Node ``i`` of tree ``t`` back to its root."""
+            chain = [i]
+            while par[t][chain[-1]] >= 0:
+                chain.append(int(par[t][chain[-1]]))
+            return [Q[t][k] for k in chain]
 
         a = 0
         for _ in range(int(p["extensions"])):
