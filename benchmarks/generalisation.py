@@ -36,6 +36,9 @@ from armplan.bench import suite
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_BEST = HERE / "suite_best_known.json"
+#: the exact 2-D optima (``armplan.optimum``) of the worlds measured so far, keyed by world name: a
+#: memo only (computing them takes 0.1-0.5 s per world); ``--no-optima-cache`` recomputes
+DEFAULT_OPTIMA = HERE / "suite_optima_2d.json"
 
 
 def _label_params(spec: list[str]) -> dict[str, dict[str, Any]]:
@@ -146,8 +149,11 @@ def main() -> None:
     ap.add_argument("--budget", type=float, default=0.1, help="time_limit_s of the budgeted planners")
     ap.add_argument("--budgeted", default="memetic,rrt,ompl:*")
     ap.add_argument("--best-known", default=str(DEFAULT_BEST))
+    ap.add_argument("--optima", default=str(DEFAULT_OPTIMA),
+                    help="memo of the exact 2-D optima (JSON; '' recomputes every one)")
     ap.add_argument("--make-best-known", action="store_true", help="compute missing 3-D best-known lengths first")
     ap.add_argument("--long-s", type=float, default=5.0, help="budget of one best-known run")
+    ap.add_argument("--long-runs", type=int, default=3, help="memetic runs (seeds 0..) per best-known world")
     ap.add_argument("--json", default=None, help="write every run as JSON here")
     ap.add_argument("--from-json", default=None, nargs="+", help="only print the tables of saved runs")
     a = ap.parse_args()
@@ -168,7 +174,7 @@ def main() -> None:
     cases = suite.cases(seeds, dims, kinds)
     best_path = Path(a.best_known)
     if a.make_best_known:
-        make_best_known(cases, best_path, a.long_s, 3)
+        make_best_known(cases, best_path, a.long_s, a.long_runs)
     best = json.loads(best_path.read_text()) if best_path.exists() else {}
     params = _label_params(a.set)
     labels = a.planners.split(",")
@@ -179,12 +185,21 @@ def main() -> None:
         return any(name == b or (b.endswith("*") and name.startswith(b[:-1])) for b in budgeted)
 
     refs = {}
+    optima = json.loads(Path(a.optima).read_text()) if a.optima and Path(a.optima).exists() else {}
+    n_optima = len(optima)
     for c in cases:
-        r = suite.reference(c)
+        if c.dim == 2 and c.has_path is not False and c.name in optima:
+            r = math.inf if optima[c.name] is None else optima[c.name]
+        else:
+            r = suite.reference(c)
+            if c.dim == 2 and c.has_path is not False:
+                optima[c.name] = None if r is None or math.isinf(r) else r
         if r is None:
             r = best.get(c.name)
             r = math.inf if (c.name in best and r is None) else r
         refs[c.name] = r
+    if a.optima and len(optima) > n_optima:
+        Path(a.optima).write_text(json.dumps(optima, indent=0, sort_keys=True))
     rows = []
     for label in labels:
         pl = _planner(label, params)

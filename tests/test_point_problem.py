@@ -60,3 +60,11 @@ def test_problem_arguments_are_checked():
         make_problem("2d-dense", margin=0.1)
     with pytest.raises(InputError, match="is an arm world"):
         PointProblem("arm-seed")
+
+
+def test_validate_rejects_a_path_that_does_not_join_start_and_goal():
+    # an OMPL planner once returned [goal, goal] (length 0) as an exact solution
+    p = PointProblem("2d-sparse")
+    assert not p.validate(np.stack([p.goal, p.goal]))
+    assert "start" in p.validate(np.stack([p.goal, p.goal])).reason
+    assert not p.validate(np.stack([p.start, p.start]))

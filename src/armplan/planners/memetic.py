@@ -114,6 +114,13 @@ class Memetic(Planner):
               range=(0, None)),
     )
 
+    def warm_up(self, problem: Problem) -> None:
+        from .. import _jit
+        from ..optimum import exact_applies, warm_up
+
+        if exact_applies(problem.world):
+            _jit.warm_up(("optimum",), warm_up)
+
     # -- stage 1 ---------------------------------------------------------------------------------
     def _roadmap(self, problem: Problem, rng: np.random.Generator, deadline: float | None
                  ) -> tuple[list[np.ndarray] | None, int]:
@@ -124,9 +131,10 @@ class Memetic(Planner):
                              int(self.params["candidates"]))
 
     def _exact_seed(self, problem: Problem, deadline: float | None) -> list[np.ndarray] | None:
-        """The exact 2-D optimum as the seed (``seed="auto"`` in 2-D point worlds), when its cost
-        estimate fits in the seed's share of the budget; ``None`` otherwise."""
-        from ..optimum import exact_applies, shortest_polyline
+        """The exact 2-D optimum as the seed (``seed="auto"`` in 2-D point worlds), built until
+        ``deadline``; ``None`` when it does not apply, when its cost estimate already exceeds the
+        time left, or when the deadline passes first (the roadmap then has the rest of the budget)."""
+        from ..optimum import GraphTimeout, exact_applies, shortest_polyline
 
         w = problem.world
         if not exact_applies(w) or not hasattr(problem, "obstacles"):
@@ -134,11 +142,15 @@ class Memetic(Planner):
         if deadline is not None:
             o = w.obstacles
             m = 2 + 4 * o.n_boxes
-            # measured on the suite: about 3e-9 s per candidate-obstacle pair plus 1 ms per circle
-            est = 3e-9 * (m * m + 2 * m * o.n_spheres + 2 * o.n_spheres ** 2) * (len(o) + 1) + 1e-3 * o.n_spheres
-            if est > self.params["seed_share"] * max(0.0, deadline - time.perf_counter()):
+            # quiet-machine cost, about 0.1 us per candidate segment (point pairs, point tangents,
+            # bitangents; grid broad phase), measured on suite tuning worlds: skip hopeless graphs
+            est = 1e-7 * (m * m / 2 + 2 * m * o.n_spheres + 2 * o.n_spheres ** 2)
+            if est > deadline - time.perf_counter():
                 return None
-        _, poly = shortest_polyline(w)
+        try:
+            _, poly = shortest_polyline(w, deadline=deadline)
+        except GraphTimeout:
+            return None
         return [poly] if len(poly) else []
 
     def _ccavoa_seed(self, problem: Problem, rng: np.random.Generator, deadline: float | None
@@ -207,7 +219,7 @@ class Memetic(Planner):
         t0 = time.perf_counter()
         seed_deadline = None if deadline is None else t0 + self.params["seed_share"] * (deadline - t0)
         if self.params["seed"] == "auto":
-            exact = self._exact_seed(problem, deadline)
+            exact = self._exact_seed(problem, seed_deadline)
             if exact == []:  # the exact graph proves that no path exists
                 return Outcome(None, Status.NO_SOLUTION, "memetic: no path exists (exact 2-D visibility graph)")
             if exact is not None:  # the optimum itself: nothing left to refine

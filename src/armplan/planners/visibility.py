@@ -39,6 +39,13 @@ class Visibility(Planner):
     )
     supports_time_budget = False
 
+    def warm_up(self, problem: Problem) -> None:
+        from .. import _jit
+        from ..optimum import exact_applies, warm_up
+
+        if exact_applies(problem.world):
+            _jit.warm_up(("optimum",), warm_up)
+
     def not_applicable(self, problem: Problem) -> str | None:
         from ..optimum import exact_applies
 

@@ -89,7 +89,14 @@ class PointProblem(Problem):
         return None
 
     def validate(self, path: np.ndarray) -> Validation:
-        chk = geo.validate_path(np.asarray(path, dtype=float), self.lower, self.upper, self._obs)
+        path = np.asarray(path, dtype=float)
+        # a path that does not join start and goal is no answer, whatever its segments (an OMPL
+        # planner once returned [goal, goal] of length 0 as "exact")
+        if path.ndim == 2 and len(path) >= 1 and path.shape[1] == self.dim:
+            tol = 1e-9 * max(1.0, float(np.linalg.norm(np.asarray(self.upper) - np.asarray(self.lower))))
+            if np.abs(path[0] - self.start).max() > tol or np.abs(path[-1] - self.goal).max() > tol:
+                return Validation(False, "path does not start at the start and end at the goal")
+        chk = geo.validate_path(path, self.lower, self.upper, self._obs)
         return Validation(chk.valid, chk.reason, chk.segment)
 
     def repair(self, waypoints: np.ndarray) -> np.ndarray:
