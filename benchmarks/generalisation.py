@@ -72,23 +72,31 @@ def run_one(pl, case: suite.Case, budget: float | None, seed: int = 0) -> dict[s
             "status": str(res.status)}
 
 
-def make_best_known(cases: list[suite.Case], path: Path, long_s: float, seeds: int) -> dict[str, Any]:
+def make_best_known(cases: list[suite.Case], path: Path, long_s: float, seeds: int,
+                    refresh: bool = False) -> dict[str, Any]:
     """Best-known lengths of the 3-D worlds: the shortest valid path of ``seeds`` memetic runs of
     ``long_s`` s each and one ``ompl:AORRTC`` run of ``long_s`` s (when OMPL is installed); ``null``
-    when none found a path. Existing entries are kept (only shortened)."""
+    when none found a path. A world that already has an entry is skipped unless ``refresh`` (then
+    the entry can only get shorter); an entry shorter than the straight start-goal line is not a
+    length at all (session 2's file held 0.0 from an OMPL path of [goal, goal]) and is recomputed."""
     best = json.loads(path.read_text()) if path.exists() else {}
     names = planners.names()
     for c in cases:
         if c.dim != 3 or c.has_path is False:
             continue
+        line = float(np.linalg.norm(np.asarray(c.world.goal) - np.asarray(c.world.start)))
+        old = best.get(c.name)
+        if old is not None and old < line * (1 - 1e-9):
+            old = None
+        elif c.name in best and not refresh:
+            continue
         runs = [("memetic", s) for s in range(seeds)] + ([("ompl:AORRTC", 0)] if "ompl:AORRTC" in names else [])
         lengths = []
         for name, s in runs:
             r = planners.get(name).solve(make_problem(c.world), rng=s, time_limit_s=long_s)
-            if r:
+            if r and r.length >= line * (1 - 1e-9):
                 lengths.append(float(r.length))
         new = min(lengths) if lengths else None
-        old = best.get(c.name)
         best[c.name] = new if old is None else (old if new is None else min(old, new))
         path.write_text(json.dumps(best, indent=1, sort_keys=True))
         print(f"best-known {c.name}: {best[c.name]}", flush=True)
@@ -153,6 +161,7 @@ def main() -> None:
                     help="memo of the exact 2-D optima (JSON; '' recomputes every one)")
     ap.add_argument("--make-best-known", action="store_true", help="compute missing 3-D best-known lengths first")
     ap.add_argument("--long-s", type=float, default=5.0, help="budget of one best-known run")
+    ap.add_argument("--refresh", action="store_true", help="re-run the best-known runs of worlds that have one")
     ap.add_argument("--long-runs", type=int, default=3, help="memetic runs (seeds 0..) per best-known world")
     ap.add_argument("--json", default=None, help="write every run as JSON here")
     ap.add_argument("--from-json", default=None, nargs="+", help="only print the tables of saved runs")
@@ -174,7 +183,7 @@ def main() -> None:
     cases = suite.cases(seeds, dims, kinds)
     best_path = Path(a.best_known)
     if a.make_best_known:
-        make_best_known(cases, best_path, a.long_s, a.long_runs)
+        make_best_known(cases, best_path, a.long_s, a.long_runs, a.refresh)
     best = json.loads(best_path.read_text()) if best_path.exists() else {}
     params = _label_params(a.set)
     labels = a.planners.split(",")

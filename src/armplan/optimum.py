@@ -281,10 +281,10 @@ def _point_edges_py(P, Q, C, R, blo, bhi, eps, glo, h, G, start, items, i0, i1):
     return out[:m]
 
 
-def _tangent_edges_py(P, Q, C, R, blo, bhi, lo, hi, eps, glo, h, G, start, items, i0, i1):  # pragma: no cover
-    """Free tangents from the fixed points ``P[i0:i1]`` to every disk, inside the bounds and
+def _tangent_edges_py(P, Q, cand, C, R, blo, bhi, lo, hi, eps, glo, h, G, start, items, i0, i1):  # pragma: no cover
+    """Free tangents from the fixed points ``P[i0:i1]`` to the disks ``cand``, inside the bounds and
     supporting at a corner: ``(point, disk)`` rows and the tangent points."""
-    n = C.shape[0]
+    n = cand.shape[0]
     idx = np.empty((2 * max(0, i1 - i0) * n, 2), dtype=np.int64)
     T = np.empty((2 * max(0, i1 - i0) * n, 2))
     stamp = np.full(C.shape[0] + blo.shape[0], -1, dtype=np.int64)
@@ -293,7 +293,8 @@ def _tangent_edges_py(P, Q, C, R, blo, bhi, lo, hi, eps, glo, h, G, start, items
     for i in range(i0, i1):
         for side in range(2):
             s = 1.0 if side == 0 else -1.0
-            for k in range(n):
+            for kk in range(n):
+                k = cand[kk]
                 vx, vy = P[i, 0] - C[k, 0], P[i, 1] - C[k, 1]
                 d = math.sqrt(vx * vx + vy * vy)
                 r = R[k]
@@ -322,10 +323,10 @@ def _tangent_edges_py(P, Q, C, R, blo, bhi, lo, hi, eps, glo, h, G, start, items
     return idx[:c], T[:c]
 
 
-def _bitangent_edges_py(C, R, blo, bhi, lo, hi, eps, glo, h, G, start, items, i0, i1):  # pragma: no cover
-    """Free bitangents of the disk pairs ``i < j``, ``i0 <= i < i1``, inside the bounds: ``(i, j)``
-    rows and their ends on ``i`` and on ``j`` (outer +, outer -, inner +, inner - per pair)."""
-    n = C.shape[0]
+def _bitangent_edges_py(cand, C, R, blo, bhi, lo, hi, eps, glo, h, G, start, items, i0, i1):  # pragma: no cover
+    """Free bitangents of the disk pairs ``cand[ii], cand[jj]``, ``i0 <= ii < i1``, ``ii < jj``, inside the
+    bounds: ``(i, j)`` rows and their ends on ``i`` and on ``j`` (outer +, outer -, inner +, inner -)."""
+    n = cand.shape[0]
     cap = 4 * max(0, i1 - i0) * n
     idx = np.empty((cap, 2), dtype=np.int64)
     A = np.empty((cap, 2))
@@ -333,8 +334,10 @@ def _bitangent_edges_py(C, R, blo, bhi, lo, hi, eps, glo, h, G, start, items, i0
     stamp = np.full(C.shape[0] + blo.shape[0], -1, dtype=np.int64)
     c = 0
     sid = 0
-    for i in range(i0, i1):
-        for j in range(i + 1, n):
+    for ii in range(i0, i1):
+        i = cand[ii]
+        for jj in range(ii + 1, n):
+            j = cand[jj]
             for grp in range(4):
                 inner = grp >= 2
                 s = 1.0 if grp % 2 == 0 else -1.0
@@ -417,8 +420,11 @@ class _Graph:
     optimum around the grown obstacles is a valid path for a conservative validator.
     """
 
-    def __init__(self, w: World, margin: float = 0.0, deadline: float | None = None) -> None:
+    def __init__(self, w: World, margin: float = 0.0, deadline: float | None = None,
+                 subset: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         self.deadline = deadline
+        # (disks, boxes) whose tangents and corners are nodes; every obstacle still blocks segments
+        self.subset = subset
         ob = w.obstacles
         self.C = np.ascontiguousarray(ob.sphere_centers, dtype=float).reshape(-1, 2)
         self.R = np.ascontiguousarray(ob.sphere_radii, dtype=float) + margin
@@ -537,7 +543,13 @@ class _Graph:
         return q * u[:, 0] * u[:, 1] <= 1e-12 * (u * u).sum(1)
 
     def _build(self) -> None:
-        lo, hi = self.blo, self.bhi
+        if self.subset is None:
+            self.cand = np.arange(len(self.R), dtype=np.int64)
+            lo, hi = self.blo, self.bhi
+        else:
+            self.cand = np.ascontiguousarray(np.unique(self.subset[0]), dtype=np.int64)
+            bsel = np.unique(self.subset[1]).astype(np.int64)
+            lo, hi = self.blo[bsel].reshape(-1, 2), self.bhi[bsel].reshape(-1, 2)
         corners = np.concatenate([np.stack([lo[:, 0], lo[:, 1]], 1), np.stack([hi[:, 0], lo[:, 1]], 1),
                                   np.stack([hi[:, 0], hi[:, 1]], 1), np.stack([lo[:, 0], hi[:, 1]], 1)])
         # sx * sy of the two box edges leaving each corner: (+,+), (-,+), (-,-), (+,-)
@@ -563,8 +575,8 @@ class _Graph:
             el.append(np.linalg.norm(P[e[:, 1]] - P[e[:, 0]], axis=1))
         count = nP
         # tangents from the fixed points to each disk, inside the bounds, supporting at a corner
-        for i0, i1 in self._rows(nP, 2 * len(self.R)):
-            e, T = _tangent_edges(P, Q, *gr, self.lo, self.hi, self.eps, *grid, i0, i1)
+        for i0, i1 in self._rows(nP, 2 * len(self.cand)):
+            e, T = _tangent_edges(P, Q, self.cand, *gr, self.lo, self.hi, self.eps, *grid, i0, i1)
             idx = count + np.arange(len(T))
             count += len(T)
             nodes.append(T)
@@ -573,9 +585,9 @@ class _Graph:
             eb.append(idx)
             el.append(np.linalg.norm(T - P[e[:, 0]], axis=1))
         # bitangents of disk pairs
-        n = len(self.R)
+        n = len(self.cand)
         for i0, i1 in self._rows(n, 2 * n):
-            e, A, B = _bitangent_edges(*gr, self.lo, self.hi, self.eps, *grid, i0, i1)
+            e, A, B = _bitangent_edges(self.cand, *gr, self.lo, self.hi, self.eps, *grid, i0, i1)
             ia = count + np.arange(len(A))
             ib = ia + len(A)
             count += 2 * len(A)
@@ -605,24 +617,28 @@ class _Graph:
         or a side of the bounds cuts the circle.
         """
         C, R, n = self.C, self.R, len(self.R)
-        ks = [np.arange(n)]
-        angs = [np.full(n, -math.pi)]
-        if n >= 2:
-            I, J = np.triu_indices(n, 1)
+        cand = self.cand
+        ks = [cand]
+        angs = [np.full(len(cand), -math.pi)]
+        if n >= 2 and len(cand):
+            # circle a (a candidate) cut by disk b (any other)
+            I, J = np.repeat(cand, n), np.tile(np.arange(n), len(cand))
             dv = C[J] - C[I]
             d = np.linalg.norm(dv, axis=1)
-            m = (d < R[I] + R[J]) & (d > np.abs(R[I] - R[J]))
+            m = (d < R[I] + R[J]) & (d > np.abs(R[I] - R[J])) & (I != J)
             I, J, dv, d = I[m], J[m], dv[m], d[m]
-            for a, b, s in ((I, J, 1.0), (J, I, -1.0)):  # circle a cut by disk b
+            for a, b, s in ((I, J, 1.0),):
                 phi = np.arctan2(s * dv[:, 1], s * dv[:, 0])
                 half = np.arccos(np.clip((R[a] ** 2 + d ** 2 - R[b] ** 2) / (2 * R[a] * d), -1, 1))
                 ks += [a, a]
                 angs += [phi - half, phi + half]
-        near = ((self.blo[None, :, 0] < (C[:, 0] + R)[:, None]) & (self.bhi[None, :, 0] > (C[:, 0] - R)[:, None]) &
-                (self.blo[None, :, 1] < (C[:, 1] + R)[:, None]) & (self.bhi[None, :, 1] > (C[:, 1] - R)[:, None]))
+        Cc, Rc = C[cand], R[cand]
+        near = ((self.blo[None, :, 0] < (Cc[:, 0] + Rc)[:, None]) & (self.bhi[None, :, 0] > (Cc[:, 0] - Rc)[:, None]) &
+                (self.blo[None, :, 1] < (Cc[:, 1] + Rc)[:, None]) & (self.bhi[None, :, 1] > (Cc[:, 1] - Rc)[:, None]))
         kb, bb = np.nonzero(near)
+        kb = cand[kb]
         for axis in (0, 1):
-            lines = [np.repeat(np.arange(n), 2), np.tile([self.lo[axis], self.hi[axis]], n)]
+            lines = [np.repeat(cand, 2), np.tile([self.lo[axis], self.hi[axis]], len(cand))]
             kk = np.concatenate([lines[0], kb, kb])
             X = np.concatenate([lines[1], self.blo[bb, axis] + self.eps, self.bhi[bb, axis] - self.eps])
             u = (X - C[kk, axis]) / R[kk]
@@ -792,23 +808,27 @@ def shortest_path(world: World | str, arc_step: float = 0.05, margin: float = 1e
 
 
 def shortest_polyline(world: World | str, arc_step: float = 0.05, margin: float = 1e-6,
-                      exact: float | None = None, deadline: float | None = None) -> tuple[float, np.ndarray]:
+                      exact: float | None = None, deadline: float | None = None,
+                      subset: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[float, np.ndarray]:
     """The valid polyline of :func:`shortest_path` alone (one graph instead of two when the grown
     obstacles leave the optimum's gaps open): ``(length of the grown optimum, polyline)``.
 
     ``exact``: the exact length when known; it tells whether growing closed a gap (then the polyline
     follows the exact graph instead). ``(inf, empty)`` when no path exists. ``deadline``
     (``time.perf_counter()`` value): raise :class:`GraphTimeout` once it passes (checked between
-    chunks of segment tests, so the overrun is one chunk).
+    chunks of segment tests, so the overrun is one chunk). ``subset`` ``(disk indices, box indices)``:
+    only these obstacles' tangents and corners are graph nodes (every obstacle still blocks), so the
+    result is the shortest path that bends only at them: valid, and the optimum whenever the
+    optimum bends only there (a corridor graph around a seed path).
     """
     w = _as_world(world)
     _check_exact(w)
-    g = _Graph(w, margin * float(np.linalg.norm(w.upper - w.lower)), deadline)
+    g = _Graph(w, margin * float(np.linalg.norm(w.upper - w.lower)), deadline, subset)
     grown, seq = g.dijkstra()
     if exact is None and not seq:
-        exact = _Graph(w, 0.0, deadline).dijkstra()[0]
+        exact = _Graph(w, 0.0, deadline, subset).dijkstra()[0]
     if exact is not None and math.isfinite(exact) and not (seq and grown <= exact * (1 + 1e-4)):
-        g = _Graph(w, 0.0, deadline)  # the grown obstacles closed a gap that was open
+        g = _Graph(w, 0.0, deadline, subset)  # the grown obstacles closed a gap that was open
         grown, seq = g.dijkstra()
     if not seq:
         return math.inf, np.zeros((0, 2))

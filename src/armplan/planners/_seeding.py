@@ -4,6 +4,9 @@
   edge checked with the exact ``problem.segments_free``), grows it until start and goal connect,
   and returns the shortest roadmap path plus via-node alternatives in other homotopy classes.
   Memetic uses it as its global stage; CC-AVOA's ``init="roadmap"`` uses it to seed vultures.
+* :func:`bridge_samples` draws free points in narrow passages (the bridge test: the midpoint of
+  two nearby points that both lie inside obstacles), which uniform sampling almost never hits
+  (the suite's 3-D ``narrow`` worlds: a hole of 0.6-1.5 in a 50 x 50 wall, 1e-5 of the volume).
 * :func:`waypoints_on_path` places ``k`` waypoints on a path so that the polyline start ->
   waypoints -> goal **is** that path (every vertex kept, the spare waypoints spread along the
   longest segments): a valid path stays valid when encoded as a vulture.
@@ -21,18 +24,63 @@ from ..problems.base import Problem
 #: the roadmap stops growing here (memory bound, independent of any iteration budget)
 MAX_SAMPLES = 200_000
 #: segment checks between two deadline checks
-_CHUNK = 4096
+_CHUNK = 1024
+
+
+def bridge_samples(problem: Problem, rng: np.random.Generator, n: int, sigma: float) -> np.ndarray:
+    """Free points from ``n`` bridge tests (Hsu, Jiang, Reif, Sun 2003, "The bridge test for
+    sampling narrow passages"): ``p`` inside an obstacle, ``q = p + N(0, sigma^2 I)``; the midpoint
+    is kept when ``q`` is not free and the midpoint is.
+
+    In a point world ``p`` is drawn inside the spheres and boxes directly (an obstacle with
+    probability proportional to its volume, then uniformly inside it), so no draw is wasted on
+    free space; otherwise ``p`` is a uniform draw in the bounds that is not free.
+    """
+    d = problem.dim
+    lo, hi = problem.lower, problem.upper
+    obs = getattr(problem, "obstacles", None)
+    S = getattr(obs, "n_spheres", 0) if obs is not None else 0
+    B = getattr(obs, "n_boxes", 0) if obs is not None else 0
+    if S + B:
+        r, half = np.asarray(obs.sphere_radii), np.asarray(obs.box_half)
+        unit = np.pi if d == 2 else 4.0 * np.pi / 3.0
+        vol = np.concatenate([unit * r ** d, np.prod(2 * half, axis=1)])
+        k = rng.choice(S + B, size=n, p=vol / vol.sum())
+        u = rng.random((n, d))
+        p = np.empty((n, d))
+        sph = k < S
+        if sph.any():  # uniform in the ball: a Gaussian direction, radius r * U^(1/d)
+            g = rng.standard_normal((int(sph.sum()), d))
+            g /= np.maximum(np.linalg.norm(g, axis=1, keepdims=True), 1e-300)
+            ks = k[sph]
+            p[sph] = obs.sphere_centers[ks] + g * (r[ks] * u[sph, 0] ** (1.0 / d))[:, None]
+        bx = ~sph
+        if bx.any():
+            kb = k[bx] - S
+            p[bx] = obs.box_centers[kb] + (2 * u[bx] - 1) * half[kb]
+    else:
+        p = lo + rng.random((n, d)) * (hi - lo)
+        p = p[~problem.points_free(p)]
+    q = p + rng.normal(0.0, sigma, p.shape)
+    q_in = (q >= lo).all(1) & (q <= hi).all(1)
+    blocked = ~problem.points_free(q)
+    m = 0.5 * (p + q)
+    keep = blocked & q_in
+    m = m[keep]
+    return m[problem.points_free(m)] if len(m) else m
 
 
 def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | None, samples: int,
-                  neighbors: int, candidates: int = 1, max_rounds: int | None = None
-                  ) -> tuple[list[np.ndarray] | None, int]:
+                  neighbors: int, candidates: int = 1, max_rounds: int | None = None,
+                  bridge: int = 0, bridge_sigma: float = 0.02) -> tuple[list[np.ndarray] | None, int]:
     """Roadmap paths from start to goal, shortest first, and the number of segment checks.
 
     ``samples`` free-space candidates are drawn per round until start and goal connect; ``None``
     when the deadline passes first, after ``max_rounds`` rounds, or when the roadmap reaches
     :data:`MAX_SAMPLES` points (a world whose start and goal are not connected ends there, with a
-    clean failure).
+    clean failure). ``bridge`` bridge tests per round (:func:`bridge_samples`, spread ``sigma =
+    bridge_sigma`` times the bounds diagonal; scaled with the rounds like ``samples``) add nodes in
+    narrow passages: point tests only, so they cost far less than the segment checks of the edges.
     """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
@@ -49,8 +97,12 @@ def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | 
     while True:
         rounds += 1
         # constant rounds first, then doubling: the total work stays linear in the final size
-        cand = lo + rng.random((samples * max(1, 2 ** (rounds - 3)), d)) * (hi - lo)
+        grow = max(1, 2 ** (rounds - 3))
+        cand = lo + rng.random((samples * grow, d)) * (hi - lo)
         pts = np.concatenate([pts, cand[problem.points_free(cand)]])
+        if bridge:
+            diag = float(np.linalg.norm(hi - lo))
+            pts = np.concatenate([pts, bridge_samples(problem, rng, int(bridge) * grow, bridge_sigma * diag)])
         allp = np.concatenate([problem.start[None], problem.goal[None], pts])
         m = len(allp)
         kk = min(neighbors + 1, m)

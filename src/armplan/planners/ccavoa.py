@@ -135,6 +135,11 @@ class CCAVOA(AVOA):
               range=(10, None)),
         Param("init_rounds", 10, "int", "roadmap rounds before the chaotic population is used alone",
               range=(1, None)),
+        # 2-D default 0: there uniform samples find the suite's slots, and bridge nodes in clutter crowd the
+        # k nearest neighbours (longer seed paths on the tuning seeds); 3-D: the holes need them
+        Param("init_bridge", None, "float", "bridge tests per roadmap round as a multiple of init_samples (nodes in "
+              "narrow passages, point tests only); 0: uniform samples only; null: 4 in 3-D, 0 in 2-D",
+              range=(0.0, None)),
     )
 
     def _fused_mode(self) -> int | None:
@@ -193,7 +198,8 @@ class CCAVOA(AVOA):
         t0 = time.perf_counter()
         samples = p["init_samples"] or (400 if problem.dim == 2 else 1200)
         paths, checks = roadmap_paths(problem, rng, deadline, int(samples), 12, int(p["init_paths"]),
-                                      max_rounds=int(p["init_rounds"]))
+                                      max_rounds=int(p["init_rounds"]),
+                                      bridge=int(round(self._bridge(problem) * samples)))
         t_roadmap = time.perf_counter() - t0
         k = self._waypoints(problem)
         rows: list[np.ndarray] = []
@@ -212,6 +218,10 @@ class CCAVOA(AVOA):
             out.message += (f"; the roadmap initialisation found no path either ({p['init_rounds']} rounds of "
                             f"{samples} samples): start and goal may not be connected")
         return out
+
+    def _bridge(self, problem: Problem) -> float:
+        b = self.params["init_bridge"]
+        return float(b) if b is not None else (4.0 if problem.dim >= 3 else 0.0)
 
     def setup(self, state: PopulationState) -> None:
         super().setup(state)

@@ -102,8 +102,19 @@ class Memetic(Planner):
         Param("samples", None, "int", "roadmap samples per growth round; null: 400 in 2-D, 1200 in 3-D",
               range=(10, None)),
         Param("neighbors", 12, "int", "roadmap neighbours k per node", range=(2, None)),
+        # off by default: in cluttered worlds bridge nodes crowd the k nearest neighbours and the roadmap
+        # connects later (tuning seeds, 2-D dense at 0.1 s); the best-known runs use 4
+        Param("bridge", 0.0, "float", "roadmap bridge tests per round as a multiple of samples (nodes in narrow "
+              "passages, point tests only); 0: uniform samples only", range=(0.0, None)),
         Param("seed_share", 0.5, "float", "share of the time budget the seed (exact graph, CC-AVOA) may use",
               range=(0.0, 1.0), open=(True, True)),
+        # tuning seeds, 2-D dense at 0.1 s: when the whole graph does not fit, the roadmap rarely
+        # finds the optimum's class in what is left, so the exact graph gets most of the budget
+        Param("exact_share", 0.7, "float", "2-D, seed='auto': share of the budget the whole exact graph may use",
+              range=(0.0, 1.0), open=(True, True)),
+        Param("corridor", 0.1, "float", "2-D, when the whole exact graph does not fit: the exact graph of the "
+              "obstacles within this fraction of the bounds diagonal of the roadmap paths; 0: off",
+              range=(0.0, None)),
         Param("sweeps", 30, "int", "elastic-band sweeps per refinement round", range=(1, None)),
         Param("tol", 1e-7, "float", "stop refining when a round gains less than this fraction of the length",
               range=(0.0, None)),
@@ -128,7 +139,7 @@ class Memetic(Planner):
         # 0.1 s: median gap 0.11 % with 1200, 0.16 % with 800; docs/benchmarks.md)
         n = self.params["samples"] or (400 if problem.dim == 2 else 1200)
         return roadmap_paths(problem, rng, deadline, int(n), int(self.params["neighbors"]),
-                             int(self.params["candidates"]))
+                             int(self.params["candidates"]), bridge=int(round(float(self.params["bridge"]) * n)))
 
     def _exact_seed(self, problem: Problem, deadline: float | None) -> list[np.ndarray] | None:
         """The exact 2-D optimum as the seed (``seed="auto"`` in 2-D point worlds), built until
@@ -152,6 +163,37 @@ class Memetic(Planner):
         except GraphTimeout:
             return None
         return [poly] if len(poly) else []
+
+    def _corridor(self, problem: Problem, paths: list[np.ndarray], deadline: float | None) -> np.ndarray | None:
+        """The shortest path that bends only at obstacles within ``corridor`` (times the bounds
+        diagonal) of the candidate ``paths``: the exact tangent graph of those obstacles, every
+        obstacle still blocking (2-D point worlds; ``None`` when it does not apply, finds nothing or
+        does not finish by ``deadline``)."""
+        from ..optimum import GraphTimeout, exact_applies, shortest_polyline
+
+        w = problem.world
+        if not exact_applies(w) or not self.params["corridor"] or not hasattr(problem, "obstacles"):
+            return None
+        o = w.obstacles
+        reach = float(self.params["corridor"]) * float(np.linalg.norm(problem.upper - problem.lower))
+        a = np.concatenate([np.asarray(q[:-1], float) for q in paths])
+        b = np.concatenate([np.asarray(q[1:], float) for q in paths])
+
+        def near(c: np.ndarray, r: np.ndarray) -> np.ndarray:
+            if not len(c):
+                return np.zeros(0, dtype=np.int64)
+            v = b - a
+            t = np.clip(((c[:, None, :] - a[None]) * v[None]).sum(-1) / np.maximum((v * v).sum(-1), 1e-300), 0, 1)
+            d = np.linalg.norm(a[None] + t[..., None] * v[None] - c[:, None, :], axis=-1).min(1)
+            return np.nonzero(d - r < reach)[0]
+
+        sub = (near(np.asarray(o.sphere_centers), np.asarray(o.sphere_radii)),
+               near(np.asarray(o.box_centers), np.linalg.norm(o.box_half, axis=1)))
+        try:
+            L, poly = shortest_polyline(w, deadline=deadline, subset=sub)
+        except GraphTimeout:
+            return None
+        return poly if len(poly) and np.isfinite(L) else None
 
     def _ccavoa_seed(self, problem: Problem, rng: np.random.Generator, deadline: float | None
                      ) -> tuple[np.ndarray | None, int]:
@@ -217,9 +259,14 @@ class Memetic(Planner):
 
     def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
         t0 = time.perf_counter()
-        seed_deadline = None if deadline is None else t0 + self.params["seed_share"] * (deadline - t0)
+        share = self.params["seed_share"]
+        seed_deadline = None if deadline is None else t0 + share * (deadline - t0)
+        t_ex = 0.0
         if self.params["seed"] == "auto":
-            exact = self._exact_seed(problem, seed_deadline)
+            t_ex = time.perf_counter()
+            exact = self._exact_seed(problem, None if deadline is None else
+                                     t0 + self.params["exact_share"] * (deadline - t0))
+            t_ex = time.perf_counter() - t_ex
             if exact == []:  # the exact graph proves that no path exists
                 return Outcome(None, Status.NO_SOLUTION, "memetic: no path exists (exact 2-D visibility graph)")
             if exact is not None:  # the optimum itself: nothing left to refine
@@ -235,6 +282,20 @@ class Memetic(Planner):
             return Outcome(None, st, f"memetic: {self.params['seed']} seed found no path", evaluations=n0)
         seed_len = _length(paths[0])
         t_seed = time.perf_counter() - t0
+        extras = {"seed_length": seed_len, "seed_s": t_seed, "candidates": len(paths)}
+        if self.params["seed"] == "auto":
+            extras["exact_s"] = t_ex
+        if self.params["seed"] == "auto" and (deadline is None or time.perf_counter() < deadline):
+            # 2-D, the whole graph did not fit: the exact graph of the obstacles near the roadmap paths,
+            # which picks the homotopy class and the exact bends at once (the band refines only locally)
+            t = time.perf_counter()
+            cd = None if deadline is None else t + share * (deadline - t)
+            poly = self._corridor(problem, paths, cd)
+            if poly is not None and _length(poly) < seed_len and problem.validate(poly).valid:
+                return Outcome(poly, Status.EXACT, "corridor graph (exact 2-D graph of the obstacles near the "
+                               "roadmap paths)", iterations=1, evaluations=n0,
+                               history=np.asarray([seed_len, _length(poly)]),
+                               extras={**extras, "seed": "corridor", "corridor_s": time.perf_counter() - t})
         checks = 0
         # probe each candidate class with a few coarse rounds, then refine the best one fully
         probed = []
@@ -251,5 +312,4 @@ class Memetic(Planner):
         checks += c
         hist = hist + hist2[1:]
         return Outcome(best, Status.EXACT, "", iterations=len(hist), evaluations=n0 + checks,
-                       history=np.asarray(hist), extras={"seed_length": seed_len, "seed_s": t_seed,
-                                                         "candidates": len(paths), "chosen": k})
+                       history=np.asarray(hist), extras={**extras, "chosen": k})

@@ -136,7 +136,15 @@ class OmplPlanner(Planner):
         path = pdef.getSolutionPath()
 
         def points() -> np.ndarray:
-            return np.array([[path.getState(k)[i] for i in range(d)] for k in range(path.getStateCount())])
+            pts = np.array([[path.getState(k)[i] for i in range(d)] for k in range(path.getStateCount())])
+            # AORRTC's solution for a free straight line comes back as [goal, goal] (seen on the suite's
+            # 3-D worlds): the path must join start and goal, the exact validation checks what is added
+            tol = 1e-9 * float(np.linalg.norm(problem.upper - problem.lower))
+            if len(pts) == 0 or np.abs(pts[0] - problem.start).max() > tol:
+                pts = np.concatenate([np.asarray(problem.start, float)[None], pts.reshape(-1, d)])
+            if np.abs(pts[-1] - problem.goal).max() > tol:
+                pts = np.concatenate([pts, np.asarray(problem.goal, float)[None]])
+            return pts
 
         raw_pts = points()
         refined = None
