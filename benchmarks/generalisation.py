@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import time
 from pathlib import Path
 from typing import Any
@@ -75,7 +76,7 @@ def run_one(pl, case: suite.Case, budget: float | None, seed: int = 0) -> dict[s
 def make_best_known(cases: list[suite.Case], path: Path, long_s: float, seeds: int,
                     refresh: bool = False) -> dict[str, Any]:
     """Best-known lengths of the 3-D worlds: the shortest valid path of ``seeds`` memetic runs of
-    ``long_s`` s each and one ``ompl:AORRTC`` run of ``long_s`` s (when OMPL is installed); ``null``
+    ``long_s`` s each (with ``bridge=4``) and one ``ompl:AORRTC`` run of ``long_s`` s (when OMPL is installed); ``null``
     when none found a path. A world that already has an entry is skipped unless ``refresh`` (then
     the entry can only get shorter); an entry shorter than the straight start-goal line is not a
     length at all (session 2's file held 0.0 from an OMPL path of [goal, goal]) and is recomputed."""
@@ -90,10 +91,12 @@ def make_best_known(cases: list[suite.Case], path: Path, long_s: float, seeds: i
             old = None
         elif c.name in best and not refresh:
             continue
-        runs = [("memetic", s) for s in range(seeds)] + ([("ompl:AORRTC", 0)] if "ompl:AORRTC" in names else [])
+        # memetic with bridge samples: they find the 3-D narrow worlds' holes (docs/avoa.md)
+        runs = [("memetic", s, {"bridge": 4.0}) for s in range(seeds)] + \
+            ([("ompl:AORRTC", 0, {})] if "ompl:AORRTC" in names else [])
         lengths = []
-        for name, s in runs:
-            r = planners.get(name).solve(make_problem(c.world), rng=s, time_limit_s=long_s)
+        for name, s, kw in runs:
+            r = planners.get(name, **kw).solve(make_problem(c.world), rng=s, time_limit_s=long_s)
             if r and r.length >= line * (1 - 1e-9):
                 lengths.append(float(r.length))
         new = min(lengths) if lengths else None
@@ -228,6 +231,10 @@ def main() -> None:
         print(f"done {label}", flush=True)
     if a.json:
         Path(a.json).write_text(json.dumps(rows, indent=0))
+    import resource
+
+    print(f"peak RSS of this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB; "
+          f"load average at the end: {os.getloadavg()[0]:.1f}")
     print(f"seeds {a.seeds}, budget {a.budget} s for {', '.join(l for l in labels if is_budgeted(l))}; "
           f"gaps in % of the optimum (2-D exact, 3-D best known); failures count as an infinite gap")
     for d in dims:

@@ -220,3 +220,32 @@ def test_visibility_planner_returns_the_optimum():
                      start=(2, 2), goal=(40, 40))
     res = planners.get("visibility").solve(make_problem(w), rng=0)
     assert not res and res.status.value == "no-solution" and "no path exists" in res.message
+
+
+def test_subset_graph_is_a_valid_upper_bound_and_exact_with_every_obstacle():
+    """The corridor graph (memetic): nodes only at the chosen obstacles, every obstacle blocking."""
+    from armplan.bench import suite
+    from armplan.optimum import shortest_polyline
+
+    for seed in (0, 1):
+        c = suite.make_case("dense", 2, seed)
+        o = c.world.obstacles
+        full, poly = shortest_polyline(c.world)
+        every = (np.arange(o.n_spheres), np.arange(o.n_boxes))
+        L, p2 = shortest_polyline(c.world, subset=every)
+        assert L == pytest.approx(full, rel=1e-12) and np.array_equal(poly, p2)
+        half = (np.arange(0, o.n_spheres, 2), np.arange(0, o.n_boxes, 2))
+        Lh, ph = shortest_polyline(c.world, subset=half)
+        assert Lh >= full * (1 - 1e-9)
+        if np.isfinite(Lh):
+            assert make_problem(c.world).validate(ph)
+
+
+def test_graph_deadline_raises():
+    import time
+
+    from armplan.bench import suite
+    from armplan.optimum import GraphTimeout, shortest_polyline
+
+    with pytest.raises(GraphTimeout):
+        shortest_polyline(suite.make_case("dense", 2, 0).world, deadline=time.perf_counter() - 1.0)

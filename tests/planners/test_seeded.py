@@ -86,3 +86,32 @@ def test_memetic_2d_auto_seed_is_exact_and_proves_no_path():
     # the roadmap seed on the same kind of world: a clean budget failure
     res = planners.get("memetic", seed="roadmap", time_limit_s=0.2).solve(make_problem(c.world), rng=0)
     assert not res and res.status.value == "budget-exhausted" and math.isinf(res.length)
+
+
+def test_bridge_samples_are_free_midpoints_between_blocked_points():
+    from armplan.planners._seeding import bridge_samples
+
+    c = suite.make_case("narrow", 3, 1)
+    prob = make_problem(c.world)
+    m = bridge_samples(prob, np.random.default_rng(0), 20000, 1.7)
+    assert len(m) and prob.points_free(m).all()
+
+
+def test_bridge_roadmap_finds_the_3d_hole_that_uniform_sampling_misses():
+    """Suite 3-D narrow world: a hole of about 1 in a 50 x 50 wall (1e-5 of the volume)."""
+    from armplan.planners._seeding import roadmap_paths
+
+    prob = make_problem(suite.make_case("narrow", 3, 1).world)
+    uni, _ = roadmap_paths(prob, np.random.default_rng(0), None, 1200, 12, max_rounds=4)
+    br, _ = roadmap_paths(prob, np.random.default_rng(0), None, 1200, 12, max_rounds=4, bridge=4800)
+    assert uni is None
+    assert br is not None and prob.validate(br[0])
+
+
+def test_memetic_corridor_graph_when_the_whole_graph_does_not_fit():
+    c = suite.make_case("dense", 2, 1)
+    pl = planners.get("memetic", exact_share=1e-9, time_limit_s=30.0)  # the whole graph never "fits"
+    res = pl.solve(make_problem(c.world), rng=0)
+    assert res and res.extras["seed"] == "corridor"
+    opt = suite.reference(c)
+    assert opt * (1 - 1e-9) <= res.length <= opt * 1.001

@@ -4,14 +4,22 @@ Two stages, both inside the wall-time budget (``time_limit_s``, default 1 s: an 
 needs one; a world without a path ends with a clean ``budget-exhausted`` failure within it, and the
 roadmap's memory is bounded by ``_seeding.MAX_SAMPLES`` points whatever the budget):
 
-1. **Seed** (global search, picks the homotopy class). ``seed="auto"`` (default): in a 2-D point
-   world whose exact tangent visibility graph (:mod:`armplan.optimum`) is estimated to fit in
-   ``seed_share`` of the budget, that optimum is the answer (nothing is left to refine; a world
-   without a path is then a proven ``no-solution``); otherwise the roadmap. ``seed="roadmap"``: a
-   random roadmap (uniform free samples, k nearest neighbours, every edge checked with the exact
+1. **Seed** (global search, picks the homotopy class). ``seed="auto"`` (default), in a 2-D point
+   world: the exact tangent visibility graph (:mod:`armplan.optimum`), built until ``exact_share``
+   of the budget (a quiet-machine cost estimate skips it when it cannot fit; a build that passes its
+   deadline stops cleanly), is the answer (nothing is left to refine; a world without a path is
+   then a proven ``no-solution``). When it does not fit: the roadmap below, then the **corridor
+   graph**, the exact graph whose nodes are the tangents and corners of the obstacles within
+   ``corridor`` (times the bounds diagonal) of the roadmap paths, every obstacle still blocking,
+   which picks the class and the exact bends at once (its shortest path is valid, and it is the
+   optimum whenever the optimum bends only at those obstacles). In 3-D, ``auto`` is the roadmap.
+   ``seed="roadmap"``: a
+   random roadmap (uniform free samples, optionally ``bridge`` bridge-test samples for narrow
+   passages, k nearest neighbours, every edge checked with the exact
    ``problem.segments_free``; :func:`armplan.planners._seeding.roadmap_paths`) searched with
    Dijkstra, grown until start and goal connect (only new edges are checked, in chunks between
-   deadline checks). ``seed="ccavoa"``: a short CC-AVOA run on ``seed_share`` of the budget.
+   deadline checks; a round that cannot finish by the deadline is not started). ``seed="ccavoa"``:
+   a short CC-AVOA run on ``seed_share`` of the budget.
 2. **Refinement** (local search, the "meme"): an elastic band with an exact line search. The
    path is resampled to spacing ``h``; each interior point moves towards the chord of its two
    neighbours (length is convex along that move, so every accepted move shortens the path); a
@@ -21,7 +29,8 @@ roadmap's memory is bounded by ``_seeding.MAX_SAMPLES`` points whatever the budg
    removed (optimal pruning over the visibility DAG) and ``h`` shrinks, until the length stops
    improving or the budget ends.
 
-Only the :class:`~armplan.problems.base.Problem` interface is used (``points_free``, ``segments_free``),
+Apart from the 2-D graphs (which read the world's circles and boxes), only the
+:class:`~armplan.problems.base.Problem` interface is used (``points_free``, ``segments_free``),
 so the planner works in any point world (spheres and boxes, 2-D and 3-D). The final path is
 validated exactly by the base class like every other planner's. ``nodes`` of the result is the
 pruned path: bends around an obstacle keep their arc samples (several nodes), which is the price
