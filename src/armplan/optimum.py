@@ -45,56 +45,6 @@ except Exception:  # pragma: no cover - numba is a dependency
     _nb = None
 
 
-def _segments_clear_py(a, b, C, R, blo, bhi, eps, out):  # pragma: no cover - numba's source
-    """``out[i]``: segment ``a[i] -> b[i]`` enters no disk (``R - eps``) and no box (shrunk by eps)."""
-    n = a.shape[0]
-    for i in range(n):
-        ax, ay, bx, by = a[i, 0], a[i, 1], b[i, 0], b[i, 1]
-        vx, vy = bx - ax, by - ay
-        vv = vx * vx + vy * vy
-        ok = True
-        for k in range(C.shape[0]):
-            ux, uy = ax - C[k, 0], ay - C[k, 1]
-            r = R[k] - eps
-            if r <= 0.0:
-                continue
-            t = 0.0
-            if vv > 0.0:
-                t = -(ux * vx + uy * vy) / vv
-                t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
-            wx, wy = ux + t * vx, uy + t * vy
-            if wx * wx + wy * wy < r * r:
-                ok = False
-                break
-        if ok:
-            for k in range(blo.shape[0]):
-                tlo, thi = 0.0, 1.0
-                hit = True
-                for d in range(2):
-                    lo = blo[k, d] + eps
-                    hi = bhi[k, d] - eps
-                    p = a[i, d]
-                    v = vx if d == 0 else vy
-                    if v == 0.0:
-                        if not (lo < p < hi):
-                            hit = False
-                            break
-                    else:
-                        t1 = (lo - p) / v
-                        t2 = (hi - p) / v
-                        if t1 > t2:
-                            t1, t2 = t2, t1
-                        tlo = max(tlo, t1)
-                        thi = min(thi, t2)
-                        if not tlo < thi:
-                            hit = False
-                            break
-                if hit and tlo < thi:
-                    ok = False
-                    break
-        out[i] = ok
-
-
 def _points_free_py(p, own, C, R, blo, bhi, lo, hi, eps, out):  # pragma: no cover - numba's source
     """``out[i]``: point inside the bounds (+eps) and not inside any obstacle by more than eps
     (the disk ``own[i]`` is skipped: a tangent point lies on its own disk by construction)."""
@@ -172,24 +122,15 @@ def _seg_hits_py(ax, ay, vx, vy, vv, k, C, R, blo, bhi, eps):  # pragma: no cove
         wx, wy = ux + t * vx, uy + t * vy
         return wx * wx + wy * wy < r * r
     k -= nc
+    # the box shrunk by eps (touching is allowed): clip t in [0, 1] to both slabs
     tlo, thi = 0.0, 1.0
-    for d in range(2):
-        lo = blo[k, d] + eps
-        hi = bhi[k, d] - eps
-        p = ax if d == 0 else ay
-        v = vx if d == 0 else vy
+    for p, v, lo, hi in ((ax, vx, blo[k, 0] + eps, bhi[k, 0] - eps), (ay, vy, blo[k, 1] + eps, bhi[k, 1] - eps)):
         if v == 0.0:
-            if not (lo < p < hi):
+            if p <= lo or p >= hi:
                 return False
-        else:
-            t1 = (lo - p) / v
-            t2 = (hi - p) / v
-            if t1 > t2:
-                t1, t2 = t2, t1
-            tlo = max(tlo, t1)
-            thi = min(thi, t2)
-            if not tlo < thi:
-                return False
+            continue
+        t1, t2 = (lo - p) / v, (hi - p) / v
+        tlo, thi = max(tlo, min(t1, t2)), min(thi, max(t1, t2))
     return tlo < thi
 
 
@@ -248,7 +189,8 @@ def _seg_clear_py(ax, ay, bx, by, C, R, blo, bhi, eps, glo, h, G, start, items, 
 
 
 def _segments_clear_grid_py(a, b, C, R, blo, bhi, eps, glo, h, G, start, items, out):  # pragma: no cover
-    """:func:`_segments_clear_py` through the grid (:func:`_seg_clear_py` per segment)."""
+    """``out[i]``: segment ``a[i] -> b[i]`` enters no disk (``R - eps``) and no box (shrunk by eps),
+    through the grid (:func:`_seg_clear_py` per segment)."""
     stamp = np.full(C.shape[0] + blo.shape[0], -1, dtype=np.int64)
     for s in range(a.shape[0]):
         out[s] = _seg_clear(a[s, 0], a[s, 1], b[s, 0], b[s, 1], C, R, blo, bhi, eps, glo, h, G, start, items,
@@ -368,7 +310,6 @@ def _bitangent_edges_py(cand, C, R, blo, bhi, lo, hi, eps, glo, h, G, start, ite
 
 
 if _nb is not None:
-    _segments_clear = _nb.njit(cache=True)(_segments_clear_py)
     _points_free = _nb.njit(cache=True)(_points_free_py)
     _grid_build = _nb.njit(cache=True)(_grid_build_py)
     _seg_hits = _nb.njit(cache=True)(_seg_hits_py)
@@ -379,7 +320,7 @@ if _nb is not None:
     _tangent_edges = _nb.njit(cache=True)(_tangent_edges_py)
     _bitangent_edges = _nb.njit(cache=True)(_bitangent_edges_py)
 else:  # pragma: no cover
-    _segments_clear, _points_free = _segments_clear_py, _points_free_py
+    _points_free = _points_free_py
     _grid_build, _seg_hits, _seg_clear = _grid_build_py, _seg_hits_py, _seg_clear_py
     _segments_clear_grid, _point_edges = _segments_clear_grid_py, _point_edges_py
     _tangent_edges, _bitangent_edges = _tangent_edges_py, _bitangent_edges_py
