@@ -21,7 +21,7 @@ SRC = Path(armplan.__file__).resolve().parent
 
 #: layer of each unit (lower imports nothing from higher); the table of docs/design.md
 LAYERS: dict[str, int] = {
-    "errors": 0, "_validate": 0, "_json": 0, "params": 0, "backend": 0, "_io": 0, "_jit": 0,
+    "errors": 0, "_validate": 0, "_json": 0, "params": 0, "backend": 0, "_io": 0, "_jit": 0, "_usage": 0,
     "geometry": 1, "result": 1,
     "world": 2,
     "robot": 3,

@@ -205,7 +205,7 @@ def test_external_planners_have_schemas():
     pytest.importorskip("mealpy")
     pl = planners.get("mealpy:OriginalAVOA")
     s = type(pl).param_schema()
-    assert s["p1"]["type"] == "number" and "mealpy" in s["p1"]["doc"] and s["population"]["range"] == [2, None]
+    assert s["p1"]["type"] == "number" and "mealpy" in s["p1"]["doc"] and s["population"]["range"] == [5, 10000]
     if "ompl:RRTConnect" in planners.names():
         o = planners.registry["ompl:RRTConnect"].param_schema()
         assert o["time_limit_s"]["nullable"] is False and o["simplify_share"]["interval"] == "in [0, 1)"

@@ -210,3 +210,62 @@ def test_compilation_happens_before_the_clock(monkeypatch):
     [(_, warmed)] = calls
     kinds = {k[0] for k in warmed}
     assert kinds == {"problem", "planner"}
+
+
+# argparse usage errors: one line naming the option, exit 2 (argparse itself prints usage + error)
+@pytest.mark.parametrize("argv,field", [
+    (["plan", "2d-dense", "--seed", "x"], "--seed: invalid int value: 'x'"),
+    (["plan"], "the following arguments are required: world"),
+    (["plan", "2d-dense", "--iterations"], "--iterations: expected one argument"),
+    (["plan", "2d-dense", "--bogus", "3"], "unrecognized arguments: --bogus 3"),
+    (["plna"], "command: invalid choice: 'plna'"),
+    (["export", "p.json", "--format", "xls", "-o", "a.ls"], "--format: invalid choice: 'xls'"),
+    (["export", "p.json", "--format", "ls", "-o"], "--output: expected one argument"),
+    (["bench", "2d-dense", "--runs", "x"], "--runs: invalid int value: 'x'"),
+    (["plan", "2d-dense", "--time-limit", "a\nb"], "--time-limit: invalid float value: 'a\\nb'"),
+])
+def test_usage_errors_are_one_line_naming_the_option(capsys, argv, field):
+    code, out, err = run_cli(capsys, *argv)
+    line = one_error_line(err)
+    assert code == 2 and out == "" and line.startswith(f"armplan: error: {field}") and "--help')" in line, line
+
+
+def test_bench_entry_point_usage_error_is_one_line(capsys):
+    from armplan.bench.cli import main as bench_main
+
+    assert bench_main(["--runs", "x"]) == 2
+    err = capsys.readouterr().err
+    assert err.splitlines() == ["armplan bench: error: --runs: invalid int value: 'x' (see 'armplan bench --help')"]
+
+
+def test_help_still_prints_usage(capsys):
+    with pytest.raises(SystemExit) as e:
+        run_cli(capsys, "plan", "--help")
+    assert e.value.code == 0 and capsys.readouterr().out.startswith("usage: armplan plan")
+
+
+# mealpy's own limits: declared in our ranges (one line naming our field), our budget kept by us
+@pytest.mark.parametrize("argv,msg", [
+    (["--iterations", "100001"], "iterations: must be an integer in [2, 100000], got 100001"),
+    (["--population", "3"], "population: must be an integer in [5, 10000], got 3"),
+    (["--set", "max_evaluations=5"], "max_evaluations: must be an integer in [10, 1e+09] or null, got 5"),
+])
+def test_mealpy_limits_are_one_line_errors(capsys, argv, msg):
+    pytest.importorskip("mealpy")
+    code, out, err = run_cli(capsys, "plan", "2d-dense", "--planner", "mealpy:OriginalGWO", *argv)
+    assert code == 2 and one_error_line(err) == f"armplan: error: {msg}"
+
+
+def test_mealpy_keeps_a_time_budget_under_its_floor():
+    """mealpy's max_time refuses budgets < 0.1 s and is checked once per epoch; ours stops at the first
+    evaluation past the deadline, with the best of the completed epochs."""
+    pytest.importorskip("mealpy")
+    prob = PointProblem(load_world("2d-sparse"))
+    pl = planners.get("mealpy:OriginalGWO", population=10)
+    pl.with_params(iterations=2).solve(prob, rng=0)  # compile outside the budget
+    for budget in (0.02, 0.2):
+        r = pl.solve(prob, rng=0, time_limit_s=budget)
+        assert r.status.value in ("exact", "budget-exhausted"), r.message
+        # the slack is the conformance suite's (a loaded machine); what matters: not refused, not 500 epochs
+        assert r.extras["stop"] == "budget" and r.time_s < budget + 1.0, (budget, r.time_s)
+        assert r.iterations < 500 and (not r.success or prob.validate(r.path).valid)

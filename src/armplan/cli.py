@@ -17,6 +17,7 @@ import numpy as np
 from . import __version__, _jit
 from ._io import prepare_output
 from ._json import jsonable as _jsonable
+from ._usage import OneLineParser
 from .errors import ArmplanError, InputError, UnknownNameError, did_you_mean, one_line
 from .params import Param
 
@@ -303,10 +304,10 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 # ------------------------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="armplan", description="Collision-free paths and joint trajectories "
+    p = OneLineParser(prog="armplan", description="Collision-free paths and joint trajectories "
                                 "for industrial robot arms (AVOA, CC-AVOA, RRT, A*).")
     p.add_argument("--version", action="version", version=f"armplan {__version__}")
-    sub = p.add_subparsers(dest="cmd", required=True)
+    sub = p.add_subparsers(dest="cmd", required=True, metavar="command")
 
     sp = sub.add_parser("plan", help="plan a path on a world (a file or a bundled world name)")
     sp.add_argument("world")
@@ -392,8 +393,8 @@ def _safe_streams() -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     _safe_streams()
     parser = build_parser()
-    args = parser.parse_args(argv)
     try:
+        args = parser.parse_args(argv)  # a usage error is one line too (armplan._usage)
         return int(args.func(args) or 0)
     except ArmplanError as e:
         print(f"armplan: error: {one_line(str(e), 1000)}", file=sys.stderr)

@@ -17,6 +17,7 @@ import sys
 from typing import Any
 
 from .._io import prepare_output
+from .._usage import OneLineParser
 from ..errors import ArmplanError, InputError, one_line
 from .report import FORMATS, render
 
@@ -120,11 +121,10 @@ def run_bench(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Stand-alone entry point (``python -m armplan.bench``), same options as ``armplan bench``."""
-    p = argparse.ArgumentParser(prog="armplan bench")
+    p = OneLineParser(prog="armplan bench")
     add_bench_arguments(p)
-    args = p.parse_args(argv)
     try:
-        return run_bench(args)
+        return run_bench(p.parse_args(argv))
     except ArmplanError as e:
         sys.stderr.write(f"armplan bench: error: {one_line(str(e), 1000)}\n")
         return 2

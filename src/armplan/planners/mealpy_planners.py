@@ -7,10 +7,17 @@ candidate per call (its maintainers declined batch evaluation), so each call dec
 asks ``problem.fitness`` for a batch of one.
 
 Parameters: ``population`` (mealpy ``pop_size``), ``iterations`` (``epoch``), ``waypoints``,
-``max_evaluations`` and ``time_limit_s`` (mealpy termination ``max_fe`` / ``max_time``), ``repair``
-(Baldwinian: a candidate is evaluated as its repaired path, since mealpy offers no way to write a
-repaired position back into its population; off by default), plus every keyword the mealpy class's
-constructor takes (e.g. ``p1`` of ``OriginalAVOA``) with mealpy's defaults.
+``max_evaluations`` (mealpy termination ``max_fe``), ``time_limit_s``, ``repair`` (Baldwinian: a
+candidate is evaluated as its repaired path, since mealpy offers no way to write a repaired position
+back into its population; off by default), plus every keyword the mealpy class's constructor takes
+(e.g. ``p1`` of ``OriginalAVOA``) with mealpy's defaults.
+
+mealpy's own limits are declared in the ranges, so a value outside them is a one-line error naming our
+field, before mealpy sees it: ``epoch`` at most 100,000 (:data:`EPOCH_CAP`), ``pop_size`` at most
+10,000 and at least 2, 5 or 10 depending on the optimiser (asked of mealpy once per class), ``max_fe``
+at least 10. The wall-time budget is kept by us, not by mealpy's ``max_time`` (which refuses budgets
+under 0.1 s and is checked only at the end of an epoch): the objective stops the run at the first
+evaluation past the deadline, and the result is the best of the epochs completed by then.
 """
 from __future__ import annotations
 
@@ -31,6 +38,12 @@ from .base import TIME_LIMIT, Outcome, Planner, default_waypoints, registry
 
 _CLASSES: dict[str, type["MealpyPlanner"]] = {}
 
+#: mealpy's validators (mealpy 3): ``epoch`` in [1, 100000], ``pop_size`` in [lo, 10000] with lo 2, 5 or 10
+#: by optimiser, termination ``max_fe`` in [10, 1e9]
+EPOCH_CAP = 100_000
+POP_CAP = 10_000
+FE_RANGE = (10, 1_000_000_000)
+
 
 _TABLE: dict[str, type] = {}
 
@@ -49,12 +62,13 @@ class MealpyPlanner(Planner):
     mealpy_class: ClassVar[type | None] = None
     reference: ClassVar[str] = "mealpy (Van Thieu & Mirjalili 2023), github.com/thieu1995/mealpy"
     BASE_PARAMS: ClassVar[tuple[Param, ...]] = (
-        Param("population", 50, "int", "mealpy pop_size", range=(2, None)),
-        Param("iterations", 500, "int", "mealpy epoch", range=(2, None)),
+        Param("population", 50, "int", "mealpy pop_size (the range is mealpy's for this optimiser)",
+              range=(2, POP_CAP)),
+        Param("iterations", 500, "int", "mealpy epoch (at most 100000, mealpy's cap)", range=(2, EPOCH_CAP)),
         Param("waypoints", None, "int", "intermediate waypoints K of a path; null: 20 in 2-D, 13 in 3-D",
               range=(1, None)),
         Param("max_evaluations", None, "int", "objective-evaluation budget (mealpy max_fe, kept exactly); "
-              "null: none", range=(1, None)),
+              "null: none", range=FE_RANGE),
         TIME_LIMIT,
         Param("repair", False, "bool", "evaluate a candidate as its repaired path (Baldwinian)"),
     )
@@ -81,34 +95,59 @@ class MealpyPlanner(Planner):
             # (they are not evaluated, so not counted) to keep max_evaluations exact
             if cap is not None and calls[0] >= cap:
                 return float("inf")
+            if deadline is not None and time.perf_counter() >= deadline:
+                raise _OutOfTime  # our budget, kept to one evaluation (module docstring)
             calls[0] += 1
             return float(problem.fitness(decode(x))[0])
 
         base = {p.name for p in self.BASE_PARAMS}
         own = {n: v for n, v in self.params.items() if n not in base}
-        model = self.mealpy_class(epoch=int(self.params["iterations"]), pop_size=int(self.params["population"]),
-                                  **own)
         term: dict[str, Any] = {"max_epoch": int(self.params["iterations"])}
         if self.params["max_evaluations"] is not None:
             term["max_fe"] = int(self.params["max_evaluations"])
-        if deadline is not None:
-            term["max_time"] = max(1e-3, deadline - time.perf_counter())
         spec = {"obj_func": obj, "bounds": FloatVar(lb=lb.tolist(), ub=ub.tolist()), "minmax": "min",
                 "log_to": None}
-        try:
-            best = model.solve(spec, termination=term, seed=int(rng.integers(0, 2**31 - 1)))
-        except ValueError as e:  # mealpy validates its own arguments: surface that as our input error
+        seed = int(rng.integers(0, 2**31 - 1))
+        try:  # mealpy validates its own keywords (p1, ...): a refusal is our input error, naming the planner
+            model = self.mealpy_class(epoch=int(self.params["iterations"]), pop_size=int(self.params["population"]),
+                                      **own)
+        except ValueError as e:
             raise InputError(f"planner '{self.name}': mealpy refused the parameters: {e}") from None
+        timed_out = False
+        try:
+            best = model.solve(spec, termination=term, seed=seed)
+        except _OutOfTime:
+            timed_out = True
+            best = model.g_best  # the best of the completed epochs (None: still initialising)
         hist = np.asarray(model.history.list_global_best_fit, dtype=float)
-        path = decode(best.solution)[0]
         evals = calls[0]
-        stop = "iterations" if len(hist) >= self.params["iterations"] else "budget"
+        stop = "iterations" if len(hist) >= self.params["iterations"] and not timed_out else "budget"
+        if best is None or best.solution is None:
+            return Outcome(None, Status.BUDGET_EXHAUSTED, f"mealpy {self.mealpy_class.__name__}: the time budget "
+                           "ran out before the first population was evaluated", len(hist), evals, hist,
+                           {"stop": "budget"})
+        path = decode(best.solution)[0]
         extras = {"best_fitness": float(best.target.fitness), "stop": stop}
         if not problem.validate(path).valid:
             st = Status.BUDGET_EXHAUSTED if stop == "budget" else Status.NO_SOLUTION
             return Outcome(None, st, f"mealpy {self.mealpy_class.__name__}: best path still collides",
                            len(hist), evals, hist, extras)
         return Outcome(path, Status.EXACT, "", len(hist), evals, hist, extras)
+
+
+class _OutOfTime(Exception):
+    """Raised by the objective at the deadline to stop mealpy's loop."""
+
+
+def _population_floor(cls: type) -> int:
+    """The smallest ``pop_size`` mealpy's constructor of ``cls`` accepts (2, 5 or 10; asked of mealpy)."""
+    for p in (2, 5, 10, 20):
+        try:
+            cls(epoch=2, pop_size=p)
+            return p
+        except ValueError:
+            continue
+    return 2  # an optimiser with some other rule: mealpy's refusal is then reported by solve  # pragma: no cover
 
 
 def _own_params(cls: type) -> tuple[Param, ...]:
@@ -121,6 +160,13 @@ def _own_params(cls: type) -> tuple[Param, ...]:
         if prm.default is not inspect.Parameter.empty:
             out.append(Param.infer(n, prm.default, f"mealpy {cls.__name__} keyword '{n}' (checked by mealpy)"))
     return tuple(out)
+
+
+def _population_param(cls: type) -> Param:
+    lo = _population_floor(cls)
+    default = max(lo, int(MealpyPlanner.BASE_PARAMS[0].default))
+    return Param("population", default, "int", f"mealpy pop_size (mealpy's range for {cls.__name__})",
+                 range=(lo, POP_CAP))
 
 
 def planner_class(name: str) -> type[MealpyPlanner]:
@@ -136,7 +182,7 @@ def planner_class(name: str) -> type[MealpyPlanner]:
     new = type(f"Mealpy{opt}", (MealpyPlanner,), {
         "name": full, "mealpy_class": cls, "__module__": __name__,
         "description": f"mealpy {opt} on armplan's path fitness (one candidate per call)",
-        "PARAMS": extend(MealpyPlanner.BASE_PARAMS, *_own_params(cls)),
+        "PARAMS": extend(MealpyPlanner.BASE_PARAMS, *_own_params(cls), _population_param(cls)),
     })
     registry[full] = new  # dynamic family: registered on demand, never twice
     _CLASSES[full] = new
