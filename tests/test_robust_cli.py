@@ -8,6 +8,7 @@ import subprocess
 import sys
 import tracemalloc
 
+import numpy as np
 import pytest
 
 from armplan import _io, _jit, planners
@@ -269,3 +270,40 @@ def test_mealpy_keeps_a_time_budget_under_its_floor():
         # the slack is the conformance suite's (a loaded machine); what matters: not refused, not 500 epochs
         assert r.extras["stop"] == "budget" and r.time_s < budget + 1.0, (budget, r.time_s)
         assert r.iterations < 500 and (not r.success or prob.validate(r.path).valid)
+
+
+# tree planners: memory follows the nodes added, not max_nodes (np.full of 1e8 parents was 0.8 GB)
+@pytest.mark.parametrize("name,world", [("rrt", "2d-dense"), ("rrt_connect_joint", "arm-seed")])
+def test_tree_memory_does_not_grow_with_max_nodes(name, world):
+    from armplan.problems import make_problem
+
+    prob = make_problem(world)
+    planners.get(name, max_nodes=1000).solve(prob, rng=0)  # imports and compiles outside the measurement
+
+    def peak(max_nodes: int) -> tuple[int, str]:
+        tracemalloc.start()
+        try:
+            r = planners.get(name, max_nodes=max_nodes, max_iterations=2000).solve(prob, rng=0)
+            return tracemalloc.get_traced_memory()[1], r.status.value
+        finally:
+            tracemalloc.stop()
+
+    (ref, s_ref), (huge, s_huge) = peak(1000), peak(100_000_000)
+    # before: 2.3 GB (rrt, 2-D) and 10.7 GB (rrt_connect_joint) traced at 1e8; now both as at 1000
+    assert s_ref == s_huge and huge < ref + 4 * 2**20, (ref, huge)
+
+
+def test_growing_tree_capacity_and_limit():
+    from armplan.planners._tree import INITIAL_CAPACITY, Tree
+
+    t = Tree(np.zeros(2), limit=3 * INITIAL_CAPACITY)
+    for k in range(1, 3 * INITIAL_CAPACITY):
+        assert t.add(np.array([k, -k], float), k - 1) == k
+        assert len(t.nodes) <= max(INITIAL_CAPACITY, 2 * len(t))  # at most twice what is used
+    assert t.full and len(t.nodes) == 3 * INITIAL_CAPACITY  # the limit caps the last doubling
+    with pytest.raises(IndexError):
+        t.add(np.ones(2), 0)
+    path = t.path_to(5)
+    np.testing.assert_array_equal(path, [[k, -k] for k in range(6)])
+    small = Tree(np.ones(3), limit=2)
+    assert len(small.nodes) == 2 and small.add(np.zeros(3), 0) == 1 and small.full

@@ -105,12 +105,16 @@ def test_time_limit_stops_early(sphere_problem):
 
 
 def test_nearest_neighbour_matches_brute_force():
+    from armplan.planners._tree import Tree
     from armplan.planners.rrt import _Nearest
 
     rng = np.random.default_rng(0)
-    nodes = rng.random((1000, 3))
-    nn = _Nearest(nodes)
-    for n in (1, 50, 300, 700, 1000):  # below and above the k-d tree rebuild size
+    nodes = rng.random((3000, 3))
+    tree = Tree(nodes[0], len(nodes))
+    nn = _Nearest(tree)
+    for n in (1, 50, 300, 700, 1000, 1500, 3000):  # below and above the k-d tree rebuild size; the tree grows
+        while len(tree) < n:
+            tree.add(nodes[len(tree)], 0)
         for x in rng.random((20, 3)):
             i = nn.query(x, n)
             d = np.linalg.norm(nodes[:n] - x, axis=1)

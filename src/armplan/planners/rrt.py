@@ -20,6 +20,7 @@ from scipy.spatial import cKDTree
 from ..params import Param
 from ..problems import Problem
 from ..result import Status
+from ._tree import Tree
 from .base import TIME_LIMIT, Outcome, Planner, register
 
 #: default step as a fraction of the bounds diagonal: 1.41 units on the paper's 50 x 50 grids,
@@ -32,23 +33,24 @@ _CHUNK = 1024
 
 
 class _Nearest:
-    """Nearest neighbour over a growing array: a k-d tree of the old nodes + brute force over the new."""
+    """Nearest neighbour over a growing tree: a k-d tree of the old nodes + brute force over the new."""
 
-    def __init__(self, nodes: np.ndarray) -> None:
-        self.nodes = nodes
+    def __init__(self, tree: Tree) -> None:
+        self.source = tree
         self.tree: cKDTree | None = None
         self.built = 0  # nodes[:built] are in the tree
 
     def query(self, x: np.ndarray, n: int) -> int:
+        nodes = self.source.nodes  # read each time: the tree's array grows
         if n - self.built >= _REBUILD_EVERY:
-            self.tree = cKDTree(self.nodes[:n])
+            self.tree = cKDTree(nodes[:n])
             self.built = n
         best_i, best_d = -1, np.inf
         if self.tree is not None:
             d, i = self.tree.query(x)
             best_i, best_d = int(i), float(d) ** 2
         if n > self.built:
-            tail = self.nodes[self.built:n] - x
+            tail = nodes[self.built:n] - x
             d2 = np.einsum("ij,ij->i", tail, tail)
             j = int(np.argmin(d2))
             if d2[j] < best_d:  # ties keep the older (tree) node: deterministic either way
@@ -99,21 +101,12 @@ class RRT(Planner):
         bias = float(p["goal_bias"])
         max_it, max_nodes = int(p["max_iterations"]), int(p["max_nodes"])
 
-        nodes = np.empty((max_nodes, d))
-        parent = np.full(max_nodes, -1, dtype=np.int64)
-        nodes[0] = start
-        n = 1
+        tree = Tree(start, max_nodes)  # grows with the search, not with max_nodes
         evals = 0
-        nn = _Nearest(nodes)
-
-        def branch(leaf: int) -> np.ndarray:
-            idx = [leaf]
-            while parent[idx[-1]] >= 0:
-                idx.append(int(parent[idx[-1]]))
-            return nodes[idx[::-1]].copy()
+        nn = _Nearest(tree)
 
         def done(path: np.ndarray, it: int) -> Outcome:
-            return Outcome(path, Status.EXACT, "", it, evals, extras={"tree_nodes": n, "step_size": step})
+            return Outcome(path, Status.EXACT, "", it, evals, extras={"tree_nodes": len(tree), "step_size": step})
 
         # the start is a node too: try the goal from it when it is within one step
         if np.linalg.norm(goal - start) <= step:
@@ -134,36 +127,34 @@ class RRT(Planner):
                 U = rng.random((_CHUNK, d))
                 B = rng.random(_CHUNK)
             x = goal if B[k] < bias else lower + U[k] * span
-            i = nn.query(x, n)
-            v = x - nodes[i]
+            i = nn.query(x, len(tree))
+            near = tree.nodes[i]
+            v = x - near
             dist = float(np.sqrt(v @ v))
             if dist == 0.0:  # the sample is already a node (e.g. the goal sampled twice)
                 continue
-            new = x.copy() if dist <= step else nodes[i] + v * (step / dist)
+            new = x.copy() if dist <= step else near + v * (step / dist)
             dg = float(np.linalg.norm(goal - new))
             try_goal = 0.0 < dg <= step
             if try_goal:
                 # one batched call for the new edge and the edge on to the goal
-                free = problem.segments_free(np.stack([nodes[i], new]), np.stack([new, goal]))
+                free = problem.segments_free(np.stack([near, new]), np.stack([new, goal]))
                 evals += 2
             else:
-                free = problem.segments_free(nodes[i][None], new[None])
+                free = problem.segments_free(near[None], new[None])
                 evals += 1
             if not free[0]:
                 continue
-            nodes[n], parent[n] = new, i
-            n += 1
+            j = tree.add(new, i)
             if dg == 0.0:
-                return done(branch(n - 1), it)
+                return done(tree.path_to(j), it)
             if try_goal and free[1]:
-                if n < max_nodes:
-                    nodes[n], parent[n] = goal, n - 1
-                    n += 1
-                    return done(branch(n - 1), it)
-                return done(np.vstack([branch(n - 1), goal]), it)
-            if n >= max_nodes:
+                if not tree.full:
+                    return done(tree.path_to(tree.add(goal, j)), it)
+                return done(np.vstack([tree.path_to(j), goal]), it)
+            if tree.full:
                 why = "max_nodes reached"
                 break
         return Outcome(None, Status.BUDGET_EXHAUSTED,
-                       f"no path after {it} iterations ({n} tree nodes, step {step:g}): {why}",
-                       it, evals, extras={"tree_nodes": n, "step_size": step})
+                       f"no path after {it} iterations ({len(tree)} tree nodes, step {step:g}): {why}",
+                       it, evals, extras={"tree_nodes": len(tree), "step_size": step})

@@ -24,6 +24,7 @@ from ..errors import InputError
 from ..params import Param
 from ..problems import ArmProblem, JointProblem, Problem
 from ..result import PlanResult, Status
+from ._tree import Tree
 from .base import TIME_LIMIT, Outcome, Planner, register
 
 
@@ -66,10 +67,7 @@ class RRTConnectJoint(Planner):
         p = self.params
         step = float(p["step_size"])
         max_it, max_nodes = int(p["max_iterations"]), int(p["max_nodes"])
-        trees = [np.empty((max_nodes, 6)), np.empty((max_nodes, 6))]
-        parents = [np.full(max_nodes, -1, dtype=np.int64), np.full(max_nodes, -1, dtype=np.int64)]
-        size = [1, 1]
-        trees[0][0], trees[1][0] = jp.start, jp.goal
+        trees = [Tree(jp.start, max_nodes), Tree(jp.goal, max_nodes)]  # they grow with the search
         evals = 0
 
         def motion_free(a: np.ndarray, b: np.ndarray) -> bool:
@@ -79,32 +77,20 @@ class RRTConnectJoint(Planner):
             return bool(jp.segments_free(a[None], b[None])[0])
 
         def nearest(t: int, x: np.ndarray) -> int:
-            d = trees[t][:size[t]] - x
+            d = trees[t].nodes[:len(trees[t])] - x
             return int(np.argmin(np.einsum("ij,ij->i", d, d)))
-
-        def add(t: int, q: np.ndarray, par: int) -> int:
-            trees[t][size[t]], parents[t][size[t]] = q, par
-            size[t] += 1
-            return size[t] - 1
 
         def steer(a: np.ndarray, b: np.ndarray) -> np.ndarray:
             v = b - a
             d = float(np.linalg.norm(v))
             return b.copy() if d <= step else a + v * (step / d)
 
-        def branch(t: int, i: int) -> list[np.ndarray]:
-            out = [trees[t][i]]
-            while parents[t][i] >= 0:
-                i = int(parents[t][i])
-                out.append(trees[t][i])
-            return out
-
         def result(ia: int, ib: int, a: int, it: int) -> Outcome:
-            pa, pb = branch(a, ia)[::-1], branch(1 - a, ib)
-            q = np.array(pa + pb if a == 0 else pb[::-1] + pa[::-1])
+            pa, pb = trees[a].path_to(ia), trees[1 - a].path_to(ib)[::-1]  # root..ia, ib..root
+            q = np.vstack([pa, pb] if a == 0 else [pb[::-1], pa[::-1]])
             q = np.array([q[0]] + [q[i] for i in range(1, len(q)) if not np.array_equal(q[i], q[i - 1])])
             return Outcome(q, Status.EXACT, "", it, evals,
-                           extras={"tree_nodes": size[0] + size[1], "step_size_rad": step})
+                           extras={"tree_nodes": len(trees[0]) + len(trees[1]), "step_size_rad": step})
 
         if motion_free(jp.start, jp.goal):
             return result(0, 0, 0, 0)
@@ -117,23 +103,24 @@ class RRTConnectJoint(Planner):
                 break
             x = jp.sample(1, rng)[0]
             i = nearest(a, x)
-            new = steer(trees[a][i], x)
-            if motion_free(trees[a][i], new):
-                ia = add(a, new, i)
+            near = trees[a].nodes[i]
+            new = steer(near, x)
+            if motion_free(near, new):
+                ia = trees[a].add(new, i)
                 # connect: extend the other tree towards the new node until blocked or joined
                 b = 1 - a
                 j = nearest(b, new)
-                while size[b] < max_nodes:
-                    nxt = steer(trees[b][j], new)
-                    if not motion_free(trees[b][j], nxt):
+                while not trees[b].full:
+                    nxt = steer(trees[b].nodes[j], new)
+                    if not motion_free(trees[b].nodes[j], nxt):
                         break
-                    j = add(b, nxt, j)
+                    j = trees[b].add(nxt, j)
                     if np.array_equal(nxt, new):
                         return result(ia, j, a, it)
-            if size[0] + size[1] >= max_nodes - 1:
+            if len(trees[0]) + len(trees[1]) >= max_nodes - 1:
                 why = "max_nodes reached"
                 break
             a = 1 - a
         return Outcome(None, Status.BUDGET_EXHAUSTED,
-                       f"no joint path after {it} iterations ({size[0] + size[1]} tree nodes): {why}", it, evals,
-                       extras={"tree_nodes": size[0] + size[1], "step_size_rad": step})
+                       f"no joint path after {it} iterations ({len(trees[0]) + len(trees[1])} tree nodes): {why}",
+                       it, evals, extras={"tree_nodes": len(trees[0]) + len(trees[1]), "step_size_rad": step})
