@@ -313,19 +313,11 @@ def segment_signed_distances(a: np.ndarray, b: np.ndarray, obs: Obstacles) -> np
 
 
 def segment_clearance(a: np.ndarray, b: np.ndarray, obs: Obstacles) -> np.ndarray:
-    """Minimum signed distance from each segment to the obstacle set.
+    """Minimum signed distance ``(n,)`` from each segment ``a[i] -> b[i]`` to the obstacle set (the
+    arguments as :func:`segments_collide`).
 
     Positive outside, negative inside (minus the deepest penetration), ``+inf`` without
     obstacles. Exact up to rounding (closed form; see the module docstring for boxes).
-
-    Parameters
-    ----------
-    a, b : (n, d) finite arrays
-    obs : Obstacles of dimension d
-
-    Returns
-    -------
-    (n,) float
     """
     sd = segment_signed_distances(a, b, obs)
     return sd.min(axis=1, initial=np.inf)

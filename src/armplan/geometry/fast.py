@@ -143,43 +143,49 @@ def _segment_cost(x0, y0, z0, x1, y1, z1, d, sx, sy, sz, sr, smag, bc, bh, bmag,
     return hit, ps
 
 
+@numba.njit(cache=True, fastmath=False, inline="always")
+def _polyline_cost(pts, sx, sy, sz, sr, smag, bc, bh, bmag, rel, a, v):  # pragma: no cover - compiled
+    """(length, penetration, colliding segments) of the polyline ``pts (M, d)``, ``d <= 3`` (missing
+    coordinates are 0); a segment with a NaN or inf end adds ``+inf`` to both sums and collides."""
+    M, d = pts.shape
+    lsum = 0.0
+    psum = 0.0
+    nc = 0
+    x0 = pts[0, 0]
+    y0 = pts[0, 1] if d > 1 else 0.0
+    z0 = pts[0, 2] if d > 2 else 0.0
+    fin0 = x0 - x0 == 0.0 and y0 - y0 == 0.0 and z0 - z0 == 0.0  # False for NaN and inf
+    for m in range(M - 1):
+        x1 = pts[m + 1, 0]
+        y1 = pts[m + 1, 1] if d > 1 else 0.0
+        z1 = pts[m + 1, 2] if d > 2 else 0.0
+        fin1 = x1 - x1 == 0.0 and y1 - y1 == 0.0 and z1 - z1 == 0.0
+        if not (fin0 and fin1):
+            lsum += _INF
+            psum += _INF
+            nc += 1
+        else:
+            lsum += math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
+            hit, ps = _segment_cost(x0, y0, z0, x1, y1, z1, d, sx, sy, sz, sr, smag, bc, bh, bmag, rel, a, v)
+            psum += ps
+            if hit:
+                nc += 1
+        x0 = x1
+        y0 = y1
+        z0 = z1
+        fin0 = fin1
+    return lsum, psum, nc
+
+
 @numba.njit(cache=True, fastmath=False)
 def _path_costs_kernel(paths, sx, sy, sz, sr, smag, bc, bh, bmag, rel,
                        length, pen, ncol):  # pragma: no cover - compiled
-    """One pass over all segments of all paths; ``d <= 3``, missing coordinates are 0."""
+    """One pass over all segments of all paths ``(P, M, d)``."""
     P, M, d = paths.shape
     a = np.zeros(d)  # box helpers take small arrays
     v = np.zeros(d)
     for p in range(P):
-        lsum = 0.0
-        psum = 0.0
-        nc = 0
-        x0 = paths[p, 0, 0]
-        y0 = paths[p, 0, 1] if d > 1 else 0.0
-        z0 = paths[p, 0, 2] if d > 2 else 0.0
-        fin0 = x0 - x0 == 0.0 and y0 - y0 == 0.0 and z0 - z0 == 0.0  # False for NaN and inf
-        for m in range(M - 1):
-            x1 = paths[p, m + 1, 0]
-            y1 = paths[p, m + 1, 1] if d > 1 else 0.0
-            z1 = paths[p, m + 1, 2] if d > 2 else 0.0
-            fin1 = x1 - x1 == 0.0 and y1 - y1 == 0.0 and z1 - z1 == 0.0
-            if not (fin0 and fin1):
-                lsum += _INF
-                psum += _INF
-                nc += 1
-            else:
-                lsum += math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
-                hit, ps = _segment_cost(x0, y0, z0, x1, y1, z1, d, sx, sy, sz, sr, smag, bc, bh, bmag, rel, a, v)
-                psum += ps
-                if hit:
-                    nc += 1
-            x0 = x1
-            y0 = y1
-            z0 = z1
-            fin0 = fin1
-        length[p] = lsum
-        pen[p] = psum
-        ncol[p] = nc
+        length[p], pen[p], ncol[p] = _polyline_cost(paths[p], sx, sy, sz, sr, smag, bc, bh, bmag, rel, a, v)
 
 
 def path_costs(paths: np.ndarray, obs: Obstacles) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -301,6 +307,9 @@ def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, pa
     # serial: the threading policy of armplan.backend
     a = np.zeros(d)  # box scratch
     v = np.zeros(d)
+    path = np.empty((k + 2, d))  # start, the vulture's waypoints, goal
+    path[0] = start
+    path[k + 1] = goal
     for p in range(N):
         if do_repair:
             W = X[p].reshape((k, d))
@@ -316,6 +325,7 @@ def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, pa
             base = j * d
             for c in range(d):
                 x = X[p, base + c]
+                path[j + 1, c] = x
                 if not (x - x == 0.0):
                     finite = False
                 elif x < lo[c] or x > hi[c]:
@@ -326,32 +336,7 @@ def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, pa
             ncol[p] = k + 1
             oob[p] = True
             continue
-        lsum = 0.0
-        psum = 0.0
-        nc = 0
-        x0 = start[0]
-        y0 = start[1] if d > 1 else 0.0
-        z0 = start[2] if d > 2 else 0.0
-        for m in range(k + 1):
-            if m < k:
-                x1 = X[p, m * d]
-                y1 = X[p, m * d + 1] if d > 1 else 0.0
-                z1 = X[p, m * d + 2] if d > 2 else 0.0
-            else:
-                x1 = goal[0]
-                y1 = goal[1] if d > 1 else 0.0
-                z1 = goal[2] if d > 2 else 0.0
-            lsum += math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
-            hit, ps = _segment_cost(x0, y0, z0, x1, y1, z1, d, scx, scy, scz, sr, smag, bc, bh, bmag, rel, a, v)
-            psum += ps
-            if hit:
-                nc += 1
-            x0 = x1
-            y0 = y1
-            z0 = z1
-        length[p] = lsum
-        pen[p] = psum
-        ncol[p] = nc
+        length[p], pen[p], ncol[p] = _polyline_cost(path, scx, scy, scz, sr, smag, bc, bh, bmag, rel, a, v)
         oob[p] = not inb
 
 

@@ -53,7 +53,7 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
     Ub = np.empty((B, 2 + 5 * n))
     Fb = np.empty((B, n))
     Cb = np.empty((B, n), dtype=np.int64)
-    Gb = np.ones((B, n, 2 * D))
+    Gp = np.empty((B * n, 2 * D))  # packed Levy normals (draw_block)
     XIb = np.empty((B, n, D)) if cauchy else np.empty((B, 1, 1))
     k4b = np.empty(B, dtype=np.int64)
     scratch_moves = np.zeros(len(MOVES), dtype=np.int64)
@@ -93,12 +93,12 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
             tau = schedule_tau(t, t + m, T, planner.params["t_index"] == "one_based")
             g = np.asarray(hunger_g(tau, float(planner.params["w"])), dtype=float)
         snap = rng.bit_generator.state
-        _K.draw_block(rng, m, tau, g, r.hunger_paper, r.p1, r.pa, r.pb, cauchy, Ub, Fb, Cb,
-                      scratch_moves, Gb, XIb, k4b)
+        rows = _K.draw_block(rng, m, tau, g, r.hunger_paper, r.p1, r.pa, r.pb, cauchy, Ub, Fb, Cb,
+                             scratch_moves, Gp, XIb, k4b)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            Pw = np.abs(Gb[:m, :, D:]) ** (1.0 / LEVY_BETA)
+            Pw = np.abs(Gp[:rows, D:]) ** (1.0 / LEVY_BETA)
         Cc = cauchy_variates(XIb[:m]) if cauchy else XIb[:m]
-        done = _K.run_block(m, X, fit, Xn, f, Xm, fm, Ub, Fb, Cb, Gb, Pw, Cc, k4b, r.levy_c, b1, b2, bf, r.lb, r.ub,
+        done = _K.run_block(m, X, fit, Xn, f, Xm, fm, Ub, Fb, Cb, Gp, Pw, Cc, k4b, r.levy_c, b1, b2, bf, r.lb, r.ub,
                             r.l1, r.eps, sigma, cmode, amode, best_x, best_f, cnt, hb, kept, L, geo, wts, work)
         # hand the state back in the reference loop's form
         data["best1_f"], data["best2_f"] = float(bf[0]), float(bf[1])
@@ -115,7 +115,7 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
             rng.bit_generator.state = snap
             if done:
                 _K.draw_block(rng, done, tau[:done], g[:done], r.hunger_paper, r.p1, r.pa, r.pb,
-                              cauchy, Ub, Fb, Cb, scratch_moves, Gb, XIb, k4b)
+                              cauchy, Ub, Fb, Cb, scratch_moves, Gp, XIb, k4b)
             state.t = t
             planner.step(state, evaluate)
             hist.append(best["f"])

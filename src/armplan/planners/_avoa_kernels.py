@@ -239,12 +239,18 @@ if nb is not None:
     _weigh_terms = _jit(weigh_terms)
 
     @_jit
-    def draw_block(rng, m, tau, g, hunger_paper, p1, pa, pb, cauchy, Ub, Fb, Cb, moves, Gb, XIb, k4b):  # pragma: no cover
+    def draw_block(rng, m, tau, g, hunger_paper, p1, pa, pb, cauchy, Ub, Fb, Cb, moves, Gp, XIb, k4b):  # pragma: no cover
         """:func:`draw_iteration` for ``m`` iterations in a row (the same stream, in the same order),
-        into row ``j`` of the block arrays; ``tau[j]``, ``g[j]`` are iteration j's schedule."""
+        into row ``j`` of the block arrays; ``tau[j]``, ``g[j]`` are iteration j's schedule. The Levy
+        normals of the block are packed: iteration j's ``k4b[j]`` rows follow those of iteration j - 1 in
+        ``Gp``, so that the caller's ``|m|^(1/beta)`` runs once over exactly the rows in use. Returns
+        the number of rows."""
+        off = 0
         for j in range(m):
             k4b[j] = draw_iteration(rng, Ub[j], tau[j], g[j], hunger_paper, p1, pa, pb, cauchy, Fb[j], Cb[j],
-                                    moves, Gb[j], XIb[j])
+                                    moves, Gp[off:], XIb[j])
+            off += k4b[j]
+        return off
 
     @_jit
     def _evaluate(Xe, fe, geo, wts, work, best_x, best_f, count):  # pragma: no cover
@@ -285,7 +291,7 @@ if nb is not None:
             bf[slot] = f2
 
     @_jit
-    def run_block(m, X, fit, Xn, f, Xm, fm, Ub, Fb, Cb, Gb, Pw, Cc, k4b, levy_c, b1, b2, bf, lb, ub, l1, eps,
+    def run_block(m, X, fit, Xn, f, Xm, fm, Ub, Fb, Cb, Gp, Pw, Cc, k4b, levy_c, b1, b2, bf, lb, ub, l1, eps,
                   sigma, cmode, amode, best_x, best_f, count, hist, kept, L, geo, wts, work):  # pragma: no cover
         """Run up to ``m`` AVOA / CC-AVOA iterations on the pre-drawn block; returns how many finished.
 
@@ -297,13 +303,13 @@ if nb is not None:
         ``work``: the objective, see :func:`_evaluate`.
         """
         n, D = X.shape
+        off = 0  # first row of iteration j in the packed Levy normals Gp and powers Pw
         for j in range(m):
             k4 = k4b[j]
-            G = Gb[j]
-            P = Pw[j]
             for r in range(k4):  # the Levy steps from numpy's power (see levy_steps)
                 for c in range(D):
-                    L[r, c] = levy_c * G[r, c] / P[r, c]
+                    L[r, c] = levy_c * Gp[off + r, c] / Pw[off + r, c]
+            off += k4
             if apply_moves(X, Fb[j], Cb[j], Ub[j, 2:].reshape((n, 5)), L, b1, b2, lb, ub, l1, eps, Xn) > 0:
                 return j
             if cmode == 2:  # 'always': the mutant replaces x' unevaluated
