@@ -207,7 +207,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
         if result.success and not args.no_trajectory:
             from .trajectory import execute
 
-            execution = execute(problem, result, timing=args.timing, blend=args.blend)
+            # the paper preset keeps the paper's timing (the C4 quintic, sec. 4.5.2); otherwise the default
+            timing = args.timing or ("quintic" if prob_kw.get("preset") == "paper" else None)
+            execution = execute(problem, result, timing=timing, blend=args.blend)
         out.update(arm_keys(problem, result, execution))
     if args.plot:
         _plot(world, problem, result, args.plot)
@@ -327,8 +329,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="arm worlds: cycle-time (default: time objective, joint-space search, shortcut) or paper "
                          "(the paper's Cartesian length formulation, unchanged)")
     sp.add_argument("--no-trajectory", action="store_true", help="arm worlds: skip the timed trajectory")
-    sp.add_argument("--timing", default=None, help="arm worlds: trajectory timing method (default: "
-                    "armplan.trajectory.DEFAULT_TIMING)")
+    sp.add_argument("--timing", default=None, help="arm worlds: trajectory timing method, time-optimal or quintic "
+                    "(default: armplan.trajectory.DEFAULT_TIMING = time-optimal; quintic with --preset paper)")
     sp.add_argument("--blend", default="checked", choices=["checked", "none"],
                     help="arm worlds: CNT where the blended corner is proven free (checked) or FINE everywhere")
     sp.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")

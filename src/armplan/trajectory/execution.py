@@ -85,7 +85,7 @@ def quintic_timing(waypoints: np.ndarray, model: Any, slowdown: float, stops: np
 #: ``jerk``, ``duration``) and has ``to_dict``; one that exposes ``stops`` (per waypoint) may stop at
 #: more waypoints than asked, and the execution's ``cnt`` follows it.
 TIMINGS: dict[str, Callable[..., Any]] = {"quintic": quintic_timing, "time-optimal": time_optimal_timing}
-DEFAULT_TIMING = "quintic"
+DEFAULT_TIMING = "time-optimal"
 #: trajectory types :meth:`Execution.from_dict` rebuilds, told apart by a key only the second has
 _TRAJECTORY_TYPES = (JointTrajectory, TimeOptimalTrajectory)
 
@@ -346,6 +346,12 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
     accepted = _keywords(tfun)
     extra = {k: v for k, v in (("check", chain_free), ("payload", payload)) if k in accepted}
 
+    def sizes(cnt: np.ndarray) -> dict[str, np.ndarray]:
+        # a timing that blends corners itself (time-optimal) blends each one at most as far as its CNT
+        # region was proven free (CNTn: n/200 of the shorter chord), so the program's CNTn and the sampled
+        # motion are the same corner; a blend the timing halves stays inside that region
+        return {"blend": cnt / 200.0} if "blend" in accepted else {}
+
     def layout(factor: int) -> tuple[np.ndarray, np.ndarray]:
         if factor not in corners:
             Q, inserted = densify(q, factor)
@@ -359,12 +365,12 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
     def timed(slowdown: float) -> tuple[str, np.ndarray, np.ndarray, Timed, TrajectorySamples]:
         for factor in DENSIFY:
             Q, cnt = layout(factor)
-            tm = tfun(Q, model, slowdown, cnt == 0, **extra)
+            tm = tfun(Q, model, slowdown, cnt == 0, **extra, **sizes(cnt))
             s = sample(tm.trajectory)
             if check(s.q):  # limits and whole-arm collision along the sampled motion
                 return ("spline" if factor == 1 else f"spline-densified-x{factor}"), Q, _stopped(cnt, tm), tm, s
         cnt = np.zeros(len(q), dtype=int)
-        tm = tfun(q, model, slowdown, cnt == 0, **extra)
+        tm = tfun(q, model, slowdown, cnt == 0, **extra, **sizes(cnt))
         s = sample(tm.trajectory)
         if not check(s.q):  # cannot happen for a timing that keeps to the chords; never hand it out
             raise RuntimeError("rest-to-rest trajectory failed the whole-arm check")
@@ -411,10 +417,34 @@ def _metrics(problem: Any, coll: Any, s: TrajectorySamples) -> MotionMetrics:
     fl = problem.flange_positions(s.q)
     # distinct consecutive samples only: a chord of length zero has nothing to check
     keep = np.concatenate([[True], np.any(np.diff(s.q, axis=0) != 0, axis=1)])
-    qs = s.q[keep]
-    clr = float(coll.clearance(qs[:1])[0]) if len(qs) == 1 else min(
-        coll.motion(qs[i], qs[i + 1], clearance=True)[2] for i in range(len(qs) - 1))
     return MotionMetrics(duration_s=float(s.t[-1]), flange_travel_m=float(np.linalg.norm(np.diff(fl, axis=0),
                                                                                       axis=1).sum()),
                          joint_travel=np.abs(np.diff(s.q, axis=0)).sum(axis=0), peak_jerk=np.abs(s.jerk).max(axis=0),
-                         clearance_m=clr)
+                         clearance_m=chain_clearance(coll, s.q[keep]))
+
+
+def chain_clearance(coll: Any, qs: np.ndarray) -> float:
+    """Smallest clearance (m) along the chain of joint chords through ``qs (n, 6)``: the minimum over the
+    chords of the continuous check's lower bound (``ArmCollision.motion(..., clearance=True)``).
+
+    Branch and bound, same answer as checking every chord: a chord whose cheap bound, the smallest over the
+    capsules of ``(m_a + m_b - D) / 2`` (the capsule's end clearances ``m``, ``D`` the largest distance any
+    of its points can move along the chord, from the collision model's reach radii), is no lower than the best found cannot hold the minimum, so only the few
+    chords near the minimum get the refined check (about 1 ms each instead of one per 10 ms sample).
+    """
+    qs = np.asarray(qs, dtype=float)
+    qu = coll.model.to_urdf(qs)
+    m = coll.clearances_urdf(qu)  # (n, C + P) entries: capsules, then self pairs
+    if len(qs) == 1:
+        return float(m[0].min(initial=np.inf))
+    reach = (np.abs(np.diff(qu, axis=0)) @ coll.reach)  # (n - 1, C): how far each capsule's points can move
+    # a self pair's distance moves at most as far as any capsule can (a loose but valid bound)
+    D = np.concatenate([reach, np.repeat(reach.max(axis=1, keepdims=True), m.shape[1] - reach.shape[1], axis=1)],
+                       axis=1)
+    lb = (0.5 * (m[:-1] + m[1:] - D)).min(axis=1, initial=np.inf)
+    best = np.inf
+    for i in np.argsort(lb, kind="stable"):
+        if lb[i] >= best:
+            break
+        best = min(best, float(coll.motion(qs[i], qs[i + 1], clearance=True)[2]))
+    return best

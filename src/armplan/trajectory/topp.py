@@ -58,12 +58,21 @@ from .quintic import JointTrajectory
 __all__ = ["TimeOptimalTrajectory", "time_optimal_trajectory", "time_optimal_timing", "TimedPath", "TorqueModel",
            "DEFAULT_HEADROOM", "PieceProfile", "path_time_optimal", "concatenate"]
 
+GRID_STEP = 0.04          #: rad of s, default phase-plane grid spacing (0.02 gives durations 0-1 % shorter, 2x slower)
 DEFAULT_HEADROOM = 0.01   #: fraction of every limit kept free for the between-sample bound
 RAMP_FRACTION = 0.6       #: rest ramps end at this fraction of the path acceleration limit
 RHOS = (1.0, 1.5, 1.2, 1.1)  #: growth allowed per jerk iteration (see module docstring)
+BLEND_NODES = 16          #: fewest grid intervals on each blend
+MIN_INTERVALS = 40        #: fewest phase-plane grid intervals per piece
 SUBSAMPLES = 8            #: verification points per grid interval
 _X_CAP = 1e4              #: cap on sdot^2 where the path barely moves (rad^2/s^2 of s)
 N_CUTS = 6                #: tangent cuts of 1/sqrt(x) per node (at xmax * 8^-j) in the time objective
+COARSE_STEP = 0.12        #: rad of s, grid of the first (coarse) jerk iterations; 0 = single resolution
+COARSE_MIN_INTERVALS = 16 #: fewest intervals of the coarse grid
+COARSE_RHOS = RHOS        #: jerk iterations on the coarse grid
+FINE_CUTS = (3, 1.6)      #: tangent cuts (count, ratio) on the fine grid, where x stays near the coarse answer
+FINE_RHOS = (1.1,)        #: jerk iterations on the fine grid after the coarse ones
+CUT_RATIO = 8.0           #: ratio between consecutive tangent points
 
 
 @dataclass(frozen=True)
@@ -246,8 +255,12 @@ def _ramp(q1: np.ndarray, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray, 
 
 
 def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | None, alpha: float,
-                xa: float, ua: float, xb: float, ub: float) -> tuple[np.ndarray, np.ndarray] | None:
-    """Sequential LPs of the module docstring on the grid ``s``; returns ``(x, u)`` or None."""
+                xa: float, ua: float, xb: float, ub: float, xbar0: np.ndarray | None = None,
+                rhos: tuple[float, ...] = RHOS) -> tuple[np.ndarray, np.ndarray] | None:
+    """Sequential LPs of the module docstring on the grid ``s``; returns ``(x, u)`` or None.
+
+    ``xbar0`` (on ``s``) replaces the first, jerk-free LP as the linearisation point (a coarser
+    grid's answer); ``rhos`` are the growth factors of the jerk iterations."""
     n1 = len(s)
     N = n1 - 1
     ds = np.diff(s)
@@ -284,7 +297,7 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
         hi_.append(np.broadcast_to(hi, (n1, J))[keep])
         r += k
 
-    add(q2, q1, np.broadcast_to(-amax, (n1, J)), np.broadcast_to(amax, (n1, J)))
+    add(q2, q1, np.broadcast_to(-amax, (n1, J)), np.broadcast_to(amax, (n1, J)), _tightest(q1, q2, amax))
     if tm is not None:
         z = np.zeros_like(q1)
         g = tm.rigid(q0, z, z)
@@ -313,42 +326,49 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
 
     def jerk_rows(sq: np.ndarray, lim_j: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
         # at both ends e of interval i: sq_e (q3_e x_e + 3 q2_e u_e + q1_e (u_{i+1} - u_i) / ds)
-        R, C, Vv = [], [], []
+        R, C, Vv, B = [], [], [], []
         rr = 0
         for e, (qa, qb, qc) in ((0, (q3L, q2L, q1L)), (1, (q3R, q2R, q1R))):
             node = i + e
             sqe = sq[node][:, None]
-            idx = rr + np.arange(N * J).reshape(N, J)
+            keep = jerk_keep[e]
+            nk = int(keep.sum())
+            idx = np.full((N, J), -1)
+            idx[keep] = rr + np.arange(nk)
             for col, val in ((X[node], sqe * qa), (U[node], sqe * 3 * qb),
                              (U[i + 1], sqe * qc / ds[:, None]), (U[i], -sqe * qc / ds[:, None])):
-                R.append(idx.ravel())
-                C.append(np.repeat(col, J))
-                Vv.append(val.ravel())
-            rr += N * J
+                R.append(idx[keep])
+                C.append(np.broadcast_to(col[:, None], (N, J))[keep])
+                Vv.append(val[keep])
+            B.append(np.broadcast_to(lim_j, (N, J))[keep])
+            rr += nk
         A = sp.csr_matrix((np.concatenate(Vv), (np.concatenate(R), np.concatenate(C))), shape=(rr, 3 * n1))
-        bj = np.tile(lim_j, 2 * N)
+        bj = np.concatenate(B)
         return A, -bj, bj
 
+    jerk_keep = (_tightest(q1L, q2L, jmax, q3L), _tightest(q1R, q2R, jmax, q3R))
     w = np.zeros(n1)  # node weights: half of each adjacent interval (trapezoid rule for the time)
     w[:-1] += ds / 2
     w[1:] += ds / 2
     T = 2 * n1 + nodes  # epigraph variables t_i >= 1 / sqrt(x_i) = dt/ds
 
+    ncut, ratio = (N_CUTS, CUT_RATIO) if xbar0 is None else FINE_CUTS
+
     def cuts(top: np.ndarray) -> sp.csr_matrix:
-        # tangents of the convex 1/sqrt(x) at top * 8^-j, scaled by sqrt(xk): sqrt(xk) t + x / (2 xk) >= 1.5
-        xk = np.maximum(top, 1e-12)[:, None] * 8.0 ** -np.arange(N_CUTS)[None]  # (n1, K)
-        rows = np.arange(n1 * N_CUTS)
+        # tangents of the convex 1/sqrt(x) at top * ratio^-j, scaled by sqrt(xk): sqrt(xk) t + x / (2 xk) >= 1.5
+        xk = np.maximum(top, 1e-12)[:, None] * ratio ** -np.arange(ncut)[None]  # (n1, K)
+        rows = np.arange(n1 * ncut)
         R = np.concatenate([rows, rows])
-        C = np.concatenate([np.repeat(T, N_CUTS), np.repeat(X, N_CUTS)])
+        C = np.concatenate([np.repeat(T, ncut), np.repeat(X, ncut)])
         V = np.concatenate([np.sqrt(xk).ravel(), (0.5 / xk).ravel()])
-        return sp.csr_matrix((V, (R, C)), shape=(n1 * N_CUTS, 3 * n1))
+        return sp.csr_matrix((V, (R, C)), shape=(n1 * ncut, 3 * n1))
 
     def solve(extra=None, xcap=None):
         """Minimise sum w t (the travel time, outer-approximated) subject to everything."""
         A, lo, hi = base
         ub_x = xmax if xcap is None else np.minimum(xmax, xcap)
-        parts, los, his = [A, Aeq, cuts(ub_x)], [lo, beq, np.full(n1 * N_CUTS, 1.5)], \
-            [hi, beq, np.full(n1 * N_CUTS, np.inf)]
+        parts, los, his = [A, Aeq, cuts(ub_x)], [lo, beq, np.full(n1 * ncut, 1.5)], \
+            [hi, beq, np.full(n1 * ncut, np.inf)]
         if extra is not None:
             parts.append(extra[0])
             los.append(extra[1])
@@ -372,12 +392,16 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
             return None
         return np.maximum(res.x[:n1], 0.0), res.x[n1:2 * n1]
 
-    sol = solve()
-    if sol is None:
-        return None
-    xbar = sol[0]
+    if xbar0 is None:
+        sol = solve()
+        if sol is None:
+            return None
+        xbar = sol[0]
+    else:
+        xbar = np.minimum(np.maximum(xbar0, 0.0), xmax)
+        xbar[0], xbar[-1] = xa, xb
     best, best_t = None, np.inf
-    for rho in RHOS:
+    for rho in rhos:
         if rho:  # conservative: jerk-feasible at the nodes by construction
             sol = solve(jerk_rows(np.sqrt(rho * xbar), jmax / np.sqrt(rho)), rho * xbar)
         else:  # plain linearisation at xbar: moves faster towards the fixed point
@@ -393,11 +417,52 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
     return best
 
 
+def _tightest(q1: np.ndarray, q2: np.ndarray, lim: np.ndarray, q3: np.ndarray | None = None) -> np.ndarray:
+    """Row mask ``(n, J)``: on straight stretches (``q'' = q''' = 0``) the rows ``|q1_j| y <= lim_j`` of all
+    joints are parallel, and only the tightest one (largest ``|q1_j| / lim_j``) can bind; elsewhere all."""
+    keep = np.ones(q1.shape, bool)
+    flat = np.abs(q2).max(axis=1) < 1e-12
+    if q3 is not None:
+        flat &= np.abs(q3).max(axis=1) < 1e-12
+    if flat.any():
+        only = np.zeros((int(flat.sum()), q1.shape[1]), bool)
+        only[np.arange(len(only)), np.argmax(np.abs(q1[flat]) / lim, axis=1)] = True
+        keep[flat] = only
+    return keep
+
+
 def _profile_time(x: np.ndarray, u: np.ndarray, ds: np.ndarray) -> float:
     if np.any(x[1:-1] <= 0):
         return np.inf
     k = np.diff(u) / ds
     return float(_crossing_times(u[:-1], k, x[:-1], x[1:], ds).sum())
+
+
+def _grid(piece: PathPiece, sa: float, sb: float, step: float, max_nodes: int, fewest: int = 0) -> np.ndarray:
+    """Phase-plane grid on ``[sa, sb]``: spacing ``step`` (at least 40, at most ``max_nodes`` intervals),
+    refined geometrically towards both ends, with the path's segment joins as nodes."""
+    N = int(np.clip(np.ceil((sb - sa) / step), fewest or MIN_INTERVALS, max_nodes))
+    s = np.linspace(sa, sb, N + 1)
+    # near rest the motion is slow, so a coarse grid there costs time: refine geometrically
+    h = (sb - sa) / N * 0.5 ** np.arange(1, 9)
+    s = np.union1d(s, np.concatenate([sa + h, sb - h]))
+    # path segment joins are grid nodes: q''' jumps there, so jerk may jump, but only at a node
+    br = piece.breaks[1:-1]
+    # blends curve: their acceleration q'' x + q' u changes fast between nodes (on the scale of the blend's
+    # length), and the verified bound between nodes would stretch the whole piece, so each blend gets at
+    # least BLEND_NODES intervals
+    for k, kind in enumerate(piece.kinds):
+        if kind == "blend":
+            a, b = max(piece.breaks[k], sa), min(piece.breaks[k + 1], sb)
+            if b > a:
+                n = max(int(np.ceil((b - a) / step)), BLEND_NODES)
+                br = np.concatenate([br, np.linspace(a, b, n + 1)[1:-1]])
+    br = br[(br > sa) & (br < sb)]
+    if len(br):
+        keep = np.abs(s[:, None] - br[None]).min(axis=1) > 0.2 * np.gradient(s)
+        keep[0] = keep[-1] = True
+        s = np.union1d(s[keep], br)
+    return s
 
 
 def _piece_timing(piece: PathPiece, lim: dict, tm: TorqueModel | None, alpha: float,
@@ -416,19 +481,18 @@ def _piece_timing(piece: PathPiece, lim: dict, tm: TorqueModel | None, alpha: fl
     sa, sb = j0 * t0 ** 3 / 6, L - j1 * t1 ** 3 / 6
     xa, ua = (j0 * t0 ** 2 / 2) ** 2, j0 * t0
     xb, ub = (j1 * t1 ** 2 / 2) ** 2, -j1 * t1
-    N = int(np.clip(np.ceil((sb - sa) / grid_step), 40, max_nodes))
-    s = np.linspace(sa, sb, N + 1)
-    # near rest the motion is slow, so a coarse grid there costs time: refine geometrically
-    h = (sb - sa) / N * 0.5 ** np.arange(1, 9)
-    s = np.union1d(s, np.concatenate([sa + h, sb - h]))
-    # path segment joins are grid nodes: q''' jumps there, so jerk may jump, but only at a node
-    br = piece.breaks[1:-1]
-    br = br[(br > sa) & (br < sb)]
-    if len(br):
-        keep = np.abs(s[:, None] - br[None]).min(axis=1) > 0.2 * np.gradient(s)
-        keep[0] = keep[-1] = True
-        s = np.union1d(s[keep], br)
-    sol = _lp_profile(piece, s, lim, tm, alpha, xa, ua, xb, ub)
+    s = _grid(piece, sa, sb, grid_step, max_nodes)
+    sol = None
+    if COARSE_STEP > 1.5 * grid_step:
+        # multi-resolution: the jerk iterations converge on a coarse grid (LPs a few times smaller), and the
+        # fine grid needs only the last iterations from there (same answer within ~0.3 %, 2-3x faster)
+        sc = _grid(piece, sa, sb, COARSE_STEP, max_nodes, COARSE_MIN_INTERVALS)
+        coarse = _lp_profile(piece, sc, lim, tm, alpha, xa, ua, xb, ub, rhos=COARSE_RHOS)
+        if coarse is not None:
+            sol = _lp_profile(piece, s, lim, tm, alpha, xa, ua, xb, ub, xbar0=np.interp(s, sc, coarse[0]),
+                              rhos=FINE_RHOS)
+    if sol is None:
+        sol = _lp_profile(piece, s, lim, tm, alpha, xa, ua, xb, ub)
     if sol is None:
         return None
     x, u = sol
@@ -631,7 +695,7 @@ def path_time_optimal(
     torque: TorqueModel | None = None,
     *,
     headroom: float = DEFAULT_HEADROOM,
-    grid_step: float = 0.02,
+    grid_step: float = GRID_STEP,
     max_nodes: int = 300,
 ) -> TimeOptimalTrajectory:
     """Time a :class:`BlendedPath` under ``lim`` (``vel``, ``acc``, ``jerk`` (J,)) and optional torques."""
@@ -714,7 +778,7 @@ def time_optimal_trajectory(
     check: Callable[[np.ndarray], bool] | None = None,
     blend: Any = DEFAULT_BLEND,
     headroom: float = DEFAULT_HEADROOM,
-    grid_step: float = 0.02,
+    grid_step: float = GRID_STEP,
     max_nodes: int = 300,
 ) -> TimeOptimalTrajectory:
     """Fastest jerk-limited timing through a checked joint path (see the module docstring).

@@ -1,0 +1,93 @@
+"""execute(): the default timing, one corner per CNT, the branch-and-bound clearance, the URDF joint names.
+
+References: the per-chord continuous check (every chord refined, no pruning) for the clearance; the
+URDF file's own joint elements for the names; the proven CNT parallelogram of each corner for the blends.
+"""
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from importlib import resources
+
+import numpy as np
+import pytest
+
+import armplan
+from armplan.trajectory import DEFAULT_TIMING, execute
+from armplan.trajectory.execution import chain_clearance
+
+
+@pytest.fixture(scope="module")
+def planned():
+    problem = armplan.make_problem("arm-workcell")
+    result = armplan.planners.get("ccavoa", iterations=100).solve(problem, rng=0)
+    assert result, result.message
+    return problem, result
+
+
+@pytest.fixture(scope="module")
+def motion(planned):
+    problem, result = planned
+    return execute(problem, result)
+
+
+def test_default_timing_is_time_optimal(motion):
+    assert DEFAULT_TIMING == "time-optimal" and motion.timing == "time-optimal"
+    assert type(motion.trajectory).__name__ == "TimeOptimalTrajectory"
+    assert max(v for k, v in motion.trajectory.verification.items() if k != "gravity") <= 1.0 + 1e-9
+
+
+def test_blends_stay_inside_their_proven_cnt_region(motion):
+    """The time-optimal motion blends a corner only where the program says CNTn, at most n/200 of the
+    shorter chord (the parallelogram corner_cnt proved free), and stops (FINE) everywhere else."""
+    path = motion.trajectory.path
+    Q = motion.waypoints
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(Q, axis=0), axis=1) > 1e-9])
+    assert np.array_equal(path.waypoints, Q[keep])
+    cnt = motion.cnt[keep]
+    assert (cnt > 0).any(), "no blended corner to check"
+    L = np.linalg.norm(np.diff(path.waypoints, axis=0), axis=1)
+    for k, (corner, d) in enumerate(zip(path.corner, path.blend_size), start=1):
+        if cnt[k] == 0:
+            assert corner == "stop"
+        elif corner == "blend":
+            assert d <= cnt[k] / 200 * min(L[k - 1], L[k]) * (1 + 1e-12)
+    assert np.array_equal(path.stops, cnt == 0)
+
+
+def test_chain_clearance_equals_checking_every_chord(motion, planned):
+    problem, _ = planned
+    coll = problem.collision
+    q = motion.samples.q
+    q = q[np.concatenate([[True], np.any(np.diff(q, axis=0) != 0, axis=1)])]
+    every = min(coll.motion(a, b, clearance=True)[2] for a, b in zip(q[:-1], q[1:]))
+    fast = chain_clearance(coll, q)
+    assert every - 1e-12 <= fast <= every + 1e-4  # the same bound, within the check's 0.1 mm tolerance
+    assert fast == pytest.approx(motion.metrics.clearance_m, abs=1e-12)
+    # a rigorous lower bound: never above the clearance of any configuration along the chords
+    t = np.linspace(0, 1, 7)[:, None, None]
+    dense = (q[:-1][None] + t * (q[1:] - q[:-1])[None]).reshape(-1, 6)
+    assert fast <= coll.clearance(dense).min() + 1e-12
+    assert chain_clearance(coll, q[:1]) == pytest.approx(float(coll.clearance(q[:1])[0]))
+
+
+def test_ros_joint_names_default_to_the_urdf(motion):
+    urdf = ET.fromstring((resources.files("armplan") / "models" / "fanuc_r2000ic_165f.urdf").read_text())
+    names = [j.get("name") for j in urdf.iter("joint") if j.get("type") in ("revolute", "prismatic")]
+    assert list(motion.joint_names) == names
+    from armplan.export import to_ros_json
+
+    assert to_ros_json(motion)["joint_names"] == names
+    assert to_ros_json(motion, joint_names=[f"a{i}" for i in range(6)])["joint_names"] == [f"a{i}" for i in range(6)]
+
+
+def test_paper_preset_keeps_the_quintic(capsys):
+    import json
+
+    from armplan.cli import main
+
+    main(["plan", "arm-seed", "--preset", "paper", "--iterations", "60", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert d["success"] and d["trajectory"]["timing"] == "quintic"
+    main(["plan", "arm-seed", "--planner", "rrt_connect_joint", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert d["success"] and d["trajectory"]["timing"] == "time-optimal"
