@@ -165,7 +165,7 @@ CYCLE_TIME_ITERATIONS = 150
 
 def cmd_plan(args: argparse.Namespace) -> int:
     from . import planners
-    from .problems import JointProblem, make_problem, world_kind
+    from .problems import make_problem, world_kind
     from .world import load_world
 
     SEED.validate(args.seed, label="--seed")
@@ -197,7 +197,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     planner = planners.get(args.planner, **params)
     problem = make_problem(world, **prob_kw)
     result = planner.solve(problem, rng=args.seed, time_limit_s=args.time_limit)
-    if isinstance(problem, JointProblem):  # the outputs speak of the flange path and its joint path
+    if hasattr(problem, "to_arm_result"):  # joint/pose spaces: the outputs speak of the flange path and joint path
         result, problem = problem.to_arm_result(result), problem.arm
     from .export.plan_json import arm_keys, plan_dict
 

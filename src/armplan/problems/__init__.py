@@ -8,6 +8,8 @@ math (:mod:`armplan.trajectory`), below the planners. See docs/design.md for the
 * :mod:`.point` -- :class:`PointProblem`, a point among spheres and boxes (paper secs. 2-3);
 * :mod:`.arm` -- :class:`ArmProblem`, the flange path of a robot arm in Cartesian space, the whole arm checked;
 * :mod:`.joint` -- :class:`JointProblem`, the same arm planned in its joint space (any planner on a box);
+* :mod:`.pose` -- :class:`PoseProblem`, Cartesian waypoints with a free flange approach each
+  (``orientation="waypoint"``, paper sec. 4.5.4);
 * :mod:`.dual_loop` -- :class:`DualLoopArmProblem`, the paper's ``F = alpha L + beta C + gamma D``.
 
 :func:`make_problem` picks the class from a registry keyed by the world's kind (``"point"``, ``"arm"``).
@@ -25,6 +27,7 @@ from .dual_loop import DUAL_LOOP_PARAMS, DualLoopArmProblem
 from .joint import JointProblem
 from .objectives import OBJECTIVE, OBJECTIVES
 from .point import PointProblem
+from .pose import PoseProblem
 
 #: the key that turns an arm problem into the dual loop (``--dual-loop`` on the command line)
 DUAL_LOOP = Param("dual_loop", False, "bool", "arm worlds: add the dynamic penalty gamma D to the fitness "
@@ -89,6 +92,14 @@ def _arm(world: World, **kw: Any) -> Problem:
         raise InputError(f"space: must be one of {', '.join(SPACES)}, got {space!r}")
     # a Cartesian problem checks a planner's joint path by its flange positions, so its ends are free anyway
     ends = kw.pop("ends", "ik")
+    if kw.get("orientation") == "waypoint":  # the approach of every waypoint is a variable (paper 4.5.4)
+        if space == "joint":
+            raise InputError("orientation: 'waypoint' is a Cartesian encoding; in joint space (space=joint, the "
+                             "cycle-time preset) every waypoint is a configuration already: use --preset paper or "
+                             "--set space=cartesian")
+        if kw.get("dual_loop") or kw.get("objective") == "dual":
+            raise InputError("orientation: 'waypoint' is not available with the dual loop")
+        return PoseProblem(_arm(world, **{**kw, "orientation": "fixed"}))
     if space == "joint":
         return JointProblem(_arm(world, **kw), ends=ends)
     if kw.get("objective") == "dual":  # the paper's dual loop: length + collision + dynamic penalty
@@ -140,5 +151,5 @@ def make_problem(world: World | str, **kw: Any) -> Problem:
 
 
 __all__ = ["ARM_KEYS", "ARM_PRESETS", "SPACES", "DUAL_LOOP", "DUAL_LOOP_KEYS", "ArmProblem", "DualLoopArmProblem", "JointProblem", "PENALTIES", "PROBLEM_KINDS",
-           "PROBLEM_PARAMS", "PathCosts", "PointProblem", "Problem", "Validation", "make_problem", "problem_params",
+           "PROBLEM_PARAMS", "PathCosts", "PointProblem", "PoseProblem", "Problem", "Validation", "make_problem", "problem_params",
            "register_problem", "world_kind"]

@@ -66,7 +66,9 @@ ARM_PARAMS: tuple[Param, ...] = (
     Param("robot", None, "any", "robot model name or file; null: the world's robot"),
     Param("margin", DEFAULT_MARGIN, "float", "safety margin added to every link capsule (m)", range=(0.0, None)),
     Param("orientation", "fixed", "any", "'fixed' (one closed-form wrist per problem), 'search' (collision-aware "
-          "IK family), a (pitch, yaw) approach in rad, or {'start': (pitch, yaw), 'goal': (pitch, yaw)}"),
+          "IK family), 'waypoint' (make_problem: the approach of every waypoint is a decision variable, "
+          "PoseProblem, paper 4.5.4), a (pitch, yaw) approach in rad, or {'start': (pitch, yaw), 'goal': "
+          "(pitch, yaw)}"),
     Param("depth", MAX_DEPTH, "int", "bisection depth of each joint motion in path_costs (2^depth intervals)",
           range=(1, 20)),
     Param("samples", None, "int", "accepted for compatibility and ignored (path_costs bisects: see depth)",
@@ -75,7 +77,44 @@ ARM_PARAMS: tuple[Param, ...] = (
 )
 
 
-class ArmProblem(Problem):
+def waypoint_failure(code: np.ndarray, clr: np.ndarray, margin: float, unreachable: Any) -> Validation | None:
+    """The verdict on the first waypoint whose IK ``code`` is 2 (``unreachable(i)`` says why) or 1 (the arm
+    collides: clearance ``clr`` below ``margin``), else None."""
+    for i in range(len(code)):
+        if code[i] == 2:
+            return Validation(False, unreachable(i), max(i - 1, 0))
+        if code[i] == 1:
+            return Validation(False, f"waypoint {i}: the arm collides (clearance {clr[i]:.4f} m < margin "
+                                     f"{margin:g} m)", max(i - 1, 0))
+    return None
+
+
+class ConfigurationStates:
+    """``points_free`` / ``segments_free`` of a problem whose states map to configurations through its IK
+    (``configurations``, ``_inb``, ``motion``): a state is free when its IK is reachable and clear and it is
+    inside the box; a segment when both ends are and the joint-space line between their configurations is
+    free (rigorous continuous check)."""
+
+    def points_free(self, p: np.ndarray) -> np.ndarray:
+        p = np.atleast_2d(np.asarray(p, dtype=float))
+        _, code, _, _ = self.configurations(p)  # type: ignore[attr-defined]
+        return (code == 0) & self._inb(p)  # type: ignore[attr-defined]
+
+    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        a = np.atleast_2d(np.asarray(a, dtype=float))
+        b = np.atleast_2d(np.asarray(b, dtype=float))
+        d = self.dim  # type: ignore[attr-defined]
+        if a.shape != b.shape or a.shape[-1] != d:
+            raise InputError(f"a and b: must have the same shape (n, {d}), got {a.shape} and {b.shape}")
+        qa, ca, _, _ = self.configurations(a)  # type: ignore[attr-defined]
+        qb, cb, _, _ = self.configurations(b)  # type: ignore[attr-defined]
+        ok = (ca == 0) & (cb == 0) & self._inb(a) & self._inb(b)  # type: ignore[attr-defined]
+        for i in np.flatnonzero(ok):
+            ok[i] = self.motion(qa[i], qb[i])[0]  # type: ignore[attr-defined]
+        return ok
+
+
+class ArmProblem(ConfigurationStates, Problem):
     """Whole-arm planning problem: flange path in Cartesian space, IK + capsules for validity.
 
     Parameters
@@ -137,8 +176,9 @@ class ArmProblem(Problem):
         self.ik: ApproachIK | SearchIK
         if isinstance(orientation, str):
             if orientation not in ORIENTATIONS:
+                hint = " ('waypoint' goes through make_problem: PoseProblem)" if orientation == "waypoint" else ""
                 raise InputError(f"orientation: must be one of {', '.join(ORIENTATIONS)}, a (pitch, yaw) pair or "
-                                 f"a dict with 'start' and 'goal', got {orientation!r}")
+                                 f"a dict with 'start' and 'goal', got {orientation!r}{hint}")
             self.orientation = orientation
             if orientation == "search":
                 self.ik = SearchIK(self.collision)
@@ -262,23 +302,6 @@ class ArmProblem(Problem):
                      + 0.001 * nbad)
         return PathCosts(length=length, violation=violation, colliding=colliding)
 
-    def points_free(self, p: np.ndarray) -> np.ndarray:
-        p = np.atleast_2d(np.asarray(p, dtype=float))
-        _, code, _, _ = self.configurations(p)
-        return (code == 0) & self._inb(p)
-
-    def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        a = np.atleast_2d(np.asarray(a, dtype=float))
-        b = np.atleast_2d(np.asarray(b, dtype=float))
-        if a.shape != b.shape:
-            raise InputError(f"a and b: must have the same shape (n, 3), got {a.shape} and {b.shape}")
-        qa, ca, _, _ = self.configurations(a)
-        qb, cb, _, _ = self.configurations(b)
-        ok = (ca == 0) & (cb == 0) & self._inb(a) & self._inb(b)
-        for i in np.flatnonzero(ok):
-            ok[i] = self.motion(qa[i], qb[i])[0]
-        return ok
-
     def validate(self, path: np.ndarray, joint_path: np.ndarray | None = None) -> Validation:
         """Exact check of a flange path; with ``joint_path`` (FANUC, one row per waypoint) the given
         configurations are checked instead of the IK of the waypoints (they must reach the waypoints)."""
@@ -301,13 +324,8 @@ class ArmProblem(Problem):
                 return Validation(False, f"joint_path[{i}] puts the flange {err[i]:.3g} m from waypoint {i}", i)
             return self.validate_joint_path(q)
         q, code, infeas, clr = self.configurations(path)
-        for i in range(len(path)):
-            if code[i] == 2:
-                return Validation(False, f"waypoint {i} {self._fmt(path[i])} is out of reach", max(i - 1, 0))
-            if code[i] == 1:
-                return Validation(False, f"waypoint {i}: the arm collides (clearance {clr[i]:.4f} m < margin "
-                                         f"{self.margin:g} m)", max(i - 1, 0))
-        return self.validate_joint_path(q)
+        bad = waypoint_failure(code, clr, self.margin, lambda i: f"waypoint {i} {self._fmt(path[i])} is out of reach")
+        return bad if bad is not None else self.validate_joint_path(q)
 
     def validate_joint_path(self, q: np.ndarray) -> Validation:
         """Exact check of a joint path ``(n, 6)`` (FANUC): limits, every node free, every joint-space

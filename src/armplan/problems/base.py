@@ -87,6 +87,40 @@ def _from_world(attr: str, doc: str) -> Any:
     return property(lambda self: getattr(self.world, attr), doc=doc)
 
 
+class BoxSpace:
+    """Mixin for a problem with a planning space of its own (joint space, positions + approaches): the box
+    ``_lo``/``_hi`` ``(dim,)`` and the end states ``_ends`` ``(2, dim)``, set by the subclass."""
+
+    _lo: np.ndarray
+    _hi: np.ndarray
+    _ends: np.ndarray
+
+    @property
+    def dim(self) -> int:
+        """Dimension of the planning space."""
+        return len(self._lo)
+
+    @property
+    def lower(self) -> np.ndarray:
+        """``(dim,)`` lower corner of the planning box."""
+        return self._lo
+
+    @property
+    def upper(self) -> np.ndarray:
+        """``(dim,)`` upper corner of the planning box."""
+        return self._hi
+
+    @property
+    def start(self) -> np.ndarray:
+        """``(dim,)`` start state."""
+        return self._ends[0]
+
+    @property
+    def goal(self) -> np.ndarray:
+        """``(dim,)`` goal state."""
+        return self._ends[1]
+
+
 class Problem(ABC):
     """A planning problem in a box-bounded Cartesian space of dimension ``dim``.
 

@@ -34,7 +34,7 @@ from ..errors import InputError
 from ..result import PlanResult, Status
 from ..world import World
 from .arm import ArmProblem
-from .base import PathCosts, Problem, Validation
+from .base import BoxSpace, PathCosts, Problem, Validation
 from .ends import EndSets, end_configurations
 from .objectives import check_objective
 from .shortcut import polish_result, replace_path
@@ -43,7 +43,7 @@ NODE_TOL = 1e-9  #: rad, how close a path's first/last node must be to the start
 ENDS = ("ik", "free")
 
 
-class JointProblem(Problem):
+class JointProblem(BoxSpace, Problem):
     """Plan an arm world in joint space (module docstring).
 
     Parameters
@@ -85,27 +85,6 @@ class JointProblem(Problem):
         if ends not in ENDS:
             raise InputError(f"ends: must be one of {', '.join(ENDS)}, got {ends!r}")
         self.ends = ends
-
-    # -- the planning space --------------------------------------------------------------------
-    @property
-    def dim(self) -> int:
-        return 6
-
-    @property
-    def lower(self) -> np.ndarray:
-        return self._lo
-
-    @property
-    def upper(self) -> np.ndarray:
-        return self._hi
-
-    @property
-    def start(self) -> np.ndarray:
-        return self._ends[0]
-
-    @property
-    def goal(self) -> np.ndarray:
-        return self._ends[1]
 
     def describe(self) -> dict[str, Any]:
         return {**self.arm.describe(), "space": "joint", "objective": self.objective, "shortcut": self.shortcut,

@@ -567,6 +567,21 @@ def _approach_ik_kernel(pts: np.ndarray, loc: np.ndarray, s: np.ndarray, g: np.n
         infeas_out[i] = ex + v
 
 
+@nb.njit(cache=True)
+def _approach_points_kernel(loc: np.ndarray, approaches: np.ndarray, prm: IKParams, lmargin: float,
+                            qu_out: np.ndarray, infeas_out: np.ndarray) -> None:
+    """:func:`_approach_ik_kernel` with one ``(pitch, yaw)`` per point (``approaches (n, 2)``), no blend."""
+    t = np.empty(7)
+    qf = np.empty(6)
+    qu = np.empty(6)
+    for i in range(loc.shape[0]):
+        ex = _approach_q(loc[i, 0], loc[i, 1], loc[i, 2], approaches[i, 0], approaches[i, 1], prm, t)
+        v = _limit_excess(t, prm, lmargin, qf, qu)
+        for j in range(6):
+            qu_out[i, j] = qu[j]
+        infeas_out[i] = ex + v
+
+
 # ----------------------------------------------------------------------------------------------
 # the position families
 
@@ -665,11 +680,9 @@ class ApproachIK:
         if approaches is None:
             _approach_ik_kernel(p, loc, self.start, self.goal, self.approach_start, self.approach_goal, self.params,
                                 limit_margin, qu, inf)
-        else:  # explicit approach per point (w = 0 by passing the point itself as "start")
-            a = np.ascontiguousarray(approaches, dtype=float)
-            for i in range(n):
-                _approach_ik_kernel(p[i:i + 1], loc[i:i + 1], p[i], p[i], a[i], a[i], self.params, limit_margin,
-                                    qu[i:i + 1], inf[i:i + 1])
+        else:  # explicit approach per point, one compiled call
+            a = np.ascontiguousarray(np.broadcast_to(np.asarray(approaches, dtype=float), (n, 2)))
+            _approach_points_kernel(loc, a, self.params, limit_margin, qu, inf)
         return qu, inf
 
     def solve(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
