@@ -559,6 +559,21 @@ class ArmCollision:
         self.n_pairs = 0 if pairs is None else len(pairs[0])
         self.obstacle_arrays = obstacle_arrays(obstacles)
         self.reach = np.ascontiguousarray(reach_radii(model))
+        from .fastcheck import group_arrays  # the fast verdict kernel builds on this module
+
+        c = model.capsules
+        #: collision links and their checked pairs, for the fast verdict (:mod:`armplan.robot.fastcheck`)
+        self.groups = group_arrays(c.link, c.owner, c.p0, c.p1, c.radius, self.capsules.pair_a,
+                                   self.capsules.pair_b, self.reach)
+
+    def motion_free_urdf(self, ua: np.ndarray, ub: np.ndarray) -> tuple[bool, float, float]:
+        """Verdict of the URDF joint line ``ua -> ub`` by the fast kernel (:mod:`armplan.robot.fastcheck`):
+        ``(free, smallest sampled entry (a lower bound above margin + NEAR), s of the first collision or -1)``."""
+        from .fastcheck import NEAR, fast_motion_kernel
+
+        free, cmin, s_hit, _ = fast_motion_kernel(ua, ub, self.chain, self.capsules, self.groups, self.obstacle_arrays,
+                                                  self.reach, self.margin, self.margin + NEAR)
+        return bool(free), float(cmin), float(s_hit)
 
     def clearances_urdf(self, qu: np.ndarray) -> np.ndarray:
         """``(n, dof)`` URDF configurations -> ``(n, C + P)`` clearance entries (m, bare capsules): the
@@ -598,6 +613,10 @@ class ArmCollision:
         """
         ua = self.model.to_urdf(np.asarray(qa, dtype=float))
         ub = self.model.to_urdf(np.asarray(qb, dtype=float))
+        if not clearance:
+            # verdict only: the fast kernel (same proof, coarser entries; a free motion's lower bound is the margin)
+            free, cmin, s_hit = self.motion_free_urdf(ua, ub)
+            return MotionCheck(free, cmin, self.margin if free else cmin, s_hit)
         free, cmin, lb, s_hit, _ = motion_kernel(ua, ub, self.chain, self.capsules, self.obstacle_arrays, self.reach, self.margin, tol, not clearance)
         return MotionCheck(bool(free), float(cmin), float(lb), float(s_hit))
 
@@ -614,8 +633,7 @@ class ArmCollision:
         ua, ub = self.model.to_urdf(qa), self.model.to_urdf(qb)
         out = np.empty(len(qa), dtype=bool)
         for i in range(len(qa)):
-            out[i] = motion_kernel(ua[i], ub[i], self.chain, self.capsules, self.obstacle_arrays, self.reach,
-                                   self.margin, 1e-4, True)[0]
+            out[i] = self.motion_free_urdf(ua[i], ub[i])[0]
         return out
 
     def path_costs_urdf(self, qu: np.ndarray, settings: PathCostSettings, known: np.ndarray

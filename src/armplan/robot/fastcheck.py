@@ -1,0 +1,334 @@
+"""The fast continuous motion check: link-level bounding spheres before capsules, link pairs before capsule pairs.
+
+Same argument as :func:`armplan.robot.collision.motion_kernel` (read its module docstring first), applied to
+fewer, coarser clearance **entries**, each evaluated through a cheap conservative bound first:
+
+* Groups: the capsules of one collision link (``Capsules.owner``; all on one body ``k_g``). Group ``g``'s
+  obstacle entry is ``E_g(s) = min_{c in g}`` clearance of capsule ``c`` to the obstacles; a self-collision
+  entry of the group pair ``(A, B)`` (``k_A < k_B``) is ``min`` over the checked capsule pairs of the two
+  links of their capsule-capsule clearance, plus ``pair_shift`` (as in :class:`~armplan.robot.collision.CapsuleArrays`).
+  A configuration is free exactly when every entry is ``>= margin`` (the same condition as the capsule
+  entries, regrouped).
+* Speed: a minimum of functions with rates ``<= V_c`` has rate ``<= max_c V_c``. Capsule ``c``'s bound
+  ``V_c = sum_j |dq_j| min(reach[j, c], (r0[j, c] + r1[j, c] + ds A_jc) / 2)`` is at most the same formula
+  with every per-capsule quantity replaced by its maximum over the group (``reach``, the measured axis
+  distances ``r`` and the rates ``A``), which is what is used (:func:`_group_speed`). A pair entry sums
+  joints ``k_A + 1 .. k_B`` only, with group ``B``'s quantities (its distance is invariant under body
+  ``k_A``'s motion: :mod:`armplan.robot.selfcollision`).
+* Values at a sample are **lower bounds** of the entries, exact below ``near`` (``>= margin``): a group's
+  bounding sphere (centre ``o_g`` in its body frame, radius ``R_g`` covering every capsule of the group)
+  gives ``E_g >= clearance(sphere)``; only when that is below ``near`` is each capsule's bounding sphere
+  tried, and only a capsule whose sphere is below ``near`` is measured exactly. For a pair,
+  ``|o_A - o_B| - R_A - R_B`` bounds every capsule pair of the two links from below; capsule spheres, then
+  exact segment distances below ``near``. An interval test ``e0 + e1 >= V ds`` with lower bounds ``e`` is
+  still a proof (the true entries are larger), and a sample is declared colliding only when an entry is
+  ``< margin <= near``, where it is exact (a minimum of exact values below ``near`` and bounds above).
+
+The sphere clearance to the obstacles is measured with the obstacle kernel of a degenerate capsule
+(``_segment_obstacle(o, o, obs, R)``), so every obstacle type that kernel knows is covered.
+
+This kernel only gives verdicts (stop at the first collision); the clearance-refining mode stays with
+:func:`~armplan.robot.collision.motion_kernel`. Tests: ``tests/robot/test_fastcheck.py`` (verdicts vs
+the reference kernel and dense sampling on the Panda, a UR5-like arm, a 4-dof chain and the FANUC; lower
+bounds vs exact clearances and python-fcl).
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+from ..geometry.primitives import seg_seg_dist
+from .collision import AXIS_SLACK, _axes_world, _segment_obstacle, fk_fast, motion_rates
+from .kinematics import ChainArrays
+
+NEAR = 0.03  #: m beyond the margin: a bound above ``margin + NEAR`` is not refined to the exact value
+
+
+class GroupArrays(NamedTuple):
+    """Collision links (groups of capsules) and their checked pairs, for :func:`fast_motion_kernel`."""
+
+    body: np.ndarray      #: (G,) int64 body (link index, -1 = base) of each group
+    centre: np.ndarray    #: (G, 3) bounding-sphere centre in the body frame (m)
+    radius: np.ndarray    #: (G,) bounding-sphere radius covering every capsule of the group (m)
+    cap_start: np.ndarray  #: (G + 1,) int64 offsets into ``caps``
+    caps: np.ndarray      #: (C,) int64 capsule indices grouped
+    reach: np.ndarray     #: (dof, G) max over the group's capsules of the axis-distance bound ``reach``
+    pair_a: np.ndarray    #: (Q,) int64 proximal group of each checked group pair
+    pair_b: np.ndarray    #: (Q,) int64 distal group
+    pp_start: np.ndarray  #: (Q + 1,) int64 offsets into ``pp``
+    pp: np.ndarray        #: (P,) int64 capsule-pair indices (into ``CapsuleArrays.pair_a/pair_b``) grouped
+
+
+def group_arrays(link: np.ndarray, owner: np.ndarray, p0: np.ndarray, p1: np.ndarray, radius: np.ndarray,
+                 pair_a: np.ndarray, pair_b: np.ndarray, reach: np.ndarray) -> GroupArrays:
+    """Build the :class:`GroupArrays` of capsules (body ``link``, collision link ``owner``, end points in body
+    frames, radii) and their checked capsule pairs (``pair_a`` proximal, ``pair_b`` distal).
+
+    A group's sphere: centre = midpoint of the bounding box of its capsules' end points, radius = the largest
+    end-point distance plus that capsule's radius (a capsule lies in the sphere around ``o`` of radius
+    ``max(|p0 - o|, |p1 - o|) + r``: the distance to ``o`` is convex along the segment).
+    """
+    owners = np.unique(owner)
+    gid = {int(o): i for i, o in enumerate(owners)}
+    g_of = np.array([gid[int(o)] for o in owner], dtype=np.int64)
+    ng = len(owners)
+    body = np.empty(ng, np.int64)
+    centre = np.empty((ng, 3))
+    rad = np.empty(ng)
+    order = np.argsort(g_of, kind="stable")
+    start = np.searchsorted(g_of[order], np.arange(ng + 1)).astype(np.int64)
+    greach = np.zeros((reach.shape[0], ng))
+    for g in range(ng):
+        cs = order[start[g]:start[g + 1]]
+        bodies = np.unique(link[cs])
+        if len(bodies) != 1:
+            raise ValueError(f"collision link {int(owners[g])} spans bodies {bodies.tolist()}")
+        body[g] = bodies[0]
+        pts = np.concatenate([p0[cs], p1[cs]])
+        o = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+        centre[g] = o
+        rad[g] = float(np.max(np.maximum(np.linalg.norm(p0[cs] - o, axis=1), np.linalg.norm(p1[cs] - o, axis=1))
+                              + radius[cs])) * (1.0 + 1e-12) + 1e-12
+        greach[:, g] = reach[:, cs].max(axis=1)
+    ga, gb = g_of[pair_a], g_of[pair_b]
+    key = ga * ng + gb
+    uk, inv = np.unique(key, return_inverse=True)
+    porder = np.argsort(inv, kind="stable")
+    pstart = np.searchsorted(inv[porder], np.arange(len(uk) + 1)).astype(np.int64)
+    return GroupArrays(body, np.ascontiguousarray(centre), rad, start, np.ascontiguousarray(order.astype(np.int64)),
+                       np.ascontiguousarray(greach), (uk // ng).astype(np.int64), (uk % ng).astype(np.int64),
+                       pstart, np.ascontiguousarray(porder.astype(np.int64)))
+
+
+@nb.njit(cache=True)
+def _to_world(t: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
+    for r in range(3):
+        out[r] = t[r, 0] * p[0] + t[r, 1] * p[1] + t[r, 2] * p[2] + t[r, 3]
+
+
+@nb.njit(cache=True)
+def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, near: float, frames: np.ndarray,
+            gw: np.ndarray, cw0: np.ndarray, cw1: np.ndarray, done: np.ndarray, out: np.ndarray,
+            rg: np.ndarray, aw: np.ndarray) -> None:
+    """Entry lower bounds ``out (G + Q,)`` (exact below ``near``) and group axis distances ``rg (dof, G)`` of
+    one configuration (module docstring)."""
+    base = chain.base
+    fk_fast(qu, chain, frames)
+    ng = grp.body.shape[0]
+    c0 = np.empty(3)
+    for g in range(ng):
+        k = grp.body[g]
+        t = base if k < 0 else frames[k]
+        _to_world(t, grp.centre[g], gw[g])
+    for c in range(done.shape[0]):
+        done[c] = False
+    # obstacle entries: group sphere, capsule spheres, exact capsules
+    for g in range(ng):
+        lb = _segment_obstacle(gw[g], gw[g], obs, grp.radius[g], -1e300)
+        if lb < near:
+            k = grp.body[g]
+            t = base if k < 0 else frames[k]
+            lb = 1e300
+            for i in range(grp.cap_start[g], grp.cap_start[g + 1]):
+                c = grp.caps[i]
+                _to_world(t, caps.centre[c], c0)
+                v = _segment_obstacle(c0, c0, obs, caps.bound[c], -1e300)
+                if v < near and caps.bound[c] > caps.radius[c]:  # (a sphere's bounding sphere is itself)
+                    _to_world(t, caps.p0[c], cw0[c])
+                    _to_world(t, caps.p1[c], cw1[c])
+                    done[c] = True
+                    v = _segment_obstacle(cw0[c], cw1[c], obs, caps.radius[c], -1e300)
+                if v < lb:
+                    lb = v
+        out[g] = lb
+    # self pairs: group spheres, capsule spheres, exact segment distances
+    shift = caps.pair_shift
+    for q in range(grp.pair_a.shape[0]):
+        ga, gb = grp.pair_a[q], grp.pair_b[q]
+        dx = gw[ga, 0] - gw[gb, 0]
+        dy = gw[ga, 1] - gw[gb, 1]
+        dz = gw[ga, 2] - gw[gb, 2]
+        lb = math.sqrt(dx * dx + dy * dy + dz * dz) - grp.radius[ga] - grp.radius[gb] + shift
+        if lb < near:
+            ka, kb = grp.body[ga], grp.body[gb]
+            ta = base if ka < 0 else frames[ka]
+            tb = frames[kb]
+            lb = 1e300
+            for i in range(grp.pp_start[q], grp.pp_start[q + 1]):
+                p = grp.pp[i]
+                a, b = caps.pair_a[p], caps.pair_b[p]
+                if not done[a]:
+                    _to_world(ta, caps.p0[a], cw0[a])
+                    _to_world(ta, caps.p1[a], cw1[a])
+                    done[a] = True
+                if not done[b]:
+                    _to_world(tb, caps.p0[b], cw0[b])
+                    _to_world(tb, caps.p1[b], cw1[b])
+                    done[b] = True
+                # capsule bounding spheres first: the midpoints of the world segments
+                mx = 0.5 * (cw0[a, 0] + cw1[a, 0] - cw0[b, 0] - cw1[b, 0])
+                my = 0.5 * (cw0[a, 1] + cw1[a, 1] - cw0[b, 1] - cw1[b, 1])
+                mz = 0.5 * (cw0[a, 2] + cw1[a, 2] - cw0[b, 2] - cw1[b, 2])
+                v = math.sqrt(mx * mx + my * my + mz * mz) - caps.bound[a] - caps.bound[b] + shift
+                if v < near and caps.bound[a] + caps.bound[b] > caps.radius[a] + caps.radius[b]:
+                    v = seg_seg_dist(cw0[a], cw1[a], cw0[b], cw1[b]) - caps.radius[a] - caps.radius[b] + shift
+                if v < lb:
+                    lb = v
+        out[ng + q] = lb
+    # axis distances of every capsule's segment, maximised over each group (as collision._capsule_axis_radii,
+    # written out here: calling it per capsule with the arrays tuple costs more than the arithmetic)
+    _axes_world(frames, chain, aw)
+    nj = rg.shape[0]
+    p0, p1 = caps.p0, caps.p1
+    for g in range(ng):
+        k = grp.body[g]
+        t = base if k < 0 else frames[k]
+        for j in range(nj):
+            rg[j, g] = 0.0
+        for i in range(grp.cap_start[g], grp.cap_start[g + 1]):
+            c = grp.caps[i]
+            x0 = t[0, 0] * p0[c, 0] + t[0, 1] * p0[c, 1] + t[0, 2] * p0[c, 2] + t[0, 3]
+            y0 = t[1, 0] * p0[c, 0] + t[1, 1] * p0[c, 1] + t[1, 2] * p0[c, 2] + t[1, 3]
+            z0 = t[2, 0] * p0[c, 0] + t[2, 1] * p0[c, 1] + t[2, 2] * p0[c, 2] + t[2, 3]
+            x1 = t[0, 0] * p1[c, 0] + t[0, 1] * p1[c, 1] + t[0, 2] * p1[c, 2] + t[0, 3]
+            y1 = t[1, 0] * p1[c, 0] + t[1, 1] * p1[c, 1] + t[1, 2] * p1[c, 2] + t[1, 3]
+            z1 = t[2, 0] * p1[c, 0] + t[2, 1] * p1[c, 1] + t[2, 2] * p1[c, 2] + t[2, 3]
+            for j in range(min(k + 1, nj)):
+                if aw[j, 6] == 0.0:  # prismatic: the rate it gives every distal point
+                    rg[j, g] = max(rg[j, g], 1.0)
+                    continue
+                ax, ay, az, ox, oy, oz = aw[j, 0], aw[j, 1], aw[j, 2], aw[j, 3], aw[j, 4], aw[j, 5]
+                vx, vy, vz = x0 - ox, y0 - oy, z0 - oz
+                cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
+                d0 = cx * cx + cy * cy + cz * cz
+                vx, vy, vz = x1 - ox, y1 - oy, z1 - oz
+                cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
+                d1 = cx * cx + cy * cy + cz * cz
+                r = math.sqrt(max(d0, d1)) * aw[j, 6] + AXIS_SLACK
+                if r > rg[j, g]:
+                    rg[j, g] = r
+
+
+@nb.njit(cache=True)
+def _group_speed(adq: np.ndarray, greach: np.ndarray, amov: np.ndarray, r0: np.ndarray, r1: np.ndarray, ds: float,
+                 g: int, j0: int) -> float:
+    """Group ``g``'s speed bound on an interval from joint ``j0`` on (module docstring)."""
+    v = 0.0
+    for j in range(j0, greach.shape[0]):
+        if adq[j] > 0.0:
+            h = 0.5 * (r0[j, g] + r1[j, g] + ds * amov[j, g])
+            gg = greach[j, g]
+            v += adq[j] * (h if h < gg else gg)
+    return v
+
+
+@nb.njit(cache=True)
+def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs,
+                       reach: np.ndarray, margin: float, near: float) -> tuple[bool, float, float, int]:
+    """Verdict of the URDF joint line ``qa -> qb`` (module docstring; same bisection as
+    :func:`~armplan.robot.collision.motion_kernel` in its stop-at-collision mode).
+
+    Returns ``(free, smallest sampled entry (a lower bound where >= near), s of the first collision (-1 when
+    free), samples)``; ``near >= margin`` is required.
+    """
+    ng = grp.body.shape[0]
+    nq = grp.pair_a.shape[0]
+    ne = ng + nq
+    nj = chain.origins.shape[0]
+    nc = caps.link.shape[0]
+    adq = np.abs(qb - qa)
+    camov = np.empty((nj, nc))
+    motion_rates(adq, reach, caps.link, camov)
+    amov = np.zeros((nj, ng))
+    for g in range(ng):
+        for i in range(grp.cap_start[g], grp.cap_start[g + 1]):
+            c = grp.caps[i]
+            for j in range(nj):
+                if camov[j, c] > amov[j, g]:
+                    amov[j, g] = camov[j, c]
+    # the global bound D per entry (the tight bound is only tried where it fails)
+    dk = np.empty(ne)
+    j0s = np.empty(ne, np.int64)
+    gs = np.empty(ne, np.int64)
+    for e in range(ne):
+        if e < ng:
+            g, j0 = e, 0
+        else:
+            g, j0 = grp.pair_b[e - ng], grp.body[grp.pair_a[e - ng]] + 1
+        gs[e] = g
+        j0s[e] = j0
+        v = 0.0
+        for j in range(j0, nj):
+            v += adq[j] * grp.reach[j, g]
+        dk[e] = v
+    frames = np.empty((nj + 1, 4, 4))
+    gw = np.empty((ng, 3))
+    cw0 = np.empty((nc, 3))
+    cw1 = np.empty((nc, 3))
+    done = np.empty(nc, np.bool_)
+    aw = np.empty((nj, 7))
+    q = np.empty(nj)
+    maxdepth = 64
+    st_s0 = np.empty(maxdepth + 2)
+    st_s1 = np.empty(maxdepth + 2)
+    st_c0 = np.empty((maxdepth + 2, ne))
+    st_c1 = np.empty((maxdepth + 2, ne))
+    st_r0 = np.empty((maxdepth + 2, nj, ng))
+    st_r1 = np.empty((maxdepth + 2, nj, ng))
+    st_d = np.empty(maxdepth + 2, np.int64)
+    _sample(qa, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c0[0], st_r0[0], aw)
+    cmin = st_c0[0].min() if ne > 0 else 1e300
+    if cmin < margin:
+        return False, cmin, 0.0, 1
+    _sample(qb, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c1[0], st_r1[0], aw)
+    nsamp = 2
+    m = st_c1[0].min() if ne > 0 else 1e300
+    cmin = min(cmin, m)
+    if m < margin:
+        return False, cmin, 1.0, nsamp
+    st_s0[0] = 0.0
+    st_s1[0] = 1.0
+    st_d[0] = 0
+    top = 1
+    while top > 0:
+        top -= 1
+        s0, s1, depth = st_s0[top], st_s1[top], st_d[top]
+        ds = s1 - s0
+        ok = True
+        maxmove = 0.0
+        for e in range(ne):
+            have = st_c0[top, e] + st_c1[top, e] - 2.0 * margin
+            if dk[e] * ds <= have:
+                continue
+            v = _group_speed(adq, grp.reach, amov, st_r0[top], st_r1[top], ds, gs[e], j0s[e]) * ds
+            if v > have:
+                ok = False
+                maxmove = max(maxmove, v)
+        if ok:
+            continue
+        if maxmove < 1e-9 or depth >= maxdepth:
+            return False, cmin, s0, nsamp  # no verdict at this resolution: conservatively colliding
+        sm = 0.5 * (s0 + s1)
+        for j in range(nj):
+            q[j] = qa[j] + sm * (qb[j] - qa[j])
+        # right half [sm, s1] stays at ``top`` (its start becomes the midpoint), left half [s0, sm] above it
+        st_s0[top + 1] = s0
+        st_s1[top + 1] = sm
+        st_d[top + 1] = depth + 1
+        st_c0[top + 1] = st_c0[top]
+        st_r0[top + 1] = st_r0[top]
+        _sample(q, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c1[top + 1], st_r1[top + 1], aw)
+        nsamp += 1
+        m = st_c1[top + 1].min() if ne > 0 else 1e300
+        cmin = min(cmin, m)
+        if m < margin:
+            return False, cmin, sm, nsamp
+        st_s0[top] = sm
+        st_c0[top] = st_c1[top + 1]
+        st_r0[top] = st_r1[top + 1]
+        st_d[top] = depth + 1
+        top += 2
+    return True, cmin, -1.0, nsamp
