@@ -201,3 +201,28 @@ def test_panda_group_structure(robots):
         for c in cs:
             for p in (m.capsules.p0[c], m.capsules.p1[c]):
                 assert np.linalg.norm(p - g.centre[k]) + m.capsules.radius[c] <= g.radius[k] + 1e-12
+
+
+@pytest.mark.parametrize("name", ["panda", "four", "fanuc"])
+def test_clearance_mode_brackets_the_minimum_like_the_reference(robots, name, sized):
+    """Clearance mode: lower bound <= dense minimum <= sampled minimum, both within ``tol`` of the reference
+    kernel's, and the same verdict."""
+    if name not in robots:
+        pytest.skip("Panda files not present")
+    m = robots[name]
+    rng = np.random.default_rng(21)
+    col = ArmCollision(m, _obstacles(rng, _reach(m)), margin=0.01)
+    qs = m.random_configurations(200, rng)
+    qs = qs[col.free(qs)]
+    tol = 1e-4
+    for i in range(min(sized(12, 80), len(qs) // 2)):
+        qa, qb = qs[2 * i], qs[2 * i] + 0.4 * (qs[2 * i + 1] - qs[2 * i])
+        r = col.motion_check(qa, qb, clearance=True, tol=tol)
+        ref = motion_kernel(m.to_urdf(qa), m.to_urdf(qb), col.chain, col.capsules, col.obstacle_arrays, col.reach,
+                            col.margin, tol, False)
+        dense = _dense_min(col, qa, qb, 2000)
+        assert r.lower_bound <= dense + 1e-9 and r.clearance >= r.lower_bound
+        assert r.clearance <= dense + 1e-3  # the dense grid can miss the minimum by its own spacing only
+        assert r.clearance - r.lower_bound <= tol + 1e-12 or not r.free
+        assert abs(r.clearance - ref[1]) <= tol + 1e-9 or not r.free
+        assert r.free == ref[0]

@@ -39,11 +39,12 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import ArmplanError, InputError
 from ..params import Param, check, extend
 from ..result import Status
 from ..robot.collision import DEFAULT_MARGIN, ArmCollision, MotionCheck, PathCostSettings
-from ..robot.ik import LIMIT_MARGIN, ApproachIK, SearchIK, _geometry
+from ..robot.ik import LIMIT_MARGIN, ApproachIK, SearchIK, _aligned_params, _geometry
+from ..robot.ik_numeric import NumericPointIK
 from ..robot.kinematics import fk
 from ..robot.model import RobotModel, load_robot
 from ..world import World
@@ -73,6 +74,10 @@ ARM_PARAMS: tuple[Param, ...] = (
           range=(1, 20)),
     Param("samples", None, "int", "accepted for compatibility and ignored (path_costs bisects: see depth)",
           range=(1, None)),
+    Param("start_q", None, "any", "joint-space start (robot's joint values, rad; null: the world's, else IK of "
+          "the Cartesian start)"),
+    Param("goal_q", None, "any", "joint-space goal (robot's joint values, rad; null: the world's, else IK of "
+          "the Cartesian goal)"),
     *OBJECTIVE_PARAMS,
 )
 
@@ -148,7 +153,7 @@ class ArmProblem(ConfigurationStates, Problem):
     def __init__(self, world: World | str, robot: RobotModel | str | None = None, margin: float = DEFAULT_MARGIN,
                  orientation: Any = "fixed", depth: int = MAX_DEPTH, samples: int | None = None,
                  objective: str = "length", shortcut: bool = False, shortcut_iterations: int = SHORTCUT_ITERATIONS.default,
-                 **kw: Any) -> None:
+                 start_q: Any = None, goal_q: Any = None, **kw: Any) -> None:
         super().__init__(world, **kw)
         w = self.world
         if not w.is_arm and robot is None:
@@ -160,6 +165,14 @@ class ArmProblem(ConfigurationStates, Problem):
         margin, depth = v["margin"], v["depth"]
         self.robot = load_robot(robot if robot is not None else w.robot)
         self.frame = w.frame
+        n = self.robot.dof
+        #: joint-space ends (the robot's convention, rad) or None: the IK of the Cartesian ends
+        self.start_q = _joint_end(start_q if start_q is not None else getattr(w, "start_q", None), "start_q", n)
+        self.goal_q = _joint_end(goal_q if goal_q is not None else getattr(w, "goal_q", None), "goal_q", n)
+        self._ends = [None if q is None else fk(self.robot, q, self.frame)[n, :3, 3].copy()
+                      for q in (self.start_q, self.goal_q)]
+        #: True: the closed-form FANUC-type position IK; False: numeric IK (any chain, :class:`NumericPointIK`)
+        self.analytic = _has_analytic_ik(self.robot, self.frame)
         self.margin = float(margin)
         self.depth = int(depth)
         self.samples = samples  # accepted for compatibility; path_costs bisects instead (``depth``)
@@ -173,8 +186,15 @@ class ArmProblem(ConfigurationStates, Problem):
         self.collision = ArmCollision(self.robot, w.obstacles, self.margin, self.frame)
         self._cost_settings = PathCostSettings(self.margin, self.margin + NEAR, self.depth, COL_DEPTH, PATH_DEPTH)
         #: the planning IK: :class:`~armplan.robot.ik.ApproachIK` (fixed) or :class:`~armplan.robot.ik.SearchIK`
-        self.ik: ApproachIK | SearchIK
-        if isinstance(orientation, str):
+        self.ik: ApproachIK | SearchIK | NumericPointIK
+        if not self.analytic:
+            if orientation != "fixed":
+                raise InputError(f"orientation: robot '{self.robot.name}' has no analytic IK, only 'fixed' (the "
+                                 f"flange orientation of the start) is available, got {orientation!r}")
+            self.orientation = "fixed"
+            self.approach = {}
+            self.ik = self._numeric_ik()
+        elif isinstance(orientation, str):
             if orientation not in ORIENTATIONS:
                 hint = " ('waypoint' goes through make_problem: PoseProblem)" if orientation == "waypoint" else ""
                 raise InputError(f"orientation: must be one of {', '.join(ORIENTATIONS)}, a (pitch, yaw) pair or "
@@ -201,7 +221,7 @@ class ArmProblem(ConfigurationStates, Problem):
             if not all(np.isfinite(a["start"] + a["goal"])):
                 raise InputError(f"orientation: angles must be finite, got {orientation!r}")
             self.approach = a
-        if self.orientation == "fixed":
+        if self.orientation == "fixed" and self.analytic:
             self.ik = ApproachIK(self.robot, self.frame, self.start, self.goal, self.approach["start"],
                                  self.approach["goal"])
         self._warm_up()
@@ -213,6 +233,24 @@ class ArmProblem(ConfigurationStates, Problem):
         self.path_costs(pts[None])
         q = self.configurations(pts)[0]
         self.motion(q[0], q[0])
+
+    @property
+    def start(self) -> np.ndarray:
+        """Cartesian start (flange position, planning frame, m): the FK of :attr:`start_q` when that is given."""
+        return self.world.start if self._ends[0] is None else self._ends[0]
+
+    @property
+    def goal(self) -> np.ndarray:
+        """Cartesian goal (flange position, m): the FK of :attr:`goal_q` when that is given."""
+        return self.world.goal if self._ends[1] is None else self._ends[1]
+
+    def _numeric_ik(self) -> NumericPointIK:
+        """Numeric position IK with the flange orientation of the start (of the mid-range configuration when
+        the start is Cartesian), seeded from the start configuration; the joint-space ends are known points."""
+        q_ref = self.start_q if self.start_q is not None else self.robot.mid
+        rot = fk(self.robot, q_ref, self.frame)[self.robot.dof, :3, :3]
+        known = [(p, self.robot.to_urdf(q)) for p, q in zip(self._ends, (self.start_q, self.goal_q)) if p is not None]
+        return NumericPointIK(self.robot, self.frame, rot, self.robot.to_urdf(q_ref), known)
 
     def describe(self) -> dict[str, Any]:
         d = super().describe()
@@ -257,6 +295,17 @@ class ArmProblem(ConfigurationStates, Problem):
         code = np.where(inf > 0.0, 2, np.where(clr < self.margin, 1, 0))
         return self.robot.from_urdf(qu), code, np.where(inf > 0.0, inf, 0.0), clr
 
+    def end_configurations(self) -> tuple[np.ndarray, np.ndarray]:
+        """Start and goal configurations ``(2, dof)`` (the joint-space ends where given, else IK) and their
+        codes ``(2,)`` (0 free, 1 the arm collides or a limit is violated, 2 unreachable)."""
+        q, code, _, _ = self.configurations(np.stack([self.start, self.goal]))
+        for k, qk in enumerate((self.start_q, self.goal_q)):
+            if qk is not None:
+                q[k] = qk
+                ok = bool(self.robot.within_limits(qk[None])[0]) and self.robot_clearance(qk)[0] >= self.margin
+                code[k] = 0 if ok else 1
+        return q, code
+
     def _inb(self, p: np.ndarray) -> np.ndarray:
         return np.all((p >= self.lower) & (p <= self.upper), axis=-1)
 
@@ -294,9 +343,10 @@ class ArmProblem(ConfigurationStates, Problem):
         unreach = infeas > 0.0
         out = ~self._inb(paths)
         known = np.ascontiguousarray(unreach.any(axis=1) | out.any(axis=1))  # invalid anyway: coarse grade
-        pen, unres, nbad, _ = self.collision.path_costs_urdf(qu.reshape(npth, m, 6), self._cost_settings, known)
+        n = self.robot.dof
+        pen, unres, nbad, _ = self.collision.path_costs_urdf(qu.reshape(npth, m, n), self._cost_settings, known)
         if self.objective != "length":  # what the robot does: measured on the joint path
-            length = self.timing.measure(self.objective, self.robot.from_urdf(qu).reshape(npth, m, 6))
+            length = self.timing.measure(self.objective, self.robot.from_urdf(qu).reshape(npth, m, n))
         colliding = (nbad > 0) | unreach.any(axis=1) | out.any(axis=1)
         violation = ((pen + unres) / self._char + unreach.sum(axis=1) + infeas.sum(axis=1) + out.sum(axis=1)
                      + 0.001 * nbad)
@@ -315,9 +365,10 @@ class ArmProblem(ConfigurationStates, Problem):
             return Validation(False, f"waypoint {i} {self._fmt(path[i])} lies outside the bounds", max(i - 1, 0))
         if joint_path is not None:
             q = np.asarray(joint_path, dtype=float)
-            if q.shape != (len(path), 6):
-                return Validation(False, f"joint_path must have shape ({len(path)}, 6), got {q.shape}")
-            fl = fk(self.robot, q, self.frame)[:, 6, :3, 3]
+            n = self.robot.dof
+            if q.shape != (len(path), n):
+                return Validation(False, f"joint_path must have shape ({len(path)}, {n}), got {q.shape}")
+            fl = self.flange_positions(q)
             err = np.linalg.norm(fl - path, axis=1)
             if err.max() > 1e-6:
                 i = int(np.argmax(err))
@@ -332,9 +383,10 @@ class ArmProblem(ConfigurationStates, Problem):
         line between consecutive nodes free (rigorous continuous check). Start and goal must be the
         flange's end points."""
         q = np.asarray(q, dtype=float)
-        if q.ndim != 2 or q.shape[1] != 6 or len(q) < 2 or not np.all(np.isfinite(q)):
-            return Validation(False, "joint path must be a finite (n >= 2, 6) array")
-        fl = fk(self.robot, q[[0, -1]], self.frame)[:, 6, :3, 3]
+        n = self.robot.dof
+        if q.ndim != 2 or q.shape[1] != n or len(q) < 2 or not np.all(np.isfinite(q)):
+            return Validation(False, f"joint path must be a finite (n >= 2, {n}) array")
+        fl = self.flange_positions(q[[0, -1]])
         if not (np.allclose(fl[0], self.start, atol=1e-6) and np.allclose(fl[1], self.goal, atol=1e-6)):
             return Validation(False, "joint path does not put the flange at the start and the goal")
         inl = self.robot.within_limits(q)
@@ -351,6 +403,15 @@ class ArmProblem(ConfigurationStates, Problem):
     def check_endpoints(self) -> tuple[Status, str] | None:
         pts = np.stack([self.start, self.goal])
         _, code, infeas, clr = self.configurations(pts)
+        for k, qk in enumerate((self.start_q, self.goal_q)):
+            if qk is not None:  # a joint-space end: its limits and clearance, no IK
+                status, label = ((Status.INVALID_START, "start_q"), (Status.INVALID_GOAL, "goal_q"))[k]
+                if not self.robot.within_limits(qk[None])[0]:
+                    return status, f"{label} violates the joint limits of {self.robot.name}"
+                c = float(self.robot_clearance(qk)[0])
+                if c < self.margin:
+                    return status, f"{label}: the arm collides (clearance {c:.4f} m, margin {self.margin:g} m)"
+                code[k] = 0
         for k, (status, label) in enumerate(((Status.INVALID_START, "start"), (Status.INVALID_GOAL, "goal"))):
             where = f"{label} {self._fmt(pts[k])} mm" if self.world.units == "mm" else f"{label} {self._fmt(pts[k])}"
             if not self._inb(pts[k]):
@@ -366,6 +427,8 @@ class ArmProblem(ConfigurationStates, Problem):
         return None
 
     def _why_unreachable(self, p: np.ndarray) -> str:
+        if not self.analytic:
+            return "the numeric IK found no configuration within the limits at the start's flange orientation"
         g = _geometry(self.robot, self.frame)
         loc = p + g.pre[:3, 3]
         r = math.hypot(loc[0], loc[1])
@@ -390,7 +453,7 @@ class ArmProblem(ConfigurationStates, Problem):
             _, c, lb, _ = self.motion(q[i], q[i + 1], clearance=True)
             cmin = min(cmin, c)
             s = np.linspace(0.0, 1.0, 17)[1:-1, None]
-            fl = fk(self.robot, q[i] + s * (q[i + 1] - q[i]), self.frame)[:, 6, :3, 3]
+            fl = self.flange_positions(q[i] + s * (q[i + 1] - q[i]))
             a, b = path[i], path[i + 1]
             ab = b - a
             tt = np.clip(((fl - a) @ ab) / max(ab @ ab, 1e-300), 0.0, 1.0)
@@ -399,7 +462,7 @@ class ArmProblem(ConfigurationStates, Problem):
                 "objective": self.objective, "duration_stop_to_stop_s": float(self.timing.duration(q)),
                 "joint_travel_s": float(self.timing.travel(q)),
                 "clearance_beyond_margin_m": cmin - self.margin, "robot": self.robot.name,
-                "joint_convention": "FANUC, rad", "flange_deviation_m": dev, "orientation": self.orientation}
+                "joint_convention": "URDF, rad" if self.robot._map_identity else "FANUC, rad", "flange_deviation_m": dev, "orientation": self.orientation}
 
     # -- after the planner ------------------------------------------------------------------------
     def joint_problem(self) -> Any:
@@ -429,7 +492,7 @@ class ArmProblem(ConfigurationStates, Problem):
 
     def flange_positions(self, q: np.ndarray) -> np.ndarray:
         """Flange positions ``(n, 3)`` in the planning frame of configurations ``(n, 6)`` (FANUC)."""
-        return fk(self.robot, np.atleast_2d(np.asarray(q, dtype=float)), self.frame)[:, 6, :3, 3]
+        return fk(self.robot, np.atleast_2d(np.asarray(q, dtype=float)), self.frame)[:, self.robot.dof, :3, 3]
 
     def robot_clearance(self, q: np.ndarray) -> np.ndarray:
         """Smallest bare-capsule clearance (m, no margin) of configurations ``(n, 6)`` (FANUC)."""
@@ -456,3 +519,28 @@ class ArmProblem(ConfigurationStates, Problem):
             cmin = float("nan")
         return {"length_m": self.length(ref), "clearance_m": cmin, "margin_m": self.margin, "valid": bool(v.valid),
                 "reason": v.reason}
+
+
+def _joint_end(q: Any, field: str, dof: int) -> np.ndarray | None:
+    """A joint-space end as a read-only ``(dof,)`` array, or ``None``; an :class:`InputError` naming ``field``."""
+    if q is None:
+        return None
+    try:
+        a = np.array(q, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{field}: must be a list of {dof} joint values (rad), got {q!r}") from None
+    if a.shape != (dof,) or not np.all(np.isfinite(a)):
+        raise InputError(f"{field}: must be {dof} finite joint values (rad), got shape {a.shape}")
+    a.setflags(write=False)
+    return a
+
+
+def _has_analytic_ik(robot: RobotModel, frame: str | None) -> bool:
+    """Does the closed-form position IK of the FANUC-type 6R arms apply to ``robot`` in ``frame``?"""
+    if robot.dof != 6:
+        return False
+    try:
+        _aligned_params(robot, frame, "the arm IK")
+    except ArmplanError:
+        return False
+    return True

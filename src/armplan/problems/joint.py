@@ -5,8 +5,10 @@
 box of real vectors (RRT, RRT-Connect, the OMPL adapters, the population planners) plans in the
 robot's joint space through the public interface alone:
 
-* the box is the joint limits (``lower``/``upper``, FANUC, rad); ``dim`` = 6;
-* ``start`` / ``goal`` are the arm problem's IK configurations of its flange start and goal; with
+* the box is the joint limits (``lower``/``upper``, the robot's convention: FANUC for the bundled JSON
+  models, URDF for URDF robots; rad, m for prismatic joints); ``dim`` = the robot's dof (any serial chain);
+* ``start`` / ``goal`` are the arm problem's joint-space ends where given (``start_q``/``goal_q``), else
+  its IK configurations of the flange start and goal; with
   ``ends="free"`` a path may instead begin and end at **any** free configuration that puts the flange at
   the start and goal points (any orientation and IK branch, :mod:`armplan.problems.ends`), as the
   obstacle-free duration bound assumes; ``start`` / ``goal`` stay the preferred pair;
@@ -32,6 +34,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..result import PlanResult, Status
+from ..robot.fastcheck import NEAR, fast_motion_kernel
 from ..world import World
 from .arm import ArmProblem
 from .base import BoxSpace, PathCosts, Problem, Validation
@@ -75,8 +78,11 @@ class JointProblem(BoxSpace, Problem):
         super().__init__(arm.world, alpha=alpha, beta=10.0 * jdiag if beta is None else beta, penalty=penalty,
                          big_m=big_m)
         self._lo, self._hi = lo, hi
-        q, code, _, _ = arm.configurations(np.stack([arm.start, arm.goal]))
+        q, code = arm.end_configurations()
         self._ends = q
+        self._n = self.robot.dof
+        self._bounds_lo = np.ascontiguousarray(arm.lower, dtype=float)
+        self._bounds_hi = np.ascontiguousarray(arm.upper, dtype=float)
         self._ends_ok = code == 0
         self._char = float(np.linalg.norm(arm.upper - arm.lower))
         self.objective = check_objective(arm.objective if objective is None else objective)
@@ -92,7 +98,7 @@ class JointProblem(BoxSpace, Problem):
                 "alpha": self.alpha, "beta": self.beta, "penalty": self.penalty, "big_m": self.big_m}
 
     def flange_positions(self, q: np.ndarray) -> np.ndarray:
-        """Flange positions ``(n, 3)`` (planning frame, m) of configurations ``(n, 6)``."""
+        """Flange positions ``(n, 3)`` (planning frame, m) of configurations ``(n, dof)``."""
         return self.arm.flange_positions(q)
 
     def end_sets(self, n_orientations: int = 128, rng: np.random.Generator | int = 0) -> EndSets:
@@ -115,16 +121,16 @@ class JointProblem(BoxSpace, Problem):
 
     # -- batched questions ---------------------------------------------------------------------
     def _limit_excess(self, q: np.ndarray) -> np.ndarray:
-        return self.robot.limit_excess(q.reshape(-1, 6)).reshape(q.shape[:-1])
+        return self.robot.limit_excess(q.reshape(-1, self._n)).reshape(q.shape[:-1])
 
     def _flange_out(self, q: np.ndarray) -> np.ndarray:
-        f = self.flange_positions(q.reshape(-1, 6)).reshape(q.shape[:-1] + (3,))
+        f = self.flange_positions(q.reshape(-1, self._n)).reshape(q.shape[:-1] + (3,))
         return ~np.all((f >= self.arm.lower) & (f <= self.arm.upper), axis=-1)
 
     def path_costs(self, paths: np.ndarray) -> PathCosts:
         paths = np.asarray(paths, dtype=float)
-        if paths.ndim != 3 or paths.shape[2] != 6:
-            raise InputError(f"paths: must have shape (P, M, 6), got {paths.shape}")
+        if paths.ndim != 3 or paths.shape[2] != self._n:
+            raise InputError(f"paths: must have shape (P, M, {self._n}), got {paths.shape}")
         if self.objective == "length":
             length = np.linalg.norm(np.diff(paths, axis=1), axis=2).sum(axis=1)
         else:
@@ -133,7 +139,7 @@ class JointProblem(BoxSpace, Problem):
         out = self._flange_out(paths)
         bad_node = (excess > 1e-12) | out
         known = bad_node.any(axis=1)
-        pen, nbad, col = self.arm.joint_path_costs(self.robot.to_urdf(paths.reshape(-1, 6)).reshape(paths.shape),
+        pen, nbad, col = self.arm.joint_path_costs(self.robot.to_urdf(paths.reshape(-1, self._n)).reshape(paths.shape),
                                                    known)
         colliding = col | known
         violation = pen / self._char + excess.sum(axis=1) + out.sum(axis=1) + 0.001 * nbad
@@ -141,8 +147,8 @@ class JointProblem(BoxSpace, Problem):
 
     def points_free(self, p: np.ndarray) -> np.ndarray:
         q = np.atleast_2d(np.asarray(p, dtype=float))
-        if q.ndim != 2 or q.shape[1] != 6 or not np.all(np.isfinite(q)):
-            raise InputError(f"states: must be a finite (n, 6) array, got shape {q.shape}")
+        if q.ndim != 2 or q.shape[1] != self._n or not np.all(np.isfinite(q)):
+            raise InputError(f"states: must be a finite (n, {self._n}) array, got shape {q.shape}")
         ok = self.robot.within_limits(q) & ~self._flange_out(q)
         if ok.any():
             ok[ok] = self.arm.robot_clearance(q[ok]) >= self.arm.margin
@@ -151,21 +157,31 @@ class JointProblem(BoxSpace, Problem):
     def segments_free(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         a = np.atleast_2d(np.asarray(a, dtype=float))
         b = np.atleast_2d(np.asarray(b, dtype=float))
-        if a.shape != b.shape or a.shape[-1] != 6:
-            raise InputError(f"a and b: must have the same shape (n, 6), got {a.shape} and {b.shape}")
-        ok = (self.robot.within_limits(a) & self.robot.within_limits(b) & ~self._flange_out(a)
-              & ~self._flange_out(b))
+        if a.shape != b.shape or a.shape[-1] != self._n:
+            raise InputError(f"a and b: must have the same shape (n, {self._n}), got {a.shape} and {b.shape}")
+        ok = self.robot.within_limits(a) & self.robot.within_limits(b)
         for i in np.flatnonzero(ok):
-            ok[i] = self.arm.motion(a[i], b[i]).free
+            ok[i] = self.motion_free(a[i], b[i])
         return ok
 
+    def motion_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """One motion of :meth:`segments_free` without the limit check: the flange of both ends inside the
+        world's bounds and the whole-arm joint line free (the fast verdict kernel, one compiled call)."""
+        c = self.arm.collision
+        rb = self.robot
+        ua = a if rb._map_identity else rb.to_urdf(a)
+        ub = b if rb._map_identity else rb.to_urdf(b)
+        return bool(fast_motion_kernel(np.ascontiguousarray(ua, dtype=float), np.ascontiguousarray(ub, dtype=float),
+                                       c.chain, c.capsules, c.groups, c.obstacle_arrays, c.reach, c.margin,
+                                       c.margin + NEAR, False, 1e-4, self._bounds_lo, self._bounds_hi)[0])
+
     def validate(self, path: np.ndarray) -> Validation:
-        """Exact check of a joint path ``(n, 6)``: it starts at :attr:`start`, ends at :attr:`goal` (``ends="free"``:
+        """Exact check of a joint path ``(n, dof)``: it starts at :attr:`start`, ends at :attr:`goal` (``ends="free"``:
         its end nodes put the flange at the start and goal points), every node's flange is inside the bounds,
         and :meth:`ArmProblem.validate_joint_path` accepts it (which checks the flange at both ends)."""
         q = np.asarray(path, dtype=float)
-        if q.ndim != 2 or q.shape[1] != 6 or len(q) < 2 or not np.all(np.isfinite(q)):
-            return Validation(False, "joint path must be a finite (n >= 2, 6) array")
+        if q.ndim != 2 or q.shape[1] != self._n or len(q) < 2 or not np.all(np.isfinite(q)):
+            return Validation(False, f"joint path must be a finite (n >= 2, {self._n}) array")
         if self.ends == "ik" and (np.abs(q[0] - self.start).max() > NODE_TOL or np.abs(q[-1] - self.goal).max() > NODE_TOL):
             return Validation(False, "joint path does not start at the start and end at the goal configuration")
         out = self._flange_out(q)
@@ -201,7 +217,7 @@ class JointProblem(BoxSpace, Problem):
         return self
 
     def joint_cost(self, q: np.ndarray) -> float:
-        """The objective's measure of one joint path ``(n, 6)`` (joint-space length in rad for ``length``)."""
+        """The objective's measure of one joint path ``(n, dof)`` (joint-space length in rad for ``length``)."""
         if self.objective == "length":
             return self.length(q)
         return float(self.arm.timing.measure(self.objective, np.asarray(q, dtype=float)))

@@ -152,11 +152,34 @@ def config_clearance_below(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArra
         best = min(best, _segment_obstacle(w0[c], w1[c], obs, caps.radius[c], margin))
         if best < margin:
             return best
-    for p in range(caps.pair_a.shape[0]):
-        best = min(best, _pair_clearance(w0, w1, caps, p))
-        if best < margin:
-            break
+    if caps.pair_a.shape[0] > 0:
+        best = min(best, _pairs_min(w0, w1, caps.pair_a, caps.pair_b, caps.radius, caps.pair_shift, margin))
     return best
+
+
+@nb.njit(cache=True)
+def _pairs_min(w0: np.ndarray, w1: np.ndarray, pa: np.ndarray, pb: np.ndarray, rad: np.ndarray, shift: float,
+               stop_below: float) -> float:
+    """Smallest self-pair entry (clearance + ``shift``), stopping below ``stop_below``. Plain arrays, not the
+    :class:`CapsuleArrays` tuple: passing the tuple per pair cost more than the distance itself."""
+    best = 1e300
+    for p in range(pa.shape[0]):
+        a, b = pa[p], pb[p]
+        v = seg_seg_dist(w0[a], w1[a], w0[b], w1[b]) - rad[a] - rad[b] + shift
+        if v < best:
+            best = v
+            if best < stop_below:
+                break
+    return best
+
+
+@nb.njit(cache=True)
+def _pairs_into(w0: np.ndarray, w1: np.ndarray, pa: np.ndarray, pb: np.ndarray, rad: np.ndarray, shift: float,
+                out: np.ndarray, off: int) -> None:
+    """``out[off + p]``: self-pair entry ``p`` (clearance + ``shift``), plain arrays as :func:`_pairs_min`."""
+    for p in range(pa.shape[0]):
+        a, b = pa[p], pb[p]
+        out[off + p] = seg_seg_dist(w0[a], w1[a], w0[b], w1[b]) - rad[a] - rad[b] + shift
 
 
 @nb.njit(cache=True)
@@ -176,8 +199,7 @@ def config_clearances(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, o
     nc = w0.shape[0]
     for c in range(nc):
         out[c] = _segment_obstacle(w0[c], w1[c], obs, caps.radius[c], -1e300)
-    for p in range(caps.pair_a.shape[0]):
-        out[nc + p] = _pair_clearance(w0, w1, caps, p)
+    _pairs_into(w0, w1, caps.pair_a, caps.pair_b, caps.radius, caps.pair_shift, out, nc)
 
 
 @nb.njit(cache=True)
@@ -571,8 +593,8 @@ class ArmCollision:
         ``(free, smallest sampled entry (a lower bound above margin + NEAR), s of the first collision or -1)``."""
         from .fastcheck import NEAR, fast_motion_kernel
 
-        free, cmin, s_hit, _ = fast_motion_kernel(ua, ub, self.chain, self.capsules, self.groups, self.obstacle_arrays,
-                                                  self.reach, self.margin, self.margin + NEAR)
+        free, cmin, _, s_hit, _ = fast_motion_kernel(ua, ub, self.chain, self.capsules, self.groups,
+                                                     self.obstacle_arrays, self.reach, self.margin, self.margin + NEAR)
         return bool(free), float(cmin), float(s_hit)
 
     def clearances_urdf(self, qu: np.ndarray) -> np.ndarray:
@@ -617,7 +639,12 @@ class ArmCollision:
             # verdict only: the fast kernel (same proof, coarser entries; a free motion's lower bound is the margin)
             free, cmin, s_hit = self.motion_free_urdf(ua, ub)
             return MotionCheck(free, cmin, self.margin if free else cmin, s_hit)
-        free, cmin, lb, s_hit, _ = motion_kernel(ua, ub, self.chain, self.capsules, self.obstacle_arrays, self.reach, self.margin, tol, not clearance)
+        from .fastcheck import fast_motion_kernel
+
+        # clearance mode: the grouped kernel, exact near the smallest clearance; motion_kernel is its reference
+        free, cmin, lb, s_hit, _ = fast_motion_kernel(ua, ub, self.chain, self.capsules, self.groups,
+                                                      self.obstacle_arrays, self.reach, self.margin, self.margin,
+                                                      True, tol)
         return MotionCheck(bool(free), float(cmin), float(lb), float(s_hit))
 
     def motion(self, qa: np.ndarray, qb: np.ndarray, clearance: bool = False, tol: float = 1e-4

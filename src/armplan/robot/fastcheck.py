@@ -45,6 +45,7 @@ from .collision import AXIS_SLACK, _axes_world, _segment_obstacle, fk_fast, moti
 from .kinematics import ChainArrays
 
 NEAR = 0.03  #: m beyond the margin: a bound above ``margin + NEAR`` is not refined to the exact value
+CLEAR_BAND = 0.05  #: m above the smallest clearance sampled so far: clearance mode refines bounds below it
 
 
 class GroupArrays(NamedTuple):
@@ -213,6 +214,15 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
 
 
 @nb.njit(cache=True)
+def _inside(t: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> bool:
+    """Is the origin of frame ``t`` inside the box ``lo..hi``?"""
+    for r in range(3):
+        if not (lo[r] <= t[r, 3] <= hi[r]):
+            return False
+    return True
+
+
+@nb.njit(cache=True)
 def _group_speed(adq: np.ndarray, greach: np.ndarray, amov: np.ndarray, r0: np.ndarray, r1: np.ndarray, ds: float,
                  g: int, j0: int) -> float:
     """Group ``g``'s speed bound on an interval from joint ``j0`` on (module docstring)."""
@@ -227,12 +237,21 @@ def _group_speed(adq: np.ndarray, greach: np.ndarray, amov: np.ndarray, r0: np.n
 
 @nb.njit(cache=True)
 def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs,
-                       reach: np.ndarray, margin: float, near: float) -> tuple[bool, float, float, int]:
-    """Verdict of the URDF joint line ``qa -> qb`` (module docstring; same bisection as
-    :func:`~armplan.robot.collision.motion_kernel` in its stop-at-collision mode).
+                       reach: np.ndarray, margin: float, near: float, clearance: bool = False, tol: float = 1e-4,
+                       fl_lo: np.ndarray | None = None, fl_hi: np.ndarray | None = None
+                       ) -> tuple[bool, float, float, float, int]:
+    """Continuous check of the URDF joint line ``qa -> qb`` (module docstring; the bisection of
+    :func:`~armplan.robot.collision.motion_kernel` on the grouped entries).
 
-    Returns ``(free, smallest sampled entry (a lower bound where >= near), s of the first collision (-1 when
-    free), samples)``; ``near >= margin`` is required.
+    Returns ``(free, smallest sampled entry, clearance lower bound, s of the first collision (-1 when free),
+    samples)``. Verdict mode (``clearance=False``) stops at the first collision; entries at or above ``near``
+    (``>= margin``) are lower bounds there, and a free motion's lower bound is reported as ``margin``. Clearance
+    mode refines every interval until its lower bound is within ``tol`` of the sampled minimum (the true
+    minimum lies between the two); there the end points are measured exactly and every later sample exactly
+    below ``cmin + CLEAR_BAND`` (``cmin``: the smallest clearance sampled so far), so the sampled minimum is
+    always an exact value while entries far above it stay cheap bounds (valid in every interval test).
+    With ``fl_lo``/``fl_hi`` (verdict mode, planning frame, m) the motion is also refused when the flange of
+    ``qa`` or ``qb`` lies outside that box (the joint problem's node rule), reported at ``s`` = 0 or 1.
     """
     ng = grp.body.shape[0]
     nq = grp.pair_a.shape[0]
@@ -279,16 +298,30 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     st_r0 = np.empty((maxdepth + 2, nj, ng))
     st_r1 = np.empty((maxdepth + 2, nj, ng))
     st_d = np.empty(maxdepth + 2, np.int64)
-    _sample(qa, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c0[0], st_r0[0], aw)
+    _sample(qa, chain, caps, grp, obs, 1e300 if clearance else near, frames, gw, cw0, cw1, done, st_c0[0],
+            st_r0[0], aw)
+    nsamp = 1
+    if fl_lo is not None and fl_hi is not None and not _inside(frames[nj], fl_lo, fl_hi):
+        return False, 1e300, 1e300, 0.0, nsamp
     cmin = st_c0[0].min() if ne > 0 else 1e300
+    free = True
+    s_hit = -1.0
     if cmin < margin:
-        return False, cmin, 0.0, 1
-    _sample(qb, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c1[0], st_r1[0], aw)
-    nsamp = 2
+        free, s_hit = False, 0.0
+        if not clearance:
+            return False, cmin, cmin, 0.0, nsamp
+    _sample(qb, chain, caps, grp, obs, 1e300 if clearance else near, frames, gw, cw0, cw1, done, st_c1[0],
+            st_r1[0], aw)
+    nsamp += 1
+    if fl_lo is not None and fl_hi is not None and not _inside(frames[nj], fl_lo, fl_hi):
+        return False, cmin, cmin, 1.0, nsamp
     m = st_c1[0].min() if ne > 0 else 1e300
     cmin = min(cmin, m)
-    if m < margin:
-        return False, cmin, 1.0, nsamp
+    if m < margin and free:
+        free, s_hit = False, 1.0
+        if not clearance:
+            return False, cmin, cmin, 1.0, nsamp
+    lower = 1e300
     st_s0[0] = 0.0
     st_s1[0] = 1.0
     st_d[0] = 0
@@ -299,18 +332,33 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
         ds = s1 - s0
         ok = True
         maxmove = 0.0
+        lb = 1e300
         for e in range(ne):
             have = st_c0[top, e] + st_c1[top, e] - 2.0 * margin
-            if dk[e] * ds <= have:
+            if not clearance and dk[e] * ds <= have:
                 continue
             v = _group_speed(adq, grp.reach, amov, st_r0[top], st_r1[top], ds, gs[e], j0s[e]) * ds
             if v > have:
                 ok = False
                 maxmove = max(maxmove, v)
-        if ok:
+            if clearance:
+                lb = min(lb, 0.5 * (st_c0[top, e] + st_c1[top, e] - v))
+                maxmove = max(maxmove, v)
+        if clearance:
+            # refine until the bound is tight; the verdict still needs ``ok``
+            if (ok or not free) and lb >= cmin - tol:
+                lower = min(lower, lb)
+                continue
+        elif ok:
             continue
         if maxmove < 1e-9 or depth >= maxdepth:
-            return False, cmin, s0, nsamp  # no verdict at this resolution: conservatively colliding
+            # no verdict at this resolution: conservatively colliding
+            if free:
+                free, s_hit = False, s0
+            if not clearance:
+                return False, cmin, cmin, s0, nsamp
+            lower = min(lower, lb)
+            continue
         sm = 0.5 * (s0 + s1)
         for j in range(nj):
             q[j] = qa[j] + sm * (qb[j] - qa[j])
@@ -320,15 +368,20 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
         st_d[top + 1] = depth + 1
         st_c0[top + 1] = st_c0[top]
         st_r0[top + 1] = st_r0[top]
-        _sample(q, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c1[top + 1], st_r1[top + 1], aw)
+        nr = max(near, cmin + CLEAR_BAND) if clearance else near
+        _sample(q, chain, caps, grp, obs, nr, frames, gw, cw0, cw1, done, st_c1[top + 1], st_r1[top + 1], aw)
         nsamp += 1
         m = st_c1[top + 1].min() if ne > 0 else 1e300
         cmin = min(cmin, m)
-        if m < margin:
-            return False, cmin, sm, nsamp
+        if m < margin and free:
+            free, s_hit = False, sm
+            if not clearance:
+                return False, cmin, cmin, sm, nsamp
         st_s0[top] = sm
         st_c0[top] = st_c1[top + 1]
         st_r0[top] = st_r1[top + 1]
         st_d[top] = depth + 1
         top += 2
-    return True, cmin, -1.0, nsamp
+    if not clearance:
+        return True, cmin, margin, -1.0, nsamp
+    return free, cmin, min(lower, cmin), s_hit, nsamp

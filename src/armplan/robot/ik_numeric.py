@@ -114,3 +114,52 @@ def ik_numeric(model: RobotModel, target: np.ndarray, q0: np.ndarray | None = No
     out = IKResult(success=succ, q=q, solutions=np.where(succ[:, None, None], q[:, None, :], np.nan), reason=reason,
                    residual=res, iterations=its)
     return out._single() if single else out
+
+
+class NumericPointIK:
+    """The planning IK of an arm problem for a chain without an analytic solver: flange **positions** to
+    configurations, the flange orientation held fixed (``rotation``), each point solved by :func:`ik_numeric`
+    from the seed ``q_ref`` (deterministic: same point, same configuration). Points given in ``known``
+    (e.g. the configurations of a joint-space start and goal) map to their configuration without solving.
+
+    Slow (a Levenberg-Marquardt solve per new point, memoised); for planning in joint space the arm problem
+    needs it only for its two end points.
+
+    Parameters
+    ----------
+    model, frame : the robot and the planning frame
+    rotation : (3, 3) flange orientation in ``frame``
+    q_ref : (dof,) URDF seed of every solve
+    known : ``[(point (3,), q_urdf (dof,)), ...]``
+    restarts : random restarts per point beyond the seed
+    """
+
+    def __init__(self, model: RobotModel, frame: str | None, rotation: np.ndarray, q_ref: np.ndarray,
+                 known: list[tuple[np.ndarray, np.ndarray]] = (), restarts: int = 7) -> None:
+        self.model = model
+        self.frame = frame
+        self.rotation = np.asarray(rotation, dtype=float)
+        self.q_ref = np.asarray(q_ref, dtype=float)
+        self.restarts = int(restarts)
+        self._memo: dict[bytes, tuple[np.ndarray, float]] = {}
+        for p, q in known:
+            self._memo[np.asarray(p, dtype=float).tobytes()] = (np.asarray(q, dtype=float), 0.0)
+
+    def solve_urdf(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(n, 3)`` -> URDF ``q (n, dof)`` and infeasibility ``(n,)`` (0 = solved within the limits, else the
+        residual of the best attempt, m + rad, and at least 1e-9)."""
+        p = np.asarray(p, dtype=float).reshape(-1, 3)
+        qu = np.empty((len(p), self.model.dof))
+        inf = np.empty(len(p))
+        for i, x in enumerate(p):
+            key = x.tobytes()
+            if key not in self._memo:
+                pose = np.eye(4)
+                pose[:3, :3] = self.rotation
+                pose[:3, 3] = x
+                r = ik_numeric(self.model, pose, self.model.from_urdf(self.q_ref), self.frame,
+                               restarts=self.restarts)
+                self._memo[key] = (self.model.to_urdf(np.asarray(r.q, dtype=float)),
+                                   0.0 if r.success else max(float(r.residual), 1e-9))
+            qu[i], inf[i] = self._memo[key]
+        return qu, inf

@@ -77,9 +77,14 @@ def model_limits(model: Any | None) -> JointLimits:
     if isinstance(model, JointLimits):
         return model
 
-    def arr(name, default, shape=(6,)):
+    lower = getattr(model, "lower", None)
+    n = 6 if lower is None else int(np.size(lower))  # any dof; the reference values only fill 6-joint models
+
+    def arr(name, default, shape=(n,)):
         x = getattr(model, name, None)
         if x is None:
+            if n != 6:
+                raise InputError(f"model.{name}: a {n}-joint model must give it (the defaults are for 6 joints)")
             return default
         a = np.asarray(x, float)
         if a.shape != shape or not np.all(np.isfinite(a)):
@@ -90,7 +95,7 @@ def model_limits(model: Any | None) -> JointLimits:
     if coupled is None:
         cp, cl, cu = d.coupled, d.coupled_lower, d.coupled_upper
     else:
-        cp = np.asarray(coupled, float).reshape(-1, 6)
+        cp = np.asarray(coupled, float).reshape(-1, n)
         cl = np.asarray(model.coupled_lower, float).reshape(-1)
         cu = np.asarray(model.coupled_upper, float).reshape(-1)
     return JointLimits(arr("lower", d.pos_min), arr("upper", d.pos_max), arr("velocity", d.vel),
