@@ -74,6 +74,8 @@ ARM_PARAMS: tuple[Param, ...] = (
           range=(1, 20)),
     Param("samples", None, "int", "accepted for compatibility and ignored (path_costs bisects: see depth)",
           range=(1, None)),
+    Param("clearance", True, "bool", "report the rigorous smallest clearance along the path (a refined check of "
+          "every motion, often most of an arm plan's time); false: clearance at the nodes only, clearance_m null"),
     Param("start_q", None, "any", "joint-space start (robot's joint values, rad; null: the world's, else IK of "
           "the Cartesian start)"),
     Param("goal_q", None, "any", "joint-space goal (robot's joint values, rad; null: the world's, else IK of "
@@ -153,7 +155,7 @@ class ArmProblem(ConfigurationStates, Problem):
     def __init__(self, world: World | str, robot: RobotModel | str | None = None, margin: float = DEFAULT_MARGIN,
                  orientation: Any = "fixed", depth: int = MAX_DEPTH, samples: int | None = None,
                  objective: str = "length", shortcut: bool = False, shortcut_iterations: int = SHORTCUT_ITERATIONS.default,
-                 start_q: Any = None, goal_q: Any = None, **kw: Any) -> None:
+                 start_q: Any = None, goal_q: Any = None, clearance: bool = True, **kw: Any) -> None:
         super().__init__(world, **kw)
         w = self.world
         if not w.is_arm and robot is None:
@@ -165,6 +167,7 @@ class ArmProblem(ConfigurationStates, Problem):
         margin, depth = v["margin"], v["depth"]
         self.robot = load_robot(robot if robot is not None else w.robot)
         self.frame = w.frame
+        self.report_clearance = bool(check(ARM_PARAMS, {"clearance": clearance}, owner="arm problem")["clearance"])
         n = self.robot.dof
         #: joint-space ends (the robot's convention, rad) or None: the IK of the Cartesian ends
         self.start_q = _joint_end(start_q if start_q is not None else getattr(w, "start_q", None), "start_q", n)
@@ -233,6 +236,11 @@ class ArmProblem(ConfigurationStates, Problem):
         self.path_costs(pts[None])
         q = self.configurations(pts)[0]
         self.motion(q[0], q[0])
+
+    @property
+    def joint_ends(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """``(start_q, goal_q)``: the joint-space ends, each None where the end is Cartesian."""
+        return self.start_q, self.goal_q
 
     @property
     def start(self) -> np.ndarray:
@@ -447,22 +455,31 @@ class ArmProblem(ConfigurationStates, Problem):
             q = self.configurations(path)[0]
         else:
             q = np.asarray(joint_path, dtype=float)
-        cmin = float(self.robot_clearance(q).min())
+        cnodes = cmin = float(self.robot_clearance(q).min())
         dev = 0.0
         for i in range(len(path) - 1):
-            _, c, lb, _ = self.motion(q[i], q[i + 1], clearance=True)
-            cmin = min(cmin, c)
+            if self.report_clearance:
+                cmin = min(cmin, self.motion(q[i], q[i + 1], clearance=True)[1])
             s = np.linspace(0.0, 1.0, 17)[1:-1, None]
             fl = self.flange_positions(q[i] + s * (q[i + 1] - q[i]))
             a, b = path[i], path[i + 1]
             ab = b - a
             tt = np.clip(((fl - a) @ ab) / max(ab @ ab, 1e-300), 0.0, 1.0)
             dev = max(dev, float(np.linalg.norm(fl - (a + tt[:, None] * ab), axis=1).max()))
+        if not self.report_clearance:
+            return {"joint_path": q.tolist(), "clearance_m": None, "clearance_nodes_m": cnodes, "margin_m": self.margin,
+                    "objective": self.objective, "duration_stop_to_stop_s": float(self.timing.duration(q)),
+                    "joint_travel_s": float(self.timing.travel(q)), "clearance_beyond_margin_m": None,
+                    "robot": self.robot.name, "joint_convention": self._convention(), "flange_deviation_m": dev,
+                    "orientation": self.orientation}
         return {"joint_path": q.tolist(), "clearance_m": cmin, "margin_m": self.margin,
                 "objective": self.objective, "duration_stop_to_stop_s": float(self.timing.duration(q)),
                 "joint_travel_s": float(self.timing.travel(q)),
                 "clearance_beyond_margin_m": cmin - self.margin, "robot": self.robot.name,
-                "joint_convention": "URDF, rad" if self.robot._map_identity else "FANUC, rad", "flange_deviation_m": dev, "orientation": self.orientation}
+                "joint_convention": self._convention(), "flange_deviation_m": dev, "orientation": self.orientation}
+
+    def _convention(self) -> str:
+        return "URDF, rad" if self.robot._map_identity else "FANUC, rad"
 
     # -- after the planner ------------------------------------------------------------------------
     def joint_problem(self) -> Any:

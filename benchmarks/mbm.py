@@ -1,0 +1,147 @@
+"""MotionBenchMaker (Franka Panda, 7 scenarios x 100 problems) and our own joint-space problems, side by side
+with OMPL's RRT-Connect on the same validity checker (:mod:`armplan.bench.mbm`).
+
+Each MotionBenchMaker problem (a MoveIt planning scene + motion plan request) is converted by
+:func:`armplan.convert.moveit.convert` into an ``armplan-world/2`` world with the spherized Panda URDF and its
+SRDF, planned in joint space (``space=joint``, margin 0 as MotionBenchMaker, the shortcut pass on, clearance
+reported at the nodes only: ``clearance=False``), and every path is checked by the independent dense check.
+A problem whose start or goal is not a valid state under our model is invalid and listed separately.
+
+``--own`` runs the same code on worlds of our own making instead: seeded random spheres and boxes around the
+Panda and around the UR5 test fixture (``tests/robot/data``), and the bundled FANUC worlds ``arm-seed`` and
+``arm-workcell`` (Cartesian ends solved by the analytic IK).
+
+Usage::
+
+    PYTHONPATH=src python benchmarks/mbm.py [--per-scenario 5 | --all] [--scenarios box,cage]
+        [--planners rrt_connect_joint,ompl:RRTConnect] [--own] [--json out.json] [--quiet]
+    # the converted worlds as files, for ``armplan plan`` / ``armplan bench``:
+    PYTHONPATH=src python benchmarks/mbm.py --write-worlds DIR --per-scenario 3
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tarfile
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from armplan.bench import mbm
+
+MBM = Path(__file__).resolve().parents[1].parent / "shared" / "benchmarks" / "mbm-panda"
+SCENARIOS = ("table_pick", "table_under_pick", "box", "bookshelf_small", "bookshelf_tall", "bookshelf_thin", "cage")
+#: what both planners share: the problem's shortcut pass, armplan's validation and node removal; OMPL's own
+#: simplifier is off so that the post-processing is identical, and OMPL gets a 10 s budget per problem
+PLANNER_PARAMS: dict[str, dict[str, Any]] = {"ompl:RRTConnect": {"simplify": False, "time_limit_s": 10.0},
+                                             "rrt_connect_joint": {"max_iterations": 20000, "max_nodes": 40000}}
+PROBLEM_KW: dict[str, Any] = {"space": "joint", "margin": 0.0, "shortcut": True, "clearance": False}
+
+
+def extract(root: Path = MBM) -> Path:
+    """``problems.tar.bz2`` unpacked once into a temporary folder; returns its ``problems`` folder."""
+    out = Path(tempfile.gettempdir()) / "armplan-mbm-panda"
+    if not (out / "problems").is_dir():
+        with tarfile.open(root / "problems.tar.bz2") as t:
+            t.extractall(out, filter="data")
+    return out / "problems"
+
+
+def mbm_cases(scenarios: tuple[str, ...], per_scenario: int | None, root: Path = MBM) -> list[mbm.Case]:
+    """The MotionBenchMaker problems as cases (``per_scenario`` first problems of each, ``None``: all 100)."""
+    from armplan.convert.moveit import convert
+    from armplan.problems import make_problem
+    from armplan.world import world_from_dict
+
+    probs = extract(root)
+    urdf, srdf = root / "panda_spherized.urdf", root / "panda.srdf"
+    cases = []
+    for sc in scenarios:
+        d = probs / f"{sc}_panda"
+        n = len(list(d.glob("request*.yaml")))
+        for i in range(1, (n if per_scenario is None else min(n, per_scenario)) + 1):
+            def build(i: int = i, d: Path = d) -> Any:
+                w = world_from_dict(convert(d / f"scene{i:04d}.yaml", d / f"request{i:04d}.yaml", urdf, srdf),
+                                    f"{d.name}/{i:04d}")
+                return make_problem(w, **PROBLEM_KW)
+            cases.append(mbm.Case(sc, i, build))
+    return cases
+
+
+def own_cases(per_scenario: int) -> list[mbm.Case]:
+    """Our own worlds through the same code: random scenes for the Panda and the UR5 fixture, the FANUC."""
+    from armplan.robot.urdf import load_urdf
+
+    cases = []
+    if (MBM / "panda_spherized.urdf").exists():
+        panda = load_urdf(MBM / "panda_spherized.urdf", MBM / "panda.srdf")
+        cases += mbm.random_cases(panda, per_scenario, seed=0, scenario="panda-random")
+    ur5 = Path(__file__).resolve().parents[1] / "tests" / "robot" / "data" / "ur5_dh.urdf"
+    if ur5.exists():
+        import dataclasses
+
+        # its test spheres on the joint axes make self pairs that cut the joint box into slabs: obstacles only
+        m = dataclasses.replace(load_urdf(ur5), self_collision=False)
+        cases += mbm.random_cases(m, per_scenario, seed=1, scenario="ur5-random", margin=0.01)
+    cases += mbm.world_cases(["arm-seed", "arm-workcell"])
+    return cases
+
+
+def write_worlds(out: Path, scenarios: tuple[str, ...], per_scenario: int | None, root: Path = MBM) -> int:
+    """Write the converted MotionBenchMaker worlds as ``armplan-world/2`` JSON files (for ``armplan plan``)."""
+    from armplan.convert.moveit import convert
+
+    probs = extract(root)
+    out.mkdir(parents=True, exist_ok=True)
+    k = 0
+    for sc in scenarios:
+        d = probs / f"{sc}_panda"
+        n = len(list(d.glob("request*.yaml")))
+        for i in range(1, (n if per_scenario is None else min(n, per_scenario)) + 1):
+            w = convert(d / f"scene{i:04d}.yaml", d / f"request{i:04d}.yaml", root / "panda_spherized.urdf",
+                        root / "panda.srdf")
+            (out / f"{sc}-{i:04d}.json").write_text(json.dumps(w, indent=1))
+            k += 1
+    return k
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--per-scenario", type=int, default=5, help="first N problems of each scenario (default 5)")
+    ap.add_argument("--all", action="store_true", help="all 100 problems of every scenario")
+    ap.add_argument("--scenarios", default=",".join(SCENARIOS))
+    ap.add_argument("--planners", default="rrt_connect_joint,ompl:RRTConnect")
+    ap.add_argument("--own", action="store_true", help="our own worlds instead of MotionBenchMaker")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--json", help="write rows and summary to this file")
+    ap.add_argument("--write-worlds", help="only write the converted worlds into this folder")
+    ap.add_argument("--quiet", action="store_true")
+    a = ap.parse_args(argv)
+    scen = tuple(s for s in a.scenarios.split(",") if s)
+    per = None if a.all else a.per_scenario
+    if a.write_worlds:
+        print(f"{write_worlds(Path(a.write_worlds), scen, per)} worlds written to {a.write_worlds}")
+        return 0
+    cases = own_cases(a.per_scenario) if a.own else mbm_cases(scen, per)
+    t0 = time.perf_counter()
+    rows = mbm.run(cases, [p for p in a.planners.split(",") if p], a.seed, PLANNER_PARAMS,
+                   None if a.quiet else lambda s: print(s, file=sys.stderr, flush=True))
+    summary = mbm.summarize(rows)
+    print(mbm.format_table(summary))
+    inv = [r for r in rows if not r["valid"]]
+    print(f"\ninvalid problems (start or goal not a valid state under the model): {len(inv)}")
+    for r in inv:
+        print(f"  {r['scenario']} {r['index']}: {r['invalid_reason']}")
+    setup = sorted(r["setup_s"] for r in rows)
+    print(f"convert + problem setup per case: median {1e3 * setup[len(setup) // 2]:.1f} ms; "
+          f"total wall {time.perf_counter() - t0:.1f} s")
+    if a.json:
+        Path(a.json).write_text(json.dumps({"rows": rows, "summary": summary}, indent=1, default=str))
+    bad = sum(s["dense_rejected"] for s in summary if s["scenario"] == "all")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
