@@ -238,24 +238,21 @@ def _axes_world(frames: np.ndarray, chain: ChainArrays, aw: np.ndarray) -> None:
 
 
 @nb.njit(cache=True)
-def _capsule_axis_radii(frames: np.ndarray, base: np.ndarray, caps: CapsuleArrays, c: int, aw: np.ndarray,
-                        out: np.ndarray) -> None:
-    """Column ``c`` of :func:`axis_radii` (``aw`` from :func:`_axes_world` of the same frames)."""
-    p0, p1 = caps.p0, caps.p1
-    k = caps.link[c]
-    t = base if k < 0 else frames[k]
-    x0 = t[0, 0] * p0[c, 0] + t[0, 1] * p0[c, 1] + t[0, 2] * p0[c, 2] + t[0, 3]
-    y0 = t[1, 0] * p0[c, 0] + t[1, 1] * p0[c, 1] + t[1, 2] * p0[c, 2] + t[1, 3]
-    z0 = t[2, 0] * p0[c, 0] + t[2, 1] * p0[c, 1] + t[2, 2] * p0[c, 2] + t[2, 3]
-    x1 = t[0, 0] * p1[c, 0] + t[0, 1] * p1[c, 1] + t[0, 2] * p1[c, 2] + t[0, 3]
-    y1 = t[1, 0] * p1[c, 0] + t[1, 1] * p1[c, 1] + t[1, 2] * p1[c, 2] + t[1, 3]
-    z1 = t[2, 0] * p1[c, 0] + t[2, 1] * p1[c, 1] + t[2, 2] * p1[c, 2] + t[2, 3]
+def segment_axis_radii(t: np.ndarray, p0: np.ndarray, p1: np.ndarray, k: int, aw: np.ndarray, out: np.ndarray) -> None:
+    """``out[j]``: distance of the segment ``p0``-``p1`` (body ``k``'s frame, placed by ``t``) from joint ``j``'s
+    axis (``aw`` from :func:`_axes_world`), rounded up; 0 for ``j > k``, 1 for a prismatic ``j`` (its rate)."""
+    x0 = t[0, 0] * p0[0] + t[0, 1] * p0[1] + t[0, 2] * p0[2] + t[0, 3]
+    y0 = t[1, 0] * p0[0] + t[1, 1] * p0[1] + t[1, 2] * p0[2] + t[1, 3]
+    z0 = t[2, 0] * p0[0] + t[2, 1] * p0[1] + t[2, 2] * p0[2] + t[2, 3]
+    x1 = t[0, 0] * p1[0] + t[0, 1] * p1[1] + t[0, 2] * p1[2] + t[0, 3]
+    y1 = t[1, 0] * p1[0] + t[1, 1] * p1[1] + t[1, 2] * p1[2] + t[1, 3]
+    z1 = t[2, 0] * p1[0] + t[2, 1] * p1[1] + t[2, 2] * p1[2] + t[2, 3]
     for j in range(aw.shape[0]):
         if j > k:
-            out[j, c] = 0.0
+            out[j] = 0.0
             continue
         if aw[j, 6] == 0.0:
-            out[j, c] = 1.0
+            out[j] = 1.0
             continue
         ax, ay, az, ox, oy, oz = aw[j, 0], aw[j, 1], aw[j, 2], aw[j, 3], aw[j, 4], aw[j, 5]
         vx, vy, vz = x0 - ox, y0 - oy, z0 - oz
@@ -264,7 +261,15 @@ def _capsule_axis_radii(frames: np.ndarray, base: np.ndarray, caps: CapsuleArray
         vx, vy, vz = x1 - ox, y1 - oy, z1 - oz
         cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
         d1 = cx * cx + cy * cy + cz * cz
-        out[j, c] = math.sqrt(max(d0, d1)) * aw[j, 6] + AXIS_SLACK
+        out[j] = math.sqrt(max(d0, d1)) * aw[j, 6] + AXIS_SLACK
+
+
+@nb.njit(cache=True)
+def _capsule_axis_radii(frames: np.ndarray, base: np.ndarray, caps: CapsuleArrays, c: int, aw: np.ndarray,
+                        out: np.ndarray) -> None:
+    """Column ``c`` of :func:`axis_radii` (``aw`` from :func:`_axes_world` of the same frames)."""
+    k = caps.link[c]
+    segment_axis_radii(base if k < 0 else frames[k], caps.p0[c], caps.p1[c], k, aw, out[:, c])
 
 
 @nb.njit(cache=True)
@@ -356,6 +361,18 @@ def interval_speeds(adq: np.ndarray, reach: np.ndarray, amov: np.ndarray, r0: np
         out[c] = entry_speed(adq, reach, amov, r0, r1, ds, c, caps)
 
 
+MAX_BISECTION = 64  #: deepest bisection of one motion before it is called colliding without a verdict
+
+
+@nb.njit(cache=True)
+def bisection_stack(ne: int, nj: int, nk: int) -> tuple:
+    """The stack of a motion bisection (depth <= :data:`MAX_BISECTION`): interval ends ``s0, s1``, their entry
+    values ``c0, c1 (., ne)``, axis distances ``r0, r1 (., nj, nk)`` and depths."""
+    n = MAX_BISECTION + 2
+    return (np.empty(n), np.empty(n), np.empty((n, ne)), np.empty((n, ne)), np.empty((n, nj, nk)),
+            np.empty((n, nj, nk)), np.empty(n, dtype=np.int64))
+
+
 @nb.njit(cache=True)
 def motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, obs: ObstacleArrays,
                   reach: np.ndarray, margin: float, tol: float, stop_at_collision: bool
@@ -379,14 +396,8 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps: Caps
     w0 = np.empty((nc, 3))
     w1 = np.empty((nc, 3))
     q = np.empty(nj)
-    maxdepth = 64
-    st_s0 = np.empty(maxdepth + 2)
-    st_s1 = np.empty(maxdepth + 2)
-    st_c0 = np.empty((maxdepth + 2, ne))
-    st_c1 = np.empty((maxdepth + 2, ne))
-    st_r0 = np.empty((maxdepth + 2, nj, nc))
-    st_r1 = np.empty((maxdepth + 2, nj, nc))
-    st_d = np.empty(maxdepth + 2, dtype=np.int64)
+    maxdepth = MAX_BISECTION
+    st_s0, st_s1, st_c0, st_c1, st_r0, st_r1, st_d = bisection_stack(ne, nj, nc)
     ca = np.empty(ne)
     cb = np.empty(ne)
     cm = np.empty(ne)

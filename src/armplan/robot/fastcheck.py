@@ -41,7 +41,8 @@ import numba as nb
 import numpy as np
 
 from ..geometry.primitives import seg_seg_dist
-from .collision import AXIS_SLACK, _axes_world, _segment_obstacle, fk_fast, motion_rates
+from .collision import (MAX_BISECTION, _axes_world, _segment_obstacle, bisection_stack, fk_fast, motion_rates,
+                        segment_axis_radii)
 from .kinematics import ChainArrays
 
 NEAR = 0.03  #: m beyond the margin: a bound above ``margin + NEAR`` is not refined to the exact value
@@ -179,11 +180,10 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
                 if v < lb:
                     lb = v
         out[ng + q] = lb
-    # axis distances of every capsule's segment, maximised over each group (as collision._capsule_axis_radii,
-    # written out here: calling it per capsule with the arrays tuple costs more than the arithmetic)
+    # axis distances of every capsule's segment, maximised over each group
     _axes_world(frames, chain, aw)
     nj = rg.shape[0]
-    p0, p1 = caps.p0, caps.p1
+    rc = np.empty(nj)
     for g in range(ng):
         k = grp.body[g]
         t = base if k < 0 else frames[k]
@@ -191,26 +191,10 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
             rg[j, g] = 0.0
         for i in range(grp.cap_start[g], grp.cap_start[g + 1]):
             c = grp.caps[i]
-            x0 = t[0, 0] * p0[c, 0] + t[0, 1] * p0[c, 1] + t[0, 2] * p0[c, 2] + t[0, 3]
-            y0 = t[1, 0] * p0[c, 0] + t[1, 1] * p0[c, 1] + t[1, 2] * p0[c, 2] + t[1, 3]
-            z0 = t[2, 0] * p0[c, 0] + t[2, 1] * p0[c, 1] + t[2, 2] * p0[c, 2] + t[2, 3]
-            x1 = t[0, 0] * p1[c, 0] + t[0, 1] * p1[c, 1] + t[0, 2] * p1[c, 2] + t[0, 3]
-            y1 = t[1, 0] * p1[c, 0] + t[1, 1] * p1[c, 1] + t[1, 2] * p1[c, 2] + t[1, 3]
-            z1 = t[2, 0] * p1[c, 0] + t[2, 1] * p1[c, 1] + t[2, 2] * p1[c, 2] + t[2, 3]
-            for j in range(min(k + 1, nj)):
-                if aw[j, 6] == 0.0:  # prismatic: the rate it gives every distal point
-                    rg[j, g] = max(rg[j, g], 1.0)
-                    continue
-                ax, ay, az, ox, oy, oz = aw[j, 0], aw[j, 1], aw[j, 2], aw[j, 3], aw[j, 4], aw[j, 5]
-                vx, vy, vz = x0 - ox, y0 - oy, z0 - oz
-                cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
-                d0 = cx * cx + cy * cy + cz * cz
-                vx, vy, vz = x1 - ox, y1 - oy, z1 - oz
-                cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
-                d1 = cx * cx + cy * cy + cz * cz
-                r = math.sqrt(max(d0, d1)) * aw[j, 6] + AXIS_SLACK
-                if r > rg[j, g]:
-                    rg[j, g] = r
+            segment_axis_radii(t, caps.p0[c], caps.p1[c], k, aw, rc)
+            for j in range(nj):
+                if rc[j] > rg[j, g]:
+                    rg[j, g] = rc[j]
 
 
 @nb.njit(cache=True)
@@ -290,14 +274,8 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     done = np.empty(nc, np.bool_)
     aw = np.empty((nj, 7))
     q = np.empty(nj)
-    maxdepth = 64
-    st_s0 = np.empty(maxdepth + 2)
-    st_s1 = np.empty(maxdepth + 2)
-    st_c0 = np.empty((maxdepth + 2, ne))
-    st_c1 = np.empty((maxdepth + 2, ne))
-    st_r0 = np.empty((maxdepth + 2, nj, ng))
-    st_r1 = np.empty((maxdepth + 2, nj, ng))
-    st_d = np.empty(maxdepth + 2, np.int64)
+    maxdepth = MAX_BISECTION
+    st_s0, st_s1, st_c0, st_c1, st_r0, st_r1, st_d = bisection_stack(ne, nj, ng)
     _sample(qa, chain, caps, grp, obs, 1e300 if clearance else near, frames, gw, cw0, cw1, done, st_c0[0],
             st_r0[0], aw)
     nsamp = 1
@@ -322,9 +300,7 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
         if not clearance:
             return False, cmin, cmin, 1.0, nsamp
     lower = 1e300
-    st_s0[0] = 0.0
-    st_s1[0] = 1.0
-    st_d[0] = 0
+    st_s0[0], st_s1[0], st_d[0] = 0.0, 1.0, 0  # the whole motion, depth 0
     top = 1
     while top > 0:
         top -= 1
