@@ -21,6 +21,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import os
 import json
 import sys
 import tarfile
@@ -31,7 +32,10 @@ from typing import Any
 
 from armplan.bench import mbm
 
-MBM = Path(__file__).resolve().parents[1].parent / "shared" / "benchmarks" / "mbm-panda"
+#: the MotionBenchMaker files: $ARMPLAN_MBM, else ../shared/benchmarks/mbm-panda beside the checkout
+MBM = next((p for p in (Path(os.environ.get("ARMPLAN_MBM", "/nonexistent")),
+                        Path(__file__).resolve().parents[1].parent / "shared" / "benchmarks" / "mbm-panda",
+                        Path("/work/shared/benchmarks/mbm-panda")) if p.is_dir()), Path("mbm-panda"))
 SCENARIOS = ("table_pick", "table_under_pick", "box", "bookshelf_small", "bookshelf_tall", "bookshelf_thin", "cage")
 #: what both planners share: the problem's shortcut pass, armplan's validation and node removal; OMPL's own
 #: simplifier is off so that the post-processing is identical, and OMPL gets a 10 s budget per problem

@@ -129,7 +129,8 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
         done[c] = False
     # obstacle entries: group sphere, capsule spheres, exact capsules
     for g in range(ng):
-        lb = _segment_obstacle(gw[g], gw[g], obs, grp.radius[g], -1e300)
+        # (stops at the first obstacle below ``near``: the value is then only a trigger to descend, never kept)
+        lb = _segment_obstacle(gw[g], gw[g], obs, grp.radius[g], near)
         if lb < near:
             k = grp.body[g]
             t = base if k < 0 else frames[k]
