@@ -164,6 +164,8 @@ def main() -> None:
                     help="memo of the exact 2-D optima (JSON; '' recomputes every one)")
     ap.add_argument("--make-best-known", action="store_true", help="compute missing 3-D best-known lengths first")
     ap.add_argument("--long-s", type=float, default=5.0, help="budget of one best-known run")
+    ap.add_argument("--update-best-known", action="store_true",
+                    help="after the runs, shorten the 3-D best-known lengths to the best run seen")
     ap.add_argument("--refresh", action="store_true", help="re-run the best-known runs of worlds that have one")
     ap.add_argument("--long-runs", type=int, default=3, help="memetic runs (seeds 0..) per best-known world")
     ap.add_argument("--json", default=None, help="write every run as JSON here")
@@ -207,8 +209,7 @@ def main() -> None:
             if c.dim == 2 and c.has_path is not False:
                 optima[c.name] = None if r is None or math.isinf(r) else r
         if r is None:
-            r = best.get(c.name)
-            r = math.inf if (c.name in best and r is None) else r
+            r = best.get(c.name)  # null: no long run found a path (unknown, not "no path")
         refs[c.name] = r
     if a.optima and len(optima) > n_optima:
         Path(a.optima).write_text(json.dumps(optima, indent=0, sort_keys=True))
@@ -231,6 +232,13 @@ def main() -> None:
         print(f"done {label}", flush=True)
     if a.json:
         Path(a.json).write_text(json.dumps(rows, indent=0))
+    if a.update_best_known:
+        # best known = the shortest valid path of any recorded run (long runs and these alike)
+        for r in rows:
+            if r["dim"] == 3 and r["success"]:
+                old = best.get(r["world"])
+                best[r["world"]] = r["length"] if old is None else min(old, r["length"])
+        best_path.write_text(json.dumps(best, indent=1, sort_keys=True))
     import resource
 
     print(f"peak RSS of this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB; "

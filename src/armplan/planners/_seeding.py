@@ -88,8 +88,13 @@ def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | 
 
     d = problem.dim
     lo, hi = problem.lower, problem.upper
+    # the straight line first: when it is free it is the shortest path, and a kNN roadmap would only
+    # find it if start and goal happened to be neighbours (3-D dense suite worlds: most lines are free)
+    s0, g0 = np.asarray(problem.start, float)[None], np.asarray(problem.goal, float)[None]
+    if problem.segments_free(s0, g0)[0]:
+        return [np.concatenate([s0, g0])], 1
     pts = np.empty((0, d))
-    checks = 0
+    checks = 1
     rounds = 0
     M = np.int64(MAX_SAMPLES + 2)
     known = np.zeros(0, dtype=np.int64)      # sorted keys i * M + j of the pairs checked so far

@@ -133,7 +133,10 @@ class CCAVOA(AVOA):
         Param("init_paths", 4, "int", "roadmap paths in distinct homotopy classes to seed from", range=(1, None)),
         Param("init_samples", None, "int", "roadmap samples per round (null: 400 in 2-D, 1200 in 3-D)",
               range=(10, None)),
-        Param("init_rounds", 10, "int", "roadmap rounds before the chaotic population is used alone",
+        # 6, not 10: rounds double after the third, so a world without a path pays for all of them (3-D
+        # no-path worlds: 20-127 s per run with 10 rounds at load 17, 11 s with 6); on the 3-D narrow
+        # tuning worlds 0-3 a 7th round connected none that 6 did not (docs/avoa.md)
+        Param("init_rounds", 6, "int", "roadmap rounds before the chaotic population is used alone",
               range=(1, None)),
         # 2-D default 0: there uniform samples find the suite's slots, and bridge nodes in clutter crowd the
         # k nearest neighbours (longer seed paths on the tuning seeds); 3-D: the holes need them
