@@ -11,11 +11,12 @@ def test_ompl_planner_valid_path_on_2d_sparse():
     pytest.importorskip("ompl")
     assert "ompl:RRTConnect" in planners.names() and "ompl:BITstar" in planners.names()
     prob = armplan.make_problem("2d-sparse")
-    res = planners.get("ompl:RRTstar", time_limit_s=0.1).solve(prob, rng=0)
+    # the first exact solution, not a wall-time budget: the check must not depend on the machine's load
+    res = planners.get("ompl:RRTstar", time_limit_s=60.0, stop_at_solution=True).solve(prob, rng=0)
     assert res.success and prob.validate(res.path).valid
     assert res.length >= shortest_path_length("2d-sparse") - 1e-9
     assert res.raw_nodes >= res.nodes >= 2
-    assert res.time_s < 1.0
+    assert res.time_s < 60.0
     with pytest.raises(UnknownNameError, match="did you mean 'ompl:RRTstar'"):
         planners.get("ompl:RRTstr")
 

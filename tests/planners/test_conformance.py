@@ -37,18 +37,15 @@ PLANNERS = [n for n in planners.names()
 #: weaken a check when a planner legitimately needs more to succeed)
 OVERRIDES: dict[str, dict[str, Any]] = {
     "astar": {"resolution": 2.0},  # 25 x 25 (x 25) cells: quick, still finds the passages
-    # FMT/BFMT draw all their samples before searching: 0.1 s (the default) is too little, and 1 s
-    # was too little on the shared 2-core machine with 8 sessions busy (they stop when done anyway)
-    "ompl:FMT": {"time_limit_s": 3.0},
-    "ompl:BFMT": {"time_limit_s": 3.0},
 }
-# OMPL planners run on wall time with a process-wide RNG that cannot be re-seeded per run, so their
-# outcome at the 0.1 s default depends on the machine's load (measured: BKPIECE1 and SORRTstar
-# missed 2d-sparse/2d-dense once each on a loaded 2-core machine). Give them a budget at which the
-# check is deterministic in practice; the equal-budget comparison lives in the benchmarks.
+# OMPL planners run on wall time with a process-wide RNG that cannot be re-seeded per run. A wall-time
+# budget made these checks depend on the machine's load (FMT, BFMT, RRT*, PRM*, BIT* missed a path at
+# load 15-20), so they stop at their first exact solution instead (stop_at_solution: an infinite cost
+# threshold, independent of speed) with a generous wall-time cap that only a hang would reach. The budget
+# itself is checked by test_time_limit_stops_an_impossible_search (0.3 s, no path exists).
 for _n in registry:
     if _n.startswith("ompl:"):
-        OVERRIDES.setdefault(_n, {"time_limit_s": 0.5})
+        OVERRIDES.setdefault(_n, {"time_limit_s": 60.0, "stop_at_solution": True})
 #: generic small budgets by parameter name
 SMALL = {"iterations": 60}
 #: tiny budgets for the budget test, by parameter name, and how each shows in the result

@@ -20,9 +20,14 @@ giving ``solve`` less than 70 ms often leaves it without any solution. ``time_s`
 wall time, overrun included). ``raw_nodes`` reports the states of the planner's own
 solution path before simplification.
 
+Termination: the wall-time budget ``time_limit_s``, and ``stop_at_solution``, which does not depend
+on the machine's speed: the path-length objective gets an infinite cost threshold, so every planner,
+the asymptotically optimal ones included (RRT*, BIT*, FMT*, ...), returns at its first exact solution
+(then simplified) and ``time_limit_s`` is only a cap. (A Python ``PlannerTerminationCondition`` is not
+used: PRM-type planners poll it from their roadmap thread, which deadlocks on the interpreter lock.)
+
 OMPL's random generator is process-global and, once started, cannot be re-seeded
-deterministically, and every planner here runs against the clock: results are not reproducible
-by seed (the seed is still recorded).
+deterministically: results are not reproducible by seed (the seed is still recorded).
 """
 from __future__ import annotations
 
@@ -78,6 +83,7 @@ class OmplPlanner(Planner):
         Param("simplify", True, "bool", "run OMPL's PathSimplifier inside the budget"),
         Param("simplify_share", 0.3, "float", "share of the remaining budget left to the simplifier",
               range=(0.0, 1.0), open=(False, True)),
+        Param("stop_at_solution", False, "bool", "end the search at the first exact solution (then simplify)"),
     )
     supports_time_budget: ClassVar[bool] = True
 
@@ -112,7 +118,12 @@ class OmplPlanner(Planner):
             start[i] = float(problem.start[i])
             goal[i] = float(problem.goal[i])
         pdef.setStartAndGoalStates(start, goal)
-        pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+        objective = ob.PathLengthOptimizationObjective(si)
+        if self.params["stop_at_solution"]:
+            # any solution satisfies an infinite threshold: the optimising planners (RRT*, PRM*, BIT*, ...)
+            # then return at their first exact solution, which they add to pdef only when they return
+            objective.setCostThreshold(ob.Cost(float("inf")))
+        pdef.setOptimizationObjective(objective)
         planner = getattr(og, self.ompl_class)(si)
         if self.params["range"] is not None and hasattr(planner, "setRange"):
             planner.setRange(float(self.params["range"]))
