@@ -2,7 +2,8 @@ import numpy as np
 import pytest
 
 from armplan.geometry.obstacles import Obstacles
-from armplan.robot.collision import ArmCollision, capsule_segments, seg_box_dist
+from armplan.geometry.primitives import seg_box_dist
+from armplan.robot.collision import ArmCollision, capsule_segments
 
 
 def _random_obstacles(rng, ns=4, nb=2):

@@ -12,6 +12,12 @@ from typing import NamedTuple
 
 import numpy as np
 
+#: the fields of the kinds beyond spheres and axis-aligned boxes (3-D only; :mod:`armplan.geometry.shapes`)
+#: with their per-obstacle shapes
+SHAPE_FIELDS = {"obox_centers": (3,), "obox_rot": (3, 3), "obox_half": (3,), "cyl_centers": (3,),
+                "cyl_rot": (3, 3), "cyl_radius": (), "cyl_half": (), "cap_p0": (3,), "cap_p1": (3,),
+                "cap_radius": ()}
+
 
 def _ro(a: np.ndarray) -> np.ndarray:
     a = np.ascontiguousarray(a, dtype=float)
@@ -47,7 +53,12 @@ def box_mag(obs: "Obstacles") -> np.ndarray:
 
 @dataclass(frozen=True)
 class Obstacles:
-    """Spheres (circles in 2-D) and axis-aligned boxes in ``dim`` dimensions.
+    """Spheres (circles in 2-D) and axis-aligned boxes in ``dim`` dimensions; in 3-D also oriented boxes,
+    cylinders and capsules (:mod:`armplan.geometry.shapes`; the arm's checks take them, the point-world
+    kernels refuse them: :attr:`has_shapes`).
+
+    Global obstacle index order (:meth:`aabbs`, :meth:`select`, the per-obstacle kernels): spheres, boxes,
+    oriented boxes, cylinders, capsules.
 
     Attributes
     ----------
@@ -55,6 +66,11 @@ class Obstacles:
     sphere_radii : (S,) array, all > 0
     box_centers : (B, dim) array
     box_half : (B, dim) array of half edge lengths, all > 0
+    obox_centers, obox_rot, obox_half : (O, 3), (O, 3, 3), (O, 3) oriented boxes (rotation: local -> planning
+        frame, columns = the box axes)
+    cyl_centers, cyl_rot, cyl_radius, cyl_half : (Y, 3), (Y, 3, 3), (Y,), (Y,) cylinders, axis = local z,
+        ``cyl_half`` = half the height
+    cap_p0, cap_p1, cap_radius : (K, 3), (K, 3), (K,) capsules (segment end points, radius)
     """
 
     dim: int
@@ -62,9 +78,31 @@ class Obstacles:
     sphere_radii: np.ndarray = field(repr=False)
     box_centers: np.ndarray = field(repr=False)
     box_half: np.ndarray = field(repr=False)
+    obox_centers: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    obox_rot: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    obox_half: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    cyl_centers: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    cyl_rot: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    cyl_radius: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    cyl_half: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    cap_p0: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    cap_p1: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    cap_radius: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         d = self.dim
+        for name, shape in SHAPE_FIELDS.items():
+            v = getattr(self, name)
+            if v is None:
+                v = np.zeros((0, *shape))
+            elif d != 3 and np.size(v):
+                raise ValueError(f"{name}: oriented boxes, cylinders and capsules exist only in 3-D")
+            object.__setattr__(self, name, _ro(np.reshape(v, (-1, *shape))))
+        groups = (("obox_centers", "obox_rot", "obox_half"), ("cyl_centers", "cyl_rot", "cyl_radius", "cyl_half"),
+                  ("cap_p0", "cap_p1", "cap_radius"))
+        for g in groups:
+            if len({len(getattr(self, n)) for n in g}) != 1:
+                raise ValueError(f"{', '.join(g)} differ in length")
         object.__setattr__(self, "sphere_centers", _ro(np.reshape(self.sphere_centers, (-1, d))))
         object.__setattr__(self, "sphere_radii", _ro(np.reshape(self.sphere_radii, (-1,))))
         object.__setattr__(self, "box_centers", _ro(np.reshape(self.box_centers, (-1, d))))
@@ -99,8 +137,76 @@ class Obstacles:
     def n_boxes(self) -> int:
         return len(self.box_half)
 
+    @property
+    def n_oboxes(self) -> int:
+        return len(self.obox_half)
+
+    @property
+    def n_cylinders(self) -> int:
+        return len(self.cyl_radius)
+
+    @property
+    def n_capsules(self) -> int:
+        return len(self.cap_radius)
+
+    @property
+    def has_shapes(self) -> bool:
+        """Any oriented box, cylinder or capsule (the kinds only the arm's checks take)."""
+        return self.n_oboxes + self.n_cylinders + self.n_capsules > 0
+
+    def counts(self) -> tuple[int, int, int, int, int]:
+        """Obstacles per kind, in global index order (spheres, boxes, oriented boxes, cylinders, capsules)."""
+        return self.n_spheres, self.n_boxes, self.n_oboxes, self.n_cylinders, self.n_capsules
+
+    def kind_of(self, i: int) -> tuple[str, int]:
+        """``(kind, index within the kind)`` of global obstacle index ``i``."""
+        kinds = ("sphere", "box", "oriented_box", "cylinder", "capsule")
+        for k, n in zip(kinds, self.counts()):
+            if i < n:
+                return k, i
+            i -= n
+        raise IndexError("obstacle index out of range")
+
     def __len__(self) -> int:
-        return self.n_spheres + self.n_boxes
+        return sum(self.counts())
+
+    def aabbs(self) -> tuple[np.ndarray, np.ndarray]:
+        """Exact axis-aligned bounds ``(lo (N, dim), hi (N, dim))`` of every obstacle, global index order."""
+        from .shapes import cylinder_aabb
+
+        ext_o = np.einsum("oij,oj->oi", np.abs(self.obox_rot), self.obox_half)
+        clo, chi = cylinder_aabb(self.cyl_centers, self.cyl_rot, self.cyl_radius, self.cyl_half)
+        r = self.cap_radius[:, None]
+        lo = [self.sphere_centers - self.sphere_radii[:, None], self.box_centers - self.box_half]
+        hi = [self.sphere_centers + self.sphere_radii[:, None], self.box_centers + self.box_half]
+        if self.dim == 3:
+            lo += [self.obox_centers - ext_o, clo, np.minimum(self.cap_p0, self.cap_p1) - r]
+            hi += [self.obox_centers + ext_o, chi, np.maximum(self.cap_p0, self.cap_p1) + r]
+        return np.concatenate(lo), np.concatenate(hi)
+
+    def select(self, idx: np.ndarray) -> "Obstacles":
+        """The obstacles with global indices ``idx`` (kept in global order, duplicates dropped)."""
+        idx = np.unique(np.asarray(idx, dtype=np.int64))
+        if len(idx) and (idx[0] < 0 or idx[-1] >= len(self)):
+            raise IndexError("obstacle index out of range")
+        start = np.cumsum((0,) + self.counts())
+        kw = {}
+        groups = (("sphere_centers", "sphere_radii"), ("box_centers", "box_half"),
+                  ("obox_centers", "obox_rot", "obox_half"), ("cyl_centers", "cyl_rot", "cyl_radius", "cyl_half"),
+                  ("cap_p0", "cap_p1", "cap_radius"))
+        for k, g in enumerate(groups):
+            loc = idx[(idx >= start[k]) & (idx < start[k + 1])] - start[k]
+            for n in g:
+                kw[n] = getattr(self, n)[loc]
+        return Obstacles(self.dim, **kw)
+
+    def shape_arrays(self) -> "ObstacleArrays":
+        """All kinds as the compiled kernels' :class:`~armplan.geometry.shapes.ObstacleArrays` (3-D only)."""
+        from .shapes import ObstacleArrays
+
+        if self.dim != 3:
+            raise ValueError(f"obstacles: the shape kernels are 3-D, got dim {self.dim}")
+        return ObstacleArrays(*(np.ascontiguousarray(getattr(self, f)) for f in ObstacleArrays._fields))
 
     @property
     def box_lo(self) -> np.ndarray:
@@ -112,10 +218,14 @@ class Obstacles:
 
     def scaled(self, s: float) -> "Obstacles":
         """The same obstacles with every length multiplied by ``s``."""
+        kw = {n: getattr(self, n) if n.endswith("_rot") else getattr(self, n) * s for n in SHAPE_FIELDS}
         return Obstacles(self.dim, self.sphere_centers * s, self.sphere_radii * s,
-                         self.box_centers * s, self.box_half * s)
+                         self.box_centers * s, self.box_half * s, **kw)
 
     def inflated(self, margin: float) -> "Obstacles":
-        """Spheres and boxes grown by ``margin`` (boxes stay boxes: a conservative superset)."""
+        """Every obstacle grown by ``margin`` (boxes stay boxes and cylinders cylinders: conservative supersets)."""
+        kw = {n: getattr(self, n) for n in SHAPE_FIELDS}
+        kw.update(obox_half=self.obox_half + margin, cyl_radius=self.cyl_radius + margin,
+                  cyl_half=self.cyl_half + margin, cap_radius=self.cap_radius + margin)
         return Obstacles(self.dim, self.sphere_centers, self.sphere_radii + margin,
-                         self.box_centers, self.box_half + margin)
+                         self.box_centers, self.box_half + margin, **kw)

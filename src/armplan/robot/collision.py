@@ -57,7 +57,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..geometry.obstacles import Obstacles
-from ..geometry.primitives import point_box_sd, seg_box_dist, seg_point_dist, seg_seg_dist
+from ..geometry.primitives import seg_seg_dist
+from ..geometry.shapes import ObstacleArrays, point_obstacles_sd, seg_obstacles_lb
 from .kinematics import ChainArrays, as_configs, chain_arrays, fk_one, rodrigues
 from .model import RobotModel
 
@@ -80,15 +81,6 @@ class CapsuleArrays(NamedTuple):
     pair_a: np.ndarray  #: (P,) int64, self-collision pairs: capsule on the proximal body (``link[a] < link[b]``)
     pair_b: np.ndarray  #: (P,) int64, capsule on the distal body
     pair_shift: float   #: m, added to pair clearances (``margin - self_margin``) so one threshold serves all
-
-
-class ObstacleArrays(NamedTuple):
-    """Spheres and axis-aligned boxes as contiguous arrays for the compiled kernels (planning frame, metres)."""
-
-    sphere_centers: np.ndarray  #: (S, 3)
-    sphere_radii: np.ndarray    #: (S,)
-    box_centers: np.ndarray     #: (B, 3)
-    box_half: np.ndarray        #: (B, 3)
 
 
 class PathCostSettings(NamedTuple):
@@ -119,21 +111,9 @@ def _capsule_world(frames: np.ndarray, base: np.ndarray, caps: CapsuleArrays, ou
 @nb.njit(cache=True)
 def _segment_obstacle(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: float, stop_below: float) -> float:
     """Smallest clearance of the capsule ``a``-``b`` of radius ``rad`` to the obstacles (signed distance minus
-    ``rad``; ``1e300`` without obstacles), spheres first; returns as soon as it drops below ``stop_below``
-    (an upper bound of the minimum then)."""
-    sc, sr, bc, bh = obs
-    ns = sr.shape[0]
-    best = 1e300
-    for i in range(ns + bh.shape[0]):
-        if i < ns:
-            v = seg_point_dist(a[0], a[1], a[2], b[0], b[1], b[2], sc[i, 0], sc[i, 1], sc[i, 2]) - sr[i] - rad
-        else:
-            v = seg_box_dist(a, b, bc[i - ns], bh[i - ns]) - rad
-        if v < best:
-            best = v
-            if best < stop_below:
-                return best
-    return best
+    ``rad``; ``1e300`` without obstacles; a lower bound for cylinders, :mod:`armplan.geometry.shapes`);
+    returns as soon as it drops below ``stop_below`` (an upper bound of the minimum then)."""
+    return seg_obstacles_lb(a, b, obs, rad, stop_below)
 
 
 @nb.njit(cache=True)
@@ -534,8 +514,7 @@ def obstacle_arrays(obs: Obstacles) -> ObstacleArrays:
     """The :class:`ObstacleArrays` of a 3-D obstacle set."""
     if obs.dim != 3:
         raise InputError(f"obstacles: arm worlds are 3-D, got dim {obs.dim}")
-    return ObstacleArrays(np.ascontiguousarray(obs.sphere_centers), np.ascontiguousarray(obs.sphere_radii),
-                          np.ascontiguousarray(obs.box_centers), np.ascontiguousarray(obs.box_half))
+    return obs.shape_arrays()
 
 
 class MotionCheck(NamedTuple):
@@ -761,23 +740,13 @@ def capsule_clear_fast(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, 
     """
     base = chain.base
     link, p0, p1, cen, crad = caps.link, caps.p0, caps.p1, caps.centre, caps.bound
-    sc, sr, bc, bh = obs
     fk_fast(qu, chain, frames)
     for c in range(link.shape[0]):
         t = base if link[c] < 0 else frames[link[c]]
         x = t[0, 0] * cen[c, 0] + t[0, 1] * cen[c, 1] + t[0, 2] * cen[c, 2] + t[0, 3]
         y = t[1, 0] * cen[c, 0] + t[1, 1] * cen[c, 1] + t[1, 2] * cen[c, 2] + t[1, 3]
         z = t[2, 0] * cen[c, 0] + t[2, 1] * cen[c, 1] + t[2, 2] * cen[c, 2] + t[2, 3]
-        lb = 1e300
-        for s in range(sr.shape[0]):
-            v = math.sqrt((x - sc[s, 0]) ** 2 + (y - sc[s, 1]) ** 2 + (z - sc[s, 2]) ** 2) - sr[s]
-            if v < lb:
-                lb = v
-        for k in range(bh.shape[0]):
-            v = point_box_sd(x, y, z, bc[k], bh[k])
-            if v < lb:
-                lb = v
-        lb -= crad[c]
+        lb = point_obstacles_sd(x, y, z, obs) - crad[c]
         if lb >= near:
             out[c] = lb
             continue
@@ -996,8 +965,9 @@ def dense_path_clearance(model: RobotModel, obstacles: Obstacles, q: np.ndarray,
     """Plain reference check for tests: smallest bare-capsule clearance (m) along a joint path ``(n, 6)``.
 
     Every joint line sampled so that no joint moves more than ``step`` rad between samples; FK, then
-    numpy distances (spheres exact; boxes by ``box_points`` points along each capsule axis, which
-    over-estimates by at most half their spacing). Independent of the numba kernels; slow.
+    numpy distances (spheres exact; boxes, oriented boxes, cylinders and capsules by ``box_points`` points
+    along each capsule axis with exact point distances, which over-estimates by at most half their
+    spacing). Independent of the numba kernels; slow.
     """
     q = np.asarray(q, dtype=float)
     qs = []
@@ -1017,6 +987,24 @@ def dense_path_clearance(model: RobotModel, obstacles: Obstacles, q: np.ndarray,
         for t in np.linspace(0, 1, box_points):
             qd = np.abs(p0 + t * d - c) - h
             sd = np.linalg.norm(np.maximum(qd, 0), axis=2) + np.minimum(qd.max(axis=2), 0)
+            best = min(best, float((sd - rad).min()))
+    # the other kinds: exact point distances (numpy, in each obstacle's frame) at box_points along each axis
+    o = obstacles
+    for t in np.linspace(0, 1, box_points) if o.has_shapes else ():
+        x = p0 + t * d
+        for c, r, h in zip(o.obox_centers, o.obox_rot, o.obox_half):
+            qd = np.abs((x - c) @ r) - h
+            sd = np.linalg.norm(np.maximum(qd, 0), axis=2) + np.minimum(qd.max(axis=2), 0)
+            best = min(best, float((sd - rad).min()))
+        for c, r, rc, hh in zip(o.cyl_centers, o.cyl_rot, o.cyl_radius, o.cyl_half):
+            loc = (x - c) @ r
+            dr, dz = np.hypot(loc[..., 0], loc[..., 1]) - rc, np.abs(loc[..., 2]) - hh
+            sd = np.hypot(np.maximum(dr, 0), np.maximum(dz, 0)) + np.minimum(np.maximum(dr, dz), 0)
+            best = min(best, float((sd - rad).min()))
+        for a, b, rc in zip(o.cap_p0, o.cap_p1, o.cap_radius):
+            e = b - a
+            u = np.clip(((x - a) @ e) / max(float(e @ e), 1e-300), 0, 1)
+            sd = np.linalg.norm(x - a - u[..., None] * e, axis=2) - rc
             best = min(best, float((sd - rad).min()))
     return best
 

@@ -32,7 +32,7 @@ import numba as nb
 import numpy as np
 
 from ..errors import InputError, RobotModelError
-from ..geometry.primitives import point_box_sd
+from ..geometry.shapes import point_obstacles_sd
 from .collision import ArmCollision, CapsuleArrays, ObstacleArrays, config_clearance_below, config_clearances
 from .kinematics import ChainArrays, fk, jacobian
 from .model import RobotModel
@@ -766,7 +766,6 @@ def _search_ik_kernel(pts: np.ndarray, cand: np.ndarray, prm: IKParams, lmargin:
     n = pts.shape[0]
     nk = cand.shape[0]
     nc = caps.link.shape[0]
-    sc, sr, bc, bh = obs
     off = prm.offset
     t = np.empty(7)
     qf = np.empty(6)
@@ -786,12 +785,7 @@ def _search_ik_kernel(pts: np.ndarray, cand: np.ndarray, prm: IKParams, lmargin:
         # quick exit: the flange capsule holds a ball of radius rf around the flange point, so a point
         # closer than rf + margin to an obstacle collides in every orientation (obstacles are in the
         # planning frame, the point in the J1 frame: subtract the offset)
-        dmin = 1e300
-        for s in range(sr.shape[0]):
-            dmin = min(dmin, math.sqrt((px - off[0] - sc[s, 0]) ** 2 + (py - off[1] - sc[s, 1]) ** 2
-                                       + (pz - off[2] - sc[s, 2]) ** 2) - sr[s])
-        for b in range(bh.shape[0]):
-            dmin = min(dmin, point_box_sd(px - off[0], py - off[1], pz - off[2], bc[b], bh[b]))
+        dmin = point_obstacles_sd(px - off[0], py - off[1], pz - off[2], obs)
         kstart = 0
         if dmin - rf < margin:
             kstart = nk  # skip the search; fall through to the best-effort branch below
