@@ -23,7 +23,7 @@ SRC = Path(armplan.__file__).resolve().parent
 LAYERS: dict[str, int] = {
     "errors": 0, "_validate": 0, "_json": 0, "params": 0, "backend": 0, "_io": 0, "_jit": 0, "_usage": 0,
     "geometry": 1, "result": 1,
-    "world": 2,
+    "world": 2, "world_v2": 2,
     "robot": 3,
     "trajectory": 4,
     "problems": 5, "problem": 5,

@@ -32,9 +32,11 @@ def mutate(fn):
 
 def test_bundled_worlds_match_shared_copies():
     names = bundled_worlds()
-    assert names == ["2d-dense", "2d-sparse", "3d-moderate", "arm-seed", "arm-workcell"]
+    assert names == ["2d-dense", "2d-sparse", "3d-moderate", "arm-cell", "arm-seed", "arm-workcell"]
     if SHARED.exists():  # the package ships copies of the benchmark worlds, unchanged but for x- keys
         for n in names:
+            if n == "arm-cell":  # our armplan-world/2 example, not a benchmark world
+                continue
             a = json.loads((SHARED / f"{n}.json").read_text())
             b = json.loads(load_world_text(n))
             b = {k: v for k, v in b.items() if not k.startswith("x-")}
@@ -76,7 +78,7 @@ CASES = [
     ("missing key", lambda d: d.pop("goal"), "world.goal: missing required key"),
     ("unknown key", lambda d: d.update({"obstacle": []}), "world.obstacle: unknown key (did you mean 'obstacles'?)"),
     ("x- key ok", None, None),
-    ("wrong version", lambda d: d.update({"format": "armplan-world/2"}), "world.format: unsupported format version"),
+    ("wrong version", lambda d: d.update({"format": "armplan-world/3"}), "world.format: unsupported format version"),
     ("dimension 4", lambda d: d.update({"start": [0, 0, 0, 0]}), "world.start: must have 2 or 3 numbers"),
     ("dimension 1", lambda d: d.update({"start": [0]}), "world.start: must have 2 or 3 numbers"),
     ("mixed dims", lambda d: d["obstacles"][0].update({"center": [5, 5, 5]}),

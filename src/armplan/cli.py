@@ -63,6 +63,12 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from .world import load_world
 
     w = load_world(args.world)
+    if w.is_arm and w.format != "armplan-world/1":
+        # version 2: the robot (URDF, SRDF, tool) and joint-space ends are checked against the model too
+        from .robot import world_joint_ends, world_robot
+
+        model = world_robot(w)
+        world_joint_ends(w, model)
     print(f"ok: {w.summary()}")
     return 0
 

@@ -1,4 +1,5 @@
-"""World files (``armplan-world/1``): loading, validation, bundled worlds.
+"""World files (``armplan-world/1`` here, ``armplan-world/2`` in :mod:`armplan.world_v2`): loading, validation,
+bundled worlds.
 
 File units are given by the file's ``units`` key (``unit``, ``mm`` or ``m``).
 Inside armplan every length is SI: ``mm`` files are converted to metres on
@@ -18,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from . import _validate as V
+from . import world_v2
 from .errors import WorldError, did_you_mean, one_line
 from .geometry.obstacles import Obstacles
 from .geometry.validate import point_issue
@@ -81,6 +83,16 @@ class World:
         :data:`DEFAULT_USER_FRAME`). Planning uses the flange, not the TCP.
     extras : dict of the file's ``x-`` keys
     source : str, where the world came from (path or ``bundled:NAME``)
+    format : str, the file's format version
+    angle_unit : str, the file's angle unit (``deg`` for version 1)
+    robot_spec : :class:`~armplan.world_v2.RobotSpec` or None (version 2: bundled name or URDF + SRDF;
+        the model is built by :func:`armplan.robot.world_robot`)
+    tool_spec : path (str) of an ``armplan-tool/1`` file, an inline tool object, or None (version 2)
+    allowed_collisions : tuple of (link, link) pairs never checked against each other (version 2)
+    start_joints, goal_joints : :class:`~armplan.world_v2.JointTarget` or None: ends given as joint
+        configurations (version 2); then ``start`` / ``goal`` are None
+    obstacle_ids : per obstacle (global index order) its ``id`` from the file, or ""
+    obstacle_order : per obstacle (global index order) its index in the file's list
     """
 
     name: str
@@ -101,6 +113,15 @@ class World:
     user_frame: ControllerFrame | None = None
     extras: dict = field(default_factory=dict, repr=False)
     source: str = ""
+    format: str = FORMAT
+    angle_unit: str = "deg"
+    robot_spec: Any = None
+    tool_spec: Any = field(default=None, repr=False)
+    allowed_collisions: tuple = ()
+    start_joints: Any = None
+    goal_joints: Any = None
+    obstacle_ids: tuple = field(default=(), repr=False)
+    obstacle_order: tuple = field(default=(), repr=False)
 
     @property
     def is_arm(self) -> bool:
@@ -113,9 +134,14 @@ class World:
     def summary(self) -> str:
         """One line for people."""
         kind = f"arm world for {self.robot} ({self.frame})" if self.is_arm else f"{self.dim}-D point world"
-        return (f"{self.name}: {kind}, {self.obstacles.n_spheres} spheres, {self.obstacles.n_boxes} boxes, "
-                f"units {self.units}, start {_fmt(self.to_file_units(self.start))}, "
-                f"goal {_fmt(self.to_file_units(self.goal))}")
+        o = self.obstacles
+        shapes = "".join(f", {n} {k}" for n, k in ((o.n_oboxes, "oriented boxes"), (o.n_cylinders, "cylinders"),
+                                                     (o.n_capsules, "capsules")) if n)
+        ends = [("joints " + _fmt(np.array(j.values if j.values is not None else [v for _, v in j.named])))
+                if p is None else _fmt(self.to_file_units(p))
+                for p, j in ((self.start, self.start_joints), (self.goal, self.goal_joints))]
+        return (f"{self.name}: {kind}, {o.n_spheres} spheres, {o.n_boxes} boxes{shapes}, "
+                f"units {self.units}, start {ends[0]}, goal {ends[1]}")
 
 
 def _fmt(v: np.ndarray) -> str:
@@ -159,8 +185,11 @@ def _choice(v: Any, where: str, valid: tuple) -> str:
     return v
 
 
-def world_from_dict(data: Any, source: str = "<dict>") -> World:
-    """Validate a parsed ``armplan-world/1`` object and build a :class:`World`.
+def world_from_dict(data: Any, source: str = "<dict>", base_dir: str | Path | None = None) -> World:
+    """Validate a parsed ``armplan-world/1`` or ``armplan-world/2`` object and build a :class:`World`.
+
+    ``base_dir``: where relative paths of a version-2 file (URDF, SRDF, tool) are resolved (default: the
+    directory of ``source`` when it is a file path, else the current directory).
 
     Raises
     ------
@@ -170,8 +199,11 @@ def world_from_dict(data: Any, source: str = "<dict>") -> World:
     w = "world"
     if not isinstance(data, dict):
         raise _fail(w, "must be a JSON object", data)
+    if data.get("format") == world_v2.FORMAT_V2:
+        return _world_v2(data, source, base_dir)
     if "format" in data and data["format"] != FORMAT:
-        raise _fail(f"{w}.format", f"unsupported format version (expected '{FORMAT}')", data["format"])
+        raise _fail(f"{w}.format", f"unsupported format version (expected '{FORMAT}' or '{world_v2.FORMAT_V2}')",
+                    data["format"])
     _keys(data, w, _REQUIRED, _OPTIONAL)
     name = _string(data["name"], f"{w}.name", single_line=True)
     if not name.strip():
@@ -263,6 +295,28 @@ def world_from_dict(data: Any, source: str = "<dict>") -> World:
                   extras=extras, source=source, **frames)
     for label in ("start", "goal"):
         _check_point(world, label, file_index)
+    return world
+
+
+def _world_v2(data: dict, source: str, base_dir: str | Path | None) -> World:
+    kw = world_v2.parse(data, source, base_dir)
+    for key, name in (("tool_frame", "tool"), ("user_frame", "user_frame")):
+        if key in kw:
+            n, xyz, wpr = kw.pop(key)
+            kw[name] = ControllerFrame(n, _ro(xyz), _ro(wpr))
+    for k in ("lower", "upper", "start", "goal", "reference_path"):
+        if kw[k] is not None:
+            kw[k] = _ro(kw[k])
+    world = World(**kw)
+    for label in ("start", "goal"):
+        p = getattr(world, label)
+        if p is None:
+            continue
+        if world.is_arm:
+            world_v2.check_point(p, label, world.lower, world.upper, world.obstacles, world.obstacle_order,
+                                 world.obstacle_ids, world.scale)
+        else:
+            _check_point(world, label, list(world.obstacle_order))
     return world
 
 

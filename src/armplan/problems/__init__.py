@@ -101,7 +101,15 @@ def _arm(world: World, **kw: Any) -> Problem:
             raise InputError("orientation: 'waypoint' is not available with the dual loop")
         return PoseProblem(_arm(world, **{**kw, "orientation": "fixed"}))
     if space == "joint":
-        return JointProblem(_arm(world, **kw), ends=ends)
+        return JointProblem(_arm_cartesian(world, **kw), ends=ends)
+    if world.start_joints is not None or world.goal_joints is not None:
+        # a Cartesian plan re-solves its end points by IK and could start in another configuration
+        raise InputError(f"space: world '{world.name}' gives its start or goal as joint configurations; plan it in "
+                         "joint space (space=joint, or the default preset cycle-time)")
+    return _arm_cartesian(world, **kw)
+
+
+def _arm_cartesian(world: World, **kw: Any) -> Problem:
     if kw.get("objective") == "dual":  # the paper's dual loop: length + collision + dynamic penalty
         kw.pop("objective")
         kw["dual_loop"] = True

@@ -47,6 +47,7 @@ from ..robot.ik import LIMIT_MARGIN, ApproachIK, SearchIK, _aligned_params, _geo
 from ..robot.ik_numeric import NumericPointIK
 from ..robot.kinematics import fk
 from ..robot.model import RobotModel, load_robot
+from ..robot.worldrobot import world_joint_ends, world_robot
 from ..world import World
 from .base import PathCosts, Problem, Validation
 from .objectives import PARAMS as OBJECTIVE_PARAMS
@@ -165,13 +166,15 @@ class ArmProblem(ConfigurationStates, Problem):
         v = check(ARM_PARAMS, dict(robot=robot, margin=margin, orientation=orientation, depth=depth,
                                     samples=samples), owner="arm problem")
         margin, depth = v["margin"], v["depth"]
-        self.robot = load_robot(robot if robot is not None else w.robot)
+        self.robot = load_robot(robot) if robot is not None else world_robot(w)
         self.frame = w.frame
         self.report_clearance = bool(check(ARM_PARAMS, {"clearance": clearance}, owner="arm problem")["clearance"])
         n = self.robot.dof
         #: joint-space ends (the robot's convention, rad) or None: the IK of the Cartesian ends
-        self.start_q = _joint_end(start_q if start_q is not None else getattr(w, "start_q", None), "start_q", n)
-        self.goal_q = _joint_end(goal_q if goal_q is not None else getattr(w, "goal_q", None), "goal_q", n)
+        # the world's joint-space ends (armplan-world/2 ``joints``, converted to SI and limit-checked there)
+        wq = world_joint_ends(w, self.robot)
+        self.start_q = _joint_end(start_q if start_q is not None else wq[0], "start_q", n)
+        self.goal_q = _joint_end(goal_q if goal_q is not None else wq[1], "goal_q", n)
         self._ends = [None if q is None else fk(self.robot, q, self.frame)[n, :3, 3].copy()
                       for q in (self.start_q, self.goal_q)]
         #: True: the closed-form FANUC-type position IK; False: numeric IK (any chain, :class:`NumericPointIK`)

@@ -111,6 +111,9 @@ class JointProblem(BoxSpace, Problem):
         sets = end_configurations(self.arm, n_orientations, rng)
         out = []
         for k, (mine, q) in enumerate(zip(own, sets)):
+            if self.arm.joint_ends[k] is not None:  # given as a configuration: that one only
+                out.append(mine)
+                continue
             rest = q[np.abs(q - mine).max(axis=1) > NODE_TOL] if len(q) else q
             out.append(np.concatenate([mine, rest]) if self._ends_ok[k] else rest)
         return EndSets(*out)
@@ -182,7 +185,9 @@ class JointProblem(BoxSpace, Problem):
         q = np.asarray(path, dtype=float)
         if q.ndim != 2 or q.shape[1] != self._n or len(q) < 2 or not np.all(np.isfinite(q)):
             return Validation(False, f"joint path must be a finite (n >= 2, {self._n}) array")
-        if self.ends == "ik" and (np.abs(q[0] - self.start).max() > NODE_TOL or np.abs(q[-1] - self.goal).max() > NODE_TOL):
+        fixed = [self.ends == "ik" or self.arm.joint_ends[k] is not None for k in (0, 1)]  # joint-given ends stay
+        if (fixed[0] and np.abs(q[0] - self.start).max() > NODE_TOL) or \
+                (fixed[1] and np.abs(q[-1] - self.goal).max() > NODE_TOL):
             return Validation(False, "joint path does not start at the start and end at the goal configuration")
         out = self._flange_out(q)
         for i in np.flatnonzero(out)[:1]:

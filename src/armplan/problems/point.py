@@ -43,6 +43,9 @@ class PointProblem(Problem):
         if self.world.is_arm:
             raise InputError(f"world '{self.world.name}' is an arm world: use armplan.problems.ArmProblem")
         w = self.world
+        if w.obstacles.has_shapes:  # the point kernels know spheres and axis-aligned boxes only
+            raise InputError(f"world '{w.name}': oriented boxes, cylinders and capsules are supported in arm worlds "
+                             "only; a point world takes spheres and boxes")
         self._obs = w.obstacles
         # violation is normalised by the bounds diagonal so that beta keeps its meaning in any unit
         self._char = float(np.linalg.norm(w.upper - w.lower))

@@ -11,6 +11,7 @@ from .collision import ArmCollision
 from .ik import IKResult, PositionIK, ik, ik_dls, ik_position
 from .kinematics import fk, flange_pose, jacobian, sigma_min
 from .model import Capsules, Chain, RobotModel, bundled_robots, load_robot, robot_from_dict
+from .worldrobot import world_joint_ends, world_robot
 
 __all__ = ["ArmCollision", "IKResult", "PositionIK", "ik", "ik_dls", "ik_position", "Capsules", "Chain", "RobotModel", "bundled_robots", "fk", "flange_pose", "jacobian", "load_robot",
-           "robot_from_dict", "sigma_min"]
+           "robot_from_dict", "sigma_min", "world_joint_ends", "world_robot"]
