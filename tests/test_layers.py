@@ -25,7 +25,7 @@ LAYERS: dict[str, int] = {
     "geometry": 1, "result": 1,
     "world": 2, "world_v2": 2,
     "robot": 3,
-    "trajectory": 4,
+    "trajectory": 4, "convert": 4,
     "problems": 5, "problem": 5,
     "planners": 6, "optimum": 6,
     "export": 7,

@@ -243,12 +243,20 @@ def loads_json(err: type[ArmplanError], text: str, label: str, root: str = "") -
     return data
 
 
-def loads_yaml(err: type[ArmplanError], text: str, label: str, root: str = "") -> Any:
-    """Parse YAML with JSON's data model: no aliases, no duplicate keys, bounded depth and integers."""
+def loads_yaml(err: type[ArmplanError], text: str, label: str, root: str = "", fast: bool = False) -> Any:
+    """Parse YAML with JSON's data model: no aliases, no duplicate keys, bounded depth and integers.
+
+    ``fast``: compose with libyaml (PyYAML's C parser, about 100x faster on MoveIt scenes) when it is
+    there. libyaml composes recursively in C, so its input is first screened in one flat pass over the
+    parser's events (iterative, bounded memory): aliases and nesting deeper than :data:`MAX_DEPTH` are
+    refused there, with their line, before anything is composed.
+    """
     try:
         import yaml
     except ImportError:
         raise err(f"{label}: reading YAML needs PyYAML (pip install pyyaml)") from None
+    if fast and getattr(yaml, "__with_libyaml__", False):
+        return _loads_yaml_c(yaml, err, text, label, root)
     loader = _yaml_loader(yaml)(text)
     try:
         data = loader.get_single_data()
@@ -266,6 +274,59 @@ def loads_yaml(err: type[ArmplanError], text: str, label: str, root: str = "") -
         loader.dispose()
     check_tree(err, data, root, label)
     return data
+
+
+def _loads_yaml_c(yaml: Any, err: type[ArmplanError], text: str, label: str, root: str) -> Any:
+    depth = 0
+    try:
+        for ev in yaml.parse(text, Loader=yaml.CSafeLoader):
+            if isinstance(ev, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+                depth += 1
+                if depth > MAX_DEPTH:
+                    raise err(f"{label}: nested more than {MAX_DEPTH} levels deep (line {ev.start_mark.line + 1})")
+            elif isinstance(ev, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+                depth -= 1
+            elif isinstance(ev, yaml.AliasEvent) or getattr(ev, "anchor", None):
+                raise err(f"{label}: not valid YAML (aliases (*name) are not allowed in armplan files at line "
+                          f"{ev.start_mark.line + 1} column {ev.start_mark.column + 1})")
+        loader = _yaml_loader_c(yaml)(text)
+        try:
+            data = loader.get_single_data()
+        finally:
+            loader.dispose()
+    except ArmplanError:
+        raise
+    except yaml.MarkedYAMLError as e:
+        where = f" at line {e.problem_mark.line + 1} column {e.problem_mark.column + 1}" if e.problem_mark else ""
+        raise err(f"{label}: not valid YAML ({one_line(str(e.problem or e.context or 'syntax error'), 120)}"
+                  f"{where})") from None
+    except yaml.YAMLError as e:
+        raise err(f"{label}: not valid YAML ({one_line(str(e).splitlines()[0] if str(e) else 'error', 120)})") from None
+    except (ValueError, TypeError, OverflowError) as e:
+        raise err(f"{label}: not valid YAML ({type(e).__name__}: {one_line(str(e), 120)})") from None
+    check_tree(err, data, root, label)
+    return data
+
+
+_YAML_LOADER_C: Any = None
+
+
+def _yaml_loader_c(yaml: Any) -> type:
+    """:func:`_yaml_loader`'s constructor checks (duplicate keys, huge integers) on libyaml's parser."""
+    global _YAML_LOADER_C
+    if _YAML_LOADER_C is None:
+        base = _yaml_loader(yaml)
+
+        class CLoader(yaml.CSafeLoader):  # the same checks, by delegation (they call SafeConstructor)
+            def construct_mapping(self, node: Any, deep: bool = False) -> Any:
+                return base.construct_mapping(self, node, deep)  # type: ignore[arg-type]
+
+            def construct_yaml_int(self, node: Any) -> Any:
+                return base.construct_yaml_int(self, node)  # type: ignore[arg-type]
+
+        CLoader.add_constructor("tag:yaml.org,2002:int", CLoader.construct_yaml_int)
+        _YAML_LOADER_C = CLoader
+    return _YAML_LOADER_C
 
 
 _YAML_LOADER: Any = None
@@ -297,13 +358,13 @@ def _yaml_loader(yaml: Any) -> type:
                 if dup:
                     raise yaml.constructor.ConstructorError(
                         None, None, f"duplicate key {short(key)} (each key may appear only once)", k.start_mark)
-            return super().construct_mapping(node, deep)
+            return yaml.SafeLoader.construct_mapping(self, node, deep)
 
         def construct_yaml_int(self, node: Any) -> Any:
             text = str(node.value).replace("_", "")
             if len(text) > MAX_INT_DIGITS:
                 return HugeInt(text)
-            return super().construct_yaml_int(node)
+            return yaml.SafeLoader.construct_yaml_int(self, node)
 
     Loader.add_constructor("tag:yaml.org,2002:int", Loader.construct_yaml_int)
     _YAML_LOADER = Loader

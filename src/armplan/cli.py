@@ -73,6 +73,18 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_convert(args: argparse.Namespace) -> int:
+    from ._io import prepare_output
+    from .convert.moveit import convert_files
+    from .world import world_from_dict
+
+    out = prepare_output(args.output, "--output")
+    w = convert_files(args.scene, args.request, args.urdf, args.srdf, out, group=args.group, name=args.name)
+    world = world_from_dict(w, str(out))  # the file written must load; say what it holds
+    print(f"wrote {out}: {world.summary()}")
+    return 0
+
+
 def cmd_planners(args: argparse.Namespace) -> int:
     from . import planners
 
@@ -378,6 +390,18 @@ def build_parser() -> argparse.ArgumentParser:
     sr.add_argument("--world", default=None, help="world file or name (when the plan JSON names a world file "
                     "that is not a bundled world)")
     sr.set_defaults(func=cmd_report)
+
+    sc = sub.add_parser("convert", help="convert another tool's problem into an armplan-world/2 file")
+    scs = sc.add_subparsers(dest="source", required=True)
+    sm = scs.add_parser("moveit", help="a MoveIt planning scene + motion plan request (YAML) -> world JSON")
+    sm.add_argument("scene", help="planning scene YAML (collision objects, allowed collision matrix)")
+    sm.add_argument("request", help="motion plan request YAML (start state, joint goal, group)")
+    sm.add_argument("--urdf", required=True)
+    sm.add_argument("--srdf", default=None)
+    sm.add_argument("--group", default=None, help="planning group (default: the request's group_name)")
+    sm.add_argument("--name", default=None, help="world name (default: the scene's name or file name)")
+    sm.add_argument("-o", "--output", required=True, metavar="WORLD.json")
+    sm.set_defaults(func=cmd_convert)
 
     try:
         from .bench.cli import add_bench_parser, run_bench

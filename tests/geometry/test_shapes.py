@@ -17,6 +17,7 @@ from armplan.geometry import Obstacles
 from armplan.geometry.shapes import (
     matrix_quaternion,
     point_obstacle_sd,
+    point_obstacles_sd,
     quaternion_matrix,
     seg_obstacle_lb,
     seg_obstacles_lb,
@@ -190,6 +191,8 @@ def test_global_index_order_select_and_aabbs():
         assert len(sub) == 1
         p = rng.uniform(-4, 4, 3)
         assert point_obstacle_sd(*p, sub.shape_arrays(), 0) == point_obstacle_sd(*p, arr, i)
+    for p in rng.uniform(-4, 4, (50, 3)):
+        assert point_obstacles_sd(*p, arr) == min(point_obstacle_sd(*p, arr, i) for i in range(5))
     a, b = np.array([-4.0, -4, -4]), np.array([4.0, 4, 4])
     for rad in (0.0, 0.3):
         assert seg_obstacles_lb(a, b, arr, rad, -1e300) == min(seg_obstacle_lb(a, b, arr, i, rad) for i in range(5))

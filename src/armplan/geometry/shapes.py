@@ -414,10 +414,29 @@ def seg_obstacles_lb(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: flo
 
 @nb.njit(cache=True)
 def point_obstacles_sd(x: float, y: float, z: float, obs: ObstacleArrays) -> float:
-    """Smallest exact signed distance of a point to any obstacle (``1e300`` without any)."""
+    """Smallest exact signed distance of a point to any obstacle (``1e300`` without any); kind by kind (the
+    bounding-sphere pre-check of every arm sample runs this)."""
     best = 1e300
-    for i in range(n_obstacles(obs)):
-        v = point_obstacle_sd(x, y, z, obs, i)
+    sc, sr = obs.sphere_centers, obs.sphere_radii
+    for i in range(sr.shape[0]):
+        v = math.sqrt((x - sc[i, 0]) ** 2 + (y - sc[i, 1]) ** 2 + (z - sc[i, 2]) ** 2) - sr[i]
+        if v < best:
+            best = v
+    for i in range(obs.box_half.shape[0]):
+        v = point_box_sd(x, y, z, obs.box_centers[i], obs.box_half[i])
+        if v < best:
+            best = v
+    for i in range(obs.obox_half.shape[0]):
+        v = point_obox_sd(x, y, z, obs.obox_centers[i], obs.obox_rot[i], obs.obox_half[i])
+        if v < best:
+            best = v
+    for i in range(obs.cyl_radius.shape[0]):
+        v = point_cyl_sd(x, y, z, obs.cyl_centers[i], obs.cyl_rot[i], obs.cyl_radius[i], obs.cyl_half[i])
+        if v < best:
+            best = v
+    for i in range(obs.cap_radius.shape[0]):
+        p0, p1 = obs.cap_p0[i], obs.cap_p1[i]
+        v = seg_point_dist(p0[0], p0[1], p0[2], p1[0], p1[1], p1[2], x, y, z) - obs.cap_radius[i]
         if v < best:
             best = v
     return best

@@ -135,9 +135,11 @@ def arm_report(view: PlanView) -> str:
     from ..robot.collision import capsule_segments
     from ..trajectory.limits import model_limits
 
+    from ..robot import world_joint_ends, world_robot
+
     w = view.world
     s = w.scale
-    model = load_robot(w.robot)
+    model = world_robot(w) if w.format != "armplan-world/1" else load_robot(w.robot)
     frame = w.frame
     timed = view.t is not None and view.q is not None
     if timed:
@@ -163,7 +165,8 @@ def arm_report(view: PlanView) -> str:
         data.append(dict(type="scatter3d", x=p[:, 0], y=p[:, 1], z=p[:, 2], mode="lines+markers",
                          name=f"{view.planner} flange waypoints", line=dict(color="#444", width=2, dash="dash"),
                          marker=dict(size=3, color="#444")))
-    st, gl = w.start / s, w.goal / s
+    ends = world_joint_ends(w, model)  # joint-space ends (armplan-world/2): their flange points
+    st, gl = (p / s if p is not None else fk(model, q, frame)[-1, :3, 3] / s for p, q in zip((w.start, w.goal), ends))
     data += [dict(type="scatter3d", x=[st[0]], y=[st[1]], z=[st[2]], mode="markers", name="start",
                   marker=dict(symbol="square", size=6, color="#2ca02c")),
              dict(type="scatter3d", x=[gl[0]], y=[gl[1]], z=[gl[2]], mode="markers", name="goal",

@@ -237,5 +237,5 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
 
 def world_duration_bound(problem: Any, **kw: Any) -> DurationBound:
     """:func:`duration_bound` of an arm problem's start and goal (its robot and planning frame)."""
-    w = problem.world
-    return duration_bound(problem.robot, w.start, w.goal, getattr(problem, "frame", None), **kw)
+    arm = getattr(problem, "arm", problem)  # a joint-space problem's flange points are its arm problem's
+    return duration_bound(problem.robot, arm.start, arm.goal, getattr(problem, "frame", None), **kw)

@@ -1,0 +1,369 @@
+"""MoveIt input: a planning scene and a motion plan request -> an ``armplan-world/2`` world.
+
+>>> from armplan.convert.moveit import convert                               # doctest: +SKIP
+>>> world = convert("scene0001.yaml", "request0001.yaml", "panda.urdf", "panda.srdf")
+>>> armplan.world.world_from_dict(world)                                    # or json.dump it
+
+What is read (MoveIt's message fields, as ``moveit_msgs`` YAML; positions, orientations as lists
+``[x, y, z]`` / ``[x, y, z, w]`` or as ``{x:, y:, z:, w:}`` mappings):
+
+* scene ``world.collision_objects[]``: ``id``, the object ``pose`` if present (newer MoveIt: primitive
+  poses are relative to it; composed), ``primitives[]`` with ``primitive_poses[]``: ``box``
+  ``[x, y, z]``, ``sphere`` ``[radius]``, ``cylinder`` ``[height, radius]`` (MoveIt's
+  ``SolidPrimitive`` order; axis along the local z), as names or MoveIt's numbers 1, 2, 3. A box whose
+  rotation is a right-angle one becomes an axis-aligned box. ``operation`` REMOVE objects are skipped.
+  Meshes, planes and cones are refused with a one-line error naming the field (not supported yet);
+* scene ``allowed_collision_matrix`` (``entry_names`` x ``entry_values``): every allowed pair of robot
+  links becomes an ``allowed_collisions`` entry. A link-object entry cannot be expressed (armplan checks
+  every link against every obstacle), so it is left out, which is conservative, and listed under
+  ``x-moveit.ignored_acm``;
+* scene ``robot_state.multi_dof_joint_state``: the virtual joint's transform places the robot's root in
+  the scene frame; obstacles are written in the robot's base frame (``frame: base_link``);
+* request ``group_name`` (the SRDF planning group), ``start_state.joint_state`` (names, positions; the
+  scene's ``robot_state`` when the request has none), the first ``goal_constraints[].joint_constraints``
+  (joint-space goals only; pose goals are refused). Joints outside the group (fingers) are frozen at
+  their start values (``robot.frozen``).
+
+Units: MoveIt is SI, and so is the world written (``units: {"length": "m", "angle": "rad"}``), so no
+value is rounded. ``bounds`` (the region the flange must stay in) is the cube of half side the robot's
+reach around its base: MoveIt's ``workspace_parameters`` bound a mobile base, not the arm.
+
+Cost: the robot model (URDF parse, capsule fit, about 0.1 s) is cached per file; a scene and request
+are then read and converted in a few milliseconds (docs/cells.md has the measured figures).
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import _validate as V
+from ..errors import InputError
+from ..geometry.shapes import matrix_quaternion, quaternion_matrix
+from ..robot.model import RobotModel
+from ..robot.urdf import load_urdf
+
+FORMAT = "armplan-world/2"
+_PRIMITIVES = {1: "box", 2: "sphere", 3: "cylinder", 4: "cone", "box": "box", "sphere": "sphere",
+               "cylinder": "cylinder", "cone": "cone", "BOX": "box", "SPHERE": "sphere", "CYLINDER": "cylinder",
+               "CONE": "cone"}
+_MODELS: dict[Any, RobotModel] = {}
+
+
+def _load(src: Any, what: str) -> dict:
+    """A YAML file path (or text containing a newline) or an already parsed mapping."""
+    if isinstance(src, dict):
+        return src
+    s = str(src)
+    if "\n" in s:
+        text, label = s, what
+    else:
+        text = V.read_text(InputError, Path(s), f"{what} '{s}'")
+        label = f"{what} '{s}'"
+    data = V.loads_yaml(InputError, text, label, what, fast=True)
+    if not isinstance(data, dict):
+        raise InputError(f"{what}: must be a YAML mapping, got {V.short(data)}")
+    return data
+
+
+def _get(d: Any, key: str, where: str, default: Any = ...) -> Any:
+    if isinstance(d, dict) and key in d:
+        return d[key]
+    if default is not ...:
+        return default
+    raise InputError(f"{where}.{key}: missing required key")
+
+
+def _vec(v: Any, where: str, n: int, keys: str) -> np.ndarray:
+    if isinstance(v, dict):
+        try:
+            v = [v[k] for k in keys]
+        except KeyError as e:
+            raise InputError(f"{where}.{e.args[0]}: missing required key") from None
+    if not isinstance(v, list) or len(v) != n:
+        raise InputError(f"{where}: must be {n} numbers [{', '.join(keys)}], got {V.short(v)}")
+    return np.array([V.number(InputError, x, f"{where}[{i}]") for i, x in enumerate(v)])
+
+
+def _pose(p: Any, where: str) -> np.ndarray:
+    """A geometry_msgs/Pose (``position``, ``orientation`` [x, y, z, w]) as a 4x4 transform."""
+    if not isinstance(p, dict):
+        raise InputError(f"{where}: must be a pose with 'position' and 'orientation', got {V.short(p)}")
+    t = np.eye(4)
+    t[:3, 3] = _vec(_get(p, "position", where, [0, 0, 0]), f"{where}.position", 3, "xyz")
+    q = _vec(_get(p, "orientation", where, [0, 0, 0, 1]), f"{where}.orientation", 4, "xyzw")
+    try:
+        t[:3, :3] = quaternion_matrix(q)
+    except ValueError:
+        raise InputError(f"{where}.orientation: must be a non-zero quaternion [x, y, z, w], got {V.short(list(q))}") \
+            from None
+    return t
+
+
+def _transform(tf: Any, where: str) -> np.ndarray:
+    """A geometry_msgs/Transform (``translation``, ``rotation``) as a 4x4 transform."""
+    return _pose({"position": _get(tf, "translation", where, [0, 0, 0]),
+                  "orientation": _get(tf, "rotation", where, [0, 0, 0, 1])}, where)
+
+
+def robot_model(urdf: str | Path, srdf: str | Path | None = None, group: str | None = None,
+                frozen: dict[str, float] | None = None) -> RobotModel:
+    """The URDF robot (cached per files, their modification times, group and frozen joints)."""
+    files = [Path(urdf)] + ([Path(srdf)] if srdf is not None else [])
+    for f in files:
+        if not f.exists():
+            raise InputError(f"{'urdf' if f == files[0] else 'srdf'}: file not found: {V.short(str(f))}")
+    key = (tuple((str(f.resolve()), f.stat().st_mtime_ns) for f in files), group,
+           tuple(sorted((frozen or {}).items())))
+    if key not in _MODELS:
+        _MODELS[key] = load_urdf(urdf, srdf, group=group, frozen=frozen)
+    return _MODELS[key]
+
+
+def _reach(model: RobotModel) -> float:
+    """A bound of every capsule point's distance from the chain's base (m): the joint offsets, the flange
+    and the farthest capsule end, by the triangle inequality (prismatic travel added)."""
+    ch = model.chain
+    lens = float(np.linalg.norm(ch.origins[:, :3, 3], axis=1).sum() + np.linalg.norm(ch.flange[:3, 3]))
+    pris = np.asarray(ch.kinds) == 1
+    if pris.any():
+        lo, hi = np.asarray(model.lower), np.asarray(model.upper)
+        lens += float(np.maximum(np.abs(lo), np.abs(hi))[pris].sum())
+    c = model.capsules
+    ext = float(np.max(np.maximum(np.linalg.norm(c.p0, axis=1), np.linalg.norm(c.p1, axis=1)) + c.radius)) \
+        if len(c) else 0.0
+    return lens + ext
+
+
+def _obstacle(kind: str, dims: Any, t: np.ndarray, where: str, oid: str) -> dict:
+    if not isinstance(dims, list):
+        raise InputError(f"{where}.dimensions: must be a list of numbers, got {V.short(dims)}")
+    d = [V.number(InputError, x, f"{where}.dimensions[{i}]", positive=True) for i, x in enumerate(dims)]
+    need = {"box": 3, "sphere": 1, "cylinder": 2}[kind]
+    if len(d) < need:
+        raise InputError(f"{where}.dimensions: a {kind} needs {need} numbers, got {V.short(dims)}")
+    pos = [float(x) for x in t[:3, 3]]
+    quat = [float(x) for x in matrix_quaternion(t[:3, :3])]
+    if kind == "sphere":
+        o: dict[str, Any] = {"type": "sphere", "center": pos, "radius": d[0]}
+    elif kind == "box":
+        o = {"type": "box", "size": d[:3], "pose": {"position": pos, "orientation": quat}}
+    else:  # SolidPrimitive: CYLINDER_HEIGHT = 0, CYLINDER_RADIUS = 1
+        o = {"type": "cylinder", "height": d[0], "radius": d[1], "pose": {"position": pos, "orientation": quat}}
+    if oid:
+        o["id"] = oid
+    return o
+
+
+def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None = None, *,
+            group: str | None = None, name: str | None = None, relative_to: str | Path | None = None) -> dict:
+    """A MoveIt planning scene and motion plan request as an ``armplan-world/2`` world (a dict).
+
+    Parameters
+    ----------
+    scene, request : YAML file paths, YAML text, or parsed mappings
+    urdf, srdf : the robot's files (the SRDF gives the planning group and disabled collision pairs)
+    group : planning group (default: the request's ``group_name``)
+    name : world name (default: the scene's name, else the scene file's stem)
+    relative_to : write the URDF/SRDF paths relative to this directory (where the world file will be);
+        default absolute
+
+    Raises
+    ------
+    InputError
+        naming the offending field (``scene.world.collision_objects[3].primitives[0].type: ...``).
+    """
+    sc = _load(scene, "scene")
+    rq = _load(request, "request")
+    group = group or _get(rq, "group_name", "request", None) or None
+    # start state: the request's, else the scene's robot state
+    js = _get(_get(rq, "start_state", "request", {}) or {}, "joint_state", "request.start_state", None)
+    where_js = "request.start_state.joint_state"
+    if not js or not _get(js, "name", where_js, None):
+        js = _get(_get(sc, "robot_state", "scene", {}) or {}, "joint_state", "scene.robot_state", {})
+        where_js = "scene.robot_state.joint_state"
+    names = _get(js, "name", where_js)
+    pos = _get(js, "position", where_js)
+    if not isinstance(names, list) or not isinstance(pos, list) or len(names) != len(pos):
+        raise InputError(f"{where_js}: 'name' and 'position' must be lists of the same length")
+    start = {str(n): V.number(InputError, p, f"{where_js}.position[{i}]") for i, (n, p) in enumerate(zip(names, pos))}
+
+    goals = _get(rq, "goal_constraints", "request")
+    if not isinstance(goals, list) or not goals:
+        raise InputError("request.goal_constraints: must be a non-empty list")
+    jc = _get(goals[0], "joint_constraints", "request.goal_constraints[0]", None)
+    if not jc:
+        raise InputError("request.goal_constraints[0].joint_constraints: only joint-space goals are supported "
+                         "(position/orientation constraints are not)")
+    goal = {}
+    for i, c in enumerate(jc):
+        w = f"request.goal_constraints[0].joint_constraints[{i}]"
+        goal[str(_get(c, "joint_name", w))] = V.number(InputError, _get(c, "position", w), f"{w}.position")
+
+    # the model: chain joints of the group; joints off it (fingers) frozen at their start values
+    probe = robot_model(urdf, srdf, group)
+    chain = list(probe.joint_names)
+    for j in chain:
+        if j not in start:
+            raise InputError(f"{where_js}.name: has no joint '{j}' of group '{group}'")
+        if j not in goal:
+            raise InputError(f"request.goal_constraints[0].joint_constraints: has no joint '{j}' of group '{group}'")
+    extra = sorted(set(goal) - set(chain))
+    if extra:
+        raise InputError(f"request.goal_constraints[0].joint_constraints: joint '{extra[0]}' is not in group "
+                         f"'{group}' ({', '.join(chain)})")
+    frozen = _frozen_known({k: v for k, v in start.items() if k not in chain}, urdf)
+    model = robot_model(urdf, srdf, group, frozen)
+
+    # the robot's root in the scene frame (the virtual joint); obstacles go into the base frame
+    t_root = np.eye(4)
+    mdj = _get(_get(sc, "robot_state", "scene", {}) or {}, "multi_dof_joint_state", "scene.robot_state", None)
+    if mdj and _get(mdj, "transforms", "scene.robot_state.multi_dof_joint_state", None):
+        t_root = _transform(mdj["transforms"][0], "scene.robot_state.multi_dof_joint_state.transforms[0]")
+    to_base = np.linalg.inv(t_root)
+
+    obstacles: list[dict] = []
+    ids: list[str] = []
+    objs = _get(_get(sc, "world", "scene", {}) or {}, "collision_objects", "scene.world", []) or []
+    if not isinstance(objs, list):
+        raise InputError("scene.world.collision_objects: must be a list")
+    for k, ob in enumerate(objs):
+        w = f"scene.world.collision_objects[{k}]"
+        if not isinstance(ob, dict):
+            raise InputError(f"{w}: must be a mapping, got {V.short(ob)}")
+        op = ob.get("operation", 0)
+        if op in (1, "REMOVE", "remove"):
+            continue
+        for key in ("meshes", "planes"):
+            if ob.get(key):
+                raise InputError(f"{w}.{key}: {key} are not supported yet (primitives only)")
+        oid = str(ob.get("id", ""))
+        ids.append(oid)
+        t_obj = _pose(ob["pose"], f"{w}.pose") if isinstance(ob.get("pose"), dict) else np.eye(4)
+        prims = ob.get("primitives") or []
+        poses = ob.get("primitive_poses") or []
+        if len(prims) != len(poses):
+            raise InputError(f"{w}.primitive_poses: {len(poses)} poses for {len(prims)} primitives")
+        for m, (pr, pp) in enumerate(zip(prims, poses)):
+            wp = f"{w}.primitives[{m}]"
+            kind = _PRIMITIVES.get(_get(pr, "type", wp))
+            if kind is None or kind == "cone":
+                raise InputError(f"{wp}.type: {'cones are not supported yet' if kind else 'unknown primitive'}; "
+                                 f"valid: box, sphere, cylinder, got {V.short(pr.get('type'))}")
+            t = to_base @ t_obj @ _pose(pp, f"{w}.primitive_poses[{m}]")
+            obstacles.append(_obstacle(kind, _get(pr, "dimensions", wp), t, wp,
+                                       oid if len(prims) == 1 else f"{oid}#{m}"))
+    if (_get(sc, "robot_state", "scene", {}) or {}).get("attached_collision_objects"):
+        raise InputError("scene.robot_state.attached_collision_objects: attached objects are not supported yet "
+                         "(give the tool as an armplan-tool/1 file)")
+
+    allowed, ignored = _acm(sc, set(model.link_names))
+
+    reach = _reach(model)
+    rel = Path(relative_to).resolve() if relative_to is not None else None
+
+    def path(p: str | Path) -> str:
+        a = Path(p).resolve()
+        if rel is None:
+            return str(a)
+        r = _relpath(a, rel)  # relative only inside the world's folder: a "../../" path breaks when it moves
+        return str(a) if r.startswith("..") else r
+
+    robot: dict[str, Any] = {"urdf": path(urdf)}
+    if srdf is not None:
+        robot["srdf"] = path(srdf)
+    if group:
+        robot["group"] = group
+    if frozen:
+        robot["frozen"] = frozen
+    label = name or str(sc.get("name") or "") or (Path(str(scene)).stem if not isinstance(scene, dict) and
+                                                  "\n" not in str(scene) else "moveit-scene")
+    world: dict[str, Any] = {
+        "format": FORMAT, "name": label,
+        "description": f"converted from a MoveIt planning scene ({len(obstacles)} primitives) and motion plan request",
+        "units": {"length": "m", "angle": "rad"},
+        "bounds": {"lower": [-reach] * 3, "upper": [reach] * 3},
+        "robot": robot, "frame": "base_link",
+        "start": {"joints": [start[j] for j in chain]},
+        "goal": {"joints": [goal[j] for j in chain]},
+        "obstacles": obstacles,
+    }
+    if allowed:
+        world["allowed_collisions"] = [list(p) for p in allowed]
+    world["x-moveit"] = {"group": group, "joint_names": chain, "object_ids": ids, "ignored_acm": [list(p) for p in ignored]}
+    return world
+
+
+def _relpath(a: Path, base: Path) -> str:
+    import os
+
+    try:
+        return os.path.relpath(a, base)
+    except ValueError:  # another drive (Windows)
+        return ".."
+
+
+_JOINTS: dict[Any, dict[str, tuple[float, float]]] = {}
+
+
+def _movable_joints(urdf: str | Path) -> dict[str, tuple[float, float]]:
+    """Movable joints of a URDF with their limits (cached per file and modification time)."""
+    import xml.etree.ElementTree as ET
+
+    p = Path(urdf)
+    key = (str(p.resolve()), p.stat().st_mtime_ns)
+    if key not in _JOINTS:
+        out = {}
+        try:
+            root = ET.parse(str(p)).getroot()
+        except (ET.ParseError, OSError):
+            root = None  # load_urdf reports the file's problem itself
+        for j in root.iter("joint") if root is not None else ():
+            if j.get("type") in ("revolute", "continuous", "prismatic"):
+                lim = j.find("limit")
+                lo = float(lim.get("lower", -math.inf)) if lim is not None and j.get("type") != "continuous" else -math.inf
+                hi = float(lim.get("upper", math.inf)) if lim is not None and j.get("type") != "continuous" else math.inf
+                out[j.get("name", "")] = (lo, hi)
+        _JOINTS[key] = out
+    return _JOINTS[key]
+
+
+def _frozen_known(frozen: dict[str, float], urdf: str | Path) -> dict[str, float]:
+    """The frozen values of the URDF's movable joints, clipped into their limits (a MoveIt state may hold
+    fingers a little beyond the URDF's limits); joints the URDF has as fixed are dropped."""
+    mov = _movable_joints(urdf)
+    return {n: min(max(v, mov[n][0]), mov[n][1]) for n, v in frozen.items() if n in mov}
+
+
+def _acm(sc: dict, links: set[str]) -> tuple[list[tuple[str, str]], list[tuple[str, str]]]:
+    acm = sc.get("allowed_collision_matrix") or {}
+    names = acm.get("entry_names") or []
+    vals = acm.get("entry_values") or []
+    if not isinstance(names, list) or not isinstance(vals, list):
+        raise InputError("scene.allowed_collision_matrix: 'entry_names' and 'entry_values' must be lists")
+    allowed, ignored = [], []
+    for i, row in enumerate(vals):
+        if i >= len(names):
+            raise InputError(f"scene.allowed_collision_matrix.entry_values[{i}]: more rows than entry_names")
+        ev = row.get("enabled") if isinstance(row, dict) else row  # ROS 1 YAML: {enabled: [...]}
+        if not isinstance(ev, list) or len(ev) != len(names):
+            raise InputError(f"scene.allowed_collision_matrix.entry_values[{i}]: must be {len(names)} true/false values")
+        for j in range(i + 1, len(names)):
+            if ev[j] is True:
+                a, b = str(names[i]), str(names[j])
+                (allowed if a in links and b in links else ignored).append((a, b))
+    return allowed, ignored
+
+
+def convert_files(scene: str | Path, request: str | Path, urdf: str | Path, srdf: str | Path | None = None,
+                  out: str | Path | None = None, **kw: Any) -> dict:
+    """:func:`convert`, and write the world as JSON to ``out`` (paths in it relative to ``out``'s folder)."""
+    if out is not None:
+        kw.setdefault("relative_to", Path(out).resolve().parent)
+    world = convert(scene, request, urdf, srdf, **kw)
+    if out is not None:
+        Path(out).write_text(json.dumps(world, indent=1) + "\n", encoding="utf-8")
+    return world
