@@ -201,12 +201,19 @@ class Obstacles:
         return Obstacles(self.dim, **kw)
 
     def shape_arrays(self) -> "ObstacleArrays":
-        """All kinds as the compiled kernels' :class:`~armplan.geometry.shapes.ObstacleArrays` (3-D only)."""
+        """All kinds as the compiled kernels' :class:`~armplan.geometry.shapes.ObstacleArrays` (3-D only): fresh,
+        writable, C-contiguous float64 copies (one numba type for every caller, see :class:`KernelArrays`),
+        built once per (immutable) obstacle set."""
+        cached = self.__dict__.get("_shape_arrays")
+        if cached is not None:
+            return cached
         from .shapes import ObstacleArrays
 
         if self.dim != 3:
             raise ValueError(f"obstacles: the shape kernels are 3-D, got dim {self.dim}")
-        return ObstacleArrays(*(np.ascontiguousarray(getattr(self, f)) for f in ObstacleArrays._fields))
+        arr = ObstacleArrays(*(np.array(getattr(self, f), dtype=np.float64, order="C") for f in ObstacleArrays._fields))
+        self.__dict__["_shape_arrays"] = arr
+        return arr
 
     @property
     def box_lo(self) -> np.ndarray:
