@@ -53,7 +53,8 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
         paths[f"{result.planner} flange path"] = result.path
     if world.reference_path is not None:
         paths[f"reference ({world.reference_source})"] = world.reference_path
-    draw_world(ax, world, paths, shadows=False)  # the floor here is the robot's, not the bounds' bottom
+    arm = getattr(problem, "arm", problem)  # a joint-space problem: its arm problem has the flange ends
+    draw_world(ax, world, paths, shadows=False, ends=(arm.start, arm.goal))  # the floor is the robot's
     model = problem.robot
     frame = world.frame
     jp = result.joint_path if result.success else None
@@ -64,7 +65,7 @@ def plot_arm_plan(problem: Any, result: Any, file: str | Path, every: int = 1) -
 
         t = np.linspace(0, 1, 12)[:-1]
         dense = np.concatenate([a + t[:, None] * (b - a) for a, b in zip(jp[:-1], jp[1:])] + [jp[-1:]])
-        fl = fk(model, dense, frame)[:, 6, :3, 3] / world.scale
+        fl = fk(model, dense, frame)[:, -1, :3, 3] / world.scale
         ax.plot(*fl.T, color="k", lw=0.8, ls="--", label="flange along the joint motion")
         poses = jp[::every]
         # colours unlike the paths' (C0 blue, C1 orange) and the goal's red; tab20 past eight poses
