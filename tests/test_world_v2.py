@@ -207,3 +207,24 @@ def test_bundled_example_plans_from_its_joint_start():
     assert np.allclose(pr.start, np.radians([0, 0, 0, 0, -90, 0]))
     with pytest.raises(Exception, match="space: world 'arm-cell' gives its start or goal as joint configurations"):
         make_problem(w, space="cartesian")
+
+
+def test_plots_draw_every_kind_and_joint_space_ends(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from armplan.viz.world import draw_world
+
+    w = world_from_dict(BASE)
+    fig = plt.figure()
+    ax = fig.add_subplot(111, projection="3d")
+    n0 = len(ax.collections)
+    draw_world(ax, w, {}, ends=(None, w.goal))  # the start is a configuration: no marker, no error
+    # sphere + box + oriented box (faces) + cylinder (mantle + 2 caps) + capsule (2 end balls + mantle)
+    assert len(ax.collections) - n0 >= 8
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "goal" in labels and "start" not in labels
+    fig.savefig(tmp_path / "w.png")
+    plt.close(fig)
