@@ -163,3 +163,50 @@ def test_cli_writes_a_world_that_plans_are_made_from(tmp_path, capsys):
                  "-o", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not valid YAML" in err[0]
+
+
+def _mutations(base, rnd, n):
+    """``n`` copies of ``base`` with one value replaced by a wrong-typed one or one key removed."""
+    vals = [None, True, -1, 0, 1e300, "x", [], {}, [1, 2], [0, 0, 0, 0], {"a": 1}, 10**30, float("nan")]
+
+    def paths(d, p=()):
+        yield p
+        if isinstance(d, dict):
+            for k, v in d.items():
+                yield from paths(v, p + (k,))
+        elif isinstance(d, list):
+            for i, v in enumerate(d):
+                yield from paths(v, p + (i,))
+
+    ps = list(paths(base))[1:]
+    for _ in range(n):
+        d = copy.deepcopy(base)
+        p = rnd.choice(ps)
+        t = d
+        for k in p[:-1]:
+            t = t[k]
+        if rnd.random() < 0.75:
+            t[p[-1]] = rnd.choice(vals)
+        elif isinstance(t, dict):
+            del t[p[-1]]
+        else:
+            t.pop(p[-1])
+        yield d
+
+
+def test_mutated_scenes_and_requests_fail_in_one_line(test_size):
+    """Every mutated input converts and loads, or is refused with one ArmplanError line, never another error."""
+    import random
+
+    from armplan.errors import ArmplanError
+
+    rnd = random.Random(5)
+    scene, request = _synthetic()
+    n = 150 if test_size == "small" else 3000
+    for which, base in (("scene", scene), ("request", request)):
+        for d in _mutations(base, rnd, n):
+            s, r = (d, request) if which == "scene" else (scene, d)
+            try:
+                world_from_dict(convert(s, r, URDF, SRDF))
+            except ArmplanError as e:
+                assert "\n" not in str(e)

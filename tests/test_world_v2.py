@@ -228,3 +228,20 @@ def test_plots_draw_every_kind_and_joint_space_ends(tmp_path):
     assert "goal" in labels and "start" not in labels
     fig.savefig(tmp_path / "w.png")
     plt.close(fig)
+
+
+def test_mutated_worlds_fail_in_one_line(test_size):
+    """Every mutated v2 world loads, or is refused with one WorldError line naming a field, never another error."""
+    import random
+
+    import sys
+
+    sys.path.insert(0, str(HERE))
+    from test_convert_moveit import _mutations
+
+    rnd = random.Random(11)
+    for d in _mutations(BASE, rnd, 300 if test_size == "small" else 5000):
+        try:
+            world_from_dict(d)
+        except WorldError as e:
+            assert "\n" not in str(e) and str(e).startswith("world")

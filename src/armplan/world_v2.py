@@ -236,7 +236,7 @@ def _rotation(pose: dict, where: str) -> np.ndarray:
     q = pose.get("orientation")
     if q is None:
         return np.eye(3)
-    qa = np.array([V.number(WorldError, x, f"{where}.orientation[{i}]") for i, x in enumerate(q)])
+    qa = np.array([V.number(WorldError, x, f"{where}.orientation[{i}]", limit=COORD_LIMIT) for i, x in enumerate(q)])
     n = float(np.linalg.norm(qa))
     if not n > 1e-9:
         raise WorldError(f"{where}.orientation: must be a non-zero quaternion [x, y, z, w], got {V.short(q)}")
@@ -321,12 +321,17 @@ def _endpoint(v: Any, where: str, dim: int | None, ascale: float, lscale: float
 
 
 def _resolve(path: str, base: Path, where: str, must_exist: bool = True) -> str:
-    p = Path(path)
-    if not p.is_absolute():
-        p = base / p
-    if must_exist and not p.exists():
-        raise WorldError(f"{where}: file not found: {V.short(str(p))}")
-    return str(p.resolve())
+    try:
+        p = Path(path)
+        if not p.is_absolute():
+            p = base / p
+        if must_exist and not p.is_file():
+            raise WorldError(f"{where}: file not found: {V.short(str(p))}")
+        return str(p.resolve())
+    except (OSError, ValueError) as e:  # a NUL byte, a name too long for the file system
+        if isinstance(e, WorldError):
+            raise
+        raise WorldError(f"{where}: not a usable file name ({V.short(str(e))})") from None
 
 
 def parse(data: dict, source: str, base_dir: str | Path | None = None) -> dict[str, Any]:
@@ -408,7 +413,7 @@ def parse(data: dict, source: str, base_dir: str | Path | None = None) -> dict[s
             f = data[key]
             lim = (0, 10) if key == "tool_frame" else (0, 9)
             if not lim[0] <= f["number"] <= lim[1]:
-                raise WorldError(f"world.{key}.number: must be an integer {lim[0]}..{lim[1]}, got {f['number']}")
+                raise WorldError(f"world.{key}.number: must be an integer {lim[0]}..{lim[1]}, got {V.short(f['number'])}")
             xyz = _vec(f.get("xyz", [0, 0, 0]), f"world.{key}.xyz", 3) * ls
             wpr = np.array([V.number(WorldError, x, f"world.{key}.wpr[{i}]") for i, x in
                             enumerate(f.get("wpr", [0, 0, 0]))]) * asc

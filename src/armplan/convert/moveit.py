@@ -77,6 +77,18 @@ def _get(d: Any, key: str, where: str, default: Any = ...) -> Any:
     raise InputError(f"{where}.{key}: missing required key")
 
 
+def _list(v: Any, where: str) -> list:
+    if not isinstance(v, list):
+        raise InputError(f"{where}: must be a list, got {V.short(v)}")
+    return v
+
+
+def _map(v: Any, where: str) -> dict:
+    if not isinstance(v, dict):
+        raise InputError(f"{where}: must be a mapping, got {V.short(v)}")
+    return v
+
+
 def _vec(v: Any, where: str, n: int, keys: str) -> np.ndarray:
     if isinstance(v, dict):
         try:
@@ -85,7 +97,7 @@ def _vec(v: Any, where: str, n: int, keys: str) -> np.ndarray:
             raise InputError(f"{where}.{e.args[0]}: missing required key") from None
     if not isinstance(v, list) or len(v) != n:
         raise InputError(f"{where}: must be {n} numbers [{', '.join(keys)}], got {V.short(v)}")
-    return np.array([V.number(InputError, x, f"{where}[{i}]") for i, x in enumerate(v)])
+    return np.array([V.number(InputError, x, f"{where}[{i}]", limit=1e9) for i, x in enumerate(v)])
 
 
 def _pose(p: Any, where: str) -> np.ndarray:
@@ -179,13 +191,17 @@ def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None 
     sc = _load(scene, "scene")
     rq = _load(request, "request")
     group = group or _get(rq, "group_name", "request", None) or None
+    if group is not None and not isinstance(group, str):
+        raise InputError(f"request.group_name: must be a string, got {V.short(group)}")
     # start state: the request's, else the scene's robot state
-    js = _get(_get(rq, "start_state", "request", {}) or {}, "joint_state", "request.start_state", None)
+    js = _get(_map(_get(rq, "start_state", "request", {}) or {}, "request.start_state"), "joint_state",
+              "request.start_state", None)
     where_js = "request.start_state.joint_state"
     if not js or not _get(js, "name", where_js, None):
-        js = _get(_get(sc, "robot_state", "scene", {}) or {}, "joint_state", "scene.robot_state", {})
+        js = _get(_map(_get(sc, "robot_state", "scene", {}) or {}, "scene.robot_state"), "joint_state",
+                  "scene.robot_state", {})
         where_js = "scene.robot_state.joint_state"
-    names = _get(js, "name", where_js)
+    names = _get(_map(js, where_js), "name", where_js)
     pos = _get(js, "position", where_js)
     if not isinstance(names, list) or not isinstance(pos, list) or len(names) != len(pos):
         raise InputError(f"{where_js}: 'name' and 'position' must be lists of the same length")
@@ -194,14 +210,14 @@ def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None 
     goals = _get(rq, "goal_constraints", "request")
     if not isinstance(goals, list) or not goals:
         raise InputError("request.goal_constraints: must be a non-empty list")
-    jc = _get(goals[0], "joint_constraints", "request.goal_constraints[0]", None)
+    jc = _get(_map(goals[0], "request.goal_constraints[0]"), "joint_constraints", "request.goal_constraints[0]", None)
     if not jc:
         raise InputError("request.goal_constraints[0].joint_constraints: only joint-space goals are supported "
                          "(position/orientation constraints are not)")
     goal = {}
-    for i, c in enumerate(jc):
+    for i, c in enumerate(_list(jc, "request.goal_constraints[0].joint_constraints")):
         w = f"request.goal_constraints[0].joint_constraints[{i}]"
-        goal[str(_get(c, "joint_name", w))] = V.number(InputError, _get(c, "position", w), f"{w}.position")
+        goal[str(_get(_map(c, w), "joint_name", w))] = V.number(InputError, _get(c, "position", w), f"{w}.position")
 
     # the model: chain joints of the group; joints off it (fingers) frozen at their start values
     probe = robot_model(urdf, srdf, group)
@@ -220,14 +236,18 @@ def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None 
 
     # the robot's root in the scene frame (the virtual joint); obstacles go into the base frame
     t_root = np.eye(4)
-    mdj = _get(_get(sc, "robot_state", "scene", {}) or {}, "multi_dof_joint_state", "scene.robot_state", None)
-    if mdj and _get(mdj, "transforms", "scene.robot_state.multi_dof_joint_state", None):
-        t_root = _transform(mdj["transforms"][0], "scene.robot_state.multi_dof_joint_state.transforms[0]")
+    mdj = _get(_map(_get(sc, "robot_state", "scene", {}) or {}, "scene.robot_state"), "multi_dof_joint_state",
+               "scene.robot_state", None)
+    if mdj and _get(_map(mdj, "scene.robot_state.multi_dof_joint_state"), "transforms",
+                    "scene.robot_state.multi_dof_joint_state", None):
+        tfs = _list(mdj["transforms"], "scene.robot_state.multi_dof_joint_state.transforms")
+        t_root = _transform(_map(tfs[0], "scene.robot_state.multi_dof_joint_state.transforms[0]"),
+                            "scene.robot_state.multi_dof_joint_state.transforms[0]")
     to_base = np.linalg.inv(t_root)
 
     obstacles: list[dict] = []
     ids: list[str] = []
-    objs = _get(_get(sc, "world", "scene", {}) or {}, "collision_objects", "scene.world", []) or []
+    objs = _get(_map(_get(sc, "world", "scene", {}) or {}, "scene.world"), "collision_objects", "scene.world", []) or []
     if not isinstance(objs, list):
         raise InputError("scene.world.collision_objects: must be a list")
     for k, ob in enumerate(objs):
@@ -243,20 +263,21 @@ def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None 
         oid = str(ob.get("id", ""))
         ids.append(oid)
         t_obj = _pose(ob["pose"], f"{w}.pose") if isinstance(ob.get("pose"), dict) else np.eye(4)
-        prims = ob.get("primitives") or []
-        poses = ob.get("primitive_poses") or []
+        prims = _list(ob.get("primitives") or [], f"{w}.primitives")
+        poses = _list(ob.get("primitive_poses") or [], f"{w}.primitive_poses")
         if len(prims) != len(poses):
             raise InputError(f"{w}.primitive_poses: {len(poses)} poses for {len(prims)} primitives")
         for m, (pr, pp) in enumerate(zip(prims, poses)):
             wp = f"{w}.primitives[{m}]"
-            kind = _PRIMITIVES.get(_get(pr, "type", wp))
+            t_ = _get(_map(pr, wp), "type", wp)
+            kind = _PRIMITIVES.get(t_) if isinstance(t_, (int, str)) and not isinstance(t_, bool) else None
             if kind is None or kind == "cone":
                 raise InputError(f"{wp}.type: {'cones are not supported yet' if kind else 'unknown primitive'}; "
-                                 f"valid: box, sphere, cylinder, got {V.short(pr.get('type'))}")
+                                 f"valid: box, sphere, cylinder, got {V.short(t_)}")
             t = to_base @ t_obj @ _pose(pp, f"{w}.primitive_poses[{m}]")
             obstacles.append(_obstacle(kind, _get(pr, "dimensions", wp), t, wp,
                                        oid if len(prims) == 1 else f"{oid}#{m}"))
-    if (_get(sc, "robot_state", "scene", {}) or {}).get("attached_collision_objects"):
+    if _map(_get(sc, "robot_state", "scene", {}) or {}, "scene.robot_state").get("attached_collision_objects"):
         raise InputError("scene.robot_state.attached_collision_objects: attached objects are not supported yet "
                          "(give the tool as an armplan-tool/1 file)")
 
@@ -339,7 +360,7 @@ def _frozen_known(frozen: dict[str, float], urdf: str | Path) -> dict[str, float
 
 
 def _acm(sc: dict, links: set[str]) -> tuple[list[tuple[str, str]], list[tuple[str, str]]]:
-    acm = sc.get("allowed_collision_matrix") or {}
+    acm = _map(sc.get("allowed_collision_matrix") or {}, "scene.allowed_collision_matrix")
     names = acm.get("entry_names") or []
     vals = acm.get("entry_values") or []
     if not isinstance(names, list) or not isinstance(vals, list):
