@@ -207,6 +207,13 @@ def test_bundled_example_plans_from_its_joint_start():
     assert np.allclose(pr.start, np.radians([0, 0, 0, 0, -90, 0]))
     with pytest.raises(Exception, match="space: world 'arm-cell' gives its start or goal as joint configurations"):
         make_problem(w, space="cartesian")
+    # free ends (the cycle-time preset) keep a joint-given end: that configuration only
+    pf = make_problem(w, space="joint", ends="free")
+    sets = pf.end_sets(n_orientations=16)
+    assert len(sets[0]) == 1 and np.allclose(sets[0][0], np.radians([0, 0, 0, 0, -90, 0]))
+    other = sets[1][-1]
+    q0 = pf.start + np.radians([1, 0, 0, 0, 0, 0])
+    assert "does not start at the start" in pf.validate(np.stack([q0, other])).reason
 
 
 def test_plots_draw_every_kind_and_joint_space_ends(tmp_path):

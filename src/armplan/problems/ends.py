@@ -93,10 +93,10 @@ def end_configurations(arm: Any, n_orientations: int = 128, rng: np.random.Gener
     from scipy.spatial.transform import Rotation
 
     gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
-    w = arm.world
-    own = arm.configurations(np.stack([w.start, w.goal]))
+    # the arm problem's flange points (a world may give its ends as joints: then their flange positions)
+    own = arm.configurations(np.stack([arm.start, arm.goal]))
     sets = []
-    for k, p in enumerate((np.asarray(w.start, float), np.asarray(w.goal, float))):
+    for k, p in enumerate((np.asarray(arm.start, float), np.asarray(arm.goal, float))):
         R = Rotation.random(n_orientations, random_state=gen).as_matrix() if n_orientations else np.zeros((0, 3, 3))
         extra = own[0][k:k + 1] if own[1][k] == 0 else None
         sets.append(free_configurations(arm, p, R, extra))
