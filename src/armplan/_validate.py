@@ -260,16 +260,10 @@ def loads_yaml(err: type[ArmplanError], text: str, label: str, root: str = "", f
     loader = _yaml_loader(yaml)(text)
     try:
         data = loader.get_single_data()
-    except yaml.MarkedYAMLError as e:
-        where = f" at line {e.problem_mark.line + 1} column {e.problem_mark.column + 1}" if e.problem_mark else ""
-        raise err(f"{label}: not valid YAML ({one_line(str(e.problem or e.context or 'syntax error'), 120)}"
-                  f"{where})") from None
-    except yaml.YAMLError as e:
-        raise err(f"{label}: not valid YAML ({one_line(str(e).splitlines()[0] if str(e) else 'error', 120)})") from None
     except RecursionError:
         raise err(f"{label}: nested more than {MAX_DEPTH} levels deep") from None
-    except (ValueError, TypeError, OverflowError) as e:  # a scalar PyYAML cannot convert
-        raise err(f"{label}: not valid YAML ({type(e).__name__}: {one_line(str(e), 120)})") from None
+    except (yaml.YAMLError, ValueError, TypeError, OverflowError) as e:  # OverflowError etc.: a scalar PyYAML cannot convert
+        raise _yaml_error(yaml, err, label, e) from None
     finally:
         loader.dispose()
     check_tree(err, data, root, label)
@@ -296,16 +290,20 @@ def _loads_yaml_c(yaml: Any, err: type[ArmplanError], text: str, label: str, roo
             loader.dispose()
     except ArmplanError:
         raise
-    except yaml.MarkedYAMLError as e:
-        where = f" at line {e.problem_mark.line + 1} column {e.problem_mark.column + 1}" if e.problem_mark else ""
-        raise err(f"{label}: not valid YAML ({one_line(str(e.problem or e.context or 'syntax error'), 120)}"
-                  f"{where})") from None
-    except yaml.YAMLError as e:
-        raise err(f"{label}: not valid YAML ({one_line(str(e).splitlines()[0] if str(e) else 'error', 120)})") from None
-    except (ValueError, TypeError, OverflowError) as e:
-        raise err(f"{label}: not valid YAML ({type(e).__name__}: {one_line(str(e), 120)})") from None
+    except (yaml.YAMLError, ValueError, TypeError, OverflowError) as e:
+        raise _yaml_error(yaml, err, label, e) from None
     check_tree(err, data, root, label)
     return data
+
+
+def _yaml_error(yaml: Any, err: type[ArmplanError], label: str, e: Exception) -> ArmplanError:
+    """One line for a YAML parse or conversion error, with its line and column when PyYAML knows them."""
+    if isinstance(e, yaml.MarkedYAMLError):
+        where = f" at line {e.problem_mark.line + 1} column {e.problem_mark.column + 1}" if e.problem_mark else ""
+        return err(f"{label}: not valid YAML ({one_line(str(e.problem or e.context or 'syntax error'), 120)}{where})")
+    if isinstance(e, yaml.YAMLError):
+        return err(f"{label}: not valid YAML ({one_line(str(e).splitlines()[0] if str(e) else 'error', 120)})")
+    return err(f"{label}: not valid YAML ({type(e).__name__}: {one_line(str(e), 120)})")
 
 
 _YAML_LOADER_C: Any = None

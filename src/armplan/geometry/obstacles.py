@@ -137,17 +137,9 @@ class Obstacles:
     def n_boxes(self) -> int:
         return len(self.box_half)
 
-    @property
-    def n_oboxes(self) -> int:
-        return len(self.obox_half)
-
-    @property
-    def n_cylinders(self) -> int:
-        return len(self.cyl_radius)
-
-    @property
-    def n_capsules(self) -> int:
-        return len(self.cap_radius)
+    n_oboxes = property(lambda self: len(self.obox_half), doc="number of oriented boxes")
+    n_cylinders = property(lambda self: len(self.cyl_radius), doc="number of cylinders")
+    n_capsules = property(lambda self: len(self.cap_radius), doc="number of capsules")
 
     @property
     def has_shapes(self) -> bool:
