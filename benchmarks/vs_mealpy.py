@@ -8,7 +8,8 @@ Neither repairs positions (mealpy cannot write a repaired position back), so the
 objective. Each planner gets one untimed warm-up run (JIT compilation).
 
 Run: ``.venv/bin/python benchmarks/vs_mealpy.py [--seeds 5]``. The last line is
-``speedup_vs_mealpy: <median mealpy time / median armplan time>``.
+``speedup_vs_mealpy: <median mealpy time / median armplan time>`` (wall time; the line before it
+is the same ratio of CPU times, which a loaded machine disturbs less).
 """
 from __future__ import annotations
 
@@ -34,22 +35,26 @@ def main() -> None:
     theirs = planners.get("mealpy:OriginalAVOA", repair=False, **common)
     print(f"world {a.world}, N={a.population}, T={a.iterations}, D=40, seeds 0..{a.seeds - 1}")
     print(f"armplan: {ours!r}")
-    out = {}
+    out, cpus = {}, {}
     for label, pl in (("mealpy OriginalAVOA", theirs), ("armplan avoa (mealpy preset)", ours)):
         pl.solve(problem, rng=12345)  # warm-up, untimed
-        times, fits, evals, lengths = [], [], [], []
+        times, cpu, fits, evals, lengths = [], [], [], [], []
         for s in range(a.seeds):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             r = pl.solve(problem, rng=s)
             times.append(time.perf_counter() - t)
+            cpu.append(time.process_time() - c)
             fits.append(float(r.extras.get("best_fitness", np.nan)))
             evals.append(r.evaluations)
             lengths.append(r.length)
         out[label] = times
-        print(f"{label:30s} median time {np.median(times):8.3f} s   median final fitness {np.median(fits):9.3f}   "
+        cpus[label] = cpu
+        print(f"{label:30s} median time {np.median(times):8.3f} s (cpu {np.median(cpu):8.3f} s)   median final fitness {np.median(fits):9.3f}   "
               f"evaluations {int(np.median(evals))}   success {sum(np.isfinite(lengths))}/{a.seeds}   "
               f"median length {np.median(lengths):.3f}")
     ratio = np.median(out["mealpy OriginalAVOA"]) / np.median(out["armplan avoa (mealpy preset)"])
+    cpu_ratio = np.median(cpus["mealpy OriginalAVOA"]) / np.median(cpus["armplan avoa (mealpy preset)"])
+    print(f"speedup_vs_mealpy_cpu: {cpu_ratio:.1f}")
     print(f"speedup_vs_mealpy: {ratio:.1f}")
 
 
