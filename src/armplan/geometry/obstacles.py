@@ -203,7 +203,9 @@ class Obstacles:
 
         if self.dim != 3:
             raise ValueError(f"obstacles: the shape kernels are 3-D, got dim {self.dim}")
-        arr = ObstacleArrays(*(np.array(getattr(self, f), dtype=np.float64, order="C") for f in ObstacleArrays._fields))
+        # the bvh_* fields keep their defaults here (no hierarchy); geometry.bvh.with_bvh attaches one
+        arr = ObstacleArrays(*(np.array(getattr(self, f), dtype=np.float64, order="C") for f in ObstacleArrays._fields
+                               if not f.startswith("bvh_")))
         self.__dict__["_shape_arrays"] = arr
         return arr
 

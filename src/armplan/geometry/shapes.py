@@ -42,6 +42,14 @@ from .primitives import point_box_sd, seg_point_dist, seg_seg_dist
 KINDS = ("sphere", "box", "oriented_box", "cylinder", "capsule")
 
 
+NO_TREE = -2  #: ``bvh_count[0]`` of arrays without a broad-phase hierarchy
+_NO_TREE_BOX = np.zeros((1, 3))
+_NO_TREE_DEPTH = np.zeros(1)
+_NO_TREE_INDEX = np.zeros(1, np.int64)
+_NO_TREE_COUNT = np.full(1, NO_TREE, np.int64)
+# writable like every other field: one numba type for arrays with and without a hierarchy
+
+
 class ObstacleArrays(NamedTuple):
     """Every obstacle kind as contiguous arrays for the compiled kernels (planning frame, one length unit).
 
@@ -62,6 +70,16 @@ class ObstacleArrays(NamedTuple):
     cap_p0: np.ndarray          #: (K, 3) capsules: segment end points
     cap_p1: np.ndarray          #: (K, 3)
     cap_radius: np.ndarray      #: (K,)
+    # the broad phase (armplan.geometry.bvh, which fills them with_bvh); these defaults mean "no hierarchy":
+    # every query visits every obstacle
+    bvh_lo: np.ndarray = _NO_TREE_BOX          #: (K, 3) node boxes
+    bvh_hi: np.ndarray = _NO_TREE_BOX          #: (K, 3)
+    bvh_depth: np.ndarray = _NO_TREE_DEPTH     #: (K,) largest obstacle half extent under a node
+    bvh_first: np.ndarray = _NO_TREE_INDEX     #: (K,) int64 a leaf's first position in ``bvh_order``
+    bvh_count: np.ndarray = _NO_TREE_COUNT     #: (K,) int64 a leaf's size, -1 internal, NO_TREE: no hierarchy
+    bvh_order: np.ndarray = _NO_TREE_INDEX     #: (N,) int64 obstacles in leaf order
+    bvh_box_lo: np.ndarray = _NO_TREE_BOX      #: (N, 3) their AABBs in leaf order
+    bvh_box_hi: np.ndarray = _NO_TREE_BOX      #: (N, 3)
 
 
 def quaternion_matrix(q: np.ndarray) -> np.ndarray:

@@ -42,6 +42,7 @@ import numpy as np
 from ..errors import ArmplanError, InputError
 from ..params import Param, check, extend
 from ..result import Status
+from ..geometry.bvh import BROAD_PHASE
 from ..robot.collision import DEFAULT_MARGIN, ArmCollision, MotionCheck, PathCostSettings
 from ..robot.ik import LIMIT_MARGIN, ApproachIK, SearchIK, _aligned_params, _geometry
 from ..robot.ik_numeric import NumericPointIK
@@ -81,6 +82,7 @@ ARM_PARAMS: tuple[Param, ...] = (
           "the Cartesian start)"),
     Param("goal_q", None, "any", "joint-space goal (robot's joint values, rad; null: the world's, else IK of "
           "the Cartesian goal)"),
+    BROAD_PHASE,
     *OBJECTIVE_PARAMS,
 )
 
@@ -134,6 +136,8 @@ class ArmProblem(ConfigurationStates, Problem):
         docstring), ``"search"`` (the collision-aware family :class:`~armplan.robot.ik.SearchIK`), or an explicit
         approach ``(pitch, yaw)`` in rad, or ``{"start": (pitch, yaw), "goal": (pitch, yaw)}``
     depth : bisection depth of each joint motion in :meth:`path_costs` (default 6)
+    broad_phase : ``"auto"`` (default), ``"bvh"`` or ``"flat"``: how the collision checks find the obstacles
+        near the arm (:mod:`armplan.geometry.bvh`); the results are the same bit for bit
     shortcut : after the planner, shortcut the joint path in joint space (rigorous check on every candidate,
         :mod:`armplan.problems.shortcut`); default False (the paper's pipeline)
     shortcut_iterations : candidate shortcuts tried (default 120)
@@ -155,6 +159,7 @@ class ArmProblem(ConfigurationStates, Problem):
 
     def __init__(self, world: World | str, robot: RobotModel | str | None = None, margin: float = DEFAULT_MARGIN,
                  orientation: Any = "fixed", depth: int = MAX_DEPTH, samples: int | None = None,
+                 broad_phase: str = "auto",
                  objective: str = "length", shortcut: bool = False, shortcut_iterations: int = SHORTCUT_ITERATIONS.default,
                  start_q: Any = None, goal_q: Any = None, clearance: bool = True, **kw: Any) -> None:
         super().__init__(world, **kw)
@@ -164,7 +169,7 @@ class ArmProblem(ConfigurationStates, Problem):
         if w.dim != 3:
             raise InputError(f"world '{w.name}': arm worlds are 3-D")
         v = check(ARM_PARAMS, dict(robot=robot, margin=margin, orientation=orientation, depth=depth,
-                                    samples=samples), owner="arm problem")
+                                    samples=samples, broad_phase=broad_phase), owner="arm problem")
         margin, depth = v["margin"], v["depth"]
         self.robot = load_robot(robot) if robot is not None else world_robot(w)
         self.frame = w.frame
@@ -189,7 +194,7 @@ class ArmProblem(ConfigurationStates, Problem):
         self.shortcut_iterations = int(SHORTCUT_ITERATIONS.validate(shortcut_iterations))
         self._joint: Any = None
         #: the whole-arm checker; the only owner of the prepared arrays (chain, capsules, obstacles)
-        self.collision = ArmCollision(self.robot, w.obstacles, self.margin, self.frame)
+        self.collision = ArmCollision(self.robot, w.obstacles, self.margin, self.frame, broad_phase=v["broad_phase"])
         self._cost_settings = PathCostSettings(self.margin, self.margin + NEAR, self.depth, COL_DEPTH, PATH_DEPTH)
         #: the planning IK: :class:`~armplan.robot.ik.ApproachIK` (fixed) or :class:`~armplan.robot.ik.SearchIK`
         self.ik: ApproachIK | SearchIK | NumericPointIK

@@ -58,7 +58,8 @@ import numpy as np
 from ..errors import InputError
 from ..geometry.obstacles import Obstacles
 from ..geometry.primitives import seg_seg_dist
-from ..geometry.shapes import ObstacleArrays, point_obstacles_sd, seg_obstacles_lb
+from ..geometry.bvh import BROAD_PHASE, nearest_point, nearest_segment, query_boxes, with_bvh
+from ..geometry.shapes import ObstacleArrays
 from .kinematics import ChainArrays, as_configs, chain_arrays, fk_one, rodrigues
 from .model import RobotModel
 
@@ -113,7 +114,7 @@ def _segment_obstacle(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: fl
     """Smallest clearance of the capsule ``a``-``b`` of radius ``rad`` to the obstacles (signed distance minus
     ``rad``; ``1e300`` without obstacles; a lower bound for cylinders, :mod:`armplan.geometry.shapes`);
     returns as soon as it drops below ``stop_below`` (an upper bound of the minimum then)."""
-    return seg_obstacles_lb(a, b, obs, rad, stop_below)
+    return nearest_segment(a, b, obs, rad, stop_below)
 
 
 @nb.njit(cache=True)
@@ -510,11 +511,12 @@ def capsule_arrays(model: RobotModel, pairs: tuple[np.ndarray, np.ndarray] | Non
                          np.ascontiguousarray(pb, dtype=np.int64), float(pair_shift))
 
 
-def obstacle_arrays(obs: Obstacles) -> ObstacleArrays:
-    """The :class:`ObstacleArrays` of a 3-D obstacle set."""
+def obstacle_arrays(obs: Obstacles, broad_phase: str = "auto") -> ObstacleArrays:
+    """The :class:`ObstacleArrays` of a 3-D obstacle set with its broad phase (``broad_phase``:
+    :data:`~armplan.geometry.bvh.BROAD_PHASE`)."""
     if obs.dim != 3:
         raise InputError(f"obstacles: arm worlds are 3-D, got dim {obs.dim}")
-    return obs.shape_arrays()
+    return with_bvh(obs.shape_arrays(), *query_boxes(obs), broad_phase)
 
 
 class MotionCheck(NamedTuple):
@@ -548,14 +550,18 @@ class ArmCollision:
     self_collision : check link pairs (default ``model.self_collision``)
     self_margin : m, required capsule-capsule clearance of a checked pair (default 0: the fitted capsules
         already cover the links)
+    broad_phase : ``"auto"`` (default), ``"bvh"`` or ``"flat"`` (:mod:`armplan.geometry.bvh`): how the checks
+        find the obstacles near a capsule; every result is the same bit for bit
     """
 
     def __init__(self, model: RobotModel, obstacles: Obstacles, margin: float = DEFAULT_MARGIN,
-                 frame: str | None = None, self_collision: bool | None = None, self_margin: float = 0.0) -> None:
+                 frame: str | None = None, self_collision: bool | None = None, self_margin: float = 0.0,
+                 broad_phase: str = "auto") -> None:
         if not (np.isfinite(margin) and margin >= 0):
             raise InputError(f"margin: must be a finite number >= 0, got {margin!r}")
         if not (np.isfinite(self_margin) and self_margin >= 0):
             raise InputError(f"self_margin: must be a finite number >= 0, got {self_margin!r}")
+        self.broad_phase = BROAD_PHASE.validate(broad_phase)
         from .selfcollision import self_pairs  # the pair rules live with the sampling tools
 
         self.model = model
@@ -569,7 +575,7 @@ class ArmCollision:
         self.capsules = capsule_arrays(model, pairs, self.margin - self.self_margin)
         self.n_capsules = len(model.capsules)
         self.n_pairs = 0 if pairs is None else len(pairs[0])
-        self.obstacle_arrays = obstacle_arrays(obstacles)
+        self.obstacle_arrays = obstacle_arrays(obstacles, self.broad_phase)
         self.reach = np.ascontiguousarray(reach_radii(model))
         from .fastcheck import group_arrays  # the fast verdict kernel builds on this module
 
@@ -746,7 +752,7 @@ def capsule_clear_fast(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, 
         x = t[0, 0] * cen[c, 0] + t[0, 1] * cen[c, 1] + t[0, 2] * cen[c, 2] + t[0, 3]
         y = t[1, 0] * cen[c, 0] + t[1, 1] * cen[c, 1] + t[1, 2] * cen[c, 2] + t[1, 3]
         z = t[2, 0] * cen[c, 0] + t[2, 1] * cen[c, 1] + t[2, 2] * cen[c, 2] + t[2, 3]
-        lb = point_obstacles_sd(x, y, z, obs) - crad[c]
+        lb = nearest_point(x, y, z, obs, crad[c])
         if lb >= near:
             out[c] = lb
             continue

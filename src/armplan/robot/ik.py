@@ -32,7 +32,7 @@ import numba as nb
 import numpy as np
 
 from ..errors import InputError, RobotModelError
-from ..geometry.shapes import point_obstacles_sd
+from ..geometry.bvh import nearest_point
 from .collision import ArmCollision, CapsuleArrays, ObstacleArrays, config_clearance_below, config_clearances
 from .kinematics import ChainArrays, fk, jacobian
 from .model import RobotModel
@@ -785,7 +785,7 @@ def _search_ik_kernel(pts: np.ndarray, cand: np.ndarray, prm: IKParams, lmargin:
         # quick exit: the flange capsule holds a ball of radius rf around the flange point, so a point
         # closer than rf + margin to an obstacle collides in every orientation (obstacles are in the
         # planning frame, the point in the J1 frame: subtract the offset)
-        dmin = point_obstacles_sd(px - off[0], py - off[1], pz - off[2], obs)
+        dmin = nearest_point(px - off[0], py - off[1], pz - off[2], obs)
         kstart = 0
         if dmin - rf < margin:
             kstart = nk  # skip the search; fall through to the best-effort branch below

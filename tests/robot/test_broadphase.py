@@ -1,0 +1,97 @@
+"""Every arm check through the broad phase (geometry/bvh.py) bit for bit against the flat loop over all
+obstacles: pose clearances, early-exit pose checks, the rigorous continuous motion check, the population
+path cost, on seeded random cells of every obstacle kind, including near-contact ones (obstacles placed
+within 2 mm of the margin of a capsule)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from armplan.errors import InputError
+from armplan.geometry import Obstacles
+from armplan.geometry.shapes import quaternion_matrix
+from armplan.robot.collision import ArmCollision, PathCostSettings, capsule_segments, config_clearance_below
+from armplan.robot.kinematics import chain_arrays
+
+def cell(rng: np.random.Generator, n: int, lo=(-1.5, -3.0, -0.5), hi=(3.5, 3.0, 3.0)) -> Obstacles:
+    """(as tests/geometry/test_bvh.py) ``n`` obstacles of every kind (about a fifth each), sizes 1-25 cm, uniform in ``lo``-``hi`` (m)."""
+    k = np.bincount(rng.integers(0, 5, n), minlength=5)
+    c = [rng.uniform(lo, hi, (m, 3)) for m in k]
+    rot = [np.array([quaternion_matrix(rng.normal(size=4)) for _ in range(m)]).reshape(m, 3, 3) for m in k]
+    ax = rot[4][:, :, 2]
+    hc = rng.uniform(0.0, 0.25, k[4])
+    return Obstacles(3, c[0], rng.uniform(0.01, 0.25, k[0]), c[1], rng.uniform(0.01, 0.25, (k[1], 3)),
+                     obox_centers=c[2], obox_rot=rot[2], obox_half=rng.uniform(0.01, 0.25, (k[2], 3)),
+                     cyl_centers=c[3], cyl_rot=rot[3], cyl_radius=rng.uniform(0.01, 0.25, k[3]),
+                     cyl_half=rng.uniform(0.01, 0.25, k[3]),
+                     cap_p0=c[4] - hc[:, None] * ax, cap_p1=c[4] + hc[:, None] * ax,
+                     cap_radius=rng.uniform(0.01, 0.25, k[4]))
+
+
+def _near_cell(rng: np.random.Generator, n: int, seg: tuple[np.ndarray, np.ndarray], rad: np.ndarray,
+               margin: float) -> Obstacles:
+    """A random cell whose spheres (about half of them) touch the margin band of a capsule of one pose: their
+    distance from the capsule is ``margin +- 2 mm``."""
+    o = cell(rng, n)
+    a, b = seg
+    k = o.n_spheres
+    c = rng.integers(0, len(rad), k)
+    axis = a[c] + rng.uniform(0, 1, k)[:, None] * (b[c] - a[c])
+    d = b[c] - a[c]
+    u = rng.normal(size=(k, 3))
+    u -= (np.einsum("ij,ij->i", u, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300))[:, None] * d
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    r = o.sphere_radii
+    sc = axis + u * (rad[c] + margin + rng.uniform(-0.002, 0.002, k) + r)[:, None]
+    return Obstacles(3, sc, r, o.box_centers, o.box_half, obox_centers=o.obox_centers, obox_rot=o.obox_rot,
+                     obox_half=o.obox_half, cyl_centers=o.cyl_centers, cyl_rot=o.cyl_rot, cyl_radius=o.cyl_radius,
+                     cyl_half=o.cyl_half, cap_p0=o.cap_p0, cap_p1=o.cap_p1, cap_radius=o.cap_radius)
+
+
+@given(seed=st.integers(0, 2**32 - 1), n=st.sampled_from([1, 8, 30, 120, 600]), near=st.booleans())
+def test_checks_equal_brute_force(model, seed, n, near):
+    """Same clearances, same motion verdicts and bounds, same path costs as the flat loop, bit for bit."""
+    rng = np.random.default_rng(seed)
+    q = model.random_configurations(12, int(rng.integers(0, 2**31)))
+    margin = 0.02
+    obs = (_near_cell(rng, n, capsule_segments(model, q[0]), model.capsules.radius, margin) if near
+           else cell(rng, n))
+    flat = ArmCollision(model, obs, margin, broad_phase="flat")
+    tree = ArmCollision(model, obs, margin, broad_phase="bvh")
+    assert np.array_equal(flat.clearances(q), tree.clearances(q))
+    ch = chain_arrays(model)
+    fr = np.empty((model.dof + 1, 4, 4))
+    w0, w1 = np.empty((len(model.capsules), 3)), np.empty((len(model.capsules), 3))
+    for qi in model.to_urdf(q):  # the early-exit pose check: exact when >= margin, below it in both otherwise
+        a = config_clearance_below(qi, ch, flat.capsules, flat.obstacle_arrays, fr, w0, w1, margin)
+        b = config_clearance_below(qi, ch, tree.capsules, tree.obstacle_arrays, fr, w0, w1, margin)
+        assert (a >= margin) == (b >= margin) and (a < margin or a == b)
+    for i in range(0, 10, 2):
+        for clearance in (False, True):
+            assert flat.motion_check(q[i], q[i + 1], clearance) == tree.motion_check(q[i], q[i + 1], clearance)
+    qu = model.to_urdf(q).reshape(3, 4, model.dof)
+    cfg = PathCostSettings(margin, margin + 0.05, 5, 2, 0)
+    known = np.zeros(3, bool)
+    for x, y in zip(flat.path_costs_urdf(qu, cfg, known), tree.path_costs_urdf(qu, cfg, known)):
+        assert np.array_equal(x, y)
+
+
+def test_near_contact_cells_give_both_verdicts(model):
+    """The near-contact generator does put obstacles in the margin band: some cells free, some not."""
+    rng = np.random.default_rng(5)
+    q = model.random_configurations(1, 3)[0]
+    seg = capsule_segments(model, q)
+    verdicts = set()
+    for _ in range(40):
+        obs = _near_cell(rng, 2, seg, model.capsules.radius, 0.02)
+        c = ArmCollision(model, obs, broad_phase="bvh").clearance(q)[0]
+        assert c == ArmCollision(model, obs, broad_phase="flat").clearance(q)[0]
+        verdicts.add(bool(c >= 0.02))
+    assert verdicts == {True, False}
+
+
+def test_bad_broad_phase(model):
+    with pytest.raises(InputError, match="broad_phase"):
+        ArmCollision(model, Obstacles.empty(3), broad_phase="octree")
