@@ -19,7 +19,7 @@ Per size, in one process, with the same planner, seed and planner settings:
 
 Usage::
 
-    PYTHONPATH=src python benchmarks/cells_scale.py [--sizes 10,100,1000,10000] [--planner ccavoa]
+    PYTHONPATH=src python benchmarks/cells_scale.py [--sizes 10,100,1000,10000] [--planner rrt_connect_joint]
         [--repeats 3] [--flat-max 1000] [--seed 0] [--json out.json]
 
 Targets (issue 10): at 10,000 obstacles setup < 1 s and planning <= 3x the time at 100.
@@ -130,7 +130,7 @@ def run(world, planner: str, repeats: int, broad_phase: str) -> dict:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="10,100,1000,10000")
-    ap.add_argument("--planner", default="ccavoa")
+    ap.add_argument("--planner", default="rrt_connect_joint")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--flat-max", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=0)

@@ -176,7 +176,7 @@ def test_global_index_order_select_and_aabbs():
                   obox_centers=[[0, 3, 0]], obox_rot=[r[0]], obox_half=[[0.1, 0.2, 0.3]],
                   cyl_centers=[[0, 0, 3]], cyl_rot=[r[1]], cyl_radius=[0.2], cyl_half=[0.5],
                   cap_p0=[[-3, 0, 0]], cap_p1=[[-3, 1, 0]], cap_radius=[0.1])
-    assert len(o) == 5 and o.counts() == (1, 1, 1, 1, 1)
+    assert len(o) == 5 and o.counts() == (1, 1, 1, 1, 1, 0)
     assert [o.kind_of(i)[0] for i in range(5)] == ["sphere", "box", "oriented_box", "cylinder", "capsule"]
     lo, hi = o.aabbs()
     arr = o.shape_arrays()

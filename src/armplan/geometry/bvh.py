@@ -36,9 +36,12 @@ bottom level of a complete binary tree stored as an implicit heap (node ``k`` ha
 ``log2(n)`` vectorised reductions: ``O(n log n)`` numpy, about 2 ms for 10,000 obstacles.
 
 Within a leaf, each obstacle's own AABB is tested before its exact distance (the same gap bound, much
-cheaper than a segment-box distance). Up to :data:`FLAT_MAX` obstacles the hierarchy is a single leaf, i.e.
-the plain loop over all obstacles with that pre-test: below it, walking nodes costs more than it saves
-(measured by ``benchmarks/cells_scale.py``, docs/cells.md, "scale").
+cheaper than a segment-box distance). Up to :data:`FLAT_MAX` obstacles (two leaves) the hierarchy is a
+single leaf, i.e. the plain loop over all obstacles with that pre-test. Measured (2026-12-16, load about
+20 on 2 cores, ``ArmCollision.clearances`` of 3,000 configurations, cells of every kind, medians of 5):
+from 4 to 128 obstacles the tree took 0.7-1.0x the flat loop's time, never clearly more, so the tree is
+used as soon as it has anything to skip (more than two leaves); the flat loop stays the reference
+(``broad_phase="flat"``) and the tiny-world path.
 """
 from __future__ import annotations
 
@@ -55,7 +58,7 @@ if TYPE_CHECKING:
 from .shapes import NO_TREE, ObstacleArrays, n_obstacles, point_obstacle_sd, seg_obstacle_lb
 
 LEAF_SIZE = 4  #: obstacles per leaf
-FLAT_MAX = 24  #: up to this many obstacles the hierarchy is one leaf (the flat loop), see the module docstring
+FLAT_MAX = 2 * LEAF_SIZE  #: up to this many obstacles the hierarchy is one leaf (the flat loop), module docstring
 BOUND_SLACK = 1e-9  #: m; a node is skipped only when its lower bound exceeds the needed value by this much
 MAX_LEVELS = 62  #: stack depth of the traversals (a complete tree over 2^60 leaves)
 

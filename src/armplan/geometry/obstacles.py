@@ -16,7 +16,7 @@ import numpy as np
 #: with their per-obstacle shapes
 SHAPE_FIELDS = {"obox_centers": (3,), "obox_rot": (3, 3), "obox_half": (3,), "cyl_centers": (3,),
                 "cyl_rot": (3, 3), "cyl_radius": (), "cyl_half": (), "cap_p0": (3,), "cap_p1": (3,),
-                "cap_radius": ()}
+                "cap_radius": (), "tri_a": (3,), "tri_b": (3,), "tri_c": (3,)}
 
 
 def _ro(a: np.ndarray) -> np.ndarray:
@@ -58,7 +58,7 @@ class Obstacles:
     kernels refuse them: :attr:`has_shapes`).
 
     Global obstacle index order (:meth:`aabbs`, :meth:`select`, the per-obstacle kernels): spheres, boxes,
-    oriented boxes, cylinders, capsules.
+    oriented boxes, cylinders, capsules, triangles.
 
     Attributes
     ----------
@@ -71,6 +71,8 @@ class Obstacles:
     cyl_centers, cyl_rot, cyl_radius, cyl_half : (Y, 3), (Y, 3, 3), (Y,), (Y,) cylinders, axis = local z,
         ``cyl_half`` = half the height
     cap_p0, cap_p1, cap_radius : (K, 3), (K, 3), (K,) capsules (segment end points, radius)
+    tri_a, tri_b, tri_c : (T, 3) each, the corners of mesh triangles (surfaces, no inside:
+        :mod:`armplan.geometry.mesh`)
     """
 
     dim: int
@@ -88,6 +90,9 @@ class Obstacles:
     cap_p0: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     cap_p1: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     cap_radius: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    tri_a: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    tri_b: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    tri_c: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         d = self.dim
@@ -96,10 +101,10 @@ class Obstacles:
             if v is None:
                 v = np.zeros((0, *shape))
             elif d != 3 and np.size(v):
-                raise ValueError(f"{name}: oriented boxes, cylinders and capsules exist only in 3-D")
+                raise ValueError(f"{name}: oriented boxes, cylinders, capsules and triangles exist only in 3-D")
             object.__setattr__(self, name, _ro(np.reshape(v, (-1, *shape))))
         groups = (("obox_centers", "obox_rot", "obox_half"), ("cyl_centers", "cyl_rot", "cyl_radius", "cyl_half"),
-                  ("cap_p0", "cap_p1", "cap_radius"))
+                  ("cap_p0", "cap_p1", "cap_radius"), ("tri_a", "tri_b", "tri_c"))
         for g in groups:
             if len({len(getattr(self, n)) for n in g}) != 1:
                 raise ValueError(f"{', '.join(g)} differ in length")
@@ -142,17 +147,22 @@ class Obstacles:
     n_capsules = property(lambda self: len(self.cap_radius), doc="number of capsules")
 
     @property
-    def has_shapes(self) -> bool:
-        """Any oriented box, cylinder or capsule (the kinds only the arm's checks take)."""
-        return self.n_oboxes + self.n_cylinders + self.n_capsules > 0
+    def n_triangles(self) -> int:
+        return len(self.tri_a)
 
-    def counts(self) -> tuple[int, int, int, int, int]:
-        """Obstacles per kind, in global index order (spheres, boxes, oriented boxes, cylinders, capsules)."""
-        return self.n_spheres, self.n_boxes, self.n_oboxes, self.n_cylinders, self.n_capsules
+    @property
+    def has_shapes(self) -> bool:
+        """Any oriented box, cylinder, capsule or triangle (the kinds only the arm's checks take)."""
+        return self.n_oboxes + self.n_cylinders + self.n_capsules + self.n_triangles > 0
+
+    def counts(self) -> tuple[int, ...]:
+        """Obstacles per kind, in global index order (spheres, boxes, oriented boxes, cylinders, capsules,
+        triangles)."""
+        return self.n_spheres, self.n_boxes, self.n_oboxes, self.n_cylinders, self.n_capsules, self.n_triangles
 
     def kind_of(self, i: int) -> tuple[str, int]:
         """``(kind, index within the kind)`` of global obstacle index ``i``."""
-        kinds = ("sphere", "box", "oriented_box", "cylinder", "capsule")
+        kinds = ("sphere", "box", "oriented_box", "cylinder", "capsule", "triangle")
         for k, n in zip(kinds, self.counts()):
             if i < n:
                 return k, i
@@ -172,8 +182,10 @@ class Obstacles:
         lo = [self.sphere_centers - self.sphere_radii[:, None], self.box_centers - self.box_half]
         hi = [self.sphere_centers + self.sphere_radii[:, None], self.box_centers + self.box_half]
         if self.dim == 3:
-            lo += [self.obox_centers - ext_o, clo, np.minimum(self.cap_p0, self.cap_p1) - r]
-            hi += [self.obox_centers + ext_o, chi, np.maximum(self.cap_p0, self.cap_p1) + r]
+            lo += [self.obox_centers - ext_o, clo, np.minimum(self.cap_p0, self.cap_p1) - r,
+                   np.minimum(np.minimum(self.tri_a, self.tri_b), self.tri_c)]
+            hi += [self.obox_centers + ext_o, chi, np.maximum(self.cap_p0, self.cap_p1) + r,
+                   np.maximum(np.maximum(self.tri_a, self.tri_b), self.tri_c)]
         return np.concatenate(lo), np.concatenate(hi)
 
     def select(self, idx: np.ndarray) -> "Obstacles":
@@ -185,7 +197,7 @@ class Obstacles:
         kw = {}
         groups = (("sphere_centers", "sphere_radii"), ("box_centers", "box_half"),
                   ("obox_centers", "obox_rot", "obox_half"), ("cyl_centers", "cyl_rot", "cyl_radius", "cyl_half"),
-                  ("cap_p0", "cap_p1", "cap_radius"))
+                  ("cap_p0", "cap_p1", "cap_radius"), ("tri_a", "tri_b", "tri_c"))
         for k, g in enumerate(groups):
             loc = idx[(idx >= start[k]) & (idx < start[k + 1])] - start[k]
             for n in g:
@@ -224,7 +236,10 @@ class Obstacles:
                          self.box_centers * s, self.box_half * s, **kw)
 
     def inflated(self, margin: float) -> "Obstacles":
-        """Every obstacle grown by ``margin`` (boxes stay boxes and cylinders cylinders: conservative supersets)."""
+        """Every obstacle grown by ``margin`` (boxes stay boxes and cylinders cylinders: conservative supersets;
+        triangles cannot be grown into triangles: ``ValueError``)."""
+        if self.n_triangles:
+            raise ValueError("obstacles: mesh triangles cannot be inflated; grow the capsules instead")
         kw = {n: getattr(self, n) for n in SHAPE_FIELDS}
         kw.update(obox_half=self.obox_half + margin, cyl_radius=self.cyl_radius + margin,
                   cyl_half=self.cyl_half + margin, cap_radius=self.cap_radius + margin)

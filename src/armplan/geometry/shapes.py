@@ -25,6 +25,8 @@ Distances (``d`` = signed distance, negative inside), per kind:
   edge of the box sticks out of the mantle. Tested against python-fcl (fcl.Cylinder) and dense
   sampling (tests/geometry/test_shapes.py).
 
+* **triangle** (mesh obstacles, :mod:`armplan.geometry.mesh`): exact, unsigned (a surface has no inside).
+
 Everything a value ``>= 0`` says is a lower bound of the true distance, and a negative value means the
 shapes meet: what the checks call free is free.
 """
@@ -36,10 +38,11 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
+from .mesh import point_triangle_dist, seg_triangle_dist
 from .primitives import point_box_sd, seg_point_dist, seg_seg_dist
 
 #: the obstacle kinds in global index order
-KINDS = ("sphere", "box", "oriented_box", "cylinder", "capsule")
+KINDS = ("sphere", "box", "oriented_box", "cylinder", "capsule", "triangle")
 
 
 NO_TREE = -2  #: ``bvh_count[0]`` of arrays without a broad-phase hierarchy
@@ -70,6 +73,9 @@ class ObstacleArrays(NamedTuple):
     cap_p0: np.ndarray          #: (K, 3) capsules: segment end points
     cap_p1: np.ndarray          #: (K, 3)
     cap_radius: np.ndarray      #: (K,)
+    tri_a: np.ndarray           #: (T, 3) mesh triangles (armplan.geometry.mesh: exact, unsigned)
+    tri_b: np.ndarray           #: (T, 3)
+    tri_c: np.ndarray           #: (T, 3)
     # the broad phase (armplan.geometry.bvh, which fills them with_bvh); these defaults mean "no hierarchy":
     # every query visits every obstacle
     bvh_lo: np.ndarray = _NO_TREE_BOX          #: (K, 3) node boxes
@@ -337,7 +343,7 @@ def seg_cyl_lb(a: np.ndarray, b: np.ndarray, c: np.ndarray, r: np.ndarray, rad: 
 def n_obstacles(obs: ObstacleArrays) -> int:
     """Number of obstacles of every kind."""
     return (obs.sphere_radii.shape[0] + obs.box_half.shape[0] + obs.obox_half.shape[0]
-            + obs.cyl_radius.shape[0] + obs.cap_radius.shape[0])
+            + obs.cyl_radius.shape[0] + obs.cap_radius.shape[0] + obs.tri_a.shape[0])
 
 
 @nb.njit(cache=True)
@@ -362,7 +368,11 @@ def seg_obstacle_lb(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, i: int, r
     if i < n:
         return seg_cyl_lb(a, b, obs.cyl_centers[i], obs.cyl_rot[i], obs.cyl_radius[i], obs.cyl_half[i], rad) - rad
     i -= n
-    return seg_seg_dist(a, b, obs.cap_p0[i], obs.cap_p1[i]) - obs.cap_radius[i] - rad
+    n = obs.cap_radius.shape[0]
+    if i < n:
+        return seg_seg_dist(a, b, obs.cap_p0[i], obs.cap_p1[i]) - obs.cap_radius[i] - rad
+    i -= n
+    return seg_triangle_dist(a, b, obs.tri_a[i], obs.tri_b[i], obs.tri_c[i]) - rad
 
 
 @nb.njit(cache=True)
@@ -385,8 +395,12 @@ def point_obstacle_sd(x: float, y: float, z: float, obs: ObstacleArrays, i: int)
     if i < n:
         return point_cyl_sd(x, y, z, obs.cyl_centers[i], obs.cyl_rot[i], obs.cyl_radius[i], obs.cyl_half[i])
     i -= n
-    p0, p1 = obs.cap_p0[i], obs.cap_p1[i]
-    return seg_point_dist(p0[0], p0[1], p0[2], p1[0], p1[1], p1[2], x, y, z) - obs.cap_radius[i]
+    n = obs.cap_radius.shape[0]
+    if i < n:
+        p0, p1 = obs.cap_p0[i], obs.cap_p1[i]
+        return seg_point_dist(p0[0], p0[1], p0[2], p1[0], p1[1], p1[2], x, y, z) - obs.cap_radius[i]
+    i -= n
+    return point_triangle_dist(x, y, z, obs.tri_a[i], obs.tri_b[i], obs.tri_c[i])
 
 
 @nb.njit(cache=True)
@@ -423,6 +437,12 @@ def seg_obstacles_lb(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: flo
                 return best - rad
     for i in range(obs.cyl_radius.shape[0]):
         v = seg_cyl_lb(a, b, obs.cyl_centers[i], obs.cyl_rot[i], obs.cyl_radius[i], obs.cyl_half[i], rad)
+        if v < best:
+            best = v
+            if best < stop:
+                return best - rad
+    for i in range(obs.tri_a.shape[0]):
+        v = seg_triangle_dist(a, b, obs.tri_a[i], obs.tri_b[i], obs.tri_c[i])
         if v < best:
             best = v
             if best < stop:
