@@ -53,7 +53,7 @@ def test_schema_is_valid_draft_2020_12_and_accepts_the_examples():
 def test_loads_units_poses_and_kinds():
     w = world_from_dict(BASE)
     o = w.obstacles
-    assert o.counts() == (1, 1, 1, 1, 1) and len(o) == 5
+    assert o.counts() == (1, 1, 1, 1, 1, 0) and len(o) == 5
     assert w.format == "armplan-world/2" and w.start is None and w.start_joints is not None
     np.testing.assert_allclose(w.goal, [1.5, -0.8, 0.6])
     np.testing.assert_allclose(o.obox_centers[0], [1.5, 0, -0.2])

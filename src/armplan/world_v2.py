@@ -33,7 +33,8 @@ from typing import Any
 import numpy as np
 
 from . import _validate as V
-from .errors import WorldError, did_you_mean, one_line
+from .errors import ArmplanError, WorldError, did_you_mean, one_line
+from .geometry.mesh import load_triangles
 from .geometry.obstacles import Obstacles
 from .geometry.shapes import point_obstacle_sd, quaternion_matrix
 
@@ -247,15 +248,16 @@ def _signed_permutation(r: np.ndarray) -> bool:
     return bool(np.all((np.abs(np.abs(r) - 1.0) < AXIS_ALIGNED_TOL) | (np.abs(r) < AXIS_ALIGNED_TOL)))
 
 
-def _obstacles(items: list, dim: int, arm: bool) -> tuple[Obstacles, list[int], list[str]]:
-    """File obstacles (file units) -> Obstacles (file units) + global index -> file index, ids."""
-    groups: dict[str, list] = {k: [] for k in ("sphere", "box", "obox", "cyl", "cap")}
+def _obstacles(items: list, dim: int, arm: bool, base: Path | None = None) -> tuple[Obstacles, list[int], list[str]]:
+    """File obstacles (file units) -> Obstacles (file units) + global index -> file index, ids (a mesh gives one
+    triangle obstacle per face, each mapped to the mesh's file index; ``base``: where mesh files are found)."""
+    groups: dict[str, list] = {k: [] for k in ("sphere", "box", "obox", "cyl", "cap", "tri")}
     for i, o in enumerate(items):
         w = f"world.obstacles[{i}]"
         t = o["type"]
         oid = o.get("id", "")
-        if not arm and (t in ("cylinder", "capsule") or (t != "sphere" and "orientation" in o.get("pose", {}))):
-            what = f"{t} obstacles" if t in ("cylinder", "capsule") else "oriented boxes"
+        if not arm and (t in ("cylinder", "capsule", "mesh") or (t != "sphere" and "orientation" in o.get("pose", {}))):
+            what = f"{t} obstacles" if t in ("cylinder", "capsule", "mesh") else "oriented boxes"
             raise WorldError(f"{w}.type: {what} are supported in arm worlds only (with 'robot'); a point world "
                              "takes spheres and axis-aligned boxes")
         if "pose" in o:
@@ -275,6 +277,18 @@ def _obstacles(items: list, dim: int, arm: bool) -> tuple[Obstacles, list[int], 
                 groups["box"].append((i, oid, c, np.abs(r) @ half if dim == 3 else half))
             else:
                 groups["obox"].append((i, oid, c, r, half))
+        elif t == "mesh":
+            # armplan.geometry.mesh: file coordinates times scale, in the world's length unit, placed by the pose
+            sc = o.get("scale", 1.0)
+            scale = (_num(sc, f"{w}.scale", positive=True) if not isinstance(sc, list)
+                     else _vec(sc, f"{w}.scale", 3, positive=True))
+            f = Path(o["file"])
+            try:
+                a, b, cc = load_triangles(f if f.is_absolute() else (base or Path.cwd()) / f, scale, where=w)
+            except ArmplanError as e:
+                raise WorldError(str(e)) from None
+            a, b, cc = (x @ r.T + (0.0 if c is None else c) for x in (a, b, cc))
+            groups["tri"] += [(i, oid, a[k], b[k], cc[k]) for k in range(len(a))]
         elif t == "cylinder":
             groups["cyl"].append((i, oid, c, r, _num(o["radius"], f"{w}.radius", positive=True),
                                   _num(o["height"], f"{w}.height", positive=True) / 2.0))
@@ -300,7 +314,8 @@ def _obstacles(items: list, dim: int, arm: bool) -> tuple[Obstacles, list[int], 
                         obox_centers=col("obox", 2, (3,)), obox_rot=col("obox", 3, (3, 3)), obox_half=col("obox", 4, (3,)),
                         cyl_centers=col("cyl", 2, (3,)), cyl_rot=col("cyl", 3, (3, 3)), cyl_radius=col("cyl", 4, ()),
                         cyl_half=col("cyl", 5, ()), cap_p0=col("cap", 2, (3,)), cap_p1=col("cap", 3, (3,)),
-                        cap_radius=col("cap", 4, ()))))
+                        cap_radius=col("cap", 4, ()), tri_a=col("tri", 2, (3,)), tri_b=col("tri", 3, (3,)),
+                        tri_c=col("tri", 4, (3,)))))
     return obs, order, ids
 
 
@@ -374,7 +389,7 @@ def parse(data: dict, source: str, base_dir: str | Path | None = None) -> dict[s
     for i in range(dim):
         if not lower[i] < upper[i]:
             raise WorldError(f"world.bounds: lower[{i}] = {lower[i]:g} must be < upper[{i}] = {upper[i]:g}")
-    obs, order, ids = _obstacles(data["obstacles"], dim, arm)
+    obs, order, ids = _obstacles(data["obstacles"], dim, arm, base)
 
     robot_spec = None
     robot_label = None
