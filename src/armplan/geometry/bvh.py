@@ -33,7 +33,8 @@ the queries visit every obstacle). The obstacles are sorted along a Morton (Z-or
 their AABB centres, cut into leaves of :data:`LEAF_SIZE` consecutive obstacles, and the leaves form the
 bottom level of a complete binary tree stored as an implicit heap (node ``k`` has children ``2k + 1``,
 ``2k + 2``; missing leaves are empty boxes that every bound skips). Building it is a sort and
-``log2(n)`` vectorised reductions: ``O(n log n)`` numpy, about 2 ms for 10,000 obstacles.
+``log2(n)`` vectorised reductions: ``O(n log n)`` numpy (10,000 obstacles: 61 ms best, 120 ms median at
+load 17 on 2 cores, 2026-12-16; part of the setup figures of docs/cells.md, "Scale").
 
 Within a leaf, each obstacle's own AABB is tested before its exact distance (the same gap bound, much
 cheaper than a segment-box distance). Up to :data:`FLAT_MAX` obstacles (two leaves) the hierarchy is a
