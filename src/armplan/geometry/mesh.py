@@ -34,6 +34,22 @@ from .primitives import seg_seg_dist
 
 
 @nb.njit(cache=True)
+def _norm(px: float, py: float, pz: float, ex: float, ey: float, ez: float, t: float) -> float:
+    """``|p - t e|``: the distance from a point to the point at ``t`` along an edge ``e`` (``p`` relative to
+    the edge's start)."""
+    qx, qy, qz = px - t * ex, py - t * ey, pz - t * ez
+    return math.sqrt(qx * qx + qy * qy + qz * qz)
+
+
+@nb.njit(cache=True)
+def _rel(x: float, y: float, z: float, v: np.ndarray, abx: float, aby: float, abz: float, acx: float, acy: float,
+         acz: float) -> tuple[float, float, float, float, float]:
+    """The point relative to the corner ``v`` and its projections on the edges ``ab`` and ``ac``."""
+    px, py, pz = x - v[0], y - v[1], z - v[2]
+    return px, py, pz, abx * px + aby * py + abz * pz, acx * px + acy * py + acz * pz
+
+
+@nb.njit(cache=True)
 def point_triangle_dist(x: float, y: float, z: float, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     """Distance from the point ``(x, y, z)`` to the triangle ``a, b, c`` (closest point by Voronoi regions,
     Ericson, Real-Time Collision Detection, 5.1.5); a degenerate triangle is measured by its edges."""
@@ -45,37 +61,21 @@ def point_triangle_dist(x: float, y: float, z: float, a: np.ndarray, b: np.ndarr
         p = np.empty(3)
         p[0], p[1], p[2] = x, y, z
         return min(seg_seg_dist(p, p, a, b), seg_seg_dist(p, p, b, c), seg_seg_dist(p, p, c, a))
-    apx, apy, apz = x - a[0], y - a[1], z - a[2]
-    d1 = abx * apx + aby * apy + abz * apz
-    d2 = acx * apx + acy * apy + acz * apz
+    apx, apy, apz, d1, d2 = _rel(x, y, z, a, abx, aby, abz, acx, acy, acz)
     if d1 <= 0.0 and d2 <= 0.0:  # vertex a
-        return math.sqrt(apx * apx + apy * apy + apz * apz)
-    bpx, bpy, bpz = x - b[0], y - b[1], z - b[2]
-    d3 = abx * bpx + aby * bpy + abz * bpz
-    d4 = acx * bpx + acy * bpy + acz * bpz
+        return _norm(apx, apy, apz, 0.0, 0.0, 0.0, 0.0)
+    bpx, bpy, bpz, d3, d4 = _rel(x, y, z, b, abx, aby, abz, acx, acy, acz)
     if d3 >= 0.0 and d4 <= d3:  # vertex b
-        return math.sqrt(bpx * bpx + bpy * bpy + bpz * bpz)
-    vc = d1 * d4 - d3 * d2
-    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:  # edge ab
-        v = d1 / (d1 - d3)
-        qx, qy, qz = apx - v * abx, apy - v * aby, apz - v * abz
-        return math.sqrt(qx * qx + qy * qy + qz * qz)
-    cpx, cpy, cpz = x - c[0], y - c[1], z - c[2]
-    d5 = abx * cpx + aby * cpy + abz * cpz
-    d6 = acx * cpx + acy * cpy + acz * cpz
+        return _norm(bpx, bpy, bpz, 0.0, 0.0, 0.0, 0.0)
+    if d1 * d4 - d3 * d2 <= 0.0 and d1 >= 0.0 and d3 <= 0.0:  # edge ab
+        return _norm(apx, apy, apz, abx, aby, abz, d1 / (d1 - d3))
+    cpx, cpy, cpz, d5, d6 = _rel(x, y, z, c, abx, aby, abz, acx, acy, acz)
     if d6 >= 0.0 and d5 <= d6:  # vertex c
-        return math.sqrt(cpx * cpx + cpy * cpy + cpz * cpz)
-    vb = d5 * d2 - d1 * d6
-    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:  # edge ac
-        w = d2 / (d2 - d6)
-        qx, qy, qz = apx - w * acx, apy - w * acy, apz - w * acz
-        return math.sqrt(qx * qx + qy * qy + qz * qz)
-    va = d3 * d6 - d5 * d4
-    if va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:  # edge bc
-        w = (d4 - d3) / ((d4 - d3) + (d5 - d6))
-        bcx, bcy, bcz = c[0] - b[0], c[1] - b[1], c[2] - b[2]
-        qx, qy, qz = bpx - w * bcx, bpy - w * bcy, bpz - w * bcz
-        return math.sqrt(qx * qx + qy * qy + qz * qz)
+        return _norm(cpx, cpy, cpz, 0.0, 0.0, 0.0, 0.0)
+    if d5 * d2 - d1 * d6 <= 0.0 and d2 >= 0.0 and d6 <= 0.0:  # edge ac
+        return _norm(apx, apy, apz, acx, acy, acz, d2 / (d2 - d6))
+    if d3 * d6 - d5 * d4 <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:  # edge bc
+        return _norm(bpx, bpy, bpz, c[0] - b[0], c[1] - b[1], c[2] - b[2], (d4 - d3) / ((d4 - d3) + (d5 - d6)))
     # inside the face: the distance to the plane
     return abs(nx * apx + ny * apy + nz * apz) / math.sqrt(nn)
 

@@ -441,12 +441,11 @@ def seg_obstacles_lb(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: flo
             best = v
             if best < stop:
                 return best - rad
-    for i in range(obs.tri_a.shape[0]):
-        v = seg_triangle_dist(a, b, obs.tri_a[i], obs.tri_b[i], obs.tri_c[i])
-        if v < best:
-            best = v
-            if best < stop:
-                return best - rad
+    n = n_obstacles(obs)
+    for i in range(n - obs.tri_a.shape[0], n):  # triangles, by global index (seg_triangle_dist, exact)
+        best = min(best, seg_obstacle_lb(a, b, obs, i, 0.0))
+        if best < stop:
+            return best - rad
     return best - rad
 
 
