@@ -56,7 +56,8 @@ from ..errors import InputError
 from ..params import Param
 if TYPE_CHECKING:
     from .obstacles import Obstacles
-from .shapes import NO_TREE, ObstacleArrays, n_obstacles, point_obstacle_sd, seg_obstacle_lb
+from .shapes import (NO_TREE, ObstacleArrays, n_obstacles, point_obstacle_sd, point_obstacles_sd, seg_obstacle_lb,
+                     seg_obstacles_lb)
 
 LEAF_SIZE = 4  #: obstacles per leaf
 FLAT_MAX = 2 * LEAF_SIZE  #: up to this many obstacles the hierarchy is one leaf (the flat loop), module docstring
@@ -200,7 +201,7 @@ def _gap(lo: np.ndarray, hi: np.ndarray, k: int, x0: float, y0: float, z0: float
     return gx * gx + gy * gy + gz * gz
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _nearest(a: np.ndarray, b: np.ndarray, point: bool, obs: ObstacleArrays, rad: float, stop_below: float) -> float:
     """Smallest per-obstacle value minus ``rad`` (segment ``a``-``b``: :func:`seg_obstacle_lb`; the point ``a``
     when ``point``: :func:`point_obstacle_sd`), ``1e300`` without obstacles; returns as soon as a value
@@ -217,6 +218,11 @@ def _nearest(a: np.ndarray, b: np.ndarray, point: bool, obs: ObstacleArrays, rad
                 if best < stop_below:
                     return best
         return best
+    if count[0] >= 0:  # the root is a leaf (few obstacles, or "flat"): the kind-by-kind flat loops, which
+        # are several times faster per pair than the per-obstacle dispatch below, and need no stack
+        if point:
+            return point_obstacles_sd(a[0], a[1], a[2], obs) - rad
+        return seg_obstacles_lb(a, b, obs, rad, stop_below)
     x0, x1 = min(a[0], b[0]), max(a[0], b[0])
     y0, y1 = min(a[1], b[1]), max(a[1], b[1])
     z0, z1 = min(a[2], b[2]), max(a[2], b[2])
@@ -262,7 +268,7 @@ def _nearest(a: np.ndarray, b: np.ndarray, point: bool, obs: ObstacleArrays, rad
     return best
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")  # inlined: passing the 25-array tuple down one more call costs refcounts
 def nearest_segment(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: float, stop_below: float) -> float:
     """Smallest clearance of the capsule ``a``-``b`` of radius ``rad`` (:func:`seg_obstacle_lb` minimised over
     the obstacles; ``1e300`` without any); returns as soon as it drops below ``stop_below`` (some value below
@@ -271,10 +277,14 @@ def nearest_segment(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: floa
     return _nearest(a, b, False, obs, rad, stop_below)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def nearest_point(x: float, y: float, z: float, obs: ObstacleArrays, rad: float = 0.0) -> float:
     """Smallest signed distance of the point ``(x, y, z)`` to the obstacles minus ``rad`` (``1e300`` without
     any; the flat loop's value bit for bit, :func:`~armplan.geometry.shapes.point_obstacles_sd`)."""
-    p = np.empty(3)
-    p[0], p[1], p[2] = x, y, z
-    return _nearest(p, p, True, obs, rad, -1e300)
+    count = obs.bvh_count
+    if count[0] < 0 and count[0] != NO_TREE:  # a real tree: the traversal needs the point as an array
+        p = np.empty(3)
+        p[0], p[1], p[2] = x, y, z
+        return _nearest(p, p, True, obs, rad, -1e300)
+    # no tree or a single leaf: the flat loop, without allocating (this runs once per capsule per pose)
+    return point_obstacles_sd(x, y, z, obs) - rad

@@ -109,7 +109,7 @@ def _capsule_world(frames: np.ndarray, base: np.ndarray, caps: CapsuleArrays, ou
             out1[c, r] = t[r, 0] * p1[c, 0] + t[r, 1] * p1[c, 1] + t[r, 2] * p1[c, 2] + t[r, 3]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _segment_obstacle(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: float, stop_below: float) -> float:
     """Smallest clearance of the capsule ``a``-``b`` of radius ``rad`` to the obstacles (signed distance minus
     ``rad``; ``1e300`` without obstacles; a lower bound for cylinders, :mod:`armplan.geometry.shapes`);
