@@ -56,7 +56,7 @@ from ..errors import InputError
 from ..params import Param
 if TYPE_CHECKING:
     from .obstacles import Obstacles
-from .shapes import (NO_TREE, ObstacleArrays, n_obstacles, point_obstacle_sd, point_obstacles_sd, seg_obstacle_lb,
+from .shapes import (NO_TREE, ObstacleArrays, point_obstacle_sd, point_obstacles_sd, seg_obstacle_lb,
                      seg_obstacles_lb)
 
 LEAF_SIZE = 4  #: obstacles per leaf
@@ -210,16 +210,8 @@ def _nearest(a: np.ndarray, b: np.ndarray, point: bool, obs: ObstacleArrays, rad
     flat loop's."""
     first, count, order = obs.bvh_first, obs.bvh_count, obs.bvh_order
     best = 1e300
-    if count[0] == NO_TREE:  # arrays without a hierarchy: every obstacle
-        for i in range(n_obstacles(obs)):
-            v = point_obstacle_sd(a[0], a[1], a[2], obs, i) - rad if point else seg_obstacle_lb(a, b, obs, i, rad)
-            if v < best:
-                best = v
-                if best < stop_below:
-                    return best
-        return best
-    if count[0] >= 0:  # the root is a leaf (few obstacles, or "flat"): the kind-by-kind flat loops, which
-        # are several times faster per pair than the per-obstacle dispatch below, and need no stack
+    if count[0] >= 0 or count[0] == NO_TREE:  # no hierarchy, or a one-leaf root (few obstacles, "flat"): the
+        # kind-by-kind flat loops, several times faster per pair than the per-obstacle dispatch below, no stack
         if point:
             return point_obstacles_sd(a[0], a[1], a[2], obs) - rad
         return seg_obstacles_lb(a, b, obs, rad, stop_below)
