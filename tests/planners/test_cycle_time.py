@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from armplan import planners
+from armplan.planners import _cycle_kernels as ck
 from armplan.problems import JointProblem, make_problem
 from armplan.problems.ends import end_configurations
 from armplan.robot.collision import dense_path_clearance
@@ -50,6 +51,37 @@ def test_line_time_matches_the_time_optimal_timing(seed):
     lt = float(line_time(qa, qb, V, A, J, headroom=0.01))
     # the LP timing is within a few per cent of the closed-form optimum, and never faster than it
     assert lt * 0.999 <= tr.duration <= lt * 1.03
+
+
+def _paths_with_edge_cases(rng: np.random.Generator, n: int, m: int) -> np.ndarray:
+    q = MODEL.random_configurations(n * m, rng).reshape(n, m, 6)
+    q[: n // 8, 1] = q[: n // 8, 0]                      # a zero move
+    q[n // 8: n // 4, :, 2] = q[n // 8: n // 4, :1, 2]    # a joint that never moves
+    q[n // 4: n // 2, 1:] = q[n // 4: n // 2, :1] + 1e-3 * (q[n // 4: n // 2, 1:] - q[n // 4: n // 2, :1])  # tiny
+    return q
+
+
+@pytest.mark.parametrize("m", [2, 3, 5, 9, 14])
+def test_compiled_line_and_path_times_equal_the_numpy_reference_bit_for_bit(m):
+    rng = np.random.default_rng(m)
+    q = _paths_with_edge_cases(rng, 160, m)
+    qa, qb = np.ascontiguousarray(q[:, 0]), np.ascontiguousarray(q[:, 1])
+    args = (np.asarray(V, float), np.asarray(A, float), np.asarray(J, float), 0.01)
+    np.testing.assert_array_equal(ck.line_times_numba(qa, qb, *args), ck.line_times_numpy(qa, qb, *args))
+    for gain in (0.0, 0.35, 1.0):
+        np.testing.assert_array_equal(ck.path_times_numba(q, *args, gain), ck.path_times_numpy(q, *args, gain))
+    # and the reference is the closed form: the stop-to-stop sum of line times, minus the blend credit
+    stop = line_time(q[:, :-1], q[:, 1:], V, A, J, 0.01).sum(axis=1)
+    np.testing.assert_allclose(ck.path_times_numpy(q, *args, 0.0), stop, rtol=1e-12)
+    assert np.all(ck.path_times_numpy(q, *args, 1.0) <= stop + 1e-12)
+
+
+def test_numpy_backend_plans_the_same_path():
+    jp = make_problem("arm-seed", preset="cycle-time")
+    a = planners.get("cycle_time").with_params(backend="numba").solve(jp, rng=3)
+    b = planners.get("cycle_time").with_params(backend="numpy").solve(jp, rng=3)
+    assert a.success and b.success
+    np.testing.assert_array_equal(a.path, b.path)
 
 
 @functools.lru_cache(maxsize=None)

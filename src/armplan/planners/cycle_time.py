@@ -36,12 +36,13 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..backend import BACKEND, resolve
 from ..errors import InputError
 from ..params import Param
 from ..problems import ArmProblem, JointProblem, Problem
 from ..result import PlanResult, Status
-from ..trajectory.bounds import double_s_time, line_time
 from ..trajectory.limits import model_limits
+from . import _cycle_kernels as ck
 from .base import TIME_LIMIT, Outcome, Planner, register
 
 HEADROOM = 0.01  #: the time-optimal timing keeps 1 % of every limit (trajectory.topp.DEFAULT_HEADROOM)
@@ -83,6 +84,7 @@ class CycleTime(Planner):
         Param("smoothing", 40, "int", "rounds of the batched local search (32 candidates each) per path",
               range=(0, 100_000)),
         Param("end_swaps", 24, "int", "other end configurations tried per end and pass", range=(0, 100_000)),
+        BACKEND,
         TIME_LIMIT,
     )
 
@@ -112,44 +114,36 @@ class _Search:
         self.evals = 0
         self.cache: dict[bytes, bool] = {}
         self.nodes: dict[bytes, bool] = {}
+        numba = resolve(str(p["backend"])) == "numba"
+        self._lines = ck.line_times_numba if numba else ck.line_times_numpy
+        self._paths = ck.path_times_numba if numba else ck.path_times_numpy
 
     # -- measures ---------------------------------------------------------------------------------
     def seg_times(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return line_time(a, b, self.vel, self.acc, self.jerk, HEADROOM)
+        """Line times (s) of the joint lines ``a -> b`` (broadcast, ``(..., 6) -> (...)``)."""
+        a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+        shape = a.shape[:-1]
+        fa, fb = (np.ascontiguousarray(x.reshape(-1, 6)) for x in (a, b))
+        return self._lines(fa, fb, self.vel, self.acc, self.jerk, HEADROOM).reshape(shape)
 
     def path_times(self, q: np.ndarray) -> np.ndarray:
-        """The ranking measure of joint paths ``(..., M, 6)`` (s): the stop-to-stop duration ``T_stop`` less
-        ``BLEND_GAIN`` of what blending the corners could save at most, ``T_stop - T_joint``, where ``T_joint``
-        lets every joint run each of its monotone stretches (consecutive moves in one direction) as one
-        double-S move (:func:`double_s_time`) -- a lower bound of any timing through these corners. The
-        time-optimal timing of a blended path lands between the two."""
+        """The ranking measure of joint paths ``(..., M, 6)`` (s): the stop-to-stop duration less ``BLEND_GAIN``
+        of what blending the corners could save at most (:func:`~armplan.planners._cycle_kernels.path_times_numpy`);
+        the time-optimal timing of a blended path lands between the two."""
         q = np.asarray(q, dtype=float)
-        stop = self.seg_times(q[..., :-1, :], q[..., 1:, :]).sum(axis=-1)
-        if q.shape[-2] < 3 or BLEND_GAIN == 0.0:
-            return stop
-        d = np.diff(q, axis=-2)
-        v, a, j = ((1.0 - HEADROOM) * x for x in (self.vel, self.acc, self.jerk))
-        run, sg = np.abs(d[..., 0, :]), np.sign(d[..., 0, :])
-        t = np.zeros_like(run)
-        for k in range(1, d.shape[-2]):
-            x = d[..., k, :]
-            sx = np.sign(x)
-            same = (sx == sg) | (sx == 0) | (sg == 0)
-            t += np.where(same, 0.0, double_s_time(run, v, a, j))
-            run = np.where(same, run + np.abs(x), np.abs(x))
-            sg = np.where(sg == 0, sx, np.where(same, sg, sx))
-        joint = (t + double_s_time(run, v, a, j)).max(axis=-1)
-        return stop - BLEND_GAIN * np.maximum(stop - joint, 0.0)
+        shape = q.shape[:-2]
+        flat = np.ascontiguousarray(q.reshape((-1,) + q.shape[-2:]))
+        return self._paths(flat, self.vel, self.acc, self.jerk, HEADROOM, BLEND_GAIN).reshape(shape)
 
     def cost(self, q: np.ndarray) -> float:
         return float(self.path_times(q))
 
     def node_ok(self, q: np.ndarray) -> bool:
-        """Within the joint limits and the flange inside the world's bounds (cached per node)."""
+        """Within the joint limits (cached per node; the motion check tests the flange against the bounds)."""
         key = q.tobytes()
         hit = self.nodes.get(key)
         if hit is None:
-            hit = self.nodes[key] = bool(self.jp.robot.within_limits(q[None])[0] and not self.jp._flange_out(q[None])[0])
+            hit = self.nodes[key] = bool(self.jp.robot.within_limits(q[None])[0])
         return hit
 
     def free(self, a: np.ndarray, b: np.ndarray) -> bool:
@@ -159,7 +153,7 @@ class _Search:
         hit = self.cache.get(key)
         if hit is None:
             self.evals += 1
-            hit = self.node_ok(a) and self.node_ok(b) and bool(self.jp.arm.motion(a, b).free)
+            hit = self.node_ok(a) and self.node_ok(b) and self.jp.motion_free(a, b)
             self.cache[key] = hit
         return hit
 

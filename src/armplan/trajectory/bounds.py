@@ -20,6 +20,7 @@ planners use (never above them).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -77,9 +78,16 @@ def double_s_time(d: Any, vel: Any, acc: Any, jerk: Any) -> np.ndarray:
         ta = np.where(full, tj + v / a, 2.0 * tj)   # its whole acceleration phase
         cruise = ta + d / v                          # reaches vel (needs d >= v ta)
         tj2 = a / j
-        no_cruise = np.where(d >= 2.0 * a ** 3 / j ** 2, tj2 + 2.0 * np.sqrt((tj2 / 2.0) ** 2 + d / a),
-                             4.0 * np.cbrt(d / (2.0 * j)))
+        ramp = d >= 2.0 * (a * a * a) / (j * j)
+        no_cruise = np.where(ramp, tj2 + 2.0 * np.sqrt((tj2 / 2.0) ** 2 + d / a), 0.0)
         t = np.where(d >= v * ta, cruise, no_cruise)
+        jerk_only = (d > 0.0) & ~(d >= v * ta) & ~ramp
+        if jerk_only.any():
+            x = np.broadcast_to(d / (2.0 * j), t.shape)[jerk_only]
+            # libm's cbrt, element by element: numpy's vectorised cbrt (SVML) rounds differently from it and
+            # from the compiled planner kernels (armplan.planners._cycle_kernels), which must agree bit for bit
+            t = np.array(t, dtype=float)
+            t[jerk_only] = 4.0 * np.fromiter(map(math.cbrt, x.tolist()), float, len(x))
     return np.where(d > 0.0, t, 0.0)
 
 
