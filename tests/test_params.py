@@ -335,7 +335,7 @@ def test_cli_set_depth_on_an_arm_world_and_problems_listing(capsys):
     for r in rows.values():
         _schema_ok(r["kind"], r["params"])
     assert rows["arm"]["params"]["depth"]["range"] == [1, 20] and "dual_loop" in rows["arm"]["params"]
-    assert rows["point"]["shared_with_planners"]["backend"] == ["avoa", "ccavoa"]
+    assert rows["point"]["shared_with_planners"]["backend"] == ["avoa", "ccavoa", "cycle_time"]
     assert "margin" not in rows["point"]["params"] and "samples" not in rows["arm"]["params"]
 
 
