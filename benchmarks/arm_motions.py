@@ -19,7 +19,15 @@ re-checked here) and prints
   ``cpu_s`` the CPU time of the solve on its one thread (what the machine's load does not inflate),
   ``timing`` the time of the timing step (corner checks, LPs, verification);
 * ``ratio_j = T / bound_j``: against the same bound **with** the jerk limits (each joint's double-S
-  profile, :func:`armplan.trajectory.bounds.duration_bound` ``jerk=True``), the floor of any jerk-limited motion.
+  profile, :func:`armplan.trajectory.bounds.duration_bound` ``jerk=True``), the floor of any jerk-limited motion;
+* ``ratio_l = T / bound_l``: against the fastest **straight joint line** between the two points with the jerk
+  limits, obstacles ignored (``duration_bound(..., line=True)``: the joints in step, rest to rest), what a direct
+  move can reach at best. ``bound_j`` is the smaller of its own search and the per-joint time at the line
+  search's pair (both searches are sampled, so each can miss the other's minimum).
+
+Worlds whose start or goal is a joint configuration (``arm-cell``) are left out: the bound assumes free flange
+orientations at both ends. ``--part K/N`` runs the K-th of N slices of the world list (to keep each hold of the
+measurement lock short); ``cpu/ref`` is the cycle-time CPU over the same process's ``rrt_connect_joint`` CPU.
 
 A planner is ``name`` (on the paper's arm problem) or ``name@preset`` (``cycle_time`` means
 ``cycle_time@cycle-time``). ``--busy`` runs a busy neighbour process (``while True: pass``) throughout.
@@ -50,7 +58,8 @@ from armplan.robot.collision import dense_path_clearance
 from armplan.robot.dynamics import DEFAULT_FRICTION, rnea_fanuc
 from armplan.trajectory import quintic_trajectory, time_optimal_trajectory
 from armplan.trajectory.actuators import TAU_PEAK_URDF_EFFORT
-from armplan.trajectory.bounds import world_duration_bound
+from armplan.errors import InputError
+from armplan.trajectory.bounds import rest_to_rest_time, world_duration_bound
 from armplan.trajectory.path import chord_check
 from armplan.world import bundled_worlds, load_world, world_from_dict
 
@@ -186,8 +195,13 @@ def _planner(spec: str) -> tuple[str, str | None]:
 def run(world: Any, planner_names: list[str], seeds: int, timing: str, bound_cache: dict) -> list[dict]:
     if world.name not in bound_cache:
         pr0 = make_problem(world)
-        bound_cache[world.name] = (world_duration_bound(pr0).duration_s, world_duration_bound(pr0, jerk=True).duration_s)
-    bound, bound_j = bound_cache[world.name]
+        b_line = world_duration_bound(pr0, line=True)
+        per_joint_at_line_pair = float(rest_to_rest_time(b_line.q_start, b_line.q_goal, pr0.robot.velocity,
+                                                         pr0.robot.acceleration, jerk=pr0.robot.jerk))
+        bound_cache[world.name] = (world_duration_bound(pr0).duration_s,
+                                   min(world_duration_bound(pr0, jerk=True).duration_s, per_joint_at_line_pair),
+                                   b_line.duration_s)
+    bound, bound_j, bound_l = bound_cache[world.name]
     rows = []
     for spec in planner_names:
         name, preset = _planner(spec)
@@ -202,7 +216,8 @@ def run(world: Any, planner_names: list[str], seeds: int, timing: str, bound_cac
             if pr is not arm:
                 res = pr.to_arm_result(res)
             row: dict[str, Any] = {"world": world.name, "planner": spec, "seed": seed, "ok": bool(res.success),
-                                   "plan_s": float(res.time_s), "cpu_s": cpu, "bound_s": bound, "bound_j_s": bound_j}
+                                   "plan_s": float(res.time_s), "cpu_s": cpu, "bound_s": bound, "bound_j_s": bound_j,
+                                   "bound_l_s": bound_l}
             if res.success:
                 jp = np.asarray(res.joint_path, dtype=float)
                 t0 = time.perf_counter()
@@ -212,6 +227,7 @@ def run(world: Any, planner_names: list[str], seeds: int, timing: str, bound_cac
                 clr = dense_path_clearance(arm.robot, world.obstacles, s.q, arm.frame)
                 corners = getattr(getattr(tr, "path", None), "corner", ())
                 row.update(T=tr.duration, ratio=tr.duration / bound, ratio_j=tr.duration / bound_j,
+                           ratio_l=tr.duration / bound_l,
                            limits=max(lim["vel"], lim["acc"], lim["jerk"], lim["torque"]), jerk=lim["jerk"],
                            torque=lim["torque"], pos_excess=lim["pos"], dense_mm=clr * 1e3,
                            dense_ok=bool(clr >= arm.margin - 1e-4 and lim["pos"] <= 1e-9),
@@ -227,7 +243,7 @@ def _fmt(r: dict) -> str:
     if not r["ok"]:
         return f"{r['world']:<18} {r['planner']:<18} {r['seed']:>3}  FAILED  plan {r['plan_s']:.3f} s"
     return (f"{r['world']:<18} {r['planner']:<18} {r['seed']:>3}  T {r['T']:6.3f} s  bound {r['bound_s']:5.3f} s  "
-            f"ratio {r['ratio']:5.2f} (jerk bound {r['ratio_j']:4.2f})  limits {r['limits']:5.3f}  jerk {r['jerk']:5.3f}  "
+            f"ratio {r['ratio']:5.2f} (jerk bound {r['ratio_j']:4.2f}, line {r['ratio_l']:4.2f})  limits {r['limits']:5.3f}  jerk {r['jerk']:5.3f}  "
             f"dense {r['dense_mm']:6.1f} mm {'ok' if r['dense_ok'] else 'BAD'}  plan {r['plan_s']:6.3f} s  "
             f"cpu {r['cpu_s']:6.3f} s  timing {r['exec_s']:5.2f} s  {r['nodes']} nodes {r['corners']} {r['found_by']}")
 
@@ -248,11 +264,26 @@ def summary(rows: list[dict]) -> None:
         print(f"  {name}: success {len(ok)}/{len(rs)} (target 100 %); ratio median {np.median(ratios):.3f} "
               f"(target <= 1.25), max {ratios.max():.3f}, worst world median {worst:.3f} (target <= 1.6); "
               f"against the jerk-limited bound: median {np.median([r['ratio_j'] for r in ok]):.3f}, max "
-              f"{max(r['ratio_j'] for r in ok):.3f}; limits max {max(r['limits'] for r in ok):.4f} (target <= 1); "
+              f"{max(r['ratio_j'] for r in ok):.3f}; against the jerk-limited straight line: median "
+              f"{np.median([r['ratio_l'] for r in ok]):.3f}, max {max(r['ratio_l'] for r in ok):.3f}; limits max {max(r['limits'] for r in ok):.4f} (target <= 1); "
               f"dense valid {sum(r['dense_ok'] for r in ok)}/{len(ok)} (target all); plan time median "
               f"{np.median([r['plan_s'] for r in rs]):.3f} s wall, {np.median([r['cpu_s'] for r in rs]):.3f} s cpu, "
               f"max {max(r['plan_s'] for r in rs):.3f} s wall, {max(r['cpu_s'] for r in rs):.3f} s cpu "
               f"(target <= 0.5); timing median {np.median([r['exec_s'] for r in ok]):.2f} s")
+        cpu_w: dict[str, list[float]] = {}
+        for r in rs:
+            cpu_w.setdefault(r["world"], []).append(r["cpu_s"])
+        slow = {w: max(v) for w, v in cpu_w.items() if max(v) > 0.5}
+        print(f"    worlds with a plan over 0.5 s cpu: {len(slow)}/{len(cpu_w)} "
+              + ", ".join(f"{w} {v:.2f}" for w, v in sorted(slow.items())))
+    names = sorted({r["planner"] for r in rows})
+    if len(names) == 2:  # same-process CPU ratio per world (load-independent to first order)
+        per = {}
+        for r in rows:
+            per.setdefault(r["world"], {}).setdefault(r["planner"], []).append(r["cpu_s"])
+        q = [np.median(v[names[0]]) / np.median(v[names[1]]) for v in per.values() if len(v) == 2]
+        print(f"  cpu {names[0]} / {names[1]} per world (same process): median {np.median(q):.2f}, "
+              f"max {max(q):.2f}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -266,9 +297,29 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timing", default="time-optimal")
     ap.add_argument("--worlds", default=None, help="comma-separated bundled worlds (default: every arm world)")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--part", default="1/1", help="K/N: run the K-th of N slices of the world list")
+    ap.add_argument("--summarise", default=None, help="comma-separated --json files of earlier runs (parts): "
+                    "print their joint summary and exit")
     a = ap.parse_args(argv)
+    if a.summarise:
+        rows = []
+        for f in a.summarise.split(","):
+            with open(f) as fh:
+                rows += json.load(fh)["rows"]
+        summary(rows)
+        return 0
     names = a.worlds.split(",") if a.worlds else [w for w in bundled_worlds() if load_world(w).is_arm]
-    worlds = [load_world(w) for w in names] + generated_worlds(a.generated, a.world_seed)
+    worlds = []
+    for w in [load_world(w) for w in names]:
+        try:
+            make_problem(w)
+        except InputError as e:  # joint-space ends: the bound's free orientations do not apply
+            print(f"{w.name}: left out ({e})")
+            continue
+        worlds.append(w)
+    worlds += generated_worlds(a.generated, a.world_seed)
+    k, n = (int(x) for x in a.part.split("/"))
+    worlds = worlds[k - 1::n]
     rows: list[dict] = []
     cache: dict = {}
     busy = subprocess.Popen([sys.executable, "-c", "while True: pass"]) if a.busy else None

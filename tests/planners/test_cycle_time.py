@@ -84,6 +84,18 @@ def test_numpy_backend_plans_the_same_path():
     np.testing.assert_array_equal(a.path, b.path)
 
 
+def test_work_budget_returns_the_best_path_so_far_and_is_counted_not_timed():
+    jp = make_problem("arm-workcell", preset="cycle-time")
+    full = planners.get("cycle_time").with_params(work=10**9).solve(jp, rng=1)
+    cut = planners.get("cycle_time").with_params(work=300).solve(jp, rng=1)
+    assert full.success and cut.success and jp.validate(np.asarray(cut.path))
+    # the first path is never cut; after it, no restart begins once the budget is spent
+    assert cut.extras["restarts"] <= full.extras["restarts"]
+    assert cut.extras["motion_checks"] < full.extras["motion_checks"]
+    again = planners.get("cycle_time").with_params(work=300).solve(jp, rng=1)
+    np.testing.assert_array_equal(again.path, cut.path)
+
+
 @functools.lru_cache(maxsize=None)
 def _plan(world: str, name: str, seed: int = 0):
     jp = make_problem(world, preset="cycle-time")

@@ -27,7 +27,12 @@ free by the rigorous continuous whole-arm check (:meth:`JointProblem.segments_fr
    (``armplan.trajectory.execute``) is the last step.
 
 Every budget is a count of work (checks, samples, restarts), not of wall time, so that the same seed gives
-the same path on a loaded machine; ``time_limit_s`` (default none) is an optional wall-time cap.
+the same path on a loaded machine; ``time_limit_s`` (default none) is an optional wall-time cap. ``work`` caps
+the total (motion checks: rigorous joint lines plus the population kernel's lines, each line checked once per
+solve): once it is spent no restart begins and the improvement rounds stop, and the fastest path found so far is
+returned (anytime); the search for a first path is never cut. The default (2500) keeps the slowest generated
+worlds (pillars, tight cells: 4-5-node paths) near 0.5 s CPU and costs them 5-10 % of duration
+(docs/arm-motions.md).
 """
 from __future__ import annotations
 
@@ -47,7 +52,8 @@ from .base import TIME_LIMIT, Outcome, Planner, register
 
 HEADROOM = 0.01  #: the time-optimal timing keeps 1 % of every limit (trajectory.topp.DEFAULT_HEADROOM)
 RANKED_PAIRS = 4000  #: end pairs whose line time is computed (preselected by the cheaper speed-only time)
-VIA_CHUNK = 256  #: two-segment candidates per batched check
+#: two-segment candidates per batched check (growing: a hit among the fastest spares the rest)
+VIA_CHUNKS = (128, 256)
 #: share of the most blending could save that the ranking credits (``_Search.path_times``); measured on the
 #: bundled worlds the time-optimal blended timing saved 0-50 % of it (docs/arm-motions.md)
 BLEND_GAIN = 0.35
@@ -83,6 +89,9 @@ class CycleTime(Planner):
         Param("shortcuts", 60, "int", "random shortcut candidates per restart", range=(0, 100_000)),
         Param("smoothing", 40, "int", "rounds of the batched local search (32 candidates each) per path",
               range=(0, 100_000)),
+        Param("work", 2500, "int", "work budget in motion checks (rigorous lines + population-kernel lines): "
+              "once spent, no new restart and no more improvement rounds; the best path so far is returned",
+              range=(1, None)),
         Param("end_swaps", 24, "int", "other end configurations tried per end and pass", range=(0, 100_000)),
         BACKEND,
         TIME_LIMIT,
@@ -112,7 +121,8 @@ class _Search:
         lim = model_limits(jp.robot)
         self.vel, self.acc, self.jerk = (np.asarray(x, float) for x in (lim.vel, lim.acc, lim.jerk))
         self.evals = 0
-        self.cache: dict[bytes, bool] = {}
+        self.cache: dict[bytes, bool] = {}   # joint line -> verdict of the rigorous continuous check
+        self.kcache: dict[bytes, bool] = {}  # joint line -> verdict of the population kernel
         self.nodes: dict[bytes, bool] = {}
         numba = resolve(str(p["backend"])) == "numba"
         self._lines = ck.line_times_numba if numba else ck.line_times_numpy
@@ -160,6 +170,11 @@ class _Search:
     def late(self) -> bool:
         return self.deadline is not None and time.perf_counter() >= self.deadline
 
+    def spent(self) -> bool:
+        """The work budget is used up (``work``: motion checks, counted, so the same on a loaded machine): the
+        improvement steps stop and no further restart begins; the search for a first path is never cut."""
+        return self.evals >= int(self.p["work"])
+
     # -- the steps ---------------------------------------------------------------------------------
     def run(self) -> Outcome:
         p, jp = self.p, self.jp
@@ -190,7 +205,7 @@ class _Search:
         roots_g = _first_unique(pairs[:, 1], int(p["roots"]))
         done = 0
         for r in range(int(p["max_restarts"])):
-            if self.late() or (r >= int(p["restarts"]) and best is not None):
+            if self.late() or (best is not None and (r >= int(p["restarts"]) or self.spent())):
                 break
             q = self.rrt_connect(S[roots_s], G[roots_g])
             done += 1
@@ -232,12 +247,43 @@ class _Search:
         return np.stack([ii[order], jj[order]], 1), lt[order]
 
     def valid_batch(self, C: np.ndarray) -> np.ndarray:
-        """Which joint paths ``(P, M, 6)`` the population kernel proves free (conservative: a path it passes is
-        free, with the margin and the flange in bounds; it may refuse a free one)."""
-        if not len(C):
+        """Which joint paths ``(P, M, 6)`` are proven free, segment by segment (a path is free when each of its
+        joint lines is). A line already proven by the rigorous check (:meth:`free`) or decided by the population
+        kernel is not checked again; the others go to the kernel in one batched call as two-node paths. The kernel
+        decides each line of a path on its own (its verdict ``nbad == 0`` is per motion and node), so this gives
+        the kernel's verdict on the whole path; it is conservative (a line it passes is free, with the margin
+        and the flange in bounds; it may refuse a free one)."""
+        P, M = C.shape[:2]
+        if not P:
             return np.zeros(0, dtype=bool)
-        self.evals += len(C)
-        return ~self.jp.path_costs(C).colliding
+        keys = [[C[i, k].tobytes() + C[i, k + 1].tobytes() for k in range(M - 1)] for i in range(P)]
+        todo: dict[bytes, tuple[int, int]] = {}
+        for i in range(P):
+            for k, key in enumerate(keys[i]):
+                if key not in self.kcache and not self.cache.get(key, False) and key not in todo:
+                    todo[key] = (i, k)
+        if todo:
+            idx = np.array(list(todo.values()))
+            seg = np.stack([C[idx[:, 0], idx[:, 1]], C[idx[:, 0], idx[:, 1] + 1]], 1)
+            self.evals += len(seg)
+            ok = ~self.jp.path_costs(seg).colliding
+            for key, v in zip(todo, ok):
+                self.kcache[key] = bool(v)
+        return np.array([all(self.cache.get(key, False) or self.kcache.get(key, False) for key in row)
+                         for row in keys], dtype=bool)
+
+    def first_valid(self, C: np.ndarray, chunks: tuple[int, ...]) -> int:
+        """Index of the first path of ``C`` (in order) that :meth:`valid_batch` proves free, or -1: checked lazily
+        in chunks of the given sizes (the last one repeated), so an early hit spares the later checks."""
+        c, n = 0, 0
+        while c < len(C):
+            size = chunks[min(n, len(chunks) - 1)]
+            ok = np.flatnonzero(self.valid_batch(C[c:c + size]))
+            if len(ok):
+                return c + int(ok[0])
+            c += size
+            n += 1
+        return -1
 
     def via_search(self, S: np.ndarray, G: np.ndarray, pairs: np.ndarray, bound: float) -> np.ndarray | None:
         """The fastest free two-segment path ``s -> v -> g`` over sampled vias ``v`` and the best end
@@ -273,11 +319,8 @@ class _Search:
         v, a, b = np.unravel_index(order, tot.shape)
         C = np.stack([Ss[ia[v, a]], V[v], Gs[ib[v, b]]], 1)
         C = C[np.argsort(self.path_times(C), kind="stable")]
-        for c in range(0, len(C), VIA_CHUNK):  # in cost order: the first valid one is the fastest
-            ok = np.flatnonzero(self.valid_batch(C[c:c + VIA_CHUNK]))
-            if len(ok):
-                return C[c + ok[0]]
-        return None
+        i = self.first_valid(C, VIA_CHUNKS)  # in cost order: the first valid one is the fastest
+        return None if i < 0 else C[i]
 
     def refine(self, q: np.ndarray, S: np.ndarray, G: np.ndarray) -> np.ndarray:
         """Batched local search in the time metric: each round moves the interior nodes by random steps
@@ -291,7 +334,7 @@ class _Search:
         sigma = 0.15
         near = 24
         for _ in range(rounds):
-            if self.late():
+            if self.late() or self.spent():
                 break
             C = np.repeat(q[None], lam, 0)
             if m > 2:
@@ -309,9 +352,9 @@ class _Search:
                 sigma *= 0.8
                 continue
             better = better[np.argsort(c[better], kind="stable")][:8]
-            ok = self.valid_batch(C[better])
-            if ok.any():
-                i = better[int(np.argmax(ok))]
+            k = self.first_valid(C[better], (8,))  # one call: the kernel call's fixed cost beats laziness here
+            if k >= 0:
+                i = better[k]
                 q, best = C[i], float(c[i])
                 sigma = min(sigma * 1.3, 0.6)
             else:
@@ -426,7 +469,7 @@ class _Search:
         best = self.cost(q)
         for _ in range(int(self.p["shortcuts"])):
             n = len(q)
-            if n < 3 or self.late():
+            if n < 3 or self.late() or self.spent():
                 break
             i, j = np.sort(self.rng.choice(n - 1, size=2, replace=False))
             ta, tb = self.rng.random(2)

@@ -119,11 +119,13 @@ def _distances(qa: np.ndarray, qb: np.ndarray, lo: np.ndarray, hi: np.ndarray) -
 
 
 def rest_to_rest_time(qa: Any, qb: Any, vel: Any, acc: Any, lower: Any = None, upper: Any = None,
-                      jerk: Any = None) -> np.ndarray:
+                      jerk: Any = None, line: bool = False) -> np.ndarray:
     """Minimum rest-to-rest time ``T(qa, qb)`` (s) of the module docstring, ``(..., 6) -> (...)``.
 
     ``lower, upper`` (rad) enable the other turns of joints whose range exceeds 2 pi. ``jerk`` (per joint):
     each joint's time is the jerk-limited :func:`double_s_time` instead (the floor of jerk-limited motions).
+    ``line`` (with ``jerk``): the synchronised straight joint line's time instead, :func:`line_time` (the floor
+    of a direct joint move ending at rest, not of every motion: the joints must keep in step).
     """
     qa, qb = np.asarray(qa, float), np.asarray(qb, float)
     vel, acc = np.asarray(vel, float), np.asarray(acc, float)
@@ -131,6 +133,11 @@ def rest_to_rest_time(qa: Any, qb: Any, vel: Any, acc: Any, lower: Any = None, u
         d = _distances(qa, qb, np.asarray(lower, float), np.asarray(upper, float))
     else:
         d = np.abs(qb - qa)
+    if line:
+        if jerk is None:
+            raise InputError("line: the straight-line time needs the jerk limits (jerk=...)")
+        t = line_time(np.zeros_like(d), d, vel, acc, np.asarray(jerk, float))
+        return np.where(np.isnan(d).any(axis=-1), np.nan, t)  # unreachable branches stay NaN
     return _joint_times(d, vel, acc, None if jerk is None else np.asarray(jerk, float)).max(axis=-1)
 
 
@@ -161,7 +168,7 @@ def _branches(model: Any, T: np.ndarray, frame: str | None) -> np.ndarray:
 
 def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = None, *,
                    n_orientations: int = 256, refine: int = 12, rounds: int = 40, seed: int = 0,
-                   jerk: bool = False) -> DurationBound:
+                   jerk: bool = False, line: bool = False) -> DurationBound:
     """Lower bound on the duration of any motion between two flange positions (module docstring).
 
     Parameters
@@ -172,6 +179,9 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
     seed : seed of the orientation sample
     jerk : also keep the model's jerk limits (each joint's :func:`double_s_time`): the floor of any jerk-limited
         motion, obstacles ignored (the issue's bound, the default, has none)
+    line : with ``jerk``, rank each pair by its synchronised straight joint line (:func:`line_time`, no headroom):
+        the fastest direct joint move (``J ... FINE``) between the two points, obstacles ignored -- what a
+        planner whose best path is one straight joint line can reach at best
 
     Raises
     ------
@@ -183,7 +193,7 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
     pa, pb = np.asarray(p_start, float).reshape(3), np.asarray(p_goal, float).reshape(3)
     vel, acc = np.asarray(model.velocity, float), np.asarray(model.acceleration, float)
     lo, hi = np.asarray(model.lower, float), np.asarray(model.upper, float)
-    jk = np.asarray(model.jerk, float) if jerk else None
+    jk = np.asarray(model.jerk, float) if jerk or line else None
     rng = np.random.default_rng(seed)
     Ra = Rotation.random(n_orientations, random_state=rng)
     Rb = Rotation.random(n_orientations, random_state=rng)
@@ -198,7 +208,7 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
     best = np.full(len(A), np.inf)
     arg = np.zeros(len(A), dtype=int)
     for c in range(0, len(B), 256):  # pairwise in chunks
-        t = rest_to_rest_time(A[:, None], B[None, c:c + 256], vel, acc, lo, hi, jk)
+        t = rest_to_rest_time(A[:, None], B[None, c:c + 256], vel, acc, lo, hi, jk, line)
         k = np.argmin(t, axis=1)
         tk = t[np.arange(len(A)), k]
         better = tk < best
@@ -223,7 +233,7 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
         S = _branches(model, np.concatenate([Ta, Tb]), frame)
         qa = S[:K * lam][np.arange(K * lam), np.repeat(ba, lam)]
         qb = S[K * lam:][np.arange(K * lam), np.repeat(bb, lam)]
-        t = rest_to_rest_time(qa, qb, vel, acc, lo, hi, jk)
+        t = rest_to_rest_time(qa, qb, vel, acc, lo, hi, jk, line)
         t = np.where(np.isnan(t), np.inf, t).reshape(K, lam)
         evaluated += K * lam
         k = np.argmin(t, axis=1)
@@ -236,7 +246,7 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
         qa = _ik_all(model, pa, R[:1], frame)[0, ba[i]]
         qb = _ik_all(model, pb, R[1:], frame)[0, bb[i]]
         if not (np.isnan(qa[0]) or np.isnan(qb[0])):
-            cands.append((float(rest_to_rest_time(qa, qb, vel, acc, lo, hi, jk)), qa, qb))
+            cands.append((float(rest_to_rest_time(qa, qb, vel, acc, lo, hi, jk, line)), qa, qb))
     t, qa, qb = min(cands, key=lambda c: c[0])
     d = _distances(qa, qb, lo, hi)
     joint = int(np.argmax(_joint_times(d, vel, acc, jk)))
