@@ -17,7 +17,8 @@ from ..errors import UnknownNameError
 from .base import Planner, PopulationPlanner, registry
 
 # Built-in planners register themselves on import.
-_BUILTIN = ("avoa", "ccavoa", "rrt", "astar", "memetic", "rrt_connect_joint", "cycle_time", "visibility")
+_BUILTIN = ("avoa", "ccavoa", "rrt", "astar", "memetic", "rrt_connect_joint", "rrt_connect_compiled", "cycle_time",
+            "visibility")
 _OPTIONAL = ("ompl_planners", "mealpy_planners")  # register only when their library is installed
 _loaded: set[str] = set()
 

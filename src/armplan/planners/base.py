@@ -102,6 +102,9 @@ class Outcome:
     #: optional: the planner's own post-processed version of ``path`` (e.g. OMPL's simplifier);
     #: ``path`` stays the raw path (``raw_path``, ``raw_nodes``) and this one is pruned and returned
     refined: np.ndarray | None = None
+    #: ``refined`` is already pruned and polished by the planner (e.g. the compiled RRT-Connect's own node
+    #: removal and shortcutting): when it validates, it is returned as it is (no prune, no problem.polish)
+    polished: bool = False
 
 
 class Planner(ABC):
@@ -250,6 +253,25 @@ class Planner(ABC):
                               out.message or "no valid path found", time_s=time_s(),
                               extras=out.extras, **common)
         raw = np.asarray(out.path, dtype=float)
+
+        def done(path: np.ndarray, polish: bool) -> PlanResult:
+            extras = {**out.extras, **problem.finalize(path)}
+            res = PlanResult(True, Status.EXACT, out.message or "found a valid path", path=path, raw_path=raw,
+                             length=problem.length(path), nodes=len(path), raw_nodes=len(raw),
+                             time_s=0.0, extras=extras, **common)
+            # a problem may improve a valid result (e.g. the arm's joint-space shortcut); part of the plan time
+            if polish:
+                res = problem.polish(res)
+            t = time_s()
+            if "compile_s" in out.extras:
+                res = dataclasses.replace(res, extras={**res.extras, "compile_s": out.extras["compile_s"]})
+            return dataclasses.replace(res, time_s=t)
+
+        if out.polished and out.refined is not None:
+            # one exact check of the planner's finished path; the raw path is kept for the record only
+            ref = np.asarray(out.refined, dtype=float)
+            if problem.validate(ref):
+                return done(ref, False)
         raw_check = problem.validate(raw)
         if not raw_check:  # a planner's "found" path that fails the exact check is a failure
             status = Status.NO_SOLUTION if out.status == Status.EXACT else out.status
@@ -266,16 +288,7 @@ class Planner(ABC):
         check = problem.validate(path)
         if not check:  # cannot happen if segments_free and validate agree; never trust it silently
             path, check = base, problem.validate(base)
-        extras = {**out.extras, **problem.finalize(path)}
-        res = PlanResult(True, Status.EXACT, out.message or "found a valid path", path=path, raw_path=raw,
-                         length=problem.length(path), nodes=len(path), raw_nodes=len(raw),
-                         time_s=0.0, extras=extras, **common)
-        # a problem may improve a valid result (e.g. the arm's joint-space shortcut); part of the plan time
-        res = problem.polish(res)
-        t = time_s()
-        if "compile_s" in out.extras:
-            res = dataclasses.replace(res, extras={**res.extras, "compile_s": out.extras["compile_s"]})
-        return dataclasses.replace(res, time_s=t)
+        return done(path, True)
 
 
 def prune(problem: Problem, path: np.ndarray, max_dp: int = 80) -> np.ndarray:

@@ -178,6 +178,22 @@ class JointProblem(BoxSpace, Problem):
                                        c.chain, c.capsules, c.groups, c.obstacle_arrays, c.reach, c.margin,
                                        c.margin + NEAR, False, 1e-4, self._bounds_lo, self._bounds_hi)[0])
 
+    def checker_arrays(self) -> tuple[tuple, tuple]:
+        """The arrays of :meth:`segments_free` for compiled planners (:mod:`armplan.planners._rrtc_kernel`):
+        ``(limits, checker)`` with ``limits = (lower, upper, coupled, coupled_lower, coupled_upper, joint_map,
+        map_identity)`` (public convention) and ``checker`` = the verdict kernel's arrays ``(chain, capsules,
+        groups, obstacles, reach, margin, near, flange_lo, flange_hi)`` (chain convention, m)."""
+        c, rb = self.arm.collision, self.robot
+
+        def f(x: Any) -> np.ndarray:
+            return np.ascontiguousarray(x, dtype=float)
+
+        lim = (f(rb.lower), f(rb.upper), f(np.reshape(rb.coupled, (-1, self._n))), f(rb.coupled_lower),
+               f(rb.coupled_upper), f(rb.joint_map), bool(rb._map_identity))
+        chk = (c.chain, c.capsules, c.groups, c.obstacle_arrays, c.reach, float(c.margin), float(c.margin + NEAR),
+               self._bounds_lo, self._bounds_hi)
+        return lim, chk
+
     def validate(self, path: np.ndarray) -> Validation:
         """Exact check of a joint path ``(n, dof)``: it starts at :attr:`start`, ends at :attr:`goal` (``ends="free"``:
         its end nodes put the flange at the start and goal points), every node's flange is inside the bounds,

@@ -24,8 +24,10 @@ fewer, coarser clearance **entries**, each evaluated through a cheap conservativ
   still a proof (the true entries are larger), and a sample is declared colliding only when an entry is
   ``< margin <= near``, where it is exact (a minimum of exact values below ``near`` and bounds above).
 
-The sphere clearance to the obstacles is measured with the obstacle kernel of a degenerate capsule
-(``_segment_obstacle(o, o, obs, R)``), so every obstacle type that kernel knows is covered.
+The sphere clearance to the obstacles is the exact signed distance of its centre minus its radius
+(:func:`~armplan.geometry.bvh.nearest_point`, every obstacle kind), three to four times cheaper per query than
+the obstacle kernel of a degenerate capsule (``_segment_obstacle(o, o, obs, R)``, the first version) and never
+smaller (that one is only a lower bound for cylinders), so every bound above stays a valid lower bound.
 
 This kernel only gives verdicts (stop at the first collision); the clearance-refining mode stays with
 :func:`~armplan.robot.collision.motion_kernel`. Tests: ``tests/robot/test_fastcheck.py`` (verdicts vs
@@ -40,6 +42,7 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
+from ..geometry.bvh import nearest_point
 from ..geometry.primitives import seg_seg_dist
 from .collision import (MAX_BISECTION, _axes_world, _segment_obstacle, bisection_stack, fk_fast, motion_rates,
                         segment_axis_radii)
@@ -129,8 +132,7 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
         done[c] = False
     # obstacle entries: group sphere, capsule spheres, exact capsules
     for g in range(ng):
-        # (stops at the first obstacle below ``near``: the value is then only a trigger to descend, never kept)
-        lb = _segment_obstacle(gw[g], gw[g], obs, grp.radius[g], near)
+        lb = nearest_point(gw[g, 0], gw[g, 1], gw[g, 2], obs, grp.radius[g])
         if lb < near:
             k = grp.body[g]
             t = base if k < 0 else frames[k]
@@ -138,7 +140,7 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
             for i in range(grp.cap_start[g], grp.cap_start[g + 1]):
                 c = grp.caps[i]
                 _to_world(t, caps.centre[c], c0)
-                v = _segment_obstacle(c0, c0, obs, caps.bound[c], -1e300)
+                v = nearest_point(c0[0], c0[1], c0[2], obs, caps.bound[c])
                 if v < near and caps.bound[c] > caps.radius[c]:  # (a sphere's bounding sphere is itself)
                     _to_world(t, caps.p0[c], cw0[c])
                     _to_world(t, caps.p1[c], cw1[c])

@@ -1,0 +1,114 @@
+"""RRT-Connect plus shortcutting in joint space, compiled: one serial numba call plans a whole problem.
+
+The same algorithm as :mod:`armplan.planners.rrt_connect_joint` (its Python reference) with the same motion
+check (:meth:`JointProblem.segments_free`'s verdict kernel, conservative and continuous), and the problem's
+post-processing (node removal, corner cuts, random shortcuts with the length objective) inside the same
+call: see :mod:`armplan.planners._rrtc_kernel`. The compiled loop's finished path is validated exactly once
+more by the base class before it is returned; a path that failed that check would make the result fall back
+to the raw path's checks (it cannot happen while both use the same kernel, and is tested).
+
+Seeded: the solve's generator seeds the kernel's own xoshiro256** state, so the same seed gives the same
+path. Budgets are kept inside the compiled loop: iterations, tree nodes, motion checks (``max_checks``, the
+work budget) and the wall-time limit.
+
+With an objective other than ``length`` the kernel only removes nodes and the problem's own shortcut pass
+(:mod:`armplan.problems.shortcut`, in Python) follows, as for every other planner.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .. import _jit
+from ..errors import InputError
+from ..params import Param
+from ..problems import ArmProblem, JointProblem, Problem
+from ..result import PlanResult, Status
+from . import _rrtc_kernel as K
+from .base import TIME_LIMIT, Outcome, Planner, register
+
+_STATUS = {K.MAX_ITERATIONS: Status.BUDGET_EXHAUSTED, K.MAX_NODES: Status.BUDGET_EXHAUSTED,
+           K.TIME_LIMIT: Status.BUDGET_EXHAUSTED, K.WORK_LIMIT: Status.BUDGET_EXHAUSTED}
+
+
+def seed_state(rng: np.random.Generator) -> np.ndarray:
+    """Four uint64 words of generator state drawn from ``rng`` (never all zero: xoshiro's one bad state)."""
+    s = rng.integers(0, 2**63, size=4, dtype=np.int64).astype(np.uint64) * np.uint64(2) + np.uint64(1)
+    return s
+
+
+@register
+class RRTConnectCompiled(Planner):
+    """RRT-Connect plus shortcutting in joint space, one compiled call per problem (numba); edges checked with
+    the rigorous continuous whole-arm check; returns a joint path
+
+    Arm and joint problems only (joint-space ends or the IK configurations of start and goal).
+
+    References
+    ----------
+    J. J. Kuffner, S. M. LaValle, RRT-Connect: an efficient approach to single-query path planning,
+    IEEE ICRA 2000; R. Geraerts, M. H. Overmars, Creating high-quality paths for motion planning, IJRR 2007
+    """
+
+    name = "rrt_connect_compiled"
+    requires_arm = True
+    PARAMS = (
+        Param("step_size", 0.3, "float", "maximum edge length in joint space (rad, Euclidean over the joints)",
+              range=(0.0, None), open=(True, False)),
+        Param("max_iterations", 20000, "int", "extensions before giving up", range=(1, None)),
+        Param("max_nodes", 40000, "int", "total tree size at which to give up", range=(2, None)),
+        Param("max_checks", 200000, "int", "motion checks before giving up (the work budget)", range=(1, None)),
+        Param("shortcut_iterations", None, "int",
+              "random shortcut candidates after the corner cuts; null: the problem's (0 when its shortcut is off)",
+              range=(0, None)),
+        TIME_LIMIT,
+    )
+
+    def solve(self, problem: Problem, rng: Any = None, *, time_limit_s: float | None = None) -> PlanResult:
+        """As :meth:`Planner.solve` on a :class:`JointProblem`; an :class:`ArmProblem` is planned through its
+        joint problem and the result converted back (as ``rrt_connect_joint``)."""
+        if isinstance(problem, JointProblem):
+            return super().solve(problem, rng, time_limit_s=time_limit_s)
+        if not isinstance(problem, ArmProblem):
+            raise InputError(f"planner '{self.name}' needs an arm problem (armplan.problems.ArmProblem or "
+                             f"JointProblem)")
+        jp = JointProblem(problem)
+        return jp.to_arm_result(super().solve(jp, rng, time_limit_s=time_limit_s))
+
+    def warm_up(self, problem: Problem) -> None:
+        """Compile the kernel once per process on the problem's own array types (a one-check budget)."""
+        if not isinstance(problem, JointProblem):
+            return
+        lim, chk = problem.checker_arrays()
+
+        def run() -> None:
+            K.rrtc_plan(problem.start, problem.goal, lim, chk, seed_state(np.random.default_rng(0)), 0.3, 1, 4, 1,
+                        0.0, 1)
+
+        _jit.warm_up(("rrt_connect_compiled", problem.dim, lim[6]), run)
+
+    def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
+        jp: Any = problem
+        p = self.params
+        lim, chk = jp.checker_arrays()
+        length = jp.objective == "length"
+        sc = p["shortcut_iterations"]
+        if sc is None:
+            sc = jp.shortcut_iterations if jp.shortcut else 0
+        step = float(p["step_size"])
+        status, raw, q, it, checks, nodes, acc, scn = K.rrtc_plan(
+            np.ascontiguousarray(jp.start, dtype=float), np.ascontiguousarray(jp.goal, dtype=float), lim, chk,
+            seed_state(rng), step, int(p["max_iterations"]), int(p["max_nodes"]), int(p["max_checks"]),
+            -1.0 if deadline is None else float(deadline), int(sc) if length else 0)
+        extras: dict[str, Any] = {"tree_nodes": int(nodes), "step_size_rad": step, "motion_checks": int(checks)}
+        if status != K.FOUND:
+            return Outcome(None, _STATUS[status], f"no joint path after {it} iterations ({nodes} tree nodes, "
+                                                  f"{checks} motion checks): {K.STATUS_TEXT[status]}",
+                           int(it), int(checks), extras=extras)
+        if length:
+            extras["shortcut"] = {"objective": "length", "before": float(jp.length(raw)),
+                                  "after": float(jp.length(q)), "accepted": int(acc), "checked": int(scn),
+                                  "iterations": int(sc), "compiled": True}
+        # with another objective the problem's own shortcut pass follows (base: prune + polish)
+        return Outcome(raw, Status.EXACT, "", int(it), int(checks), extras=extras, refined=q, polished=length)
