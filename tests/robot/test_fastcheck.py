@@ -14,7 +14,7 @@ import pytest
 from armplan.geometry.obstacles import Obstacles
 from armplan.robot import ArmCollision, load_robot
 from armplan.robot.collision import motion_kernel
-from armplan.robot.fastcheck import NEAR, _sample
+from armplan.robot.fastcheck import NEAR, _sample, fast_motion_kernel
 from armplan.robot.selfcollision import sample_pairs, with_sampled_pairs
 from armplan.robot.urdf import load_urdf
 
@@ -104,6 +104,10 @@ def test_fast_verdicts_are_rigorous_and_agree_with_the_reference(robots, name, s
             fast = col.motion_check(qa, qb)
             ua, ub = m.to_urdf(qa), m.to_urdf(qb)
             ref = motion_kernel(ua, ub, col.chain, col.capsules, col.obstacle_arrays, col.reach, margin, 1e-4, True)
+            # the new end first (qa is free here): the same verdict
+            bf = fast_motion_kernel(ua, ub, col.chain, col.capsules, col.groups, col.obstacle_arrays, col.reach,
+                                    margin, margin + NEAR, False, 1e-4, None, None, True)
+            assert bf[0] == fast.free
             if fast.free:
                 n_free += 1
                 assert _dense_min(col, qa, qb) >= margin - 1e-9

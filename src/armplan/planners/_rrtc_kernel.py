@@ -130,17 +130,26 @@ def motion_free(qa: np.ndarray, qb: np.ndarray, lim, chk) -> bool:
     ub = np.empty(qa.shape[0])
     _to_chain(qa, jmap, ident, ua)
     _to_chain(qb, jmap, ident, ub)
-    return fast_motion_kernel(ua, ub, chain, caps, grp, obs, reach, margin, near, False, 1e-4, fl_lo, fl_hi)[0]
+    # ``qa`` is always a free configuration here (a tree node, a node or point of a valid path): the new end
+    # first, so that a colliding one costs a single sample
+    return fast_motion_kernel(ua, ub, chain, caps, grp, obs, reach, margin, near, False, 1e-4, fl_lo, fl_hi,
+                              True)[0]
 
 
 @nb.njit(cache=True)
-def _grow(nodes: np.ndarray, parent: np.ndarray, n: int, limit: int) -> tuple[np.ndarray, np.ndarray]:
-    cap = min(limit, 2 * nodes.shape[0])
-    g = np.empty((cap, nodes.shape[1]))
-    p = np.full(cap, -1, np.int64)
-    g[:n] = nodes[:n]
-    p[:n] = parent[:n]
-    return g, p
+def _append(nodes: np.ndarray, parent: np.ndarray, n: int, limit: int, x: np.ndarray, up: int
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Node ``n`` = ``x`` with parent ``up``; the arrays double (never beyond ``limit`` rows) when full."""
+    if n == nodes.shape[0]:
+        cap = min(limit, 2 * nodes.shape[0])
+        g = np.empty((cap, nodes.shape[1]))
+        p = np.full(cap, -1, np.int64)
+        g[:n] = nodes[:n]
+        p[:n] = parent[:n]
+        nodes, parent = g, p
+    nodes[n] = x
+    parent[n] = up
+    return nodes, parent
 
 
 @nb.njit(cache=True)
@@ -376,10 +385,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
                 break
             joined = -1
             if motion_free(ta[i], new, lim, chk):
-                if n_a == ta.shape[0]:
-                    ta, tpa = _grow(ta, tpa, n_a, max_nodes)
-                ta[n_a] = new
-                tpa[n_a] = i
+                ta, tpa = _append(ta, tpa, n_a, max_nodes, new, i)
                 ia = n_a
                 n_a += 1
                 # connect: the other tree extends towards the new node until blocked or joined
@@ -391,10 +397,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
                         break
                     if not motion_free(tb_[j], nxt, lim, chk):
                         break
-                    if n_b == tb_.shape[0]:
-                        tb_, tpb = _grow(tb_, tpb, n_b, max_nodes)
-                    tb_[n_b] = nxt
-                    tpb[n_b] = j
+                    tb_, tpb = _append(tb_, tpb, n_b, max_nodes, nxt, j)
                     j = n_b
                     n_b += 1
                     if reached:

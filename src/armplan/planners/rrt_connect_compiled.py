@@ -21,12 +21,12 @@ from typing import Any
 import numpy as np
 
 from .. import _jit
-from ..errors import InputError
 from ..params import Param
-from ..problems import ArmProblem, JointProblem, Problem
-from ..result import PlanResult, Status
+from ..problems import JointProblem, Problem
+from ..result import Status
 from . import _rrtc_kernel as K
-from .base import TIME_LIMIT, Outcome, Planner, register
+from .base import TIME_LIMIT, Outcome, register
+from .rrt_connect_joint import RRTConnectJoint
 
 _STATUS = {K.MAX_ITERATIONS: Status.BUDGET_EXHAUSTED, K.MAX_NODES: Status.BUDGET_EXHAUSTED,
            K.TIME_LIMIT: Status.BUDGET_EXHAUSTED, K.WORK_LIMIT: Status.BUDGET_EXHAUSTED}
@@ -39,11 +39,12 @@ def seed_state(rng: np.random.Generator) -> np.ndarray:
 
 
 @register
-class RRTConnectCompiled(Planner):
+class RRTConnectCompiled(RRTConnectJoint):
     """RRT-Connect plus shortcutting in joint space, one compiled call per problem (numba); edges checked with
     the rigorous continuous whole-arm check; returns a joint path
 
-    Arm and joint problems only (joint-space ends or the IK configurations of start and goal).
+    Arm and joint problems only (joint-space ends or the IK configurations of start and goal); an arm problem
+    is planned through its joint problem and returned in the arm's form, as by ``rrt_connect_joint``.
 
     References
     ----------
@@ -64,17 +65,6 @@ class RRTConnectCompiled(Planner):
               range=(0, None)),
         TIME_LIMIT,
     )
-
-    def solve(self, problem: Problem, rng: Any = None, *, time_limit_s: float | None = None) -> PlanResult:
-        """As :meth:`Planner.solve` on a :class:`JointProblem`; an :class:`ArmProblem` is planned through its
-        joint problem and the result converted back (as ``rrt_connect_joint``)."""
-        if isinstance(problem, JointProblem):
-            return super().solve(problem, rng, time_limit_s=time_limit_s)
-        if not isinstance(problem, ArmProblem):
-            raise InputError(f"planner '{self.name}' needs an arm problem (armplan.problems.ArmProblem or "
-                             f"JointProblem)")
-        jp = JointProblem(problem)
-        return jp.to_arm_result(super().solve(jp, rng, time_limit_s=time_limit_s))
 
     def warm_up(self, problem: Problem) -> None:
         """Compile the kernel once per process on the problem's own array types (a one-check budget)."""

@@ -225,8 +225,8 @@ def _group_speed(adq: np.ndarray, greach: np.ndarray, amov: np.ndarray, r0: np.n
 @nb.njit(cache=True)
 def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs,
                        reach: np.ndarray, margin: float, near: float, clearance: bool = False, tol: float = 1e-4,
-                       fl_lo: np.ndarray | None = None, fl_hi: np.ndarray | None = None
-                       ) -> tuple[bool, float, float, float, int]:
+                       fl_lo: np.ndarray | None = None, fl_hi: np.ndarray | None = None,
+                       b_first: bool = False) -> tuple[bool, float, float, float, int]:
     """Continuous check of the URDF joint line ``qa -> qb`` (module docstring; the bisection of
     :func:`~armplan.robot.collision.motion_kernel` on the grouped entries).
 
@@ -239,6 +239,9 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     always an exact value while entries far above it stay cheap bounds (valid in every interval test).
     With ``fl_lo``/``fl_hi`` (verdict mode, planning frame, m) the motion is also refused when the flange of
     ``qa`` or ``qb`` lies outside that box (the joint problem's node rule), reported at ``s`` = 0 or 1.
+    ``b_first`` (verdict mode): sample ``qb`` before ``qa``. A planner extending from a node known to be free
+    gives it, so that a colliding new node costs one sample instead of two (``s`` = 1 is then reported even if
+    ``qa`` collides too); the verdict is the same.
     """
     ng = grp.body.shape[0]
     nq = grp.pair_a.shape[0]
@@ -279,6 +282,11 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     q = np.empty(nj)
     maxdepth = MAX_BISECTION
     st_s0, st_s1, st_c0, st_c1, st_r0, st_r1, st_d = bisection_stack(ne, nj, ng)
+    if b_first and not clearance:
+        _sample(qb, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c1[0], st_r1[0], aw)
+        m = st_c1[0].min() if ne > 0 else 1e300
+        if (fl_lo is not None and fl_hi is not None and not _inside(frames[nj], fl_lo, fl_hi)) or m < margin:
+            return False, m, m, 1.0, 1
     _sample(qa, chain, caps, grp, obs, 1e300 if clearance else near, frames, gw, cw0, cw1, done, st_c0[0],
             st_r0[0], aw)
     nsamp = 1
@@ -291,11 +299,12 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
         free, s_hit = False, 0.0
         if not clearance:
             return False, cmin, cmin, 0.0, nsamp
-    _sample(qb, chain, caps, grp, obs, 1e300 if clearance else near, frames, gw, cw0, cw1, done, st_c1[0],
-            st_r1[0], aw)
+    if not (b_first and not clearance):
+        _sample(qb, chain, caps, grp, obs, 1e300 if clearance else near, frames, gw, cw0, cw1, done, st_c1[0],
+                st_r1[0], aw)
+        if fl_lo is not None and fl_hi is not None and not _inside(frames[nj], fl_lo, fl_hi):
+            return False, cmin, cmin, 1.0, nsamp + 1
     nsamp += 1
-    if fl_lo is not None and fl_hi is not None and not _inside(frames[nj], fl_lo, fl_hi):
-        return False, cmin, cmin, 1.0, nsamp
     m = st_c1[0].min() if ne > 0 else 1e300
     cmin = min(cmin, m)
     if m < margin and free:
