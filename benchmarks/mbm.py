@@ -14,7 +14,7 @@ Panda and around the UR5 test fixture (``tests/robot/data``), and the bundled FA
 Usage::
 
     PYTHONPATH=src python benchmarks/mbm.py [--per-scenario 5 | --all] [--scenarios box,cage]
-        [--planners rrt_connect_joint,ompl:RRTConnect] [--own] [--json out.json] [--quiet]
+        [--planners rrt_connect_compiled,ompl:RRTConnect,rrt_connect_joint] [--own] [--json out.json] [--quiet]
     # the converted worlds as files, for ``armplan plan`` / ``armplan bench``:
     PYTHONPATH=src python benchmarks/mbm.py --write-worlds DIR --per-scenario 3
 """
@@ -39,6 +39,8 @@ MBM = next((p for p in (Path(os.environ.get("ARMPLAN_MBM", "/nonexistent")),
 SCENARIOS = ("table_pick", "table_under_pick", "box", "bookshelf_small", "bookshelf_tall", "bookshelf_thin", "cage")
 #: what both planners share: the problem's shortcut pass, armplan's validation and node removal; OMPL's own
 #: simplifier is off so that the post-processing is identical, and OMPL gets a 10 s budget per problem
+#: the compiled planner (rrt_connect_compiled) does the same node removal + shortcutting inside its one call and
+#: keeps its defaults (20000 iterations, 40000 nodes, 200000 motion checks, no wall-time limit)
 PLANNER_PARAMS: dict[str, dict[str, Any]] = {"ompl:RRTConnect": {"simplify": False, "time_limit_s": 10.0},
                                              "rrt_connect_joint": {"max_iterations": 20000, "max_nodes": 40000}}
 PROBLEM_KW: dict[str, Any] = {"space": "joint", "margin": 0.0, "shortcut": True, "clearance": False}
@@ -116,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--per-scenario", type=int, default=5, help="first N problems of each scenario (default 5)")
     ap.add_argument("--all", action="store_true", help="all 100 problems of every scenario")
     ap.add_argument("--scenarios", default=",".join(SCENARIOS))
-    ap.add_argument("--planners", default="rrt_connect_joint,ompl:RRTConnect")
+    ap.add_argument("--planners", default="rrt_connect_compiled,ompl:RRTConnect")
     ap.add_argument("--own", action="store_true", help="our own worlds instead of MotionBenchMaker")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--json", help="write rows and summary to this file")

@@ -76,11 +76,13 @@ def _bench_module():
 
 @needs_panda
 def test_motionbenchmaker_problems(test_size):
-    """The first problems of every scenario: every valid one solved by rrt_connect_joint, no dense rejection."""
+    """The first problems of every scenario: every valid one solved by the compiled planner (and, small size, by
+    its Python reference rrt_connect_joint), no dense rejection."""
     pytest.importorskip("armplan.convert.moveit")
     b = _bench_module()
     per = 10 if test_size == "large" else 1
-    rows = mbm.run(b.mbm_cases(b.SCENARIOS, per), ["rrt_connect_joint"], 0, b.PLANNER_PARAMS)
+    names = ["rrt_connect_compiled"] + (["rrt_connect_joint"] if per == 1 else [])
+    rows = mbm.run(b.mbm_cases(b.SCENARIOS, per), names, 0, b.PLANNER_PARAMS)
     valid = [r for r in rows if r["valid"]]
     assert len(valid) >= len(b.SCENARIOS) * per // 2
     for r in valid:
