@@ -1,13 +1,17 @@
-"""Time of ``armplan.trajectory.execute()`` per arm motion: time-optimal (default) vs quintic vs the session-2
-time-optimal settings (single 0.02 rad grid, no coarse pass, no blend refinement), same process, medians.
+"""CPU time of ``armplan.trajectory.execute()`` per arm motion, same process, medians: the default time-optimal
+timing (O(N) reachability pass) vs the session-3 LP timing (``time-optimal-lp``, HiGHS) vs the quintic.
 
 Usage::
 
-    PYTHONPATH=src python benchmarks/execute_speed.py [--repeats 3] [--planner rrt_connect_joint]
+    PYTHONPATH=src python benchmarks/execute_speed.py [--repeats 5] [--planner rrt_connect_joint]
+
+Prints one markdown row per world: CPU seconds (``time.process_time``) of each, the ratios new / quintic and
+new / LP, and the motion durations. Run it inside ``flock /work/coord/measure.lock`` and note ``uptime``.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -15,44 +19,40 @@ import numpy as np
 from armplan import planners
 from armplan.problems import make_problem
 from armplan.trajectory import execute
-from armplan.trajectory import topp
 
 
-def _median(fn, n: int) -> float:
+def _median_cpu(fn, n: int) -> float:
     ts = []
     for _ in range(n):
-        t = time.perf_counter()
+        t = time.process_time()
         fn()
-        ts.append(time.perf_counter() - t)
+        ts.append(time.process_time() - t)
     return float(np.median(ts))
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--planner", default="rrt_connect_joint")
+    ap.add_argument("--worlds", default="arm-seed,arm-workcell")
     a = ap.parse_args()
-    print("| world | quintic s | time-optimal s | session-2 time-optimal s | T time-optimal / session-2 |")
-    print("|---|---|---|---|---|")
-    for w in ("arm-seed", "arm-workcell"):
+    print(f"load {os.getloadavg()[0]:.1f}")
+    print("| world | quintic s | time-optimal (reachability) s | time-optimal-lp s | new / quintic | new / lp "
+          "| T new / lp s |")
+    print("|---|---|---|---|---|---|---|")
+    for w in a.worlds.split(","):
         prob = make_problem(w, preset="cycle-time")
         res = planners.get(a.planner).solve(prob, rng=0)
         res, prob = prob.to_arm_result(res), prob.arm
-        execute(prob, res)  # warm-up
-        q = _median(lambda: execute(prob, res, timing="quintic"), a.repeats)
-        new = _median(lambda: execute(prob, res), a.repeats)
-        d_new = execute(prob, res).duration
-        saved = topp.COARSE_STEP, topp.BLEND_NODES, topp.GRID_STEP
-        topp.COARSE_STEP, topp.BLEND_NODES = 0.0, 0
-        old_kw = topp.time_optimal_trajectory.__kwdefaults__["grid_step"]
-        topp.time_optimal_trajectory.__kwdefaults__["grid_step"] = 0.02
-        try:
-            old = _median(lambda: execute(prob, res), a.repeats)
-            d_old = execute(prob, res).duration
-        finally:
-            topp.COARSE_STEP, topp.BLEND_NODES, topp.GRID_STEP = saved
-            topp.time_optimal_trajectory.__kwdefaults__["grid_step"] = old_kw
-        print(f"| {w} | {q:.3f} | {new:.3f} | {old:.3f} | {d_new:.3f} / {d_old:.3f} s |", flush=True)
+        for timing in ("quintic", "time-optimal", "time-optimal-lp"):  # warm-up (compilation, caches)
+            execute(prob, res, timing=timing)
+        cpu = {t: _median_cpu(lambda: execute(prob, res, timing=t), a.repeats)
+               for t in ("quintic", "time-optimal", "time-optimal-lp")}
+        d_new, d_old = (execute(prob, res, timing=t).duration for t in ("time-optimal", "time-optimal-lp"))
+        q, new, old = cpu["quintic"], cpu["time-optimal"], cpu["time-optimal-lp"]
+        print(f"| {w} | {q:.3f} | {new:.3f} | {old:.3f} | {new / q:.2f} | {new / old:.2f} | {d_new:.3f} / {d_old:.3f} |",
+              flush=True)
+    print(f"load {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

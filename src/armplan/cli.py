@@ -347,8 +347,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="arm worlds: cycle-time (default: time objective, joint-space search, shortcut) or paper "
                          "(the paper's Cartesian length formulation, unchanged)")
     sp.add_argument("--no-trajectory", action="store_true", help="arm worlds: skip the timed trajectory")
-    sp.add_argument("--timing", default=None, help="arm worlds: trajectory timing method, time-optimal or quintic "
-                    "(default: armplan.trajectory.DEFAULT_TIMING = time-optimal; quintic with --preset paper)")
+    sp.add_argument("--timing", default=None, help="arm worlds: trajectory timing method, time-optimal, quintic or "
+                    "time-optimal-lp (the slower LP solver, for comparison) (default: "
+                    "armplan.trajectory.DEFAULT_TIMING = time-optimal; quintic with --preset paper)")
     sp.add_argument("--blend", default="checked", choices=["checked", "none"],
                     help="arm worlds: CNT where the blended corner is proven free (checked) or FINE everywhere")
     sp.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")

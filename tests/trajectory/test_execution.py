@@ -91,3 +91,15 @@ def test_paper_preset_keeps_the_quintic(capsys):
     main(["plan", "arm-seed", "--planner", "rrt_connect_joint", "--json"])
     d = json.loads(capsys.readouterr().out)
     assert d["success"] and d["trajectory"]["timing"] == "time-optimal"
+
+
+def test_reachability_execution_matches_the_lp_one(planned, motion):
+    """The default (O(N) reachability) execution against the session-3 LP timing on the same plan: a duration
+    within a few per cent, every limit verified, and both recorded by name."""
+    problem, result = planned
+    old = execute(problem, result, timing="time-optimal-lp")
+    assert old.timing == "time-optimal-lp"
+    assert abs(motion.duration / old.duration - 1) < 0.04, (motion.duration, old.duration)
+    for m in (motion, old):
+        assert max(v for k, v in m.trajectory.verification.items() if k != "gravity") <= 1.0 + 1e-9
+        assert not m.actuators.violations

@@ -38,7 +38,7 @@ from .actuators import ActuatorReport, actuator_report, default_actuator_limits
 from .blend import CNT_LEVELS, corner_cnt, densify
 from .quintic import JointTrajectory, TrajectorySamples, _field, quintic_trajectory
 from .smoothing import smooth_waypoints
-from .topp import TimeOptimalTrajectory, time_optimal_timing
+from .topp import TimeOptimalTrajectory, time_optimal_lp_timing, time_optimal_timing
 
 __all__ = ["Execution", "MotionMetrics", "Timed", "TIMINGS", "DEFAULT_TIMING", "BLENDS", "DT",
            "execute", "execute_joint_path", "quintic_timing"]
@@ -84,7 +84,8 @@ def quintic_timing(waypoints: np.ndarray, model: Any, slowdown: float, stops: np
 #: motions) or ``payload`` (kg) gets them as keywords. The trajectory is queried by time (``sample``,
 #: ``jerk``, ``duration``) and has ``to_dict``; one that exposes ``stops`` (per waypoint) may stop at
 #: more waypoints than asked, and the execution's ``cnt`` follows it.
-TIMINGS: dict[str, Callable[..., Any]] = {"quintic": quintic_timing, "time-optimal": time_optimal_timing}
+TIMINGS: dict[str, Callable[..., Any]] = {"quintic": quintic_timing, "time-optimal": time_optimal_timing,
+                                          "time-optimal-lp": time_optimal_lp_timing}
 DEFAULT_TIMING = "time-optimal"
 #: trajectory types :meth:`Execution.from_dict` rebuilds, told apart by a key only the second has
 _TRAJECTORY_TYPES = (JointTrajectory, TimeOptimalTrajectory)

@@ -18,11 +18,14 @@ Method
    continuous: finite jerk). Velocity, acceleration and torque constraints are linear in
    ``(x, u)`` (the TOPP-RA constraint set, with the payload in the RNEA terms and friction taken
    at its worst value); the jerk constraint is linearised by freezing ``sdot = sqrt(xbar)``. A
-   sequence of sparse LPs (HiGHS) minimises the travel time ``sum ds / sqrt(x)`` (the convex
-   ``1/sqrt(x)`` outer-approximated by ``N_CUTS`` tangents per node): the first without jerk
-   (``xbar`` = that profile), then with ``x <= rho xbar`` and the jerk limit divided by
-   ``sqrt(rho)``, which makes every iterate jerk-feasible at the nodes (``sqrt(x) <= sqrt(rho
-   xbar)``). The fastest iterate is kept.
+   sequence of solves, the first without jerk (``xbar`` = that profile), then with ``x <= rho
+   xbar`` and the jerk limit divided by ``sqrt(rho)``, which makes every iterate jerk-feasible at
+   the nodes (``sqrt(x) <= sqrt(rho xbar)``); the fastest iterate is kept. Each solve is, by
+   default (``method="reachability"``), one O(N) compiled pass (:mod:`armplan.trajectory._reach`:
+   backward controllable sets as 2-D polygons in ``(x, u)``, then a greedy forward pass that keeps
+   the true jerk at its actual speed), run from both ends of the piece, the faster kept; with
+   ``method="lp"`` it is a sparse LP (HiGHS) minimising ``sum ds / sqrt(x)`` (the convex
+   ``1/sqrt(x)`` outer-approximated by ``N_CUTS`` tangents per node), the session-3 solver.
 3. **Rest.** A profile in ``s`` cannot leave ``sdot = 0`` with bounded jerk and ``sddot = 0``
    (``x`` grows like ``s^(4/3)``), so each piece starts and ends with an exact constant-jerk
    ramp in time, ``s = j t^3 / 6``, joined to the grid profile with matching ``x`` and ``u``.
@@ -51,12 +54,14 @@ import scipy.sparse as sp
 from scipy.optimize import linprog
 
 from ..errors import InputError
+from ..params import Param
 from .limits import check_limit_vector, model_limits
 from .path import DEFAULT_BLEND, BlendedPath, PathPiece, blend_path
 from .quintic import JointTrajectory
 
-__all__ = ["TimeOptimalTrajectory", "time_optimal_trajectory", "time_optimal_timing", "TimedPath", "TorqueModel",
-           "DEFAULT_HEADROOM", "PieceProfile", "path_time_optimal", "concatenate"]
+__all__ = ["TimeOptimalTrajectory", "time_optimal_trajectory", "time_optimal_timing", "time_optimal_lp_timing",
+           "TimedPath", "TorqueModel", "DEFAULT_HEADROOM", "PieceProfile", "path_time_optimal", "concatenate",
+           "METHOD", "METHODS"]
 
 GRID_STEP = 0.04          #: rad of s, default phase-plane grid spacing (0.02 gives durations 0-1 % shorter, 2x slower)
 DEFAULT_HEADROOM = 0.01   #: fraction of every limit kept free for the between-sample bound
@@ -72,6 +77,14 @@ COARSE_MIN_INTERVALS = 16 #: fewest intervals of the coarse grid
 COARSE_RHOS = RHOS        #: jerk iterations on the coarse grid
 FINE_CUTS = (3, 1.6)      #: tangent cuts (count, ratio) on the fine grid, where x stays near the coarse answer
 FINE_RHOS = (1.1,)        #: jerk iterations on the fine grid after the coarse ones
+REACH_RHOS = RHOS         #: jerk iterations of the reachability method (one O(N) pass each)
+REACH_FINE_RHOS = (1.2, 1.1)  #: its fine-grid iterations after the coarse route
+REACH_ROUTES = ("fine",)  #: iteration routes of the reachability method; the fastest result is kept
+REACH_BOTH_WAYS = True    #: the reachability pass runs from both ends and keeps the faster profile
+REACH_EXACT = True        #: its forward pass keeps the true jerk at the actual speed (not the frozen rows)
+METHODS = ("reachability", "lp")  #: how the profile is solved (see :data:`METHOD`)
+METHOD = Param("method", "reachability", "str", "phase-plane solver: 'reachability' (O(N) compiled backward/"
+               "forward pass, numba) or 'lp' (the session-3 HiGHS LPs, kept for comparison)", choices=METHODS)
 CUT_RATIO = 8.0           #: ratio between consecutive tangent points
 
 
@@ -254,16 +267,22 @@ def _ramp(q1: np.ndarray, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray, 
     return js, t
 
 
-def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | None, alpha: float,
-                xa: float, ua: float, xb: float, ub: float, xbar0: np.ndarray | None = None,
-                rhos: tuple[float, ...] = RHOS) -> tuple[np.ndarray, np.ndarray] | None:
-    """Sequential LPs of the module docstring on the grid ``s``; returns ``(x, u)`` or None.
+class _Rows(NamedTuple):
+    """The linear rows of one piece's grid (shared by both methods): node rows ``lo <= cx x + cu u <= hi``
+    (``(n1, J)`` each, acceleration then torque; ``keep`` says which are rows at all), ``x <= xmax``, and
+    the one-sided path derivatives at both ends of every interval for the jerk rows."""
 
-    ``xbar0`` (on ``s``) replaces the first, jerk-free LP as the linearisation point (a coarser
-    grid's answer); ``rhos`` are the growth factors of the jerk iterations."""
+    ds: np.ndarray
+    xmax: np.ndarray
+    umax: np.ndarray
+    node: tuple[tuple[np.ndarray, ...], ...]
+    ends: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+    jerk_keep: tuple[np.ndarray, np.ndarray]
+    jmax: np.ndarray
+
+
+def _path_rows(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | None, alpha: float) -> _Rows:
     n1 = len(s)
-    N = n1 - 1
-    ds = np.diff(s)
     vmax, amax, jmax = lim["vel"] * alpha, lim["acc"] * alpha, lim["jerk"] * alpha
     q0 = piece.eval(s, 0)
     q1 = piece.eval(s, 1)
@@ -278,6 +297,43 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
 
     xmax = np.min((vmax / np.maximum(np.abs(q1), 1e-6)) ** 2, axis=1)
     xmax = np.minimum(xmax, _X_CAP)
+    # |u| bound the acceleration rows imply (the tightest joint's row is always kept)
+    umax = np.min((amax + np.abs(q2) * xmax[:, None]) / np.maximum(np.abs(q1), 1e-9), axis=1)
+    full = (n1, J)
+    node = [(q2, q1, np.broadcast_to(-amax, full), np.broadcast_to(amax, full), _tightest(q1, q2, amax))]
+    if tm is not None:
+        z = np.zeros_like(q1)
+        g = tm.rigid(q0, z, z)
+        a_ = tm.rigid(q0, z, q1) - g
+        b_ = tm.rigid(q0, q1, q2) - g
+        F = tm.friction_max(lim["vel"])
+        tmax = tm.tau_max * alpha
+        sgn = np.sign(np.where(np.abs(q1) > 1e-9, q1, 0.0))
+        hi = tmax - F * (sgn >= 0) - g
+        lo = -tmax + F * (sgn <= 0) - g
+        # gravity alone beyond the limit cannot be helped by timing: keep the LP feasible, report later
+        hi = np.maximum(hi, 1e-6)
+        lo = np.minimum(lo, -1e-6)
+        # rows that cannot bind inside the velocity and acceleration limits are left out (speed)
+        reach = np.abs(a_) * umax[:, None] + np.abs(b_) * xmax[:, None]
+        node.append((b_, a_, lo, hi, reach > np.minimum(hi, -lo)))
+    jerk_keep = (_tightest(q1L, q2L, jmax, q3L), _tightest(q1R, q2R, jmax, q3R))
+    return _Rows(np.diff(s), xmax, umax, tuple(node), ((q1L, q2L, q3L), (q1R, q2R, q3R)), jerk_keep, jmax)
+
+
+def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | None, alpha: float,
+                xa: float, ua: float, xb: float, ub: float, xbar0: np.ndarray | None = None,
+                rhos: tuple[float, ...] = RHOS) -> tuple[np.ndarray, np.ndarray] | None:
+    """Sequential LPs of the module docstring on the grid ``s``; returns ``(x, u)`` or None.
+
+    ``xbar0`` (on ``s``) replaces the first, jerk-free LP as the linearisation point (a coarser
+    grid's answer); ``rhos`` are the growth factors of the jerk iterations."""
+    n1 = len(s)
+    N = n1 - 1
+    rw = _path_rows(piece, s, lim, tm, alpha)
+    ds, xmax, jmax, jerk_keep = rw.ds, rw.xmax, rw.jmax, rw.jerk_keep
+    (q1L, q2L, q3L), (q1R, q2R, q3R) = rw.ends
+    J = q1L.shape[1]
     nodes = np.arange(n1)
     X, U = nodes, n1 + nodes  # variable indices
 
@@ -297,24 +353,8 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
         hi_.append(np.broadcast_to(hi, (n1, J))[keep])
         r += k
 
-    add(q2, q1, np.broadcast_to(-amax, (n1, J)), np.broadcast_to(amax, (n1, J)), _tightest(q1, q2, amax))
-    if tm is not None:
-        z = np.zeros_like(q1)
-        g = tm.rigid(q0, z, z)
-        a_ = tm.rigid(q0, z, q1) - g
-        b_ = tm.rigid(q0, q1, q2) - g
-        F = tm.friction_max(lim["vel"])
-        tmax = tm.tau_max * alpha
-        sgn = np.sign(np.where(np.abs(q1) > 1e-9, q1, 0.0))
-        hi = tmax - F * (sgn >= 0) - g
-        lo = -tmax + F * (sgn <= 0) - g
-        # gravity alone beyond the limit cannot be helped by timing: keep the LP feasible, report later
-        hi = np.maximum(hi, 1e-6)
-        lo = np.minimum(lo, -1e-6)
-        # rows that cannot bind inside the velocity and acceleration limits are left out (speed)
-        umax = np.min((amax + np.abs(q2) * xmax[:, None]) / np.maximum(np.abs(q1), 1e-9), axis=1)
-        reach = np.abs(a_) * umax[:, None] + np.abs(b_) * xmax[:, None]
-        add(b_, a_, lo, hi, reach > np.minimum(hi, -lo))
+    for row in rw.node:
+        add(*row)
     base = (sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(r, 3 * n1)),
             np.concatenate(lo_), np.concatenate(hi_))
 
@@ -346,7 +386,6 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
         bj = np.concatenate(B)
         return A, -bj, bj
 
-    jerk_keep = (_tightest(q1L, q2L, jmax, q3L), _tightest(q1R, q2R, jmax, q3R))
     w = np.zeros(n1)  # node weights: half of each adjacent interval (trapezoid rule for the time)
     w[:-1] += ds / 2
     w[1:] += ds / 2
@@ -417,6 +456,80 @@ def _lp_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | No
     return best
 
 
+def _reach_profile(piece: PathPiece, s: np.ndarray, lim: dict, tm: TorqueModel | None, alpha: float,
+                   xa: float, ua: float, xb: float, ub: float, xbar0: np.ndarray | None = None,
+                   rhos: tuple[float, ...] | None = None, rows: "_Rows | None" = None
+                   ) -> tuple[np.ndarray, np.ndarray] | None:
+    """The LP iterations of :func:`_lp_profile` with each LP replaced by the O(N) reachability pass of
+    :mod:`armplan.trajectory._reach` (same rows, same linearisation, ``xbar0`` and ``rhos`` as there);
+    ``(x, u)`` or None."""
+    from ._reach import reach_profile
+
+    rw = _path_rows(piece, s, lim, tm, alpha) if rows is None else rows
+    inf = np.inf
+    cx = np.concatenate([r[0] for r in rw.node], axis=1)
+    cu = np.concatenate([r[1] for r in rw.node], axis=1)
+    keep = np.concatenate([np.broadcast_to(r[4], r[0].shape) for r in rw.node], axis=1)
+    clo = np.where(keep, np.concatenate([np.broadcast_to(r[2], r[0].shape) for r in rw.node], axis=1), -inf)
+    chi = np.where(keep, np.concatenate([np.broadcast_to(r[3], r[0].shape) for r in rw.node], axis=1), inf)
+    (q1L, q2L, q3L), (q1R, q2R, q3R) = rw.ends
+    kL, kR = rw.jerk_keep
+    umax = rw.umax * (1 + 1e-9)  # the box must not cut what the acceleration rows allow
+
+    r_ = slice(None, None, -1)
+    # the same rows seen from the end (s -> L - s, time reversed: u -> -u, q1 -> -q1, q3 -> -q3, the two ends
+    # of every interval swap), for the greedy pass run backwards (below)
+    rev = (rw.ds[r_], cx[r_], -cu[r_], clo[r_], chi[r_], umax[r_], -q1R[r_], q2R[r_], -q3R[r_], -q1L[r_], q2L[r_],
+           -q3L[r_], kR[r_], kL[r_])
+    rev = tuple(np.ascontiguousarray(a) for a in rev)
+
+    def run(xcap: np.ndarray, sq: np.ndarray | None, jl: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        # the greedy forward pass is not optimal with a 2-D state (it speeds up as early as it can and may have
+        # to brake harder later); the same pass from the end makes the opposite choice; the faster is kept
+        jerk = sq is not None
+        sq = np.zeros(len(s)) if sq is None else sq
+        xcap = np.ascontiguousarray(xcap)
+        best, best_t = None, np.inf
+        st, x, u = reach_profile(rw.ds, cx, cu, clo, chi, xcap, umax, jerk, sq[:-1], sq[1:],
+                                 q1L, q2L, q3L, q1R, q2R, q3R, jl, kL, kR, float(xa), float(ua), float(xb), float(ub),
+                                 REACH_EXACT, rw.jmax)
+        if st == 0:
+            best, best_t = (x, u), _rank_time(x, rw.ds)
+        if REACH_BOTH_WAYS:
+            d, c_x, c_u, lo_, hi_, um, a1, a2, a3, b1, b2, b3, k1, k2 = rev
+            sqr = np.ascontiguousarray(sq[r_])
+            st, x, u = reach_profile(d, c_x, c_u, lo_, hi_, np.ascontiguousarray(xcap[r_]), um, jerk, sqr[:-1],
+                                     sqr[1:], a1, a2, a3, b1, b2, b3, jl, k1, k2, float(xb), -float(ub), float(xa),
+                                     -float(ua), REACH_EXACT, rw.jmax)
+            if st == 0:
+                x, u = x[r_].copy(), -u[r_]
+                t = _rank_time(x, rw.ds)
+                if t < best_t:
+                    best, best_t = (x, u), t
+        return best
+
+    seq = REACH_RHOS if rhos is None else rhos
+    if xbar0 is None:
+        sol = run(rw.xmax, None, rw.jmax)
+        if sol is None or not seq:  # no iterations: the jerk-free profile (TOPP-RA on these rows)
+            return sol
+        xbar = sol[0]
+    else:
+        xbar = np.minimum(np.maximum(xbar0, 0.0), rw.xmax)
+        xbar[0], xbar[-1] = xa, xb
+    best, best_t = None, np.inf
+    for rho in seq:  # conservative iterations: jerk-feasible at the nodes by construction (module docstring)
+        sol = run(np.minimum(rw.xmax, rho * xbar), np.sqrt(rho * xbar), rw.jmax / np.sqrt(rho))
+        if sol is None:
+            continue
+        x, u = sol
+        tt = _rank_time(x, rw.ds)
+        if tt < best_t:
+            best, best_t = (x, u), tt
+        xbar = x
+    return best
+
+
 def _tightest(q1: np.ndarray, q2: np.ndarray, lim: np.ndarray, q3: np.ndarray | None = None) -> np.ndarray:
     """Row mask ``(n, J)``: on straight stretches (``q'' = q''' = 0``) the rows ``|q1_j| y <= lim_j`` of all
     joints are parallel, and only the tightest one (largest ``|q1_j| / lim_j``) can bind; elsewhere all."""
@@ -429,6 +542,15 @@ def _tightest(q1: np.ndarray, q2: np.ndarray, lim: np.ndarray, q3: np.ndarray | 
         only[np.arange(len(only)), np.argmax(np.abs(q1[flat]) / lim, axis=1)] = True
         keep[flat] = only
     return keep
+
+
+def _rank_time(x: np.ndarray, ds: np.ndarray) -> float:
+    """Travel time of a grid profile, trapezoid in ``sdot`` (within a fraction of a per cent of
+    :func:`_profile_time` on these grids, 30x cheaper): only to rank candidate profiles."""
+    v = np.sqrt(np.maximum(x, 0.0))
+    if np.any(v[1:-1] <= 0):
+        return np.inf
+    return float(np.sum(2 * ds / (v[:-1] + v[1:])))
 
 
 def _profile_time(x: np.ndarray, u: np.ndarray, ds: np.ndarray) -> float:
@@ -466,7 +588,8 @@ def _grid(piece: PathPiece, sa: float, sb: float, step: float, max_nodes: int, f
 
 
 def _piece_timing(piece: PathPiece, lim: dict, tm: TorqueModel | None, alpha: float,
-                  grid_step: float, max_nodes: int, fraction: float = RAMP_FRACTION) -> PieceProfile | None:
+                  grid_step: float, max_nodes: int, fraction: float = RAMP_FRACTION,
+                  method: str = "reachability") -> PieceProfile | None:
     L = piece.length
     last_seg = len(piece.coeffs) - 1
     first = piece.breaks[1] if piece.kinds[0] == "line" else 0.0
@@ -483,7 +606,24 @@ def _piece_timing(piece: PathPiece, lim: dict, tm: TorqueModel | None, alpha: fl
     xb, ub = (j1 * t1 ** 2 / 2) ** 2, -j1 * t1
     s = _grid(piece, sa, sb, grid_step, max_nodes)
     sol = None
-    if COARSE_STEP > 1.5 * grid_step:
+    if method == "reachability":
+        # the jerk iterations are a local method: started from the coarse grid's answer (jerk rows at fewer
+        # nodes: a faster linearisation point) they sometimes end faster than on the fine grid alone, and
+        # sometimes slower; both routes cost a few milliseconds, so both run and the faster is kept
+        rows = _path_rows(piece, s, lim, tm, alpha)
+        cands = [_reach_profile(piece, s, lim, tm, alpha, xa, ua, xb, ub, rows=rows)] if "fine" in REACH_ROUTES else []
+        if "coarse" in REACH_ROUTES and COARSE_STEP > 1.5 * grid_step:
+            sc = _grid(piece, sa, sb, COARSE_STEP, max_nodes, COARSE_MIN_INTERVALS)
+            coarse = _reach_profile(piece, sc, lim, tm, alpha, xa, ua, xb, ub, rhos=COARSE_RHOS)
+            if coarse is not None:
+                cands.append(_reach_profile(piece, s, lim, tm, alpha, xa, ua, xb, ub, xbar0=np.interp(s, sc, coarse[0]),
+                                            rhos=REACH_FINE_RHOS, rows=rows))
+        cands = [c for c in cands if c is not None]
+        if not cands and "fine" not in REACH_ROUTES:
+            cands = [_reach_profile(piece, s, lim, tm, alpha, xa, ua, xb, ub, rows=rows)]
+            cands = [c for c in cands if c is not None]
+        sol = min(cands, key=lambda c: _rank_time(c[0], rows.ds)) if cands else None
+    elif COARSE_STEP > 1.5 * grid_step:
         # multi-resolution: the jerk iterations converge on a coarse grid (LPs a few times smaller), and the
         # fine grid needs only the last iterations from there (same answer within ~0.3 %, 2-3x faster)
         sc = _grid(piece, sa, sb, COARSE_STEP, max_nodes, COARSE_MIN_INTERVALS)
@@ -491,7 +631,7 @@ def _piece_timing(piece: PathPiece, lim: dict, tm: TorqueModel | None, alpha: fl
         if coarse is not None:
             sol = _lp_profile(piece, s, lim, tm, alpha, xa, ua, xb, ub, xbar0=np.interp(s, sc, coarse[0]),
                               rhos=FINE_RHOS)
-    if sol is None:
+    if sol is None and method == "lp":
         sol = _lp_profile(piece, s, lim, tm, alpha, xa, ua, xb, ub)
     if sol is None:
         return None
@@ -697,18 +837,29 @@ def path_time_optimal(
     headroom: float = DEFAULT_HEADROOM,
     grid_step: float = GRID_STEP,
     max_nodes: int = 300,
+    method: str = "reachability",
 ) -> TimeOptimalTrajectory:
-    """Time a :class:`BlendedPath` under ``lim`` (``vel``, ``acc``, ``jerk`` (J,)) and optional torques."""
+    """Time a :class:`BlendedPath` under ``lim`` (``vel``, ``acc``, ``jerk`` (J,)) and optional torques.
+
+    ``method`` (:data:`METHOD`): ``reachability`` (default) or ``lp``; see :func:`time_optimal_trajectory`."""
     if not (np.isfinite(headroom) and 0.0 <= headroom < 0.5):
         raise InputError(f"headroom: must be in [0, 0.5), got {headroom}")
+    METHOD.validate(method)
     alpha = 1.0 - headroom
     profiles, ver = [], {}
     for piece in path.pieces:
-        prof = _piece_timing(piece, lim, torque, alpha, grid_step, max_nodes)
-        if prof is None:  # LP infeasible from these rest ramps: gentler ramps, then half the limits
-            prof = _piece_timing(piece, lim, torque, alpha, grid_step, max_nodes, fraction=0.1)
+        prof = None
+        for m in ((method, "lp") if method != "lp" else ("lp",)):
+            # infeasible from these rest ramps (or a reachability pass that fails on rounding, then the LP):
+            # gentler ramps, then half the limits
+            prof = _piece_timing(piece, lim, torque, alpha, grid_step, max_nodes, method=m)
+            if prof is None:
+                prof = _piece_timing(piece, lim, torque, alpha, grid_step, max_nodes, fraction=0.1, method=m)
+            if prof is not None:
+                break
         if prof is None:
-            prof = _piece_timing(piece, {k: v * 0.5 for k, v in lim.items()}, None, alpha, grid_step, max_nodes)
+            prof = _piece_timing(piece, {k: v * 0.5 for k, v in lim.items()}, None, alpha, grid_step, max_nodes,
+                                 method="lp")
         if prof is None:
             raise RuntimeError("time-optimal timing failed on a path piece")
         prof, b = _fit_scale(prof, piece, lim, torque, headroom)
@@ -780,6 +931,7 @@ def time_optimal_trajectory(
     headroom: float = DEFAULT_HEADROOM,
     grid_step: float = GRID_STEP,
     max_nodes: int = 300,
+    method: str = "reachability",
 ) -> TimeOptimalTrajectory:
     """Fastest jerk-limited timing through a checked joint path (see the module docstring).
 
@@ -796,6 +948,9 @@ def time_optimal_trajectory(
         value per waypoint
     headroom : fraction of each limit kept for the between-sample bound (default 1 %)
     grid_step, max_nodes : phase-plane grid spacing (rad of s) and its cap per piece
+    method : ``reachability`` (default: the O(N) compiled backward/forward pass of
+        :mod:`~armplan.trajectory._reach` per jerk iteration) or ``lp`` (the same rows as sparse HiGHS LPs,
+        coarse-then-fine grid; slower, kept for comparison)
 
     Returns
     -------
@@ -815,7 +970,8 @@ def time_optimal_trajectory(
         fr = DEFAULT_FRICTION if isinstance(friction, str) and friction == "default" else friction
         tmax = TAU_PEAK_URDF_EFFORT if tau_max is None else check_limit_vector("tau_max", tau_max, 6)
         tm = TorqueModel(model.chain, np.asarray(tmax, float), payload, fr)
-    return path_time_optimal(path, lim, tm, headroom=headroom, grid_step=grid_step, max_nodes=max_nodes)
+    return path_time_optimal(path, lim, tm, headroom=headroom, grid_step=grid_step, max_nodes=max_nodes,
+                             method=method)
 
 
 # ----------------------------------------------------------------------------- pipeline adapter
@@ -827,16 +983,24 @@ class TimedPath(NamedTuple):
     times: np.ndarray
 
 
+def time_optimal_lp_timing(waypoints: np.ndarray, model: Any, slowdown: float, stops: np.ndarray,
+                           check: Callable[[np.ndarray], bool] | None = None, payload: Any = 165.0,
+                           blend: Any = DEFAULT_BLEND) -> TimedPath:
+    """:func:`time_optimal_timing` with ``method="lp"`` (the session-3 HiGHS LPs; for comparisons)."""
+    return time_optimal_timing(waypoints, model, slowdown, stops, check=check, payload=payload, blend=blend,
+                               method="lp")
+
+
 def time_optimal_timing(waypoints: np.ndarray, model: Any, slowdown: float, stops: np.ndarray,
                         check: Callable[[np.ndarray], bool] | None = None, payload: Any = 165.0,
-                        blend: Any = DEFAULT_BLEND) -> TimedPath:
+                        blend: Any = DEFAULT_BLEND, method: str = "reachability") -> TimedPath:
     """Timing method with the signature of ``execution.quintic_timing``: ``(waypoints, model, slowdown,
     stops) -> (trajectory, times)``.
 
     Stops where ``stops`` is true (and wherever :func:`blend_path` refuses a corner); every other
     corner is blended (``blend``: fraction of the shorter chord, or one per waypoint, e.g.
     ``CNT / 200`` of the corners the execution proved free) and, given ``check``, checked.
-    ``slowdown >= 1`` stretches the result uniformly.
+    ``slowdown >= 1`` stretches the result uniformly; ``method`` as in :func:`time_optimal_trajectory`.
     """
     Q = np.asarray(waypoints, dtype=float)
     stops = np.asarray(stops, dtype=bool)
@@ -852,7 +1016,7 @@ def time_optimal_timing(waypoints: np.ndarray, model: Any, slowdown: float, stop
     bl = np.broadcast_to(np.asarray(blend, dtype=float), (len(Q),))
     blk = np.array([bl[pos == g].min() for g in range(len(Qk))])
     parts = [time_optimal_trajectory(Qk[a:b + 1], model=model, check=check, payload=payload,
-                                     blend=blk[a:b + 1]) for a, b in zip(ik[:-1], ik[1:]) if b > a]
+                                     blend=blk[a:b + 1], method=method) for a, b in zip(ik[:-1], ik[1:]) if b > a]
     tr = parts[0] if len(parts) == 1 else concatenate(parts)
     if slowdown != 1.0:
         tr = tr.stretched(slowdown)
