@@ -103,3 +103,39 @@ def test_reachability_execution_matches_the_lp_one(planned, motion):
     for m in (motion, old):
         assert max(v for k, v in m.trajectory.verification.items() if k != "gravity") <= 1.0 + 1e-9
         assert not m.actuators.violations
+
+
+#: a cycle_time plan on arm-seed (seed 1, session 4): one corner, blendable (CNT), where stopping is faster
+_SEED_PATH = np.array([[1.840016, -0.362917, -0.518673, 1.03271, 1.079863, -4.443079],
+                       [1.726214, -0.414225, -0.516813, 1.172939, 1.025573, -4.20054],
+                       [0.325053, -0.212202, 1.155003, 0.662554, 0.787557, -1.519582]])
+
+
+@pytest.mark.parametrize("which", ["seed-path", "workcell-plan"])
+def test_execution_keeps_the_faster_of_blended_and_fine(which, planned, motion):
+    """The kept motion is never slower than the stop-at-every-waypoint one (``blend="none"``, timed on its
+    own); when that one was faster it *is* that motion (FINE everywhere) and says so; the exports follow."""
+    from armplan.export import parse_ls, to_ls
+    from armplan.trajectory import Execution, execute_joint_path
+    from armplan.trajectory.execution import CORNERS
+
+    if which == "seed-path":
+        problem = armplan.make_problem("arm-seed")
+        m = execute_joint_path(problem, _SEED_PATH)
+        fine = execute_joint_path(problem, _SEED_PATH, blend="none")
+        assert m.corners == "fine-faster"  # this path's one blendable corner costs time (measured, session 4)
+    else:
+        problem, result = planned
+        m, fine = motion, execute(problem, result, blend="none")
+    assert m.corners in CORNERS and fine.corners == "fine" and fine.alternative_duration_s is None
+    assert m.duration <= fine.duration * (1 + 1e-9)
+    if m.corners == "fine-faster":
+        assert np.all(m.cnt == 0) and m.mode == "rest-to-rest"
+        assert m.duration == pytest.approx(fine.duration, rel=1e-12)
+        assert m.alternative_duration_s > m.duration
+        assert set(parse_ls(to_ls(m)).terms) == {"FINE"}
+    elif m.corners == "blended":
+        assert np.any(m.cnt[1:-1] > 0)
+        assert m.alternative_duration_s is None or m.alternative_duration_s >= m.duration
+    back = Execution.from_dict(m.to_dict())
+    assert back.corners == m.corners and back.alternative_duration_s == m.alternative_duration_s

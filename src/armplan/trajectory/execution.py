@@ -36,6 +36,8 @@ from ..errors import InputError, unknown
 from ..world import DEFAULT_TOOL, DEFAULT_USER_FRAME, ControllerFrame
 from .actuators import ActuatorReport, actuator_report, default_actuator_limits
 from .blend import CNT_LEVELS, corner_cnt, densify
+from .bounds import line_time
+from .limits import model_limits
 from .quintic import JointTrajectory, TrajectorySamples, _field, quintic_trajectory
 from .smoothing import smooth_waypoints
 from .topp import TimeOptimalTrajectory, time_optimal_lp_timing, time_optimal_timing
@@ -47,6 +49,7 @@ DT = 0.01  #: s, sample period of the checked motion (the issue asks for <= 10 m
 SLOWDOWNS = (1.0, 1.25, 1.5, 2.0, 3.0)
 DENSIFY = (1, 2, 4)
 BLENDS = ("checked", "none")
+CORNERS = ("blended", "fine", "fine-faster")  #: values of :attr:`Execution.corners`
 DEFAULT_PAYLOAD_KG = 165.0
 UNITS = {"t": "s", "q": "rad", "qd": "rad/s", "qdd": "rad/s^2", "jerk": "rad/s^3", "tau": "N m"}
 CONVENTION = "FANUC (J3 from the horizontal)"
@@ -149,6 +152,10 @@ class Execution:
     joint_names : the robot's joint names (its URDF names)
     tool, user_frame : :class:`~armplan.world.ControllerFrame`, from the world file or the defaults
         (UTOOL 1 at the flange, UFRAME 0 = WORLD); tool_given, user_frame_given say which
+    corners : which motion was kept (:data:`CORNERS`): ``blended`` (``CNT`` at the proven corners),
+        ``fine`` (no corner could be blended, or ``blend="none"``), ``fine-faster`` (corners could be blended,
+        but stopping at every waypoint was faster, so that motion was kept)
+    alternative_duration_s : s, the duration of the other motion when both were timed, else None
     """
 
     trajectory: JointTrajectory | TimeOptimalTrajectory = field(repr=False)
@@ -176,6 +183,8 @@ class Execution:
     user_frame: ControllerFrame = DEFAULT_USER_FRAME
     tool_given: bool = False
     user_frame_given: bool = False
+    corners: str = "blended"
+    alternative_duration_s: float | None = None
 
     @property
     def stops(self) -> np.ndarray:
@@ -208,7 +217,8 @@ class Execution:
             "timing": self.timing, "spline": self.trajectory.to_dict(), "metrics": self.metrics.to_dict(),
             "world": self.world, "robot": self.robot, "planner": self.planner, "seed": self.seed,
             "frame": self.frame, "margin_mm": self.margin_m * 1e3, "clearance_mm": self.clearance_m * 1e3,
-            "joint_names": list(self.joint_names),
+            "joint_names": list(self.joint_names), "corners": self.corners,
+            "alternative_duration_s": self.alternative_duration_s,
             "tool": _frame_dict(self.tool, self.tool_given), "user_frame": _frame_dict(self.user_frame,
                                                                                       self.user_frame_given),
             "units": dict(UNITS), "convention": CONVENTION,
@@ -241,7 +251,10 @@ class Execution:
                    robot=str(d["robot"]), planner=d.get("planner"), seed=d.get("seed"),
                    frame=str(d.get("frame", "fanuc_world")), margin_m=float(d["margin_mm"]) / 1e3,
                    joint_names=tuple(str(x) for x in d.get("joint_names") or ()) or cls.joint_names,
-                   tool=tool, user_frame=uf, tool_given=tg, user_frame_given=ug)
+                   tool=tool, user_frame=uf, tool_given=tg, user_frame_given=ug,
+                   corners=str(d.get("corners", "blended")),
+                   alternative_duration_s=None if d.get("alternative_duration_s") is None
+                   else float(d["alternative_duration_s"]))
 
 
 def _frame_dict(f: ControllerFrame, given: bool) -> dict[str, Any]:
@@ -370,6 +383,24 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
             s = sample(tm.trajectory)
             if check(s.q):  # limits and whole-arm collision along the sampled motion
                 return ("spline" if factor == 1 else f"spline-densified-x{factor}"), Q, _stopped(cnt, tm), tm, s
+        return fine(slowdown)
+
+    limits = default_actuator_limits(model)
+
+    def settle(timer: Callable[[float], tuple]) -> tuple:
+        # the timing meets the velocity and acceleration limits; torque limits are met by slowing down
+        # (inertial torques fall with the square of the time scale; gravity does not)
+        for slowdown in SLOWDOWNS:
+            mode, Q, cnt, tm, samples = timer(slowdown)
+            tau = rnea_fanuc(model.chain, samples.q, samples.qd, samples.qdd, payload=payload or None,
+                             friction=DEFAULT_FRICTION)
+            report = actuator_report(samples.t, samples.qd, samples.qdd, tau, limits)
+            if not report.violations:
+                break
+        return mode, Q, cnt, tm, samples, tau, report, slowdown
+
+    def fine(slowdown: float) -> tuple[str, np.ndarray, np.ndarray, Timed, TrajectorySamples]:
+        # FINE at every waypoint: rest-to-rest moves along exactly the checked chords
         cnt = np.zeros(len(q), dtype=int)
         tm = tfun(q, model, slowdown, cnt == 0, **extra, **sizes(cnt))
         s = sample(tm.trajectory)
@@ -377,16 +408,22 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
             raise RuntimeError("rest-to-rest trajectory failed the whole-arm check")
         return "rest-to-rest", q, cnt, tm, s
 
-    limits = default_actuator_limits(model)
-    # the timing meets the velocity and acceleration limits; torque limits are met by slowing down
-    # (inertial torques fall with the square of the time scale; gravity does not)
-    for slowdown in SLOWDOWNS:
-        mode, Q, cnt, tm, samples = timed(slowdown)
-        tau = rnea_fanuc(model.chain, samples.q, samples.qd, samples.qdd, payload=payload or None,
-                         friction=DEFAULT_FRICTION)
-        report = actuator_report(samples.t, samples.qd, samples.qdd, tau, limits)
-        if not report.violations:
-            break
+    best = settle(timed)
+    corners, other = ("blended" if np.any(best[2][1:-1] > 0) else "fine"), None
+    if corners == "blended":
+        # blending is not always faster (a blend may be shrunk or its corner slowed by the jerk limit): the
+        # stop-at-every-waypoint motion is timed too unless a lower bound on it (the time-optimal rest-to-rest
+        # line times; no jerk limit for timings that do not keep one) already exceeds the blended duration
+        lim = model_limits(model)
+        jerk = lim.jerk if tname.startswith("time-optimal") else np.full(q.shape[1], np.inf)
+        bound = float(line_time(q[:-1], q[1:], lim.vel, lim.acc, jerk).sum())
+        if bound < best[4].t[-1]:
+            alt = settle(fine)
+            if alt[4].t[-1] < best[4].t[-1]:
+                best, other, corners = alt, float(best[4].t[-1]), "fine-faster"
+            else:
+                other = float(alt[4].t[-1])
+    mode, Q, cnt, tm, samples, tau, report, slowdown = best
     samples = samples.with_tau(tau)
     w = problem.world
     return Execution(
@@ -395,7 +432,8 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
         payload_kg=float(payload), dt_s=float(dt), metrics=_metrics(problem, coll, samples), world=w.name,
         robot=model.name, planner=planner, seed=seed, frame=problem.frame, margin_m=float(problem.margin),
         joint_names=names, tool=w.tool or DEFAULT_TOOL, user_frame=w.user_frame or DEFAULT_USER_FRAME,
-        tool_given=w.tool is not None, user_frame_given=w.user_frame is not None)
+        tool_given=w.tool is not None, user_frame_given=w.user_frame is not None, corners=corners,
+        alternative_duration_s=other)
 
 
 def _keywords(fn: Callable[..., Any]) -> set[str]:
