@@ -94,7 +94,7 @@ def test_exports_read_back(arm_plan, capsys):
     capsys.readouterr()
     assert main(["export", str(plan), "--format", "ros-json", "-o", str(folder / "n.json"), "--joint-names",
                  "a,b"]) == 2
-    assert "joint_names: must be 6 distinct" in capsys.readouterr().err
+    assert "--joint-names: must be 6 distinct" in capsys.readouterr().err
 
 
 def test_export_needs_a_trajectory(tmp_path, capsys):
@@ -123,3 +123,27 @@ def test_unreachable_goal_says_why(tmp_path, capsys):
 def test_dual_loop_flag_only_for_arm_worlds(capsys):
     assert main(["plan", "2d-dense", "--dual-loop"]) == 2
     assert "--dual-loop: only for arm worlds" in capsys.readouterr().err
+
+
+def test_plan_takes_joint_names_and_the_ros_export_follows(tmp_path, capsys):
+    """``armplan plan --joint-names``: the motion carries the names, the ROS export uses them by default;
+    a bad list or a point world is one line naming the option, exit 2."""
+    import contextlib
+    import io
+
+    names = "j_a,j_b,j_c,j_d,j_e,j_f"
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["plan", "arm-seed", "--json", "--joint-names", names]) == 0
+    d = json.loads(buf.getvalue())
+    assert d["trajectory"]["joint_names"] == names.split(",")
+    assert d["joint_names"] != names.split(",")  # the robot's own names stay the robot's
+    plan = tmp_path / "plan.json"
+    plan.write_text(buf.getvalue())
+    assert main(["export", str(plan), "--format", "ros-json", "-o", str(tmp_path / "r.json")]) == 0
+    assert json.loads((tmp_path / "r.json").read_text())["joint_names"] == names.split(",")
+    capsys.readouterr()
+    for argv in (["plan", "arm-seed", "--joint-names", "a,b,c,d,e,e"], ["plan", "2d-dense", "--joint-names", names]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.count("\n") == 0 and "--joint-names" in err, err

@@ -212,6 +212,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
             params["iterations"] = CYCLE_TIME_ITERATIONS
     elif args.preset is not None:
         raise InputError(f"--preset: only for arm worlds, and '{world.name}' is a point world")
+    joint_names = _joint_names(args.joint_names)
+    if joint_names is not None and not world.is_arm:
+        raise InputError(f"--joint-names: only for arm worlds, and '{world.name}' is a point world")
     planner = planners.get(args.planner, **params)
     problem = make_problem(world, **prob_kw)
     result = planner.solve(problem, rng=args.seed, time_limit_s=args.time_limit)
@@ -227,7 +230,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
             # the paper preset keeps the paper's timing (the C4 quintic, sec. 4.5.2); otherwise the default
             timing = args.timing or ("quintic" if prob_kw.get("preset") == "paper" else None)
-            execution = execute(problem, result, timing=timing, blend=args.blend)
+            execution = execute(problem, result, timing=timing, blend=args.blend, joint_names=joint_names)
         out.update(arm_keys(problem, result, execution))
     if args.plot:
         _plot(world, problem, result, args.plot)
@@ -288,6 +291,16 @@ def _plot(world, problem, result, file: str) -> None:
         plot_paths(world, paths, file, title)
 
 
+def _joint_names(text: str | None) -> list[str] | None:
+    """The ``--joint-names A,B,C,D,E,F`` option: six distinct non-empty names, or None when not given."""
+    if text is None:
+        return None
+    names = [n.strip() for n in text.split(",")]
+    if len(names) != 6 or len(set(names)) != 6 or not all(names):
+        raise InputError(f"--joint-names: must be 6 distinct non-empty names, comma-separated, got {text!r}")
+    return names
+
+
 def cmd_export(args: argparse.Namespace) -> int:
     from . import _validate as V
     from .export import export_file
@@ -300,10 +313,7 @@ def cmd_export(args: argparse.Namespace) -> int:
         raise InputError(f"{args.result}: file not found") from None
     data = V.loads_json(InputError, text, args.result)
     ex = execution_from_plan(data, args.result)
-    names = None
-    if args.joint_names is not None:
-        names = [n.strip() for n in args.joint_names.split(",")]
-    export_file(ex, args.format, args.output, name=args.name, joint_names=names)
+    export_file(ex, args.format, args.output, name=args.name, joint_names=_joint_names(args.joint_names))
     print(f"wrote {args.output} ({args.format})", file=sys.stderr)
     return 0
 
@@ -347,6 +357,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="arm worlds: cycle-time (default: time objective, joint-space search, shortcut) or paper "
                          "(the paper's Cartesian length formulation, unchanged)")
     sp.add_argument("--no-trajectory", action="store_true", help="arm worlds: skip the timed trajectory")
+    sp.add_argument("--joint-names", default=None, metavar="A,B,C,D,E,F",
+                    help="arm worlds: the 6 joint names the motion carries, which the ROS export then uses "
+                         "(default: the robot's URDF names)")
     sp.add_argument("--timing", default=None, help="arm worlds: trajectory timing method, time-optimal, quintic or "
                     "time-optimal-lp (the slower LP solver, for comparison) (default: "
                     "armplan.trajectory.DEFAULT_TIMING = time-optimal; quintic with --preset paper)")

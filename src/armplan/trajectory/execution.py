@@ -326,8 +326,8 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
     if not (isinstance(payload, (int, float)) and np.isfinite(payload) and payload >= 0):
         raise InputError(f"payload_kg: must be a finite number >= 0, got {payload!r}")
     names = tuple(model.joint_names) if joint_names is None else tuple(str(n) for n in joint_names)
-    if len(names) != 6:
-        raise InputError(f"joint_names: must name 6 joints, got {len(names)}")
+    if len(names) != 6 or len(set(names)) != 6 or not all(names):
+        raise InputError(f"joint_names: must be 6 distinct non-empty names, got {list(names)!r}")
     coll = getattr(problem, "collision", None)
     if not isinstance(coll, ArmCollision):
         coll = ArmCollision(model, problem.world.obstacles, problem.margin, problem.frame)
