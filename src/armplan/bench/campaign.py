@@ -94,13 +94,18 @@ _bounds: dict[str, float] = {}
 
 
 def _motion(world: str, problem: Any, joint_path: Any) -> dict[str, Any]:
-    """Motion figures of an arm run (time-optimal timing; :mod:`armplan.trajectory.motion`)."""
+    """Motion figures of an arm run: the executed motion, ``execute()`` (:mod:`armplan.trajectory.motion`).
+
+    A motion that cannot be executed leaves the planning row intact and says why (``motion_error``)."""
     from ..trajectory.bounds import world_duration_bound
     from ..trajectory.motion import motion_figures
 
     if world not in _bounds:
         _bounds[world] = world_duration_bound(problem).duration_s
-    d = motion_figures(problem, joint_path, _bounds[world]).to_dict()
+    try:
+        d = motion_figures(problem, joint_path, _bounds[world]).to_dict()
+    except Exception as e:  # noqa: BLE001 - the plan's own figures stay; the row says what failed
+        return {"motion_error": one_line(f"{type(e).__name__}: {e}", 300)}
     return {k: v for k, v in d.items() if not isinstance(v, list)}
 
 
