@@ -9,7 +9,7 @@ A problem whose start or goal is not a valid state under our model is invalid an
 
 ``--own`` runs the same code on worlds of our own making instead: seeded random spheres and boxes around the
 Panda and around the UR5 test fixture (``tests/robot/data``), and the bundled FANUC worlds ``arm-seed`` and
-``arm-workcell`` (Cartesian ends solved by the analytic IK).
+``arm-workcell`` (Cartesian ends solved by the analytic IK) and ``arm-cell`` (world v2: joint-space ends; boxes, a cylinder, a capsule, a sphere).
 
 Usage::
 
@@ -91,7 +91,7 @@ def own_cases(per_scenario: int) -> list[mbm.Case]:
         # its test spheres on the joint axes make self pairs that cut the joint box into slabs: obstacles only
         m = dataclasses.replace(load_urdf(ur5), self_collision=False)
         cases += mbm.random_cases(m, per_scenario, seed=1, scenario="ur5-random", margin=0.01)
-    cases += mbm.world_cases(["arm-seed", "arm-workcell"])
+    cases += mbm.world_cases(["arm-seed", "arm-workcell", "arm-cell"])
     return cases
 
 
