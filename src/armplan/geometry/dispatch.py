@@ -15,7 +15,7 @@ import numpy as np
 from ..backend import resolve
 from ..errors import InputError
 from . import distance
-from .distance import PUSH_MARGIN, _bounds, _check_obs, _points
+from .distance import PUSH_MARGIN, _bounds, _check_obs, _points, _segments
 from .obstacles import Obstacles
 
 
@@ -86,4 +86,32 @@ def push_out(waypoints: np.ndarray, obs: Obstacles, lower: np.ndarray, upper: np
     return out.reshape(w.shape)
 
 
-__all__ = ["implementation", "path_costs", "push_out"]
+def segments_collide(a: np.ndarray, b: np.ndarray, obs: Obstacles, backend: str = "auto") -> np.ndarray:
+    """Does each closed segment ``a[i] -> b[i]`` enter the interior of an obstacle?
+
+    :func:`armplan.geometry.segments_collide` (the numpy reference, same booleans) behind the
+    backend switch; planners ask it through ``Problem.segments_free`` thousands of times per run.
+
+    Parameters
+    ----------
+    a, b : (n, d) finite arrays
+    obs : Obstacles of dimension d
+    backend : ``"auto"``, ``"numba"`` or ``"numpy"`` (:mod:`armplan.backend`)
+
+    Returns
+    -------
+    (n,) bool
+    """
+    a, b = _segments(a, b, obs)
+    return implementation(backend).segments_collide(a, b, obs)
+
+
+def points_collide(p: np.ndarray, obs: Obstacles, backend: str = "auto") -> np.ndarray:
+    """Is each point ``p (n, d)`` strictly inside some obstacle? :func:`armplan.geometry.points_collide`
+    behind the backend switch (same booleans)."""
+    _check_obs(obs)
+    p = _points(p, "p", obs.dim)
+    return implementation(backend).points_collide(p, obs)
+
+
+__all__ = ["implementation", "path_costs", "points_collide", "push_out", "segments_collide"]

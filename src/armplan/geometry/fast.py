@@ -373,3 +373,76 @@ def fused_costs(X: np.ndarray, k: int, start: np.ndarray, goal: np.ndarray, obs:
     _fused_kernel(X, int(k), start, goal, *_push_args(obs), REL_TOL, margin, int(passes), lo, hi, bool(repair),
                   length, pen, ncol, oob)
     return length, pen, ncol, oob
+
+
+@numba.njit(cache=True, fastmath=False)
+def _segments_collide_kernel(a, b, sx, sy, sz, sr, smag, bc, bh, bmag, rel, out):  # pragma: no cover - compiled
+    """``out[i]``: segment ``a[i] -> b[i]`` (``(n, d)``, finite, ``d <= 3``) enters an obstacle.
+
+    The predicate of :func:`_segment_cost` (same tolerance, same operation order, so the same
+    booleans as the reference), without the penetration and stopping at the first hit: a planner's
+    free-space question, where most colliding segments are decided by one of the first obstacles.
+    """
+    n, d = a.shape
+    S = sr.shape[0]
+    B = bh.shape[0]
+    av = np.zeros(d)
+    vd = np.zeros(d)
+    for i in range(n):
+        x0, x1 = a[i, 0], b[i, 0]
+        y0 = a[i, 1] if d > 1 else 0.0
+        y1 = b[i, 1] if d > 1 else 0.0
+        z0 = a[i, 2] if d > 2 else 0.0
+        z1 = b[i, 2] if d > 2 else 0.0
+        vx, vy, vz = x1 - x0, y1 - y0, z1 - z0
+        vv = vx * vx + vy * vy + vz * vz
+        amag = max(max(abs(x0), abs(y0), abs(z0)), max(abs(x1), abs(y1), abs(z1)))
+        xl, xh, yl, yh, zl, zh = min(x0, x1), max(x0, x1), min(y0, y1), max(y0, y1), min(z0, z1), max(z0, z1)
+        hit = False
+        for s in range(S):
+            rt = sr[s] + rel * max(amag, smag[s])
+            cx, cy, cz = sx[s], sy[s], sz[s]
+            # the exact bounding-box reject of _segment_cost
+            if cx - xh > rt or xl - cx > rt or cy - yh > rt or yl - cy > rt or cz - zh > rt or zl - cz > rt:
+                continue
+            ux, uy, uz = x0 - cx, y0 - cy, z0 - cz
+            t = 0.0
+            if vv > 0.0:
+                t = min(max(-(ux * vx + uy * vy + uz * vz) / vv, 0.0), 1.0)
+            wx, wy, wz = ux + t * vx, uy + t * vy, uz + t * vz
+            if wx * wx + wy * wy + wz * wz < rt * rt:
+                hit = True
+                break
+        if not hit and B > 0:
+            for k in range(d):
+                av[k] = a[i, k]
+                vd[k] = b[i, k] - a[i, k]
+            for j in range(B):
+                if _box_slab(av, vd, bc, bh, j, rel * max(amag, bmag[j])):
+                    hit = True
+                    break
+        out[i] = hit
+
+
+def segments_collide(a: np.ndarray, b: np.ndarray, obs: Obstacles) -> np.ndarray:
+    """Numba implementation of :func:`armplan.geometry.segments_collide` (arguments already checked):
+    the same booleans; non-finite input or ``d > 3`` goes to the reference."""
+    n, d = a.shape
+    if d > 3 or not (np.isfinite(a).all() and np.isfinite(b).all()):
+        return distance.segments_collide(a, b, obs)
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    b = np.ascontiguousarray(b, dtype=np.float64)
+    if not a.flags.writeable:
+        a = a.copy()  # a read-only array is another numba type: one more compilation
+    if not b.flags.writeable:
+        b = b.copy()
+    out = np.empty(n, dtype=np.bool_)
+    ka = obs.kernel_arrays
+    _segments_collide_kernel(a, b, ka.sx, ka.sy, ka.sz, ka.sr, ka.smag, ka.bc, ka.bh, ka.bmag, REL_TOL, out)
+    return out
+
+
+def points_collide(p: np.ndarray, obs: Obstacles) -> np.ndarray:
+    """Numba implementation of :func:`armplan.geometry.points_collide`: a point is the segment
+    ``p -> p`` (as in the reference, whose point test is its segment test with ``v = 0``)."""
+    return segments_collide(p, p, obs)

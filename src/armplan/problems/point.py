@@ -6,6 +6,7 @@ from typing import Any, Callable, ClassVar
 import numpy as np
 
 from .. import geometry as geo
+from ..geometry import dispatch
 from ..backend import BACKEND, resolve
 from ..params import Param, extend
 from ..errors import InputError
@@ -68,19 +69,22 @@ class PointProblem(Problem):
         a = np.asarray(a, dtype=float)
         b = np.asarray(b, dtype=float)
         inb = geo.points_in_bounds(a, self.lower, self.upper) & geo.points_in_bounds(b, self.lower, self.upper)
-        return inb & ~geo.segments_collide(a, b, self._obs)
+        return inb & ~dispatch.segments_collide(a, b, self._obs, backend=self.backend)
 
     def points_free(self, p: np.ndarray) -> np.ndarray:
         p = np.asarray(p, dtype=float)
-        return geo.points_in_bounds(p, self.lower, self.upper) & ~geo.points_collide(p, self._obs)
+        return geo.points_in_bounds(p, self.lower, self.upper) & ~dispatch.points_collide(p, self._obs, backend=self.backend)
 
     def warm_up(self) -> None:
-        """Compile the population kernels (fused repair + fitness, push-out) on a tiny batch, so a
+        """Compile the population kernels (fused repair + fitness, push-out) and the free-space tests on a tiny batch, so a
         planner's clock does not run while numba compiles (see :mod:`armplan._jit`)."""
         X = np.tile(np.asarray(self.start, dtype=float), (2, 2))
         for repair in (True, False):
             self.population_objective(2, repair=repair)(X.copy())
         self.repair(X.reshape(2, 2, self.dim))
+        s = np.asarray(self.start, dtype=float)[None]
+        self.segments_free(s, s)
+        self.points_free(s)
 
     def check_endpoints(self) -> tuple[Status, str] | None:
         """As the base class, saying why: outside the bounds, inside an obstacle, or within the
