@@ -352,6 +352,8 @@ class GraphTimeout(Exception):
 
 #: segments tested between two deadline checks
 _CHUNK = 8192
+#: point-obstacle or circle-obstacle pairs handled in numpy/numba between two deadline checks (a few ms)
+_PAIRS = 1 << 19
 
 
 class _Graph:
@@ -395,7 +397,12 @@ class _Graph:
         p = np.ascontiguousarray(p, dtype=float).reshape(-1, 2)
         own = np.full(len(p), -1, dtype=np.int64) if own is None else np.ascontiguousarray(own, dtype=np.int64)
         out = np.zeros(len(p), dtype=np.bool_)
-        _points_free(p, own, self.C, self.R, self.blo, self.bhi, self.lo, self.hi, self.eps, out)
+        # every point meets every obstacle here (no grid): chunks of bounded pair work between deadline checks
+        step = max(1, _PAIRS // max(1, len(self.R) + len(self.blo)))
+        for c in range(0, len(p), step):
+            self._tick()
+            _points_free(p[c:c + step], own[c:c + step], self.C, self.R, self.blo, self.bhi, self.lo, self.hi,
+                         self.eps, out[c:c + step])
         return out
 
     def _clear(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -561,23 +568,32 @@ class _Graph:
         cand = self.cand
         ks = [cand]
         angs = [np.full(len(cand), -math.pi)]
-        if n >= 2 and len(cand):
-            # circle a (a candidate) cut by disk b (any other)
-            I, J = np.repeat(cand, n), np.tile(np.arange(n), len(cand))
-            dv = C[J] - C[I]
-            d = np.linalg.norm(dv, axis=1)
-            m = (d < R[I] + R[J]) & (d > np.abs(R[I] - R[J])) & (I != J)
-            I, J, dv, d = I[m], J[m], dv[m], d[m]
-            for a, b, s in ((I, J, 1.0),):
-                phi = np.arctan2(s * dv[:, 1], s * dv[:, 0])
+        kbs, bbs = [], []
+        # candidate circles in blocks (bounded memory and work between deadline checks): the circles
+        # cut by another disk, and the boxes whose bounding box meets each circle's
+        step = max(1, _PAIRS // max(1, n + len(self.blo)))
+        for c0 in range(0, len(cand), step):
+            self._tick()
+            blk = cand[c0:c0 + step]
+            if n >= 2:
+                # circle a (a candidate) cut by disk b (any other)
+                I, J = np.repeat(blk, n), np.tile(np.arange(n), len(blk))
+                dv = C[J] - C[I]
+                d = np.linalg.norm(dv, axis=1)
+                m = (d < R[I] + R[J]) & (d > np.abs(R[I] - R[J])) & (I != J)
+                a, b, dv, d = I[m], J[m], dv[m], d[m]
+                phi = np.arctan2(dv[:, 1], dv[:, 0])
                 half = np.arccos(np.clip((R[a] ** 2 + d ** 2 - R[b] ** 2) / (2 * R[a] * d), -1, 1))
                 ks += [a, a]
                 angs += [phi - half, phi + half]
-        Cc, Rc = C[cand], R[cand]
-        near = ((self.blo[None, :, 0] < (Cc[:, 0] + Rc)[:, None]) & (self.bhi[None, :, 0] > (Cc[:, 0] - Rc)[:, None]) &
-                (self.blo[None, :, 1] < (Cc[:, 1] + Rc)[:, None]) & (self.bhi[None, :, 1] > (Cc[:, 1] - Rc)[:, None]))
-        kb, bb = np.nonzero(near)
-        kb = cand[kb]
+            Cc, Rc = C[blk], R[blk]
+            near = ((self.blo[None, :, 0] < (Cc[:, 0] + Rc)[:, None]) & (self.bhi[None, :, 0] > (Cc[:, 0] - Rc)[:, None]) &
+                    (self.blo[None, :, 1] < (Cc[:, 1] + Rc)[:, None]) & (self.bhi[None, :, 1] > (Cc[:, 1] - Rc)[:, None]))
+            kb, bb = np.nonzero(near)
+            kbs.append(blk[kb])
+            bbs.append(bb)
+        kb = np.concatenate(kbs) if kbs else np.zeros(0, dtype=np.int64)
+        bb = np.concatenate(bbs) if bbs else np.zeros(0, dtype=np.int64)
         for axis in (0, 1):
             lines = [np.repeat(cand, 2), np.tile([self.lo[axis], self.hi[axis]], len(cand))]
             kk = np.concatenate([lines[0], kb, kb])
@@ -679,6 +695,7 @@ class _Graph:
         a, b, w = self.ea, self.eb, self.el
         if not len(a):
             return math.inf, []
+        self._tick()
         lo_, hi_ = np.minimum(a, b), np.maximum(a, b)
         # one edge per node pair, the shortest (a coo matrix would add duplicates up)
         key = lo_ * n + hi_

@@ -16,6 +16,7 @@ Both use only the :class:`~armplan.problem.Problem` interface, so they work in a
 from __future__ import annotations
 
 import time
+from typing import Callable
 
 import numpy as np
 
@@ -23,18 +24,47 @@ from ..problems.base import Problem
 
 #: the roadmap stops growing here (memory bound, independent of any iteration budget)
 MAX_SAMPLES = 200_000
-#: segment checks between two deadline checks
+#: segment checks between two deadline checks in a world of about 1000 obstacles (scaled by the
+#: obstacle count, so that the work between two checks is about the same in every world)
 _CHUNK = 1024
+#: point or segment tests times obstacles between two deadline checks (about 2 ms of compiled tests)
+_PAIR_WORK = 1 << 20
 
 
-def bridge_samples(problem: Problem, rng: np.random.Generator, n: int, sigma: float) -> np.ndarray:
+def check_chunk(problem: Problem) -> int:
+    """Segments (or points) per ``problem`` call between two deadline checks: bounded work per chunk,
+    whatever the number of obstacles (:data:`_PAIR_WORK` segment-obstacle tests, 64 to 8192 segments)."""
+    obs = getattr(problem, "obstacles", None)
+    n = len(obs) if obs is not None else 1000
+    return int(min(8192, max(64, _PAIR_WORK // max(1, n))))
+
+
+class _Late(Exception):
+    """The deadline passed between two steps of a roadmap round."""
+
+
+def _points_free(problem: Problem, p: np.ndarray, tick: Callable[[], None] | None) -> np.ndarray:
+    """``problem.points_free(p)``, in chunks of bounded work with ``tick()`` (a deadline check) before each."""
+    if tick is None:
+        return problem.points_free(p)
+    chunk = check_chunk(problem)
+    out = np.zeros(len(p), dtype=bool)
+    for c in range(0, len(p), chunk):
+        tick()
+        out[c:c + chunk] = problem.points_free(p[c:c + chunk])
+    return out
+
+
+def bridge_samples(problem: Problem, rng: np.random.Generator, n: int, sigma: float,
+                   tick: Callable[[], None] | None = None) -> np.ndarray:
     """Free points from ``n`` bridge tests (Hsu, Jiang, Reif, Sun 2003, "The bridge test for
     sampling narrow passages"): ``p`` inside an obstacle, ``q = p + N(0, sigma^2 I)``; the midpoint
     is kept when ``q`` is not free and the midpoint is.
 
     In a point world ``p`` is drawn inside the spheres and boxes directly (an obstacle with
     probability proportional to its volume, then uniformly inside it), so no draw is wasted on
-    free space; otherwise ``p`` is a uniform draw in the bounds that is not free.
+    free space; otherwise ``p`` is a uniform draw in the bounds that is not free. ``tick``: called
+    between chunks of the point tests (a deadline check that raises); the draws do not depend on it.
     """
     d = problem.dim
     lo, hi = problem.lower, problem.upper
@@ -60,14 +90,14 @@ def bridge_samples(problem: Problem, rng: np.random.Generator, n: int, sigma: fl
             p[bx] = obs.box_centers[kb] + (2 * u[bx] - 1) * half[kb]
     else:
         p = lo + rng.random((n, d)) * (hi - lo)
-        p = p[~problem.points_free(p)]
+        p = p[~_points_free(problem, p, tick)]
     q = p + rng.normal(0.0, sigma, p.shape)
     q_in = (q >= lo).all(1) & (q <= hi).all(1)
-    blocked = ~problem.points_free(q)
+    blocked = ~_points_free(problem, q, tick)
     m = 0.5 * (p + q)
     keep = blocked & q_in
     m = m[keep]
-    return m[problem.points_free(m)] if len(m) else m
+    return m[_points_free(problem, m, tick)] if len(m) else m
 
 
 def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | None, samples: int,
@@ -99,38 +129,59 @@ def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | 
     M = np.int64(MAX_SAMPLES + 2)
     known = np.zeros(0, dtype=np.int64)      # sorted keys i * M + j of the pairs checked so far
     known_free = np.zeros(0, dtype=bool)
+    chunk = check_chunk(problem)
+
+    def tick() -> None:
+        # every step of a round is bounded work (chunks of tests, a tree over the points), and the
+        # deadline is checked between any two of them
+        if deadline is not None and time.perf_counter() >= deadline:
+            raise _Late
+
     while True:
         rounds += 1
         # constant rounds first, then doubling: the total work stays linear in the final size
         grow = max(1, 2 ** (rounds - 3))
-        cand = lo + rng.random((samples * grow, d)) * (hi - lo)
-        pts = np.concatenate([pts, cand[problem.points_free(cand)]])
-        if bridge:
-            diag = float(np.linalg.norm(hi - lo))
-            pts = np.concatenate([pts, bridge_samples(problem, rng, int(bridge) * grow, bridge_sigma * diag)])
-        allp = np.concatenate([problem.start[None], problem.goal[None], pts])
-        m = len(allp)
-        kk = min(neighbors + 1, m)
-        _, idx = cKDTree(allp).query(allp, kk)
-        i = np.repeat(np.arange(m), kk - 1)
-        j = idx[:, 1:].ravel()
-        # symmetric kNN graph: an edge once, whichever end found it
-        pairs = np.unique(np.stack([np.minimum(i, j), np.maximum(i, j)], 1), axis=0)
-        pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-        keys = pairs[:, 0].astype(np.int64) * M + pairs[:, 1]
-        pos = np.searchsorted(known, keys)
-        seen = (pos < len(known)) & (known[np.minimum(pos, len(known) - 1)] == keys) if len(known) else \
-            np.zeros(len(keys), dtype=bool)
-        free = np.zeros(len(keys), dtype=bool)
-        free[seen] = known_free[pos[seen]]
-        new = np.nonzero(~seen)[0]
-        # only the new pairs are checked, in chunks, so that a deadline is never overrun by much
-        for c in range(0, len(new), _CHUNK):
-            if deadline is not None and time.perf_counter() >= deadline:
-                return None, checks
-            q = new[c:c + _CHUNK]
-            free[q] = problem.segments_free(allp[pairs[q, 0]], allp[pairs[q, 1]])
-            checks += len(q)
+        try:
+            cand = lo + rng.random((samples * grow, d)) * (hi - lo)
+            ok = np.zeros(len(cand), dtype=bool)
+            for c in range(0, len(cand), chunk):
+                tick()
+                ok[c:c + chunk] = problem.points_free(cand[c:c + chunk])
+            pts = np.concatenate([pts, cand[ok]])
+            if bridge:
+                diag = float(np.linalg.norm(hi - lo))
+                pts = np.concatenate([pts, bridge_samples(problem, rng, int(bridge) * grow, bridge_sigma * diag,
+                                                          tick=tick)])
+            tick()
+            allp = np.concatenate([problem.start[None], problem.goal[None], pts])
+            m = len(allp)
+            kk = min(neighbors + 1, m)
+            tree = cKDTree(allp)
+            idx = np.empty((m, kk), dtype=np.int64)
+            for c in range(0, m, 8 * chunk):
+                tick()
+                idx[c:c + 8 * chunk] = tree.query(allp[c:c + 8 * chunk], kk)[1].reshape(-1, kk)
+            i = np.repeat(np.arange(m), kk - 1)
+            j = idx[:, 1:].ravel()
+            # symmetric kNN graph: an edge once, whichever end found it
+            pairs = np.unique(np.stack([np.minimum(i, j), np.maximum(i, j)], 1), axis=0)
+            pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+            keys = pairs[:, 0].astype(np.int64) * M + pairs[:, 1]
+            pos = np.searchsorted(known, keys)
+            seen = (pos < len(known)) & (known[np.minimum(pos, len(known) - 1)] == keys) if len(known) else \
+                np.zeros(len(keys), dtype=bool)
+            free = np.zeros(len(keys), dtype=bool)
+            free[seen] = known_free[pos[seen]]
+            new = np.nonzero(~seen)[0]
+            # only the new pairs are checked, in chunks, so that a deadline is never overrun by much
+            for c in range(0, len(new), chunk):
+                tick()
+                q = new[c:c + chunk]
+                free[q] = problem.segments_free(allp[pairs[q, 0]], allp[pairs[q, 1]])
+                checks += len(q)
+            tick()
+        except _Late:
+            return None, checks
         o = np.argsort(keys)
         known, known_free = keys[o], free[o]
         e = pairs[free]
@@ -162,15 +213,27 @@ def alternatives(allp: np.ndarray, dist: np.ndarray, pred: np.ndarray, candidate
     best = via[1]
     sep = 0.1 * float(np.linalg.norm(allp.max(0) - allp.min(0)))
     paths = [allp[chain(0, 1)[::-1]]]
-    for v in np.argsort(via):
-        if len(paths) >= int(candidates) or via[v] > 1.25 * best:
+    order = np.argsort(via)
+    ok = np.isfinite(via[order]) & (via[order] <= 1.25 * best)
+    order = order[: int(np.argmin(ok)) if not ok.all() else len(order)]
+    # distance of every via node (in order) to the nearest node of any candidate so far, updated once
+    # per new candidate: linear work per candidate (a node-by-node scan was quadratic in big roadmaps)
+    near = np.full(len(order), np.inf)
+    pos = 0
+    while len(paths) < int(candidates):
+        q = paths[-1]
+        for c in range(0, len(order), 4096):
+            P = allp[order[c:c + 4096]]
+            d = np.linalg.norm(q[None, :, :] - P[:, None, :], axis=2).min(1)
+            near[c:c + 4096] = np.minimum(near[c:c + 4096], d)
+        far = np.nonzero(near[pos:] > sep)[0]
+        if not len(far):
             break
-        if not np.isfinite(via[v]):
-            break
-        far = all(np.min(np.linalg.norm(q - allp[v], axis=1)) > sep for q in paths)
-        if far:
-            idx = chain(0, int(v))[::-1] + chain(1, int(v))[1:]
-            paths.append(allp[idx])
+        pos += int(far[0])
+        v = int(order[pos])
+        pos += 1
+        idx = chain(0, v)[::-1] + chain(1, v)[1:]
+        paths.append(allp[idx])
     return paths
 
 

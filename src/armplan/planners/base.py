@@ -291,29 +291,49 @@ class Planner(ABC):
         return done(path, True)
 
 
-def prune(problem: Problem, path: np.ndarray, max_dp: int = 80) -> np.ndarray:
+#: segments per check call of the greedy prune (scanned from the far end, so most calls find a visible node)
+_PRUNE_CHUNK = 256
+
+
+def prune(problem: Problem, path: np.ndarray, max_dp: int = 80, deadline: float | None = None) -> np.ndarray:
     """Redundant-node removal: the shortest sub-sequence of ``path`` whose segments are all free.
 
     A waypoint is dropped whenever its neighbours see each other; done optimally by a shortest
     path over the visibility DAG of the nodes (one batched ``segments_free`` call), which never
     yields a longer path than greedy shortcutting. Paths longer than ``max_dp`` nodes use the
-    greedy farthest-visible rule to bound the number of checks.
+    greedy farthest-visible rule to bound the number of checks. ``deadline``
+    (``time.perf_counter()`` value): checked before every call of at most ``max(max_dp^2 / 2,``
+    :data:`_PRUNE_CHUNK`) segment checks; once it has passed, the path pruned so far (the rest
+    unchanged, so as valid as ``path``) is returned.
     """
     path = np.asarray(path, dtype=float)
     n = len(path)
     if n <= 2:
         return path.copy()
+
+    def late() -> bool:
+        return deadline is not None and time.perf_counter() >= deadline
+
     if n > max_dp:
         keep = [0]
         i = 0
         while i < n - 1:
-            js = np.arange(i + 1, n)
-            free = problem.segments_free(np.repeat(path[i:i + 1], len(js), 0), path[js])
-            ok = js[free]
-            j = int(ok.max()) if len(ok) else i + 1
+            j = i + 1
+            # the farthest visible node: scan back from the goal in chunks, stop at the first chunk
+            # that sees one (the same node as testing every later node at once, with fewer checks)
+            for hi in range(n, i + 1, -_PRUNE_CHUNK):
+                if late():
+                    return np.concatenate([path[keep], path[i + 1:]])
+                js = np.arange(max(i + 1, hi - _PRUNE_CHUNK), hi)
+                ok = js[problem.segments_free(np.repeat(path[i:i + 1], len(js), 0), path[js])]
+                if len(ok):
+                    j = int(ok.max())
+                    break
             keep.append(j)
             i = j
         return path[keep]
+    if late():
+        return path.copy()
     ii, jj = np.triu_indices(n, k=2)
     free = np.zeros((n, n), dtype=bool)
     free[np.arange(n - 1), np.arange(1, n)] = True  # consecutive segments are the raw path's own

@@ -192,13 +192,21 @@ class Memetic(Planner):
             if not len(c):
                 return np.zeros(0, dtype=np.int64)
             v = b - a
-            t = np.clip(((c[:, None, :] - a[None]) * v[None]).sum(-1) / np.maximum((v * v).sum(-1), 1e-300), 0, 1)
-            d = np.linalg.norm(a[None] + t[..., None] * v[None] - c[:, None, :], axis=-1).min(1)
-            return np.nonzero(d - r < reach)[0]
+            out = []
+            # obstacles in blocks (bounded memory and work between deadline checks)
+            step = max(1, (1 << 17) // max(1, len(a)))
+            for c0 in range(0, len(c), step):
+                if deadline is not None and time.perf_counter() >= deadline:
+                    raise GraphTimeout
+                cc, rr = c[c0:c0 + step], r[c0:c0 + step]
+                t = np.clip(((cc[:, None, :] - a[None]) * v[None]).sum(-1) / np.maximum((v * v).sum(-1), 1e-300), 0, 1)
+                d = np.linalg.norm(a[None] + t[..., None] * v[None] - cc[:, None, :], axis=-1).min(1)
+                out.append(c0 + np.nonzero(d - rr < reach)[0])
+            return np.concatenate(out)
 
-        sub = (near(np.asarray(o.sphere_centers), np.asarray(o.sphere_radii)),
-               near(np.asarray(o.box_centers), np.linalg.norm(o.box_half, axis=1)))
         try:
+            sub = (near(np.asarray(o.sphere_centers), np.asarray(o.sphere_radii)),
+                   near(np.asarray(o.box_centers), np.linalg.norm(o.box_half, axis=1)))
             L, poly = shortest_polyline(w, deadline=deadline, subset=sub)
         except GraphTimeout:
             return None
@@ -220,7 +228,7 @@ class Memetic(Planner):
         p = self.params
         diag = float(np.linalg.norm(problem.upper - problem.lower))
         h = _length(path) / 16.0 if h is None else h
-        best = prune(problem, path)
+        best = prune(problem, path, deadline=deadline)
         best_len = _length(best)
         hist = [best_len]
         checks = 0
@@ -255,7 +263,9 @@ class Memetic(Planner):
                     step[ii[~ok]] *= 0.5
                 if moved_any < 1e-12 * diag:
                     break
-            cur = prune(problem, q)
+            # a round cut short by the deadline is still pruned and kept if shorter, but the prune
+            # stops at the deadline too (a long resampled path costs O(n^2) checks otherwise)
+            cur = prune(problem, q, deadline=deadline)
             cur_len = _length(cur)
             if cur_len < best_len and problem.validate(cur).valid:
                 gain = best_len - cur_len
