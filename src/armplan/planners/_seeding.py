@@ -158,15 +158,19 @@ def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | 
             kk = min(neighbors + 1, m)
             tree = cKDTree(allp)
             idx = np.empty((m, kk), dtype=np.int64)
-            for c in range(0, m, 8 * chunk):
+            for c in range(0, m, chunk):
                 tick()
-                idx[c:c + 8 * chunk] = tree.query(allp[c:c + 8 * chunk], kk)[1].reshape(-1, kk)
+                idx[c:c + chunk] = tree.query(allp[c:c + chunk], kk)[1].reshape(-1, kk)
             i = np.repeat(np.arange(m), kk - 1)
             j = idx[:, 1:].ravel()
-            # symmetric kNN graph: an edge once, whichever end found it
-            pairs = np.unique(np.stack([np.minimum(i, j), np.maximum(i, j)], 1), axis=0)
-            pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-            keys = pairs[:, 0].astype(np.int64) * M + pairs[:, 1]
+            tick()
+            # symmetric kNN graph: an edge once, whichever end found it (unique int64 keys i * M + j sort
+            # exactly as the (i, j) rows would, and many times faster than a row-wise unique)
+            keys = np.unique(np.minimum(i, j).astype(np.int64) * M + np.maximum(i, j))
+            pairs = np.stack([keys // M, keys % M], 1)
+            keep = pairs[:, 0] != pairs[:, 1]
+            pairs, keys = pairs[keep], keys[keep]
+            tick()
             pos = np.searchsorted(known, keys)
             seen = (pos < len(known)) & (known[np.minimum(pos, len(known) - 1)] == keys) if len(known) else \
                 np.zeros(len(keys), dtype=bool)
@@ -180,14 +184,15 @@ def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | 
                 free[q] = problem.segments_free(allp[pairs[q, 0]], allp[pairs[q, 1]])
                 checks += len(q)
             tick()
+            # keys are sorted already (np.unique): the memo of checked pairs needs no sort
+            known, known_free = keys, free
+            e = pairs[free]
+            w = np.linalg.norm(allp[e[:, 0]] - allp[e[:, 1]], axis=1)
+            g = coo_matrix((w, (e[:, 0], e[:, 1])), shape=(m, m)).tocsr()
+            tick()
+            dist, pred = dijkstra(g, directed=False, indices=[0, 1], return_predecessors=True)
         except _Late:
             return None, checks
-        o = np.argsort(keys)
-        known, known_free = keys[o], free[o]
-        e = pairs[free]
-        w = np.linalg.norm(allp[e[:, 0]] - allp[e[:, 1]], axis=1)
-        g = coo_matrix((w, (e[:, 0], e[:, 1])), shape=(m, m)).tocsr()
-        dist, pred = dijkstra(g, directed=False, indices=[0, 1], return_predecessors=True)
         if np.isfinite(dist[0, 1]):
             return alternatives(allp, dist, pred, candidates), checks
         if deadline is not None and time.perf_counter() >= deadline:
