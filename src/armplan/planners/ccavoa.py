@@ -133,10 +133,11 @@ class CCAVOA(AVOA):
         Param("init_paths", 4, "int", "roadmap paths in distinct homotopy classes to seed from", range=(1, None)),
         Param("init_samples", None, "int", "roadmap samples per round (null: 400 in 2-D, 1200 in 3-D)",
               range=(10, None)),
-        # 6, not 10: rounds double after the third, so a world without a path pays for all of them (3-D
-        # no-path worlds: 20-127 s per run with 10 rounds at load 17, 11 s with 6); on the 3-D narrow
-        # tuning worlds 0-3 a 7th round connected none that 6 did not (docs/avoa.md)
-        Param("init_rounds", 6, "int", "roadmap rounds before the chaotic population is used alone",
+        # rounds double after the third, so a world without a path pays for all of them. 8 since the
+        # compiled free-space tests (session 4): 3-D no-path tuning worlds 0-19 end in at most 2.1 s
+        # (0.66 s with 6 rounds), and the 3-D narrow tuning worlds connect 20/20 (19/20 with 6);
+        # session 3 had 6 because the numpy tests made 10 rounds cost 20-127 s (docs/avoa.md)
+        Param("init_rounds", 8, "int", "roadmap rounds before the chaotic population is used alone",
               range=(1, None)),
         # 2-D default 0: there uniform samples find the suite's slots, and bridge nodes in clutter crowd the
         # k nearest neighbours (longer seed paths on the tuning seeds); 3-D: the holes need them
