@@ -13,6 +13,8 @@ from importlib import resources
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from armplan import _validate as V
 from armplan.errors import WorldError, one_line
@@ -294,3 +296,45 @@ def test_planners_say_why_an_endpoint_is_invalid():
         prob = PointProblem(dataclasses.replace(w, start=np.array(p)))  # a World built around the loader
         res = planners.get("rrt").solve(prob, rng=0)
         assert res.status.value == "invalid-start" and why in res.message, res.message
+
+
+# ----------------------------------------------------------------------------------------------
+# the nesting pre-scan that lets valid JSON skip the tree walk
+
+
+def _depth(v) -> int:
+    """Reference: nesting of lists and objects by recursion over the parsed value."""
+    if isinstance(v, dict):
+        return 1 + max((_depth(x) for x in v.values()), default=0)
+    if isinstance(v, list):
+        return 1 + max((_depth(x) for x in v), default=0)
+    return 0
+
+
+_tricky = st.text(alphabet=st.sampled_from('ab"\\[]{}\n\u00e9\u2028 :,'), max_size=8)
+_json = st.recursive(st.none() | st.booleans() | st.integers() | st.floats(allow_nan=False, allow_infinity=False)
+                     | _tricky, lambda kids: st.lists(kids, max_size=4) | st.dictionaries(_tricky, kids, max_size=4),
+                     max_leaves=30)
+
+
+@given(_json, st.booleans(), st.booleans())
+def test_json_nesting_equals_the_recursive_depth(value, ascii_only, indent):
+    text = json.dumps(value, ensure_ascii=ascii_only, indent=1 if indent else None)
+    assert V.json_nesting(text) == _depth(value)
+
+
+@pytest.mark.parametrize("levels", [63, 64, 65])
+def test_nesting_limit_is_the_same_with_and_without_the_pre_scan(levels):
+    text = json.dumps(BASE)[:-1] + ', "x-deep": ' + "[" * (levels - 1) + "]" * (levels - 1) + "}"
+    data = json.loads(text)
+    walk_fails = False
+    try:
+        V.check_tree(WorldError, data, "world")
+    except WorldError:
+        walk_fails = True
+    assert walk_fails == (levels > V.MAX_DEPTH)
+    if walk_fails:
+        with pytest.raises(WorldError, match=r"^world\.x-deep\[0\].*: nested more than 64 levels deep$"):
+            V.loads_json(WorldError, text, "world 't'", "world")
+    else:
+        assert V.loads_json(WorldError, text, "world 't'", "world")["x-deep"]

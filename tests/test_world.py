@@ -174,3 +174,72 @@ def test_arm_world_needs_units():
         world_from_dict(d)
     d["units"] = "m"
     assert world_from_dict(d).is_arm
+
+
+# ----------------------------------------------------------------------------------------------
+# the bulk obstacle check (world._obstacles_fast) against the per-obstacle one
+
+
+def _random_obstacles(rng, n, dim):
+    out = []
+    for _ in range(n):
+        c = [float(x) if rng.random() < 0.5 else int(x) for x in rng.uniform(-50, 50, dim)]
+        if rng.random() < 0.5:
+            out.append({"type": "sphere", "center": c, "radius": float(rng.uniform(0.1, 3))})
+        else:
+            out.append({"type": "box", "center": c, "size": [float(s) for s in rng.uniform(0.1, 3, dim)]})
+    return out
+
+
+BAD_VALUES = [True, None, "1", float("nan"), float("inf"), -1.0, 0, 0.0, 2e9, 10 ** 400, [1.0], {"a": 1}]
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_bulk_obstacle_check_equals_the_per_obstacle_check(dim):
+    """Every accepted list gives the per-obstacle loop's arrays bit for bit; every list the loop refuses
+    the bulk path refuses too (so the loop names the field)."""
+    from armplan.world import _obstacles_checked, _obstacles_fast
+
+    rng = np.random.default_rng(7)
+    for trial in range(300):
+        obs = _random_obstacles(rng, int(rng.integers(0, 8)), dim)
+        if obs and trial % 3:
+            o = obs[int(rng.integers(len(obs)))]
+            key = ["center", "radius" if o["type"] == "sphere" else "size", "type", "extra"][int(rng.integers(4))]
+            v = BAD_VALUES[int(rng.integers(len(BAD_VALUES)))]
+            if key in ("center", "size") and rng.random() < 0.7:
+                o[key][int(rng.integers(dim))] = v  # a bad number inside a vector
+            elif key == "extra":
+                o["x-note" if rng.random() < 0.5 else "radus"] = 1
+            else:
+                o[key] = v
+        fast = _obstacles_fast(copy.deepcopy(obs), dim)
+        try:
+            ref = _obstacles_checked(copy.deepcopy(obs), dim, "world")
+        except WorldError:
+            assert fast is None, obs
+            continue
+        if fast is None:  # only x- extension keys may send a valid list the slow way
+            assert any(k.startswith("x-") for o in obs for k in o), obs
+            continue
+        for k in range(4):  # centres, radii, centres, half sizes: as the caller builds its arrays
+            shape = (-1,) if k == 1 else (-1, dim)
+            a, b = np.array(fast[k], dtype=float).reshape(shape), np.array(ref[k], dtype=float).reshape(shape)
+            assert a.shape == b.shape and a.tobytes() == b.tobytes()
+        assert list(fast[4]) == ref[4] and list(fast[5]) == ref[5]
+
+
+def test_ten_thousand_boxes_load_like_one():
+    """The bulk path on a big file: same obstacles as the per-obstacle path, and a bad value deep
+    inside is still named by its index."""
+    rng = np.random.default_rng(3)
+    obs = [{"type": "box", "center": [float(x) for x in rng.uniform(20, 80, 3)], "size": [1.0, 2.0, 3.0]}
+           for _ in range(10_000)]
+    d = {"format": "armplan-world/1", "name": "big", "bounds": {"lower": [0, 0, 0], "upper": [100, 100, 100]},
+         "start": [1, 1, 1], "goal": [99, 99, 99], "obstacles": obs}
+    w = world_from_dict(d)
+    np.testing.assert_array_equal(w.obstacles.box_centers, np.array([o["center"] for o in obs]))
+    np.testing.assert_array_equal(w.obstacles.box_half, np.tile([0.5, 1.0, 1.5], (10_000, 1)))
+    obs[7777]["size"][2] = -3
+    with pytest.raises(WorldError, match=r"^world\.obstacles\[7777\]\.size\[2\]: must be a finite number > 0, got -3$"):
+        world_from_dict(d)

@@ -201,6 +201,10 @@ def _field_path(chain: tuple | None, root: str) -> str:
     return root + "".join(parts) if root else ("".join(parts).lstrip(".") or "top level")
 
 
+#: value types of a parsed file that hold nothing nested (exact types: a dict or list subclass is walked)
+_LEAF_TYPES = frozenset({int, float, str, bool, type(None), HugeInt})
+
+
 def check_tree(err: type[ArmplanError], data: Any, root: str = "", label: str = "") -> None:
     """Refuse nesting deeper than :data:`MAX_DEPTH` and duplicated keys, naming the field.
 
@@ -211,17 +215,41 @@ def check_tree(err: type[ArmplanError], data: Any, root: str = "", label: str = 
     while stack:
         v, chain, depth = stack.pop()
         if isinstance(v, dict):
-            items = v.items()
+            values = v.values()
             if isinstance(v, _DupDict):
                 raise err(f"{pre}{_field_path((chain, v.dup), root)}: duplicate key "
                           "(each key may appear only once in an object)")
         elif isinstance(v, list):
-            items = enumerate(v)
+            values = v
         else:
             continue
         if depth >= MAX_DEPTH:
             raise err(f"{pre}{_field_path(chain, root)}: nested more than {MAX_DEPTH} levels deep")
-        stack.extend((x, (chain, k), depth + 1) for k, x in items)
+        # only containers can fail; a list of numbers (most of a big file) is passed over in one C-level scan
+        if set(map(type, values)) <= _LEAF_TYPES:
+            continue
+        items = v.items() if isinstance(v, dict) else enumerate(v)
+        stack.extend((x, (chain, k), depth + 1) for k, x in items if type(x) not in _LEAF_TYPES)
+
+
+_NOT_STRUCTURE = bytes(c for c in range(256) if chr(c) not in '[]{}"')
+
+
+def json_nesting(text: str) -> int:
+    """Deepest nesting of lists and objects in **valid** JSON text (0 for a bare scalar).
+
+    A few C-level passes instead of a walk over every parsed value (10,000 boxes: 5 ms vs 23 ms): escaped
+    backslashes, then escaped quotes are dropped (left to right, as JSON reads them), everything but
+    brackets and quotes is deleted, and what lies between quotes (string contents) goes; the rest is
+    the bracket sequence, whose running depth is the nesting.
+    """
+    b = text.encode("utf-8", "surrogatepass").replace(b"\\\\", b"").replace(b'\\"', b"")
+    b = b.translate(None, _NOT_STRUCTURE)
+    b = b"".join(b.split(b'"')[::2])
+    if not b:
+        return 0
+    a = np.frombuffer(b, np.uint8)
+    return int(np.cumsum(np.where((a == ord("[")) | (a == ord("{")), 1, -1)).max())
 
 
 def loads_json(err: type[ArmplanError], text: str, label: str, root: str = "") -> Any:
@@ -229,8 +257,16 @@ def loads_json(err: type[ArmplanError], text: str, label: str, root: str = "") -
 
     Errors name ``label`` and the position, or the field (``root`` starts its path, e.g. ``world``).
     """
+    dups: list = []
+
+    def pairs(p: list) -> dict:
+        d = _pairs(p)
+        if type(d) is _DupDict:
+            dups.append(d)
+        return d
+
     try:
-        data = json.loads(text, parse_constant=_reject_constant, parse_int=_int, object_pairs_hook=_pairs)
+        data = json.loads(text, parse_constant=_reject_constant, parse_int=_int, object_pairs_hook=pairs)
     except json.JSONDecodeError as e:
         raise err(f"{label}: not valid JSON ({e.msg} at line {e.lineno} column {e.colno})") from None
     except _Constant as e:
@@ -239,7 +275,8 @@ def loads_json(err: type[ArmplanError], text: str, label: str, root: str = "") -
         raise err(f"{label}: nested more than {MAX_DEPTH} levels deep") from None
     except ValueError as e:  # e.g. a float literal Python cannot convert
         raise err(f"{label}: not valid JSON ({one_line(str(e), 120)})") from None
-    check_tree(err, data, root, label)
+    if dups or json_nesting(text) > MAX_DEPTH:  # only then can the walk fail; it names the field
+        check_tree(err, data, root, label)
     return data
 
 

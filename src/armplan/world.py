@@ -11,6 +11,7 @@ The format is described in ``docs/world-format.md``.
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -33,6 +34,8 @@ _OPTIONAL = ("description", "units", "robot", "frame", "reference_path", "tool",
 #: FANUC frame-number ranges: UTOOL 1..10 (0 = the bare faceplate), UFRAME 0..9 (0 = WORLD)
 _FRAME_NUMBERS = {"tool": (0, 10), "user_frame": (0, 9)}
 _OBSTACLE_KEYS = {"sphere": ("type", "center", "radius"), "box": ("type", "center", "size")}
+_SPHERE_KEYS = set(_OBSTACLE_KEYS["sphere"])
+_BOX_KEYS = set(_OBSTACLE_KEYS["box"])
 COORD_LIMIT = 1e9
 """Largest magnitude of any length in a world file, in file units. It keeps every squared distance,
 bounds diagonal and penalty far inside the float range, and the collision tolerance (1e-12 x scale)
@@ -229,26 +232,11 @@ def world_from_dict(data: Any, source: str = "<dict>", base_dir: str | Path | No
     obs = data["obstacles"]
     if not isinstance(obs, list):
         raise _fail(f"{w}.obstacles", "must be a list", obs)
-    sc, sr, bc, bh = [], [], [], []
-    file_index: list[int] = []  # obstacle column (spheres, then boxes) -> index in the file
-    box_index: list[int] = []
-    for i, o in enumerate(obs):
-        where = f"{w}.obstacles[{i}]"
-        if not isinstance(o, dict):
-            raise _fail(where, "must be an object", o)
-        if "type" not in o:
-            raise WorldError(f"{where}.type: missing required key")
-        t = _choice(o["type"], f"{where}.type", tuple(_OBSTACLE_KEYS))
-        _keys(o, where, _OBSTACLE_KEYS[t])
-        c = _vector(o["center"], f"{where}.center", dim)
-        if t == "sphere":
-            sc.append(c)
-            sr.append(_number(o["radius"], f"{where}.radius", positive=True))
-            file_index.append(i)
-        else:
-            box_index.append(i)
-            bc.append(c)
-            bh.append(_vector(o["size"], f"{where}.size", dim, positive=True) / 2.0)
+    fast = _obstacles_fast(obs, dim)
+    if fast is not None:
+        sc, sr, bc, bh, file_index, box_index = fast
+    else:
+        sc, sr, bc, bh, file_index, box_index = _obstacles_checked(obs, dim, w)
 
     robot = None
     frame = "fanuc_world"
@@ -318,6 +306,78 @@ def _world_v2(data: dict, source: str, base_dir: str | Path | None) -> World:
         else:
             _check_point(world, label, list(world.obstacle_order))
     return world
+
+
+def _obstacles_checked(obs: list, dim: int, w: str) -> tuple:
+    """The obstacle list validated one obstacle at a time; raises on the first bad field, naming it."""
+    sc: list = []
+    sr: list = []
+    bc: list = []
+    bh: list = []
+    file_index: list[int] = []  # obstacle column (spheres, then boxes) -> index in the file
+    box_index: list[int] = []
+    for i, o in enumerate(obs):
+        where = f"{w}.obstacles[{i}]"
+        if not isinstance(o, dict):
+            raise _fail(where, "must be an object", o)
+        if "type" not in o:
+            raise WorldError(f"{where}.type: missing required key")
+        t = _choice(o["type"], f"{where}.type", tuple(_OBSTACLE_KEYS))
+        _keys(o, where, _OBSTACLE_KEYS[t])
+        c = _vector(o["center"], f"{where}.center", dim)
+        if t == "sphere":
+            sc.append(c)
+            sr.append(_number(o["radius"], f"{where}.radius", positive=True))
+            file_index.append(i)
+        else:
+            box_index.append(i)
+            bc.append(c)
+            bh.append(_vector(o["size"], f"{where}.size", dim, positive=True) / 2.0)
+    return sc, sr, bc, bh, file_index, box_index
+
+
+def _obstacles_fast(obs: list, dim: int) -> tuple | None:
+    """The obstacle list of a well-formed file, validated in bulk, or ``None`` when anything is off.
+
+    Same acceptance rule and the same numbers as :func:`_obstacles_checked` (every value a finite
+    ``int``/``float``, never ``bool``, within :data:`COORD_LIMIT`, radii and sizes ``> 0``, exactly the
+    keys of its type), but a few C-level passes over all obstacles instead of about ten Python calls per
+    number (10,000 boxes: see docs/benchmarks.md, "World files"). It only ever accepts: on ``None`` the
+    caller runs the per-obstacle check, which finds and names the first bad field, so every error
+    message is the per-obstacle one.
+    """
+    try:
+        types = [o["type"] for o in obs]  # TypeError / KeyError: not an object, or no type
+    except (TypeError, KeyError):
+        return None
+    if not all(type(o) is dict for o in obs):  # a dict subclass (duplicate keys) goes the slow way
+        return None
+    sph = [i for i, t in enumerate(types) if t == "sphere"]
+    box = [i for i, t in enumerate(types) if t == "box"]
+    if len(sph) + len(box) != len(obs):
+        return None
+    if any(obs[i].keys() != _SPHERE_KEYS for i in sph) or any(obs[i].keys() != _BOX_KEYS for i in box):
+        return None
+    centers = [obs[i]["center"] for i in sph] + [obs[i]["center"] for i in box]
+    sizes = [obs[i]["size"] for i in box]
+    radii = [obs[i]["radius"] for i in sph]
+    lists = centers + sizes
+    if not all(type(v) is list and len(v) == dim for v in lists):
+        return None
+    flat = list(itertools.chain.from_iterable(lists))
+    if not set(map(type, flat)) | set(map(type, radii)) <= {int, float}:
+        return None
+    try:
+        c = np.array(flat, dtype=float).reshape(-1, dim) if flat else np.zeros((0, dim))
+        r = np.array(radii, dtype=float)
+    except OverflowError:  # an int beyond the float range
+        return None
+    if not (np.all(np.abs(c) <= COORD_LIMIT) and np.all(np.abs(r) <= COORD_LIMIT)):  # NaN fails too
+        return None
+    ns, nc = len(sph), len(centers)
+    if not (np.all(r > 0) and np.all(c[nc:] > 0)):
+        return None
+    return c[:ns], r, c[ns:nc], c[nc:] / 2.0, sph, box
 
 
 def _controller_frame(v: Any, where: str, key: str, scale: float) -> ControllerFrame:

@@ -95,3 +95,38 @@ def test_near_contact_cells_give_both_verdicts(model):
 def test_bad_broad_phase(model):
     with pytest.raises(InputError, match="broad_phase"):
         ArmCollision(model, Obstacles.empty(3), broad_phase="octree")
+
+
+@pytest.mark.parametrize("n_tri", [1, 6, 40])
+def test_mesh_triangles_in_every_check_flat_or_tree(model, n_tri):
+    """Mesh triangles through the flat loops (few of them, or broad_phase="flat") give the tree's values bit
+    for bit in every check, including the bounding-sphere pre-check of the population cost (it once skipped
+    triangles on flat arrays, so a mesh crossing a capsule went unnoticed); and a triangle that cuts a
+    capsule's axis makes that pose collide (python-free reference: the triangle contains an axis point)."""
+    rng = np.random.default_rng(11 + n_tri)
+    q = model.random_configurations(8, 4)
+    a, b = capsule_segments(model, q[0])
+    c = int(np.argmax(np.linalg.norm(b - a, axis=1)))
+    mid = 0.5 * (a[c] + b[c])
+    u = np.cross(b[c] - a[c], rng.normal(size=3))
+    u /= np.linalg.norm(u)
+    # triangle 0 contains the capsule's axis midpoint; the others scattered around the arm
+    t0 = np.stack([mid + 0.3 * u, mid - 0.3 * u + 0.1 * (b[c] - a[c]), mid - 0.3 * u - 0.1 * (b[c] - a[c])])
+    others = mid + rng.uniform(-1.0, 1.0, (n_tri - 1, 1, 3)) + rng.uniform(-0.2, 0.2, (n_tri - 1, 3, 3))
+    tri = np.concatenate([t0[None], others])
+    obs = Obstacles(3, np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)),
+                    tri_a=tri[:, 0], tri_b=tri[:, 1], tri_c=tri[:, 2])
+    cols = [ArmCollision(model, obs, 0.02, broad_phase=bp) for bp in ("flat", "auto", "bvh")]
+    ref = cols[2]
+    assert ref.clearance(q[0])[0] < 0.0  # the mesh crosses the capsule
+    qu = model.to_urdf(q).reshape(2, 4, model.dof)
+    cfg = PathCostSettings(0.02, 0.07, 5, 2, 0)
+    known = np.zeros(2, bool)
+    want = ref.path_costs_urdf(qu, cfg, known)
+    assert want[2][0] > 0  # the first path starts inside the mesh: a bad sample
+    for col in cols[:2]:
+        assert np.array_equal(col.clearances(q), ref.clearances(q))
+        for i in range(0, 8, 2):
+            assert col.motion_check(q[i], q[i + 1]) == ref.motion_check(q[i], q[i + 1])
+        for x, y in zip(col.path_costs_urdf(qu, cfg, known), want):
+            assert np.array_equal(x, y)

@@ -201,7 +201,7 @@ def _gap(lo: np.ndarray, hi: np.ndarray, k: int, x0: float, y0: float, z0: float
     return gx * gx + gy * gy + gz * gz
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _nearest(a: np.ndarray, b: np.ndarray, point: bool, obs: ObstacleArrays, rad: float, stop_below: float) -> float:
     """Smallest per-obstacle value minus ``rad`` (segment ``a``-``b``: :func:`seg_obstacle_lb`; the point ``a``
     when ``point``: :func:`point_obstacle_sd`), ``1e300`` without obstacles; returns as soon as a value
@@ -210,8 +210,8 @@ def _nearest(a: np.ndarray, b: np.ndarray, point: bool, obs: ObstacleArrays, rad
     flat loop's."""
     first, count, order = obs.bvh_first, obs.bvh_count, obs.bvh_order
     best = 1e300
-    if count[0] >= 0 or count[0] == NO_TREE:  # no hierarchy, or a one-leaf root (few obstacles, "flat"): the
-        # kind-by-kind flat loops, several times faster per pair than the per-obstacle dispatch below, no stack
+    if count[0] >= 0 or count[0] == NO_TREE:  # no hierarchy, or a one-leaf root: the kind-by-kind flat loops
+        # (several times faster per pair than the per-obstacle dispatch below, and no stack)
         if point:
             return point_obstacles_sd(a[0], a[1], a[2], obs) - rad
         return seg_obstacles_lb(a, b, obs, rad, stop_below)
@@ -260,23 +260,42 @@ def _nearest(a: np.ndarray, b: np.ndarray, point: bool, obs: ObstacleArrays, rad
     return best
 
 
-@nb.njit(cache=True, inline="always")  # inlined: passing the 25-array tuple down one more call costs refcounts
+# How kernels query (measured 2026-12-16, docs/benchmarks.md, "Arm kernels"): numba takes and drops the
+# reference count of every one of the 25 arrays of the obstacle tuple wherever it cannot prove the pair
+# redundant, and that proof fails easily: an inlined function that takes the tuple and branches inside
+# (a tree-or-flat wrapper), or a kernel loop over triangles, costs ~150 ns per query, 3-4x the whole
+# capsule check of a small cell. So a kernel computes `simple = simple_cell(obs)` once per call and
+# writes at each site `seg_obstacles_lb(...) if simple else nearest_segment(...)` (and
+# `point_solids_sd(...) - rad if simple else nearest_point(...)`): the inlined flat loops on cells
+# without a hierarchy and without triangles, one plain call of the general query otherwise (same values).
+
+
+@nb.njit(cache=True, inline="always")
+def simple_cell(obs: ObstacleArrays) -> bool:
+    """No hierarchy to walk (none, or a one-leaf root) and no mesh triangles: the kernels' inlined flat loops
+    apply (comment above). Branch-free on purpose."""
+    c = obs.bvh_count[0]
+    return ((c >= 0) | (c == NO_TREE)) & (obs.tri_a.shape[0] == 0)
+
+
+@nb.njit(cache=True)
 def nearest_segment(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: float, stop_below: float) -> float:
     """Smallest clearance of the capsule ``a``-``b`` of radius ``rad`` (:func:`seg_obstacle_lb` minimised over
     the obstacles; ``1e300`` without any); returns as soon as it drops below ``stop_below`` (some value below
     it then, an upper bound of the minimum). With ``stop_below = -1e300`` it equals the flat loop
-    (:func:`~armplan.geometry.shapes.seg_obstacles_lb`) bit for bit."""
+    (:func:`~armplan.geometry.shapes.seg_obstacles_lb`) bit for bit. A plain (not inlined) call: kernels use
+    it where :func:`simple_cell` is false (comment above)."""
     return _nearest(a, b, False, obs, rad, stop_below)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def nearest_point(x: float, y: float, z: float, obs: ObstacleArrays, rad: float = 0.0) -> float:
     """Smallest signed distance of the point ``(x, y, z)`` to the obstacles minus ``rad`` (``1e300`` without
-    any; the flat loop's value bit for bit, :func:`~armplan.geometry.shapes.point_obstacles_sd`)."""
+    any; the flat loop's value bit for bit, :func:`~armplan.geometry.shapes.point_obstacles_sd`). A plain
+    call, like :func:`nearest_segment`."""
     count = obs.bvh_count
     if count[0] < 0 and count[0] != NO_TREE:  # a real tree: the traversal needs the point as an array
         p = np.empty(3)
         p[0], p[1], p[2] = x, y, z
         return _nearest(p, p, True, obs, rad, -1e300)
-    # no tree or a single leaf: the flat loop, without allocating (this runs once per capsule per pose)
     return point_obstacles_sd(x, y, z, obs) - rad

@@ -403,7 +403,7 @@ def point_obstacle_sd(x: float, y: float, z: float, obs: ObstacleArrays, i: int)
     return point_triangle_dist(x, y, z, obs.tri_a[i], obs.tri_b[i], obs.tri_c[i])
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")  # inlined into the kernels: no call with the whole tuple per query
 def seg_obstacles_lb(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: float, stop_below: float) -> float:
     """Smallest :func:`seg_obstacle_lb` (clearance of the capsule ``a``-``b``, radius ``rad``) over all obstacles
     (``1e300 - rad`` without any); returns as soon as it drops below ``stop_below`` (then some value below
@@ -449,10 +449,11 @@ def seg_obstacles_lb(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: flo
     return best - rad
 
 
-@nb.njit(cache=True)
-def point_obstacles_sd(x: float, y: float, z: float, obs: ObstacleArrays) -> float:
-    """Smallest exact signed distance of a point to any obstacle (``1e300`` without any); kind by kind (the
-    bounding-sphere pre-check of every arm sample runs this)."""
+@nb.njit(cache=True, inline="always")  # (as seg_obstacles_lb; geometry/bvh.py says why)
+def point_solids_sd(x: float, y: float, z: float, obs: ObstacleArrays) -> float:
+    """Smallest exact signed distance of a point to every obstacle **except mesh triangles** (``1e300`` without
+    any); kind by kind. The kernels' bounding-sphere pre-check on arrays without triangles and without a
+    hierarchy (geometry/bvh.py: a triangle loop in the same inlined function costs several times the rest)."""
     best = 1e300
     sc, sr = obs.sphere_centers, obs.sphere_radii
     for i in range(sr.shape[0]):
@@ -474,6 +475,18 @@ def point_obstacles_sd(x: float, y: float, z: float, obs: ObstacleArrays) -> flo
     for i in range(obs.cap_radius.shape[0]):
         p0, p1 = obs.cap_p0[i], obs.cap_p1[i]
         v = seg_point_dist(p0[0], p0[1], p0[2], p1[0], p1[1], p1[2], x, y, z) - obs.cap_radius[i]
+        if v < best:
+            best = v
+    return best
+
+
+@nb.njit(cache=True)
+def point_obstacles_sd(x: float, y: float, z: float, obs: ObstacleArrays) -> float:
+    """Smallest exact signed distance of a point to any obstacle (``1e300`` without any), mesh triangles
+    (unsigned) included: :func:`point_solids_sd`, then the triangles."""
+    best = point_solids_sd(x, y, z, obs)
+    for i in range(obs.tri_a.shape[0]):
+        v = point_triangle_dist(x, y, z, obs.tri_a[i], obs.tri_b[i], obs.tri_c[i])
         if v < best:
             best = v
     return best

@@ -58,8 +58,8 @@ import numpy as np
 from ..errors import InputError
 from ..geometry.obstacles import Obstacles
 from ..geometry.primitives import seg_seg_dist
-from ..geometry.bvh import BROAD_PHASE, nearest_point, nearest_segment, query_boxes, with_bvh
-from ..geometry.shapes import ObstacleArrays
+from ..geometry.bvh import BROAD_PHASE, nearest_point, nearest_segment, query_boxes, simple_cell, with_bvh
+from ..geometry.shapes import ObstacleArrays, point_solids_sd, seg_obstacles_lb
 from .kinematics import ChainArrays, as_configs, chain_arrays, fk_one, rodrigues
 from .model import RobotModel
 
@@ -109,12 +109,11 @@ def _capsule_world(frames: np.ndarray, base: np.ndarray, caps: CapsuleArrays, ou
             out1[c, r] = t[r, 0] * p1[c, 0] + t[r, 1] * p1[c, 1] + t[r, 2] * p1[c, 2] + t[r, 3]
 
 
-@nb.njit(cache=True, inline="always")
-def _segment_obstacle(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: float, stop_below: float) -> float:
-    """Smallest clearance of the capsule ``a``-``b`` of radius ``rad`` to the obstacles (signed distance minus
-    ``rad``; ``1e300`` without obstacles; a lower bound for cylinders, :mod:`armplan.geometry.shapes`);
-    returns as soon as it drops below ``stop_below`` (an upper bound of the minimum then)."""
-    return nearest_segment(a, b, obs, rad, stop_below)
+# Every obstacle query below is written ``seg_obstacles_lb(...) if simple else nearest_segment(...)`` with
+# ``simple = simple_cell(obs)`` taken once per kernel call: the smallest clearance of the capsule a-b of
+# radius rad (signed distance minus rad; 1e300 without obstacles; a lower bound for cylinders,
+# armplan.geometry.shapes), stopping as soon as it drops below stop_below (an upper bound of the minimum
+# then); the same value both ways, bit for bit. Not a helper function: geometry/bvh.py says why.
 
 
 @nb.njit(cache=True)
@@ -127,10 +126,13 @@ def config_clearance_below(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArra
     """
     fk_one(qu, chain, frames)
     _capsule_world(frames, chain.base, caps, w0, w1)
+    simple = simple_cell(obs)
     best = 1e300
     for cc in range(w0.shape[0]):
         c = w0.shape[0] - 1 - cc
-        best = min(best, _segment_obstacle(w0[c], w1[c], obs, caps.radius[c], margin))
+        r = caps.radius[c]
+        best = min(best, seg_obstacles_lb(w0[c], w1[c], obs, r, margin) if simple else
+                   nearest_segment(w0[c], w1[c], obs, r, margin))
         if best < margin:
             return best
     if caps.pair_a.shape[0] > 0:
@@ -178,8 +180,11 @@ def config_clearances(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, o
     fk_one(qu, chain, frames)
     _capsule_world(frames, chain.base, caps, w0, w1)
     nc = w0.shape[0]
+    simple = simple_cell(obs)
     for c in range(nc):
-        out[c] = _segment_obstacle(w0[c], w1[c], obs, caps.radius[c], -1e300)
+        r = caps.radius[c]
+        out[c] = (seg_obstacles_lb(w0[c], w1[c], obs, r, -1e300) if simple else
+                  nearest_segment(w0[c], w1[c], obs, r, -1e300))
     _pairs_into(w0, w1, caps.pair_a, caps.pair_b, caps.radius, caps.pair_shift, out, nc)
 
 
@@ -747,19 +752,21 @@ def capsule_clear_fast(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, 
     base = chain.base
     link, p0, p1, cen, crad = caps.link, caps.p0, caps.p1, caps.centre, caps.bound
     fk_fast(qu, chain, frames)
+    simple = simple_cell(obs)
     for c in range(link.shape[0]):
         t = base if link[c] < 0 else frames[link[c]]
         x = t[0, 0] * cen[c, 0] + t[0, 1] * cen[c, 1] + t[0, 2] * cen[c, 2] + t[0, 3]
         y = t[1, 0] * cen[c, 0] + t[1, 1] * cen[c, 1] + t[1, 2] * cen[c, 2] + t[1, 3]
         z = t[2, 0] * cen[c, 0] + t[2, 1] * cen[c, 1] + t[2, 2] * cen[c, 2] + t[2, 3]
-        lb = nearest_point(x, y, z, obs, crad[c])
+        lb = point_solids_sd(x, y, z, obs) - crad[c] if simple else nearest_point(x, y, z, obs, crad[c])
         if lb >= near:
             out[c] = lb
             continue
         for r in range(3):
             a[r] = t[r, 0] * p0[c, 0] + t[r, 1] * p0[c, 1] + t[r, 2] * p0[c, 2] + t[r, 3]
             b[r] = t[r, 0] * p1[c, 0] + t[r, 1] * p1[c, 1] + t[r, 2] * p1[c, 2] + t[r, 3]
-        out[c] = _segment_obstacle(a, b, obs, 0.0, -1e300) - caps.radius[c]
+        out[c] = (seg_obstacles_lb(a, b, obs, 0.0, -1e300) if simple else nearest_segment(a, b, obs, 0.0, -1e300)) \
+            - caps.radius[c]
     if caps.pair_a.shape[0] > 0:
         _pairs_exact(frames, base, caps, out)
 

@@ -26,7 +26,7 @@ fewer, coarser clearance **entries**, each evaluated through a cheap conservativ
 
 The sphere clearance to the obstacles is the exact signed distance of its centre minus its radius
 (:func:`~armplan.geometry.bvh.nearest_point`, every obstacle kind), three to four times cheaper per query than
-the obstacle kernel of a degenerate capsule (``_segment_obstacle(o, o, obs, R)``, the first version) and never
+the obstacle kernel of a degenerate capsule (a segment ``o``-``o`` of radius ``R``, the first version) and never
 smaller (that one is only a lower bound for cylinders), so every bound above stays a valid lower bound.
 
 This kernel only gives verdicts (stop at the first collision); the clearance-refining mode stays with
@@ -42,9 +42,10 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
-from ..geometry.bvh import nearest_point
+from ..geometry.bvh import nearest_point, nearest_segment, simple_cell
 from ..geometry.primitives import seg_seg_dist
-from .collision import (MAX_BISECTION, _axes_world, _segment_obstacle, bisection_stack, fk_fast, motion_rates,
+from ..geometry.shapes import point_solids_sd, seg_obstacles_lb
+from .collision import (MAX_BISECTION, _axes_world, bisection_stack, fk_fast, motion_rates,
                         segment_axis_radii)
 from .kinematics import ChainArrays
 
@@ -130,9 +131,12 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
         _to_world(t, grp.centre[g], gw[g])
     for c in range(done.shape[0]):
         done[c] = False
+    simple = simple_cell(obs)  # the query is chosen at each site (robot/collision.py, geometry/bvh.py say why)
     # obstacle entries: group sphere, capsule spheres, exact capsules
     for g in range(ng):
-        lb = nearest_point(gw[g, 0], gw[g, 1], gw[g, 2], obs, grp.radius[g])
+        rg_ = grp.radius[g]
+        lb = point_solids_sd(gw[g, 0], gw[g, 1], gw[g, 2], obs) - rg_ if simple else nearest_point(
+            gw[g, 0], gw[g, 1], gw[g, 2], obs, rg_)
         if lb < near:
             k = grp.body[g]
             t = base if k < 0 else frames[k]
@@ -140,12 +144,16 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
             for i in range(grp.cap_start[g], grp.cap_start[g + 1]):
                 c = grp.caps[i]
                 _to_world(t, caps.centre[c], c0)
-                v = nearest_point(c0[0], c0[1], c0[2], obs, caps.bound[c])
+                rb = caps.bound[c]
+                v = point_solids_sd(c0[0], c0[1], c0[2], obs) - rb if simple else nearest_point(
+                    c0[0], c0[1], c0[2], obs, rb)
                 if v < near and caps.bound[c] > caps.radius[c]:  # (a sphere's bounding sphere is itself)
                     _to_world(t, caps.p0[c], cw0[c])
                     _to_world(t, caps.p1[c], cw1[c])
                     done[c] = True
-                    v = _segment_obstacle(cw0[c], cw1[c], obs, caps.radius[c], -1e300)
+                    rc_ = caps.radius[c]
+                    v = (seg_obstacles_lb(cw0[c], cw1[c], obs, rc_, -1e300) if simple else
+                         nearest_segment(cw0[c], cw1[c], obs, rc_, -1e300))
                 if v < lb:
                     lb = v
         out[g] = lb
