@@ -3,6 +3,7 @@ behind one dispatch, raw terms from the fused kernels, the weights applied by th
 from __future__ import annotations
 
 import inspect
+import json
 import pathlib
 
 import numpy as np
@@ -116,3 +117,29 @@ def test_fused_loop_applies_the_problems_weights(penalty, monkeypatch):
     b = pl.solve(prob, rng=3)
     assert np.array_equal(a.history, b.history) and a.extras["best_fitness"] == b.extras["best_fitness"]
     assert a.length == b.length
+
+
+def test_kernels_never_start_a_thread_pool_and_workers_run_one_thread():
+    """The threading policy, observed: after arm and point plans numba's pool was never started (every kernel
+    serial); a campaign worker runs with numba and OpenBLAS at one thread (fresh processes, so that nothing
+    else in the test session has touched the pools)."""
+    import subprocess
+    import sys
+
+    code = ("import json, numpy as np\n"
+            "from armplan import planners\n"
+            "from armplan.problems import make_problem\n"
+            "from armplan.backend import thread_report\n"
+            "planners.get('rrt_connect_joint').solve(make_problem('arm-seed'), 0)\n"
+            "planners.get('ccavoa', iterations=3).solve(make_problem('2d-dense'), 0)\n"
+            "before = thread_report()\n"
+            "from concurrent.futures import ProcessPoolExecutor\n"
+            "import os\n"
+            "from armplan.bench.campaign import _worker_init\n"
+            "with ProcessPoolExecutor(1, initializer=_worker_init, initargs=(os.getpid(),)) as ex:\n"
+            "    worker = ex.submit(thread_report).result()\n"
+            "print(json.dumps([before, worker]))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, check=True)
+    before, worker = json.loads(out.stdout.strip().splitlines()[-1])
+    assert before["numba_pool"] == "not started" and worker["numba_pool"] == "not started"
+    assert worker["numba_threads"] == 1 and worker["blas_threads"] and set(worker["blas_threads"]) == {1}
