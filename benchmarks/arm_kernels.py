@@ -20,6 +20,7 @@ Run: ``PYTHONPATH=src python benchmarks/arm_kernels.py [--plans] [--busy]`` (CPU
 from __future__ import annotations
 
 import argparse
+import hashlib
 import math
 import subprocess
 import sys
@@ -134,7 +135,7 @@ def plans() -> None:
                     cpu.append(time.process_time() - t0)
                     wall.append(time.perf_counter() - w0)
                 paths.append(np.asarray(res.joint_path).tobytes())
-            key = hash(tuple(paths))
+            key = int(hashlib.sha1(b"".join(paths)).hexdigest()[:8], 16)
             print(f"  {name:18s} broad_phase={bp:4s}: CPU median {np.median(cpu):6.3f} s, wall median "
                   f"{np.median(wall):6.3f} s ({len(cpu)} plans), paths hash {key & 0xffffffff:08x}")
 
