@@ -34,7 +34,7 @@ import numpy as np
 
 from . import _validate as V
 from .errors import ArmplanError, WorldError, did_you_mean, one_line
-from .geometry.mesh import load_triangles
+from .geometry.mesh import load_mesh, point_in_solid, triangles
 from .geometry.obstacles import Obstacles
 from .geometry.shapes import point_obstacle_sd, quaternion_matrix
 
@@ -252,6 +252,7 @@ def _obstacles(items: list, dim: int, arm: bool, base: Path | None = None) -> tu
     """File obstacles (file units) -> Obstacles (file units) + global index -> file index, ids (a mesh gives one
     triangle obstacle per face, each mapped to the mesh's file index; ``base``: where mesh files are found)."""
     groups: dict[str, list] = {k: [] for k in ("sphere", "box", "obox", "cyl", "cap", "tri")}
+    solids: list = []  # closed meshes: (vertices, faces, first triangle)
     for i, o in enumerate(items):
         w = f"world.obstacles[{i}]"
         t = o["type"]
@@ -284,10 +285,14 @@ def _obstacles(items: list, dim: int, arm: bool, base: Path | None = None) -> tu
                      else _vec(sc, f"{w}.scale", 3, positive=True))
             f = Path(o["file"])
             try:
-                a, b, cc = load_triangles(f if f.is_absolute() else (base or Path.cwd()) / f, scale, where=w)
+                v, faces, closed = load_mesh(f if f.is_absolute() else (base or Path.cwd()) / f, scale, where=w)
             except ArmplanError as e:
                 raise WorldError(str(e)) from None
-            a, b, cc = (x @ r.T + (0.0 if c is None else c) for x in (a, b, cc))
+            # placed once per vertex: the triangles of a closed mesh share exact corner values (ray parity)
+            v = v @ r.T + (0.0 if c is None else c)
+            a, b, cc = triangles(v, faces)
+            if closed:
+                solids.append((v, faces, len(groups["tri"])))
             groups["tri"] += [(i, oid, a[k], b[k], cc[k]) for k in range(len(a))]
         elif t == "cylinder":
             groups["cyl"].append((i, oid, c, r, _num(o["radius"], f"{w}.radius", positive=True),
@@ -315,7 +320,7 @@ def _obstacles(items: list, dim: int, arm: bool, base: Path | None = None) -> tu
                         cyl_centers=col("cyl", 2, (3,)), cyl_rot=col("cyl", 3, (3, 3)), cyl_radius=col("cyl", 4, ()),
                         cyl_half=col("cyl", 5, ()), cap_p0=col("cap", 2, (3,)), cap_p1=col("cap", 3, (3,)),
                         cap_radius=col("cap", 4, ()), tri_a=col("tri", 2, (3,)), tri_b=col("tri", 3, (3,)),
-                        tri_c=col("tri", 4, (3,)))))
+                        tri_c=col("tri", 4, (3,)), solids=tuple(solids))))
     return obs, order, ids
 
 
@@ -470,3 +475,9 @@ def check_point(p: np.ndarray, label: str, lower: np.ndarray, upper: np.ndarray,
             name = f" '{ids[i]}'" if ids[i] else ""
             raise WorldError(f"world.{label}: {fp} lies inside obstacle {order[i]} ({kind.replace('_', ' ')}{name}), "
                              f"depth {-d / scale:.3g}")
+    t0 = len(obs) - obs.n_triangles
+    for m, (_, _, first) in enumerate(obs.solids):  # inside a closed mesh (a solid; undecided counts as inside)
+        if point_in_solid(float(p[0]), float(p[1]), float(p[2]), arr.solid_f, arr.solid_i, m) != 0:
+            i = t0 + first
+            name = f" '{ids[i]}'" if ids[i] else ""
+            raise WorldError(f"world.{label}: {fp} lies inside obstacle {order[i]} (closed mesh{name})")

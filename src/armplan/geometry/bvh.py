@@ -56,6 +56,7 @@ from ..errors import InputError
 from ..params import Param
 if TYPE_CHECKING:
     from .obstacles import Obstacles
+from .mesh import solid_adjust
 from .shapes import (NO_TREE, ObstacleArrays, point_obstacle_sd, point_obstacles_sd, seg_obstacle_lb,
                      seg_obstacles_lb)
 
@@ -283,9 +284,14 @@ def nearest_segment(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: floa
     """Smallest clearance of the capsule ``a``-``b`` of radius ``rad`` (:func:`seg_obstacle_lb` minimised over
     the obstacles; ``1e300`` without any); returns as soon as it drops below ``stop_below`` (some value below
     it then, an upper bound of the minimum). With ``stop_below = -1e300`` it equals the flat loop
-    (:func:`~armplan.geometry.shapes.seg_obstacles_lb`) bit for bit. A plain (not inlined) call: kernels use
-    it where :func:`simple_cell` is false (comment above)."""
-    return _nearest(a, b, False, obs, rad, stop_below)
+    (:func:`~armplan.geometry.shapes.seg_obstacles_lb`) bit for bit. Inside a closed mesh (a solid) the
+    clearance is negative (:func:`~armplan.geometry.mesh.solid_adjust`). A plain (not inlined) call: kernels
+    use it where :func:`simple_cell` is false (comment above); closed meshes have triangles, so they always
+    come here."""
+    v = _nearest(a, b, False, obs, rad, stop_below)
+    if obs.solid_f.shape[0] > 0 and v >= stop_below and v + rad > 0.0:
+        v = solid_adjust(a, b, v, rad, obs.solid_f, obs.solid_i)
+    return v
 
 
 @nb.njit(cache=True)
@@ -294,6 +300,11 @@ def nearest_point(x: float, y: float, z: float, obs: ObstacleArrays, rad: float 
     any; the flat loop's value bit for bit, :func:`~armplan.geometry.shapes.point_obstacles_sd`). A plain
     call, like :func:`nearest_segment`."""
     count = obs.bvh_count
+    if obs.solid_f.shape[0] > 0:  # closed meshes: the containment test takes the point as an array
+        p = np.empty(3)
+        p[0], p[1], p[2] = x, y, z
+        v = _nearest(p, p, True, obs, rad, -1e300)
+        return solid_adjust(p, p, v, rad, obs.solid_f, obs.solid_i) if v + rad > 0.0 else v
     if count[0] < 0 and count[0] != NO_TREE:  # a real tree: the traversal needs the point as an array
         p = np.empty(3)
         p[0], p[1], p[2] = x, y, z

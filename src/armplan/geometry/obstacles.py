@@ -73,6 +73,9 @@ class Obstacles:
     cap_p0, cap_p1, cap_radius : (K, 3), (K, 3), (K,) capsules (segment end points, radius)
     tri_a, tri_b, tri_c : (T, 3) each, the corners of mesh triangles (surfaces, no inside:
         :mod:`armplan.geometry.mesh`)
+    solids : the closed meshes among the triangles, which are solids (:mod:`armplan.geometry.mesh`): a tuple of
+        ``(vertices (V, 3), faces (F, 3) int, first)``, the mesh's faces being triangles ``first .. first + F - 1``
+        (index within the triangles, same order); open meshes are surfaces only
     """
 
     dim: int
@@ -93,6 +96,7 @@ class Obstacles:
     tri_a: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     tri_b: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     tri_c: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    solids: tuple = field(default=(), repr=False)
 
     def __post_init__(self) -> None:
         d = self.dim
@@ -116,6 +120,14 @@ class Obstacles:
             raise ValueError("sphere_centers and sphere_radii differ in length")
         if len(self.box_centers) != len(self.box_half):
             raise ValueError("box_centers and box_half differ in length")
+        solids = []
+        for k, sol in enumerate(self.solids):
+            v, f, first = _ro(np.reshape(sol[0], (-1, 3))), np.asarray(sol[1], dtype=np.int64).reshape(-1, 3), int(sol[2])
+            f.setflags(write=False)
+            if not (len(f) and 0 <= first and first + len(f) <= len(self.tri_a) and f.min() >= 0 and f.max() < len(v)):
+                raise ValueError(f"solids[{k}]: faces must index its vertices and lie within the triangles")
+            solids.append((v, f, first))
+        object.__setattr__(self, "solids", tuple(solids))
 
     @cached_property
     def kernel_arrays(self) -> KernelArrays:
@@ -189,7 +201,8 @@ class Obstacles:
         return np.concatenate(lo), np.concatenate(hi)
 
     def select(self, idx: np.ndarray) -> "Obstacles":
-        """The obstacles with global indices ``idx`` (kept in global order, duplicates dropped)."""
+        """The obstacles with global indices ``idx`` (kept in global order, duplicates dropped); a closed mesh
+        stays a solid when all its triangles are selected."""
         idx = np.unique(np.asarray(idx, dtype=np.int64))
         if len(idx) and (idx[0] < 0 or idx[-1] >= len(self)):
             raise IndexError("obstacle index out of range")
@@ -202,6 +215,9 @@ class Obstacles:
             loc = idx[(idx >= start[k]) & (idx < start[k + 1])] - start[k]
             for n in g:
                 kw[n] = getattr(self, n)[loc]
+        tri = idx[idx >= start[5]] - start[5]
+        kw["solids"] = tuple((v, f, int(np.searchsorted(tri, first))) for v, f, first in self.solids
+                             if np.isin(np.arange(first, first + len(f)), tri).all())
         return Obstacles(self.dim, **kw)
 
     def shape_arrays(self) -> "ObstacleArrays":
@@ -215,9 +231,14 @@ class Obstacles:
 
         if self.dim != 3:
             raise ValueError(f"obstacles: the shape kernels are 3-D, got dim {self.dim}")
+        from .mesh import solid_arrays
+
         # the bvh_* fields keep their defaults here (no hierarchy); geometry.bvh.with_bvh attaches one
         arr = ObstacleArrays(*(np.array(getattr(self, f), dtype=np.float64, order="C") for f in ObstacleArrays._fields
-                               if not f.startswith("bvh_")))
+                               if not f.startswith(("bvh_", "solid_"))))
+        if self.solids:
+            sf, si = solid_arrays(self.solids)
+            arr = arr._replace(solid_f=sf, solid_i=si)
         self.__dict__["_shape_arrays"] = arr
         return arr
 
@@ -232,6 +253,7 @@ class Obstacles:
     def scaled(self, s: float) -> "Obstacles":
         """The same obstacles with every length multiplied by ``s``."""
         kw = {n: getattr(self, n) if n.endswith("_rot") else getattr(self, n) * s for n in SHAPE_FIELDS}
+        kw["solids"] = tuple((v * s, f, first) for v, f, first in self.solids)
         return Obstacles(self.dim, self.sphere_centers * s, self.sphere_radii * s,
                          self.box_centers * s, self.box_half * s, **kw)
 

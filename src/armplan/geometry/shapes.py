@@ -38,7 +38,7 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
-from .mesh import point_triangle_dist, seg_triangle_dist
+from .mesh import NO_SOLID_F, NO_SOLID_I, point_triangle_dist, seg_triangle_dist
 from .primitives import point_box_sd, seg_point_dist, seg_seg_dist
 
 #: the obstacle kinds in global index order
@@ -86,6 +86,9 @@ class ObstacleArrays(NamedTuple):
     bvh_order: np.ndarray = _NO_TREE_INDEX     #: (N,) int64 obstacles in leaf order
     bvh_box_lo: np.ndarray = _NO_TREE_BOX      #: (N, 3) their AABBs in leaf order
     bvh_box_hi: np.ndarray = _NO_TREE_BOX      #: (N, 3)
+    # closed meshes as solids (armplan.geometry.mesh.solid_arrays; the defaults: none)
+    solid_f: np.ndarray = NO_SOLID_F           #: (M + F, 11) solid boxes and grids, then their triangles
+    solid_i: np.ndarray = NO_SOLID_I           #: (K,) int64 grid cells and triangle rows
 
 
 def quaternion_matrix(q: np.ndarray) -> np.ndarray:
