@@ -116,3 +116,19 @@ def test_select_and_scaled_keep_solids():
     s = obs.scaled(1000.0)
     assert np.array_equal(s.solids[0][0], obs.solids[0][0] * 1000.0)
     assert np.array_equal(s.tri_a, obs.tri_a * 1000.0)
+
+
+def test_flat_point_loop_includes_triangles():
+    """point_obstacles_sd (the flat loop behind nearest_point for small worlds) = the per-obstacle minimum,
+    triangles included (it once skipped them, so bounding-sphere pre-checks could miss a small mesh)."""
+    from armplan.geometry.shapes import point_obstacle_sd, point_obstacles_sd
+
+    tet = trimesh.creation.box(extents=(1, 1, 1))
+    obs = _obstacles(tet, closed=False)
+    arr = obs.shape_arrays()
+    rng = np.random.default_rng(1)
+    for p in rng.uniform(-2, 2, (50, 3)):
+        ref = min(point_obstacle_sd(p[0], p[1], p[2], arr, i) for i in range(len(obs)))
+        assert point_obstacles_sd(p[0], p[1], p[2], arr) == ref
+        o = with_bvh(arr, *query_boxes(obs), "flat")
+        assert nearest_point(p[0], p[1], p[2], o, 0.0) == ref
