@@ -123,9 +123,20 @@ def test_object_pose_and_virtual_joint_compose():
 
 @pytest.mark.parametrize("edit, message", [
     (lambda s, r: s["world"]["collision_objects"][0].__setitem__("meshes", [{"triangles": []}]),
-     "scene.world.collision_objects[0].meshes: meshes are not supported yet"),
-    (lambda s, r: s["world"]["collision_objects"][0]["primitives"][0].__setitem__("type", "cone"),
-     "scene.world.collision_objects[0].primitives[0].type: cones are not supported yet"),
+     "scene.world.collision_objects[0].mesh_poses: 0 poses for 1 meshes"),
+    (lambda s, r: s["world"]["collision_objects"][0].update(meshes=[{"vertices": [[0, 0, 0]] * 3, "triangles": [
+        {"vertex_indices": [0, 1, 3]}]}], mesh_poses=[{"position": [0, 0, 0]}]),
+     "scene.world.collision_objects[0].meshes[0].triangles[0].vertex_indices: must be 3 indices into the 3"),
+    (lambda s, r: s["world"]["collision_objects"][0]["primitives"][0].__setitem__("type", "torus"),
+     "scene.world.collision_objects[0].primitives[0].type: unknown primitive"),
+    (lambda s, r: s["world"]["collision_objects"][0].update(planes=[{"coef": [0, 0, 0, 1]}], plane_poses=[{}]),
+     "scene.world.collision_objects[0].planes[0].coef: the normal (a, b, c) must not be zero"),
+    (lambda s, r: s["robot_state"].__setitem__("attached_collision_objects", [{"link_name": "no_link", "object": {
+        "id": "cup", "primitives": [{"type": "sphere", "dimensions": [0.05]}], "primitive_poses": [{}]}}]),
+     "scene.robot_state.attached_collision_objects[0].link_name: attached object 'cup': the robot has no link"),
+    (lambda s, r: s["robot_state"].__setitem__("attached_collision_objects", [{"link_name": "panda_hand", "object": {
+        "id": "sheet", "planes": [{"coef": [0, 0, 1, 0]}], "plane_poses": [{}]}}]),
+     "scene.robot_state.attached_collision_objects[0].object.planes[0]: attached object 'sheet': a plane cannot"),
     (lambda s, r: s["world"]["collision_objects"][0]["primitives"][1].__setitem__("dimensions", [0.4]),
      "scene.world.collision_objects[0].primitives[1].dimensions: a cylinder needs 2 numbers"),
     (lambda s, r: s["world"]["collision_objects"][0]["primitive_poses"][0].__setitem__("orientation", [0, 0, 0, 0]),
@@ -210,3 +221,135 @@ def test_mutated_scenes_and_requests_fail_in_one_line(test_size):
                 world_from_dict(convert(s, r, URDF, SRDF))
             except ArmplanError as e:
                 assert "\n" not in str(e)
+
+
+def _scene_with(**obj):
+    scene, request = _synthetic()
+    scene["world"]["collision_objects"] = [dict(id="thing", **obj)]
+    return scene, request
+
+
+def _base_from_scene():
+    """The synthetic scene's virtual joint: the base at (0.5, 0, 0.1) turned 90 deg about z; scene -> base."""
+    t = np.eye(4)
+    t[:3, :3] = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]
+    t[:3, 3] = [0.5, 0, 0.1]
+    return np.linalg.inv(t)
+
+
+def test_mesh_objects_convert_to_solid_meshes_matching_fcl():
+    fcl = pytest.importorskip("fcl")
+    trimesh = pytest.importorskip("trimesh")
+    box = trimesh.creation.box(extents=(0.3, 0.2, 0.4))
+    pose = {"position": [0.9, 0.2, 0.3], "orientation": [0, 0, np.sin(0.3), np.cos(0.3)]}
+    scene, request = _scene_with(meshes=[{"vertices": [{"x": a, "y": b, "z": c} for a, b, c in box.vertices],
+                                          "triangles": [{"vertex_indices": [int(i) for i in f]} for f in box.faces]}],
+                                 mesh_poses=[pose])
+    d = convert(scene, request, URDF, SRDF)
+    assert d["obstacles"][0]["type"] == "mesh" and d["obstacles"][0]["id"] == "thing"
+    w = world_from_dict(d)
+    assert w.obstacles.n_triangles == 12 and len(w.obstacles.solids) == 1
+    # fcl reference from the YAML alone: the mesh placed by its pose, then into the base frame
+    x, y, z, qw = pose["orientation"]
+    tb = _base_from_scene()
+    m = fcl.BVHModel()
+    m.beginModel(len(box.vertices), len(box.faces))
+    m.addSubModel(np.asarray(box.vertices, float), np.asarray(box.faces, np.int32))
+    m.endModel()
+    r = trimesh.transformations.quaternion_matrix([qw, x, y, z])
+    r[:3, 3] = pose["position"]
+    t = tb @ r
+    obj = fcl.CollisionObject(m, fcl.Transform(t[:3, :3], t[:3, 3]))
+    from armplan.geometry.bvh import nearest_point, query_boxes, with_bvh
+
+    arr = with_bvh(w.obstacles.shape_arrays(), *query_boxes(w.obstacles))
+    rng = np.random.default_rng(0)
+    inside_pts = (np.asarray(box.vertices).mean(0) + rng.uniform(-0.09, 0.09, (20, 3))) @ t[:3, :3].T + t[:3, 3]
+    placed = box.copy()
+    placed.apply_transform(t)
+    pts = rng.uniform(-1.2, 1.2, (200, 3))
+    pts[:100] = placed.vertices.mean(0) + rng.uniform(-0.3, 0.3, (100, 3))  # near and inside the part
+    inside = placed.contains(pts)
+    assert 5 < inside.sum() < 100
+    for p, inn in zip(pts, inside):
+        ref = fcl.distance(fcl.CollisionObject(fcl.Sphere(1e-9), fcl.Transform(np.eye(3), p)), obj,
+                           fcl.DistanceRequest(), fcl.DistanceResult())  # unsigned: the surface
+        assert nearest_point(*p, arr) == pytest.approx(-ref if inn else ref, abs=1e-6)
+    assert all(nearest_point(*p, arr) < 0 for p in inside_pts)  # a closed mesh: a solid
+
+
+def test_cone_becomes_its_enclosing_cylinder():
+    scene, request = _scene_with(primitives=[{"type": "cone", "dimensions": [0.4, 0.1]}],
+                                 primitive_poses=[{"position": [1.0, 0.0, 0.3], "orientation": [0.3, 0.1, 0, 0.95]}])
+    d = convert(scene, request, URDF, SRDF)
+    o = d["obstacles"][0]
+    assert o["type"] == "cylinder" and (o["height"], o["radius"]) == (0.4, 0.1) and "cone" in o["description"]
+    w = world_from_dict(d)
+    arr = w.obstacles.shape_arrays()
+    # points of the cone (SolidPrimitive: centred on its bounding box, tip along +z) lie in the cylinder
+    rng = np.random.default_rng(1)
+    zz = rng.uniform(-0.2, 0.2, 500)
+    rr = rng.uniform(0, 1, 500) * 0.1 * (0.2 - zz) / 0.4
+    ph = rng.uniform(0, 2 * np.pi, 500)
+    local = np.column_stack([rr * np.cos(ph), rr * np.sin(ph), zz])
+    q = np.array(scene["world"]["collision_objects"][0]["primitive_poses"][0]["orientation"])
+    from armplan.geometry.shapes import quaternion_matrix
+
+    t = np.eye(4)
+    t[:3, :3], t[:3, 3] = quaternion_matrix(q), [1.0, 0.0, 0.3]
+    t = _base_from_scene() @ t
+    for p in local @ t[:3, :3].T + t[:3, 3]:
+        assert point_obstacle_sd(*p, arr, 0) <= 1e-12
+
+
+@pytest.mark.parametrize("coef", [[0, 0, 1, 0], [0, 0, -2, 0]])
+def test_plane_becomes_a_box_behind_it(coef):
+    """The floor z = 0 of the scene (the base 0.1 above it), whichever way its normal points: a box whose top
+    face is the plane, below it, covering everything within the robot's reach."""
+    scene, request = _scene_with(planes=[{"coef": coef}], plane_poses=[{"position": [0, 0, 0]}])
+    d = convert(scene, request, URDF, SRDF)
+    w = world_from_dict(d)
+    arr = w.obstacles.shape_arrays()
+    reach = d["bounds"]["upper"][0]
+    rng = np.random.default_rng(2)
+    pts = rng.uniform(-reach, reach, (2000, 3))
+    pts = pts[np.linalg.norm(pts, axis=1) <= reach]
+    sd = np.array([point_obstacle_sd(*p, arr, 0) for p in pts])
+    below = pts[:, 2] < -0.1  # base frame: the scene's z = 0 is at base z = -0.1
+    assert np.all(sd[below] <= 1e-12) and np.all(sd[~below] >= -1e-12)
+    assert np.allclose(sd[~below], pts[~below, 2] + 0.1, atol=1e-9)
+
+
+def test_attached_object_moves_with_its_link():
+    yourdfpy = pytest.importorskip("yourdfpy")
+    from armplan.robot import world_robot
+    from armplan.robot.collision import ArmCollision, capsule_segments
+
+    scene, request = _synthetic()
+    scene["robot_state"]["attached_collision_objects"] = [{
+        "link_name": "panda_hand", "touch_links": ["panda_leftfinger", "panda_rightfinger"],
+        "object": {"id": "cup", "header": {"frame_id": "panda_hand"},
+                   "primitives": [{"type": "sphere", "dimensions": [0.04]}, {"type": "box", "dimensions": [0.05, 0.05, 0.1]}],
+                   "primitive_poses": [{"position": [0, 0, 0.15]},
+                                       {"position": [0.1, 0, 0.1], "orientation": [0, np.sin(0.4), 0, np.cos(0.4)]}]}}]
+    d = convert(scene, request, URDF, SRDF)
+    assert d["attached"][0]["link"] == "panda_hand" and len(d["attached"][0]["geometry"]) == 2
+    w = world_from_dict(d)
+    m = world_robot(w)
+    k = [i for i, n in enumerate(m.capsules.names) if n.startswith("attached:cup/")]
+    assert len(k) >= 2 and "attached:cup" in m.link_names
+    # the sphere's centre follows panda_hand, as yourdfpy places the link
+    u = yourdfpy.URDF.load(str(URDF), load_meshes=False, build_collision_scene_graph=False)
+    q = np.array([0.3, -0.4, 0.2, -1.9, 0.1, 1.6, 0.5])
+    u.update_cfg(dict(zip(m.joint_names, q)))
+    hand = u.get_transform("panda_hand", u.base_link)
+    a, b = capsule_segments(m, q, "base_link")
+    np.testing.assert_allclose(a[k[0]], hand[:3, :3] @ [0, 0, 0.15] + hand[:3, 3], atol=1e-9)
+    assert m.capsules.radius[k[0]] == pytest.approx(0.04)
+    # an obstacle where the cup is: colliding with it, free without it
+    from armplan.geometry.obstacles import Obstacles
+
+    c = a[k[0]]
+    obs = Obstacles(3, c[None] + [0, 0, 0.0], np.array([0.01]), np.zeros((0, 3)), np.zeros((0, 3)))
+    bare = world_robot(world_from_dict({**d, "attached": []}))
+    assert not ArmCollision(m, obs, margin=0.0).free(q) and ArmCollision(bare, obs, margin=0.0).free(q)

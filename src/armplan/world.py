@@ -96,6 +96,8 @@ class World:
         configurations (version 2); then ``start`` / ``goal`` are None
     obstacle_ids : per obstacle (global index order) its ``id`` from the file, or ""
     obstacle_order : per obstacle (global index order) its index in the file's list
+    attached : geometry fixed to robot links (version 2 ``attached``): ``(id, link, geometry, touch_links, where)``
+        tuples, geometry as tool geometry entries (SI, link frame)
     """
 
     name: str
@@ -125,6 +127,7 @@ class World:
     goal_joints: Any = None
     obstacle_ids: tuple = field(default=(), repr=False)
     obstacle_order: tuple = field(default=(), repr=False)
+    attached: tuple = field(default=(), repr=False)
 
     @property
     def is_arm(self) -> bool:

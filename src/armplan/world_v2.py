@@ -34,7 +34,7 @@ import numpy as np
 
 from . import _validate as V
 from .errors import ArmplanError, WorldError, did_you_mean, one_line
-from .geometry.mesh import load_mesh, point_in_solid, triangles
+from .geometry.mesh import closed_faces, load_mesh, point_in_solid, triangles
 from .geometry.obstacles import Obstacles
 from .geometry.shapes import point_obstacle_sd, quaternion_matrix
 
@@ -248,6 +248,17 @@ def _signed_permutation(r: np.ndarray) -> bool:
     return bool(np.all((np.abs(np.abs(r) - 1.0) < AXIS_ALIGNED_TOL) | (np.abs(r) < AXIS_ALIGNED_TOL)))
 
 
+def _inline_mesh(o: dict, w: str, scale: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Inline ``vertices`` + ``triangles`` (file units) -> vertices times ``scale``, faces, closed (every edge
+    of the faces, after merging vertices with equal coordinates, in exactly two faces: watertight)."""
+    v = np.array([_vec(p, f"{w}.vertices[{i}]", 3) for i, p in enumerate(o["vertices"])]) * scale
+    faces = np.array(o["triangles"], dtype=np.int64).reshape(-1, 3)
+    bad = np.flatnonzero((faces >= len(v)).any(axis=1))
+    if len(bad):
+        raise WorldError(f"{w}.triangles[{bad[0]}]: index beyond the {len(v)} vertices, got {faces[bad[0]].tolist()}")
+    return v, faces, closed_faces(v, faces)
+
+
 def _obstacles(items: list, dim: int, arm: bool, base: Path | None = None) -> tuple[Obstacles, list[int], list[str]]:
     """File obstacles (file units) -> Obstacles (file units) + global index -> file index, ids (a mesh gives one
     triangle obstacle per face, each mapped to the mesh's file index; ``base``: where mesh files are found)."""
@@ -283,11 +294,14 @@ def _obstacles(items: list, dim: int, arm: bool, base: Path | None = None) -> tu
             sc = o.get("scale", 1.0)
             scale = (_num(sc, f"{w}.scale", positive=True) if not isinstance(sc, list)
                      else _vec(sc, f"{w}.scale", 3, positive=True))
-            f = Path(o["file"])
-            try:
-                v, faces, closed = load_mesh(f if f.is_absolute() else (base or Path.cwd()) / f, scale, where=w)
-            except ArmplanError as e:
-                raise WorldError(str(e)) from None
+            if "file" in o:
+                f = Path(o["file"])
+                try:
+                    v, faces, closed = load_mesh(f if f.is_absolute() else (base or Path.cwd()) / f, scale, where=w)
+                except ArmplanError as e:
+                    raise WorldError(str(e)) from None
+            else:
+                v, faces, closed = _inline_mesh(o, w, scale)
             # placed once per vertex: the triangles of a closed mesh share exact corner values (ray parity)
             v = v @ r.T + (0.0 if c is None else c)
             a, b, cc = triangles(v, faces)
@@ -419,7 +433,7 @@ def parse(data: dict, source: str, base_dir: str | Path | None = None) -> dict[s
         frame = data.get("frame", "fanuc_world" if robot_spec.name else "base_link")
     elif "frame" in data:
         raise WorldError("world.frame: only arm worlds (with 'robot') have a frame")
-    for key in ("tool", "tool_frame", "user_frame", "allowed_collisions"):
+    for key in ("tool", "tool_frame", "user_frame", "allowed_collisions", "attached"):
         if key in data and not arm:
             raise WorldError(f"world.{key}: only arm worlds (with 'robot') have a {key.replace('_', ' ')}")
 
@@ -439,6 +453,8 @@ def parse(data: dict, source: str, base_dir: str | Path | None = None) -> dict[s
                             enumerate(f.get("wpr", [0, 0, 0]))]) * asc
             frames[key] = (int(f["number"]), xyz, wpr)
     acm = tuple((str(a), str(b)) for a, b in data.get("allowed_collisions", []))
+    attached = tuple((str(a.get("id", f"object{k}")), str(a["link"]), a["geometry"], tuple(a.get("touch_links", [])),
+                      f"world.attached[{k}]") for k, a in enumerate(data.get("attached", [])))
 
     ref, ref_src = None, None
     if "reference_path" in data:
@@ -453,7 +469,7 @@ def parse(data: dict, source: str, base_dir: str | Path | None = None) -> dict[s
                extras={k: v for k, v in data.items() if str(k).startswith("x-")}, source=source,
                format=FORMAT_V2, angle_unit=angle, robot_spec=robot_spec, tool_spec=tool_spec,
                allowed_collisions=acm, start_joints=sj, goal_joints=gj, obstacle_ids=tuple(ids),
-               obstacle_order=tuple(order), **frames)
+               obstacle_order=tuple(order), attached=attached, **frames)
     return out
 
 

@@ -7,12 +7,19 @@
 What is read (MoveIt's message fields, as ``moveit_msgs`` YAML; positions, orientations as lists
 ``[x, y, z]`` / ``[x, y, z, w]`` or as ``{x:, y:, z:, w:}`` mappings):
 
-* scene ``world.collision_objects[]``: ``id``, the object ``pose`` if present (newer MoveIt: primitive
-  poses are relative to it; composed), ``primitives[]`` with ``primitive_poses[]``: ``box``
-  ``[x, y, z]``, ``sphere`` ``[radius]``, ``cylinder`` ``[height, radius]`` (MoveIt's
-  ``SolidPrimitive`` order; axis along the local z), as names or MoveIt's numbers 1, 2, 3. A box whose
-  rotation is a right-angle one becomes an axis-aligned box. ``operation`` REMOVE objects are skipped.
-  Meshes, planes and cones are refused with a one-line error naming the field (not supported yet);
+* scene ``world.collision_objects[]``: ``id``, the object ``pose`` if present (newer MoveIt: shape poses
+  are relative to it; composed), ``primitives[]`` with ``primitive_poses[]``: ``box`` ``[x, y, z]``,
+  ``sphere`` ``[radius]``, ``cylinder`` and ``cone`` ``[height, radius]`` (MoveIt's ``SolidPrimitive``
+  order; axis along the local z, shapes centred on their bounding box), as names or MoveIt's numbers
+  1-4; ``meshes[]`` (``vertices``, ``triangles[].vertex_indices``) with ``mesh_poses[]``; ``planes[]``
+  (``coef [a, b, c, d]``) with ``plane_poses[]``. A box whose rotation is a right-angle one becomes an
+  axis-aligned box; a cone its enclosing cylinder; a mesh an inline world mesh (a solid when watertight);
+  a plane a box behind it, away from the robot (:func:`_obstacle_entry`). ``operation`` REMOVE objects
+  are skipped;
+* scene ``robot_state.attached_collision_objects[]``: ``link_name``, ``object`` (its shapes in the link's
+  frame), ``touch_links`` -> the world's ``attached`` entries (:func:`_attached`; geometry moving with the
+  link, a mesh as one capsule around its vertices); a link the model does not have, a plane, or an object
+  in another frame is refused naming the object;
 * scene ``allowed_collision_matrix`` (``entry_names`` x ``entry_values``): every allowed pair of robot
   links becomes an ``allowed_collisions`` entry. A link-object entry cannot be expressed (armplan checks
   every link against every obstacle), so it is left out, which is conservative, and listed under
@@ -44,6 +51,7 @@ from .. import _validate as V
 from ..errors import InputError
 from ..geometry.shapes import matrix_quaternion, quaternion_matrix
 from ..robot.model import RobotModel
+from ..robot.tool import attach, geometry_caps
 from ..robot.urdf import load_urdf
 
 FORMAT = "armplan-world/2"
@@ -150,24 +158,170 @@ def _reach(model: RobotModel) -> float:
     return lens + ext
 
 
-def _obstacle(kind: str, dims: Any, t: np.ndarray, where: str, oid: str) -> dict:
+PLANE_HALF_SIDE = 2.0  #: a plane's box: half side in the plane, in units of the robot's reach
+PLANE_THICKNESS = 1.0  #: a plane's box: thickness behind the plane, in units of the robot's reach
+
+
+def _dims(kind: str, dims: Any, where: str) -> list[float]:
     if not isinstance(dims, list):
         raise InputError(f"{where}.dimensions: must be a list of numbers, got {V.short(dims)}")
     d = [V.number(InputError, x, f"{where}.dimensions[{i}]", positive=True) for i, x in enumerate(dims)]
-    need = {"box": 3, "sphere": 1, "cylinder": 2}[kind]
+    need = {"box": 3, "sphere": 1, "cylinder": 2, "cone": 2}[kind]
     if len(d) < need:
         raise InputError(f"{where}.dimensions: a {kind} needs {need} numbers, got {V.short(dims)}")
-    pos = [float(x) for x in t[:3, 3]]
-    quat = [float(x) for x in matrix_quaternion(t[:3, :3])]
+    return d
+
+
+def _pose_dict(t: np.ndarray) -> dict:
+    return {"position": [float(x) for x in t[:3, 3]], "orientation": [float(x) for x in matrix_quaternion(t[:3, :3])]}
+
+
+def _mesh(m: Any, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """A shape_msgs/Mesh (``vertices`` as points, ``triangles`` as ``vertex_indices``) -> vertices, faces."""
+    m = _map(m, where)
+    verts = _list(_get(m, "vertices", where), f"{where}.vertices")
+    tris = _list(_get(m, "triangles", where), f"{where}.triangles")
+    if len(verts) < 3 or not tris:
+        raise InputError(f"{where}: a mesh needs at least 3 vertices and 1 triangle")
+    v = np.array([_vec(p, f"{where}.vertices[{i}]", 3, "xyz") for i, p in enumerate(verts)])
+    f = np.empty((len(tris), 3), np.int64)
+    for i, t in enumerate(tris):
+        idx = t.get("vertex_indices") if isinstance(t, dict) else t
+        if not (isinstance(idx, list) and len(idx) == 3 and all(isinstance(x, int) and not isinstance(x, bool)
+                                                                and 0 <= x < len(v) for x in idx)):
+            raise InputError(f"{where}.triangles[{i}].vertex_indices: must be 3 indices into the {len(v)} vertices, "
+                             f"got {V.short(idx)}")
+        f[i] = idx
+    return v, f
+
+
+def _shapes(ob: dict, w: str, oid: str) -> list[tuple]:
+    """The shapes of a collision object: ``(kind, data, pose in the object frame, where, id)``; kind one of
+    box, sphere, cylinder, cone (data = dimensions), mesh (vertices, faces), plane (coefficients)."""
+    out: list[tuple] = []
+    for key, pkey in (("primitives", "primitive_poses"), ("meshes", "mesh_poses"), ("planes", "plane_poses")):
+        items = _list(ob.get(key) or [], f"{w}.{key}")
+        poses = _list(ob.get(pkey) or [], f"{w}.{pkey}")
+        if len(items) != len(poses):
+            raise InputError(f"{w}.{pkey}: {len(poses)} poses for {len(items)} {key}")
+        for m, (it, pp) in enumerate(zip(items, poses)):
+            wp = f"{w}.{key}[{m}]"
+            t = _pose(pp, f"{w}.{pkey}[{m}]")
+            if key == "primitives":
+                t_ = _get(_map(it, wp), "type", wp)
+                kind = _PRIMITIVES.get(t_) if isinstance(t_, (int, str)) and not isinstance(t_, bool) else None
+                if kind is None:
+                    raise InputError(f"{wp}.type: unknown primitive; valid: box, sphere, cylinder, cone, got {V.short(t_)}")
+                data: Any = _dims(kind, _get(it, "dimensions", wp), wp)
+            elif key == "meshes":
+                kind, data = "mesh", _mesh(it, wp)
+            else:
+                kind = "plane"
+                data = _vec(_get(_map(it, wp), "coef", wp), f"{wp}.coef", 4, "abcd")
+                if not np.linalg.norm(data[:3]) > 1e-12:
+                    raise InputError(f"{wp}.coef: the normal (a, b, c) must not be zero, got {V.short(data.tolist())}")
+            out.append((kind, data, t, wp, oid))
+    n = len(out)
+    return [(k, d, t, wp, sid if n == 1 else f"{sid}#{i}") for i, (k, d, t, wp, sid) in enumerate(out)]
+
+
+def _obstacle_entry(e: tuple, t_obj: np.ndarray, reach: float) -> dict:
+    """One world obstacle from a shape of :func:`_shapes` placed by ``t_obj`` (object -> base frame).
+
+    A cone becomes its enclosing cylinder (same height and base radius: SolidPrimitive shapes are centred
+    on their bounding box). A plane ``a x + b y + c z + d = 0`` becomes a box on the side of the plane away
+    from the robot's base (the base frame's origin; on the plane: the side ``a x + b y + c z + d <= 0``), one
+    face on the plane, :data:`PLANE_HALF_SIDE` x reach half side around the base's projection and
+    :data:`PLANE_THICKNESS` x reach thick: every point of the plane the robot can reach lies on that face,
+    so whatever touches MoveIt's (thin) plane touches the box."""
+    kind, data, t_loc, where, sid = e
+    t = t_obj @ t_loc
     if kind == "sphere":
-        o: dict[str, Any] = {"type": "sphere", "center": pos, "radius": d[0]}
+        o: dict[str, Any] = {"type": "sphere", "center": [float(x) for x in t[:3, 3]], "radius": data[0]}
     elif kind == "box":
-        o = {"type": "box", "size": d[:3], "pose": {"position": pos, "orientation": quat}}
-    else:  # SolidPrimitive: CYLINDER_HEIGHT = 0, CYLINDER_RADIUS = 1
-        o = {"type": "cylinder", "height": d[0], "radius": d[1], "pose": {"position": pos, "orientation": quat}}
-    if oid:
-        o["id"] = oid
+        o = {"type": "box", "size": data[:3], "pose": _pose_dict(t)}
+    elif kind in ("cylinder", "cone"):  # SolidPrimitive: HEIGHT = 0, RADIUS = 1
+        o = {"type": "cylinder", "height": data[0], "radius": data[1], "pose": _pose_dict(t)}
+        if kind == "cone":
+            o["description"] = "MoveIt cone, as its enclosing cylinder"
+    elif kind == "mesh":
+        v, f = data
+        o = {"type": "mesh", "vertices": v.tolist(), "triangles": f.tolist(), "pose": _pose_dict(t)}
+    else:
+        nrm = float(np.linalg.norm(data[:3]))
+        n = t[:3, :3] @ (data[:3] / nrm)
+        p = t[:3, :3] @ (-data[3] / nrm * data[:3] / nrm) + t[:3, 3]  # a point of the plane, base frame
+        side = float(n @ -p)  # signed distance of the base origin along n
+        m = n if side < -1e-9 else -n  # into the box: away from the robot (on the plane: a x + b y + c z + d <= 0)
+        foot = -side * n  # the base origin's projection onto the plane
+        thick = PLANE_THICKNESS * reach
+        tb = np.eye(4)
+        tb[:3, :3], tb[:3, 3] = _frame_z(m), foot + 0.5 * thick * m
+        half = PLANE_HALF_SIDE * reach
+        o = {"type": "box", "size": [2 * half, 2 * half, thick], "pose": _pose_dict(tb),
+             "description": "MoveIt plane, as a box behind it (away from the robot)"}
+    if sid:
+        o["id"] = sid
     return o
+
+
+def _frame_z(n: np.ndarray) -> np.ndarray:
+    """A rotation whose third column is the unit vector ``n``."""
+    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(a, n)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(n, x), n])
+
+
+def _rpy(r: np.ndarray) -> list[float]:
+    """URDF roll-pitch-yaw of a rotation (``R = Rz(yaw) Ry(pitch) Rx(roll)``)."""
+    sp = -float(r[2, 0])
+    pitch = math.asin(max(-1.0, min(1.0, sp)))
+    if abs(sp) < 1.0 - 1e-12:
+        return [math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0])]
+    return [0.0, pitch, math.atan2(-r[0, 1], r[1, 1])]  # gimbal lock: the roll folded into the yaw
+
+
+def _attached(ao: Any, w: str, model: RobotModel) -> dict:
+    """A MoveIt attached collision object -> a world ``attached`` entry (geometry in the link frame, SI):
+    primitives as tool geometry (a cone as its enclosing cylinder), a mesh as one capsule around its
+    vertices (:func:`armplan.robot.fit.points`, conservative); planes cannot be carried by a link."""
+    from ..robot import fit
+
+    ao = _map(ao, w)
+    link = _get(ao, "link_name", w)
+    ob = _map(_get(ao, "object", w), f"{w}.object")
+    oid = str(ob.get("id", "")) or f"attached{w.rsplit('[', 1)[-1].rstrip(']')}"
+    if not isinstance(link, str) or link not in model.link_poses:
+        raise InputError(f"{w}.link_name: attached object '{oid}': the robot has no link {V.short(link)} to carry it")
+    hdr = ob.get("header") or {}
+    fid = hdr.get("frame_id", "") if isinstance(hdr, dict) else ""
+    if fid not in ("", link, "/" + link):
+        raise InputError(f"{w}.object.header.frame_id: attached object '{oid}' must be given in its link's frame "
+                         f"'{link}', got {V.short(fid)}")
+    t_obj = _pose(ob["pose"], f"{w}.object.pose") if isinstance(ob.get("pose"), dict) else np.eye(4)
+    geo: list[dict] = []
+    for kind, data, t_loc, where, _ in _shapes(ob, f"{w}.object", oid):
+        t = t_obj @ t_loc
+        origin = {"xyz": [float(x) for x in t[:3, 3]], "rpy": _rpy(t[:3, :3])}
+        if kind == "sphere":
+            geo.append({"sphere": {"center": origin["xyz"], "radius": data[0]}})
+        elif kind == "box":
+            geo.append({"box": {"size": data[:3]}, "origin": origin})
+        elif kind in ("cylinder", "cone"):
+            geo.append({"cylinder": {"radius": data[1], "length": data[0]}, "origin": origin})
+        elif kind == "mesh":
+            v = data[0] @ t[:3, :3].T + t[:3, 3]
+            p0, p1, r = fit.points(v)
+            geo.append({"capsule": {"p0": p0[0].tolist(), "p1": p1[0].tolist(), "radius": float(r[0])}})
+        else:
+            raise InputError(f"{where}: attached object '{oid}': a plane cannot be attached to a link")
+    if not geo:
+        raise InputError(f"{w}.object: attached object '{oid}' has no shapes")
+    touch = ao.get("touch_links") or []
+    if not isinstance(touch, list) or not all(isinstance(x, str) for x in touch):
+        raise InputError(f"{w}.touch_links: must be a list of link names, got {V.short(touch)}")
+    return {"id": oid, "link": link, "geometry": geo, "touch_links": touch}
 
 
 def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None = None, *,
@@ -244,6 +398,15 @@ def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None 
         t_root = _transform(_map(tfs[0], "scene.robot_state.multi_dof_joint_state.transforms[0]"),
                             "scene.robot_state.multi_dof_joint_state.transforms[0]")
     to_base = np.linalg.inv(t_root)
+    attached = []
+    rs = _map(_get(sc, "robot_state", "scene", {}) or {}, "scene.robot_state")
+    carrier = model
+    for k, ao in enumerate(_list(rs.get("attached_collision_objects") or [], "scene.robot_state.attached_collision_objects")):
+        wa = f"scene.robot_state.attached_collision_objects[{k}]"
+        attached.append(_attached(ao, wa, model))
+        a = attached[-1]
+        carrier = attach(carrier, a["link"], geometry_caps(a["geometry"], wa), a["id"], (), wa)
+    reach = _reach(carrier)  # with the attached objects: the planes' boxes must cover what they can reach
 
     obstacles: list[dict] = []
     ids: list[str] = []
@@ -257,33 +420,12 @@ def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None 
         op = ob.get("operation", 0)
         if op in (1, "REMOVE", "remove"):
             continue
-        for key in ("meshes", "planes"):
-            if ob.get(key):
-                raise InputError(f"{w}.{key}: {key} are not supported yet (primitives only)")
         oid = str(ob.get("id", ""))
         ids.append(oid)
         t_obj = _pose(ob["pose"], f"{w}.pose") if isinstance(ob.get("pose"), dict) else np.eye(4)
-        prims = _list(ob.get("primitives") or [], f"{w}.primitives")
-        poses = _list(ob.get("primitive_poses") or [], f"{w}.primitive_poses")
-        if len(prims) != len(poses):
-            raise InputError(f"{w}.primitive_poses: {len(poses)} poses for {len(prims)} primitives")
-        for m, (pr, pp) in enumerate(zip(prims, poses)):
-            wp = f"{w}.primitives[{m}]"
-            t_ = _get(_map(pr, wp), "type", wp)
-            kind = _PRIMITIVES.get(t_) if isinstance(t_, (int, str)) and not isinstance(t_, bool) else None
-            if kind is None or kind == "cone":
-                raise InputError(f"{wp}.type: {'cones are not supported yet' if kind else 'unknown primitive'}; "
-                                 f"valid: box, sphere, cylinder, got {V.short(t_)}")
-            t = to_base @ t_obj @ _pose(pp, f"{w}.primitive_poses[{m}]")
-            obstacles.append(_obstacle(kind, _get(pr, "dimensions", wp), t, wp,
-                                       oid if len(prims) == 1 else f"{oid}#{m}"))
-    if _map(_get(sc, "robot_state", "scene", {}) or {}, "scene.robot_state").get("attached_collision_objects"):
-        raise InputError("scene.robot_state.attached_collision_objects: attached objects are not supported yet "
-                         "(give the tool as an armplan-tool/1 file)")
+        obstacles += [_obstacle_entry(e, to_base @ t_obj, reach) for e in _shapes(ob, w, oid)]
 
     allowed, ignored = _acm(sc, set(model.link_names))
-
-    reach = _reach(model)
     rel = Path(relative_to).resolve() if relative_to is not None else None
 
     def path(p: str | Path) -> str:
@@ -312,6 +454,8 @@ def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None 
         "goal": {"joints": [goal[j] for j in chain]},
         "obstacles": obstacles,
     }
+    if attached:
+        world["attached"] = attached
     if allowed:
         world["allowed_collisions"] = [list(p) for p in allowed]
     world["x-moveit"] = {"group": group, "joint_names": chain, "object_ids": ids, "ignored_acm": [list(p) for p in ignored]}

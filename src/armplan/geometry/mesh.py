@@ -205,6 +205,21 @@ def load_triangles(path: str | Path, scale: float | np.ndarray = 1.0, position: 
     return triangles(v, f)
 
 
+def closed_faces(vertices: np.ndarray, faces: np.ndarray) -> bool:
+    """Watertight: after merging vertices of equal coordinates, every edge lies in exactly two faces and no
+    face is degenerate in its indices (trimesh's ``is_watertight`` on exactly merged vertices)."""
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    if not len(f):
+        return False
+    _, inv = np.unique(np.asarray(vertices, dtype=float), axis=0, return_inverse=True)
+    g = inv.reshape(-1)[f]
+    if np.any((g[:, 0] == g[:, 1]) | (g[:, 1] == g[:, 2]) | (g[:, 0] == g[:, 2])):
+        return False
+    e = np.sort(np.concatenate([g[:, [0, 1]], g[:, [1, 2]], g[:, [2, 0]]]), axis=1)
+    _, count = np.unique(e, axis=0, return_counts=True)
+    return bool(np.all(count == 2))
+
+
 def triangles(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The corners ``(a, b, c)``, ``(F, 3)`` each, of faces ``(F, 3)`` of ``vertices (V, 3)``."""
     tri = np.asarray(vertices, dtype=float)[np.asarray(faces, dtype=np.int64)]

@@ -197,6 +197,8 @@ class RobotModel:
         allowed-collision matrix, sampled; see :mod:`armplan.robot.selfcollision`)
     self_collision : whether :class:`~armplan.robot.collision.ArmCollision` checks link pairs
     named_states : dict name -> (n,) joint values (SRDF ``group_state``)
+    link_poses : dict URDF link name -> ``(body, (4, 4) body -> link)`` (URDF models; body -1 = the base), where
+        extra geometry on a link is placed (:func:`armplan.robot.tool.attach`)
     opw : :class:`~armplan.robot.opw.OPWParameters` of an ortho-parallel-wrist arm, or None
     """
 
@@ -227,6 +229,7 @@ class RobotModel:
     self_collision: bool = False
     named_states: dict[str, np.ndarray] = field(default_factory=dict, repr=False)
     opw: Any = field(default=None, repr=False)
+    link_poses: dict[str, tuple[int, np.ndarray]] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         n = len(self.joint_names)

@@ -179,3 +179,51 @@ def with_tool(model: RobotModel, tool: Tool) -> RobotModel:
     sources["tool"] = f"{tool.name}: {tool.mass:g} kg, {len(trad)} capsules, TCP = flange of this model"
     return dataclasses.replace(model, name=f"{model.name}+{tool.name}", chain=chain, capsules=c,
                                link_names=link_names, allowed_pairs=frozenset(allowed), sources=sources)
+
+
+def attach(model: RobotModel, link: str, caps: fit.Caps, name: str, touch_links: tuple[str, ...] = (),
+           where: str = "attached") -> RobotModel:
+    """``model`` with extra collision geometry on a URDF link (a MoveIt attached object): the capsules
+    ``caps`` (link frame, m) move with the link's body, as one more collision link ``attached:<name>``, never
+    checked against the collision links of that body (it is bolted there) nor against ``touch_links``;
+    checked against every obstacle and every other link.
+
+    Raises
+    ------
+    RobotModelError
+        naming ``where`` when the model does not know the link (JSON models have no URDF links; a link
+        the URDF does not have) or a touch link is not a collision link.
+    """
+    if link not in model.link_poses:
+        known = sorted(model.link_poses)
+        raise RobotModelError(f"{where}.link: the robot has no link '{link}' to attach to"
+                              + (f"; links: {', '.join(known)}" if known else " (a URDF robot is needed)"))
+    body, t = model.link_poses[link]
+    p0, p1, rad = fit.transform_caps(caps, t)
+    c = model.capsules
+    owner = len(model.link_names)
+    names = model.link_names + (f"attached:{name}",)
+    allowed = set(model.allowed_pairs)
+    for o in set(c.owner[c.link == body].tolist()):
+        allowed.add((min(o, owner), max(o, owner)))
+    for k, tl in enumerate(touch_links):
+        if tl not in model.link_names:
+            if tl in model.link_poses:
+                continue  # a link without collision geometry: nothing to allow
+            raise RobotModelError(f"{where}.touch_links[{k}]: '{tl}' is not a link of the robot")
+        o = model.link_names.index(tl)
+        allowed.add((min(o, owner), max(o, owner)))
+    c = Capsules(names=c.names + tuple(f"attached:{name}/c{k}" for k in range(len(rad))),
+                 link=np.concatenate([c.link, np.full(len(rad), body)]), p0=np.concatenate([c.p0, p0]),
+                 p1=np.concatenate([c.p1, p1]), radius=np.concatenate([c.radius, rad]),
+                 owner=np.concatenate([c.owner, np.full(len(rad), owner)]))
+    sources = dict(model.sources)
+    sources[f"attached:{name}"] = f"{len(rad)} capsules on link {link}"
+    return dataclasses.replace(model, capsules=c, link_names=names, allowed_pairs=frozenset(allowed), sources=sources)
+
+
+def geometry_caps(geo: Any, where: str) -> fit.Caps:
+    """The capsules of a list of tool geometry entries (``{"capsule"|"sphere"|"box"|"cylinder": .., "origin"}``,
+    SI; as a tool's ``geometry``); errors name ``{where}.geometry[k]``."""
+    return tool_from_dict({"name": "geometry", "geometry": geo}, where).caps
+

@@ -550,7 +550,8 @@ def load_urdf(urdf: str | Path, srdf: str | Path | None = None, *, group: str | 
         default_frame=dframe, fanuc_flange=np.eye(4),
         base_inertial={"mass": base_m, "com": base_c, "inertia": base_i} if base_m > 0 else {},
         sources=sources, source=src, joint_map=np.eye(nj), effort=np.array([j.effort for j in chain_joints]),
-        link_names=tuple(coll_links), allowed_pairs=frozenset(pairs), self_collision=True, named_states=states)
+        link_names=tuple(coll_links), allowed_pairs=frozenset(pairs), self_collision=True, named_states=states,
+        link_poses={ln: (bi, t.copy()) for ln, (bi, t) in body.items()})
 
 
 __all__ = ["Srdf", "load_urdf", "parse_srdf"]

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import WorldError, did_you_mean
 from ..world import World
 from .model import RobotModel, load_robot
-from .tool import load_tool, tool_from_dict, with_tool
+from .tool import attach, geometry_caps, load_tool, tool_from_dict, with_tool
 from .urdf import load_urdf
 
 _CACHE: dict[Any, RobotModel] = {}
@@ -44,7 +44,8 @@ def _key(world: World) -> Any:
         files.append(world.tool_spec)
     stamps = tuple((f, Path(f).stat().st_mtime_ns) for f in files if Path(f).exists())
     tool = world.tool_spec if isinstance(world.tool_spec, str) else repr(world.tool_spec)
-    return (repr(spec) if spec is not None else world.robot, stamps, tool, world.allowed_collisions)
+    return (repr(spec) if spec is not None else world.robot, stamps, tool, world.allowed_collisions,
+            repr(world.attached))
 
 
 def world_robot(world: World) -> RobotModel:
@@ -88,6 +89,8 @@ def world_robot(world: World) -> RobotModel:
         tool = load_tool(world.tool_spec) if isinstance(world.tool_spec, str) else \
             tool_from_dict(world.tool_spec, "world.tool")
         model = with_tool(model, tool)
+    for oid, link, geo, touch, where in world.attached:  # objects fixed to links (MoveIt attached objects)
+        model = attach(model, link, geometry_caps(geo, where), oid, touch, where)
     if len(_CACHE) >= _CACHE_MAX:
         _CACHE.pop(next(iter(_CACHE)))
     _CACHE[key] = model
