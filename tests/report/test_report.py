@@ -207,3 +207,38 @@ def test_chromium_lookup_honours_the_environment(monkeypatch, tmp_path):
 
     monkeypatch.setenv("ARMPLAN_CHROMIUM", str(tmp_path / "no-browser"))
     assert find_chromium() is None  # then the browser tests skip, saying why
+
+
+def test_arm_report_draws_every_obstacle_kind(plan_arm, tmp_path):
+    """arm-cell (sphere, oriented box, cylinder, capsule) plus a mesh: every drawn vertex lies on the surface of
+    the obstacle it draws (exact point distances of armplan.geometry), and every obstacle is drawn."""
+    import json as _json
+
+    from armplan.geometry.shapes import point_obstacle_sd
+    from armplan.world import load_world
+
+    trimesh = pytest.importorskip("trimesh")
+    trimesh.creation.icosphere(1, radius=0.2).export(tmp_path / "ball.stl")
+    from importlib import resources
+
+    src = _json.loads(resources.files("armplan").joinpath("worlds/arm-cell.json").read_text())
+    src["obstacles"].append({"type": "mesh", "id": "ball", "file": "ball.stl", "scale": 1000,
+                             "pose": {"position": [2200, 1500, 300]}})
+    (tmp_path / "cell.json").write_text(_json.dumps(src))
+    w = load_world(tmp_path / "cell.json")
+    d = dict(plan_arm, world=str(tmp_path / "cell.json"))
+    html = write_plan_report(d, tmp_path / "cell.html").read_text()
+    scene = _data(html)["figures"]["scene"]["data"]
+    solid = [tr for tr in scene if tr.get("name", "").startswith("obstacles (")]
+    mesh = [tr for tr in scene if tr.get("name", "").startswith("mesh triangles (")]
+    assert len(solid) == 1 and solid[0]["name"] == "obstacles (4)" and len(mesh) == 1
+    arr = w.obstacles.shape_arrays()
+    v = np.column_stack([solid[0]["x"], solid[0]["y"], solid[0]["z"]]) * w.scale  # mm -> m
+    n_kinds = len(w.obstacles) - w.obstacles.n_triangles
+    sd = np.array([[point_obstacle_sd(*p, arr, i) for i in range(n_kinds)] for p in v])
+    on = np.abs(sd) < 1e-4  # on the surface of some obstacle (0.1 mm; the file's mm rounding is finer)
+    assert on.any(axis=1).all()
+    assert on.any(axis=0).all()  # and every obstacle has vertices drawn
+    tri = np.column_stack([mesh[0]["x"], mesh[0]["y"], mesh[0]["z"]]) * w.scale
+    expect = np.stack([w.obstacles.tri_a, w.obstacles.tri_b, w.obstacles.tri_c], axis=1).reshape(-1, 3)
+    assert np.allclose(tri, expect, atol=1e-6)

@@ -55,14 +55,59 @@ def mesh_trace(v: np.ndarray, t: np.ndarray, name: str, color: str = OBSTACLE_CO
                 name=name, showlegend=True, hoverinfo="name", **kw)
 
 
+def obox_mesh(c: np.ndarray, r: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and triangles of an oriented box (centre, rotation local -> world, half sizes)."""
+    v, t = box_mesh(-h, h)
+    return v @ r.T + c, t
+
+
+def cylinder_mesh(c: np.ndarray, r: np.ndarray, rad: float, hh: float, n: int = 32) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and triangles of a closed cylinder (axis = local z of ``r``, half height ``hh``)."""
+    ph = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    ring = np.stack([rad * np.cos(ph), rad * np.sin(ph), np.zeros(n)], axis=1)
+    v = np.concatenate([ring - [0, 0, hh], ring + [0, 0, hh], [[0, 0, -hh], [0, 0, hh]]])
+    j = np.arange(n)
+    k = (j + 1) % n
+    tri = np.concatenate([np.stack([j, k, n + k], 1), np.stack([j, n + k, n + j], 1),
+                          np.stack([np.full(n, 2 * n), k, j], 1), np.stack([np.full(n, 2 * n + 1), n + j, n + k], 1)])
+    return v @ r.T + c, tri
+
+
+def capsule_mesh(p0: np.ndarray, p1: np.ndarray, rad: float, n: int = 24) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and triangles of a capsule: a sphere of radius ``rad`` split at its equator, the halves moved
+    to the segment's end points (the band between them is the cylinder)."""
+    v, t = sphere_mesh(np.zeros(3), rad, n)
+    d = p1 - p0
+    length = float(np.linalg.norm(d))
+    z = d / length if length > 0 else np.array([0.0, 0.0, 1.0])
+    a = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(a, z)
+    x /= np.linalg.norm(x)
+    rot = np.column_stack([x, np.cross(z, x), z])
+    up = v[:, 2] >= 0.0  # the half toward p1 (the rings lie at constant local z, the equator's at +6e-17 r)
+    v = v @ rot.T
+    return np.where(up[:, None], v + p1, v + p0), t
+
+
 def obstacle_traces(obs: Any, s: float, dim: int = 3) -> list[dict[str, Any]]:
-    """Spheres and boxes of an :class:`~armplan.geometry.Obstacles` set, scaled by ``1/s``, one trace."""
+    """Every obstacle of an :class:`~armplan.geometry.Obstacles` set (spheres, boxes, oriented boxes,
+    cylinders, capsules, mesh triangles), scaled by ``1/s``: one trace of the solid kinds, one of the meshes."""
     parts = [sphere_mesh(c / s, r / s) for c, r in zip(obs.sphere_centers, obs.sphere_radii)]
     parts += [box_mesh((c - h) / s, (c + h) / s) for c, h in zip(obs.box_centers, obs.box_half)]
-    if not parts:
-        return []
-    v, t = merged_mesh(parts)
-    return [mesh_trace(v, t, f"obstacles ({len(parts)})")]
+    if dim == 3 and getattr(obs, "dim", 3) == 3:
+        parts += [obox_mesh(c / s, r, h / s) for c, r, h in zip(obs.obox_centers, obs.obox_rot, obs.obox_half)]
+        parts += [cylinder_mesh(c / s, r, rad / s, hh / s)
+                  for c, r, rad, hh in zip(obs.cyl_centers, obs.cyl_rot, obs.cyl_radius, obs.cyl_half)]
+        parts += [capsule_mesh(a / s, b / s, rad / s) for a, b, rad in zip(obs.cap_p0, obs.cap_p1, obs.cap_radius)]
+    out = []
+    if parts:
+        v, t = merged_mesh(parts)
+        out.append(mesh_trace(v, t, f"obstacles ({len(parts)})"))
+    if dim == 3 and getattr(obs, "n_triangles", 0):
+        nt = obs.n_triangles
+        v = np.stack([obs.tri_a, obs.tri_b, obs.tri_c], axis=1).reshape(-1, 3) / s
+        out.append(mesh_trace(v, np.arange(3 * nt).reshape(nt, 3), f"mesh triangles ({nt})", opacity=0.85))
+    return out
 
 
 def box_edges(lo: np.ndarray, hi: np.ndarray, name: str = "bounds") -> dict[str, Any]:
