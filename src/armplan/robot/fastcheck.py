@@ -109,6 +109,21 @@ def group_arrays(link: np.ndarray, owner: np.ndarray, p0: np.ndarray, p1: np.nda
                        pstart, np.ascontiguousarray(porder.astype(np.int64)))
 
 
+FLAT_FAST = 64  #: obstacles up to which this kernel ignores the hierarchy (flat loops, same values: see flat_cell)
+
+
+@nb.njit(cache=True, inline="always")
+def flat_cell(obs) -> bool:
+    """The inlined flat loops apply: :func:`~armplan.geometry.bvh.simple_cell`, or no mesh triangles and at most
+    :data:`FLAT_FAST` obstacles. The hierarchy's values are the flat loops' bit for bit (geometry/bvh.py), but
+    each of its queries is a plain call that copies the 27-array tuple; this kernel makes up to ~100 queries
+    per sample, so below a few dozen obstacles the tree costs 5-8x the flat loops (MotionBenchMaker's 12-21
+    obstacle shelves: 50-84 us per sample against 9-17 us, measured in docs/mbm.md)."""
+    n = (obs.sphere_radii.shape[0] + obs.box_half.shape[0] + obs.obox_half.shape[0] + obs.cyl_radius.shape[0]
+         + obs.cap_radius.shape[0])
+    return simple_cell(obs) | ((obs.tri_a.shape[0] == 0) & (n <= FLAT_FAST))
+
+
 @nb.njit(cache=True)
 def _to_world(t: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
     for r in range(3):
@@ -131,7 +146,7 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
         _to_world(t, grp.centre[g], gw[g])
     for c in range(done.shape[0]):
         done[c] = False
-    simple = simple_cell(obs)  # the query is chosen at each site (robot/collision.py, geometry/bvh.py say why)
+    simple = flat_cell(obs)  # the query is chosen at each site (robot/collision.py, geometry/bvh.py say why)
     # obstacle entries: group sphere, capsule spheres, exact capsules
     for g in range(ng):
         rg_ = grp.radius[g]
