@@ -14,7 +14,9 @@ Panda and around the UR5 test fixture (``tests/robot/data``), and the bundled FA
 Usage::
 
     PYTHONPATH=src python benchmarks/mbm.py [--per-scenario 5 | --all] [--scenarios box,cage]
-        [--planners rrt_connect_compiled,ompl:RRTConnect,rrt_connect_joint] [--own] [--json out.json] [--quiet]
+        [--planners rrt_connect_compiled,ompl:RRTConnect,rrt_connect_joint,rrt_connect_compiled@s4] [--own]
+        [--json out.json] [--quiet]
+    # rrt_connect_compiled@s4: the compiled planner with session 4's shortcut pass (no floor, no patience)
     # the converted worlds as files, for ``armplan plan`` / ``armplan bench``:
     PYTHONPATH=src python benchmarks/mbm.py --write-worlds DIR --per-scenario 3
 """
@@ -42,7 +44,10 @@ SCENARIOS = ("table_pick", "table_under_pick", "box", "bookshelf_small", "booksh
 #: the compiled planner (rrt_connect_compiled) does the same node removal + shortcutting inside its one call and
 #: keeps its defaults (20000 iterations, 40000 nodes, 200000 motion checks, no wall-time limit)
 PLANNER_PARAMS: dict[str, dict[str, Any]] = {"ompl:RRTConnect": {"simplify": False, "time_limit_s": 10.0},
-                                             "rrt_connect_joint": {"max_iterations": 20000, "max_nodes": 40000}}
+                                             "rrt_connect_joint": {"max_iterations": 20000, "max_nodes": 40000},
+                                             # session 4's pass (no shortcut floor, all 120 random shortcuts)
+                                             "rrt_connect_compiled@s4": {"shortcut_floor": 0.0,
+                                                                         "shortcut_patience": 0}}
 PROBLEM_KW: dict[str, Any] = {"space": "joint", "margin": 0.0, "shortcut": True, "clearance": False}
 
 
@@ -136,6 +141,10 @@ def main(argv: list[str] | None = None) -> int:
                    None if a.quiet else lambda s: print(s, file=sys.stderr, flush=True))
     summary = mbm.summarize(rows)
     print(mbm.format_table(summary))
+    phases = mbm.phase_table(rows)
+    if phases.count("\n") > 1:
+        print("\nwhere the work goes (medians over solved cases; the base class proves the finished path once more):")
+        print(phases)
     inv = [r for r in rows if not r["valid"]]
     print(f"\ninvalid problems (start or goal not a valid state under the model): {len(inv)}")
     for r in inv:

@@ -92,7 +92,7 @@ def test_fast_verdicts_are_rigorous_and_agree_with_the_reference(robots, name, s
     m = robots[name]
     rng = np.random.default_rng({"panda": 1, "ur5": 2, "four": 3, "fanuc": 4}[name])
     reach = _reach(m)
-    n_free = n_col = 0
+    n_free = n_col = n_refused = 0
     for w in range(sized(3, 12)):
         margin = [0.0, 0.02][w % 2]
         col = ArmCollision(m, _obstacles(rng, reach), margin=margin)
@@ -108,6 +108,11 @@ def test_fast_verdicts_are_rigorous_and_agree_with_the_reference(robots, name, s
             bf = fast_motion_kernel(ua, ub, col.chain, col.capsules, col.groups, col.obstacle_arrays, col.reach,
                                     margin, margin + NEAR, False, 1e-4, None, None, True)
             assert bf[0] == fast.free
+            # the shortcut floor only refuses: same samples until it refuses, never "free" where bf is not
+            fl = fast_motion_kernel(ua, ub, col.chain, col.capsules, col.groups, col.obstacle_arrays, col.reach,
+                                    margin, margin + NEAR, False, 1e-4, None, None, True, 0.5, 0.01)
+            assert fl[4] <= bf[4] and (not fl[0] or fl == bf)
+            n_refused += bool(bf[0] and not fl[0])
             if fast.free:
                 n_free += 1
                 assert _dense_min(col, qa, qb) >= margin - 1e-9

@@ -151,7 +151,7 @@ def test_shortcut_kernel_keeps_ends_and_never_lengthens(robots):
     assert st == K.FOUND
     assert jp.validate(raw) and jp.validate(q) and len(q) <= len(raw)
     for it in (0, 5, 60):
-        work = np.zeros(1, np.int64)
+        work = np.zeros(2, np.int64)
         s, acc, checked, stop = K.shortcut(q.copy(), lim, chk, seed_state(np.random.default_rng(it)), it, work,
                                            10**6, -1.0)
         assert stop == -1 and checked == work[0] and acc <= checked
@@ -166,3 +166,39 @@ def test_another_objective_keeps_the_problems_own_shortcut_pass():
     jp = JointProblem(ArmProblem("arm-seed", shortcut=True), objective="time")
     r = planners.get("rrt_connect_compiled").solve(jp, 0)
     assert r.success and "compiled" not in r.extras["shortcut"]
+
+
+def test_patience_stops_the_random_shortcuts_and_the_floor_keeps_proofs(robots):
+    """``patience``: after the last accepted cut at most ``patience`` random candidates; the floor and the
+    patience only drop candidates, so every path stays valid (dense check) and never grows."""
+    jp = _blocked(robots)
+    lim, chk = jp.checker_arrays()
+    st, raw, q, *_ = K.rrtc_plan(jp.start, jp.goal, lim, chk, seed_state(np.random.default_rng(0)), 0.3, 3000,
+                                 10000, 10**6, -1.0, 0)
+    assert st == K.FOUND
+    ncorner = 3 * max(len(q) - 2, 0)
+    for patience in (1, 3, 10):
+        work = np.zeros(2, np.int64)
+        s, acc, checked, stop = K.shortcut(q.copy(), lim, chk, seed_state(np.random.default_rng(1)), 500, work,
+                                           10**6, -1.0, 0.5, patience)
+        assert stop == -1 and checked <= ncorner + (acc + 1) * patience
+        if patience == 1:  # stops at the first candidate after the last accepted one that does not shorten
+            assert checked < ncorner + 500
+        assert jp.length(s) <= jp.length(q) + 1e-12 and jp.validate(s)
+        ok, _, why = mbm.dense_check(jp, s)
+        assert ok, why
+
+
+def test_session4_pass_and_the_default_both_dense_valid():
+    """``shortcut_floor=0, shortcut_patience=0`` is the session-4 pass; both settings give dense-valid paths on
+    the FANUC worlds, and the figures of the phases are reported."""
+    for w in ("arm-seed", "arm-workcell"):
+        jp = make_problem(w, space="joint", shortcut=True)
+        for kw in ({}, {"shortcut_floor": 0.0, "shortcut_patience": 0}):
+            r = planners.get("rrt_connect_compiled", **kw).solve(jp, 0)
+            assert r.success, r.message
+            ok, _, why = mbm.dense_check(jp, np.asarray(r.path))
+            assert ok, why
+            smp = r.extras["samples"]
+            assert smp["search_checks"] + smp["removal_checks"] + smp["shortcut_checks"] == r.extras["motion_checks"]
+            assert smp["search_samples"] >= smp["search_checks"]

@@ -75,6 +75,8 @@ def run_case(problem: JointProblem, planner: Any, seed: int) -> dict[str, Any]:
     row: dict[str, Any] = {"status": str(r.status.value), "success": bool(r.success), "time_s": float(r.time_s),
                            "cpu_s": cpu, "length_rad": float(r.length) if r.success else None,
                            "nodes": int(r.nodes) if r.success else None, "dense_ok": None, "dense_min_m": None}
+    if isinstance(r.extras.get("samples"), dict):  # the compiled planner's motion checks and samples per phase
+        row["samples"] = dict(r.extras["samples"])
     if r.success:
         ok, cmin, why = dense_check(problem, np.asarray(r.path))
         row.update(dense_ok=ok, dense_min_m=cmin, dense_reason=why)
@@ -94,10 +96,12 @@ def run(cases: Iterable[Case], planner_names: list[str], seed: int = 0, planner_
     """Every case with every planner (same process, same problem object); rows with ``scenario``, ``index``,
     ``planner``, ``valid`` (False: invalid case, no planning) and the figures of :func:`run_case`.
 
-    Each planner solves the first valid case once untimed first (compilation, caches: warm figures).
+    Each planner solves the first valid case once untimed first (compilation, caches: warm figures). A name
+    ``planner@label`` runs ``planner`` with ``planner_params[name]`` under its own label.
     """
     pp = planner_params or {}
-    pls = {n: planners.get(n, **pp.get(n, {})) for n in planner_names}
+    # "name@label": the planner ``name`` under another label, with the parameters ``planner_params["name@label"]``
+    pls = {n: planners.get(n.split("@")[0], **pp.get(n, {})) for n in planner_names}
     warm: set[str] = set()
     rows = []
     for case in cases:
@@ -189,6 +193,29 @@ def summarize(rows: list[dict[str, Any]], by_scenario: bool = True) -> list[dict
     return out
 
 
+def phase_table(rows: list[dict[str, Any]]) -> str:
+    """Per planner that reports them (``samples`` in its rows): medians over the solved cases of the motion
+    checks and configuration samples of the search, the node removal and the shortcut pass, and the CPU per
+    sample (the whole planning call's CPU over all its samples, so the time outside the kernel is included)."""
+    names = sorted({r["planner"] for r in rows if r.get("samples")})
+    lines = ["| planner | solved | search checks / samples | removal checks / samples | shortcut checks / samples "
+             "| CPU us per sample |", "|" + "---|" * 6]
+    for name in names:
+        sel = [r for r in rows if r["planner"] == name and r.get("success") and r.get("samples")]
+        if not sel:
+            continue
+
+        def med(k: str) -> float:
+            return float(np.median([r["samples"][k] for r in sel]))
+
+        us = np.median([1e6 * r["cpu_s"] / max(1, sum(v for k, v in r["samples"].items() if k.endswith("_samples")))
+                        for r in sel])
+        lines.append(f"| {name} | {len(sel)} | {med('search_checks'):.0f} / {med('search_samples'):.0f} | "
+                     f"{med('removal_checks'):.0f} / {med('removal_samples'):.0f} | {med('shortcut_checks'):.0f} / "
+                     f"{med('shortcut_samples'):.0f} | {us:.1f} |")
+    return "\n".join(lines)
+
+
 def format_table(summary: list[dict[str, Any]]) -> str:
     """The summary as a Markdown table."""
     head = ("| planner | scenario | valid | invalid | solved | time median / p95 (ms) | CPU median / p95 (ms) "
@@ -206,5 +233,5 @@ def format_table(summary: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["Case", "DENSE_STEP", "dense_check", "endpoint_status", "format_table", "random_cases", "run", "run_case",
-           "summarize", "world_cases"]
+__all__ = ["Case", "DENSE_STEP", "dense_check", "endpoint_status", "format_table", "phase_table", "random_cases", "run",
+           "run_case", "summarize", "world_cases"]

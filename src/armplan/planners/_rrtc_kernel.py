@@ -46,6 +46,7 @@ STATUS_TEXT = ("found", "max_iterations reached", "max_nodes reached", "time lim
 CLOCK_EVERY = 4  #: motion checks between two reads of the wall clock (a read costs about 1 us)
 CORNER_FRACTIONS = (0.5, 0.8, 0.95)  #: as :data:`armplan.problems.shortcut.CORNER_FRACTIONS`
 INITIAL_CAPACITY = 256  #: tree rows allocated up front per tree (doubling beyond)
+FLOOR_CAP = 0.01  #: m, largest end clearance the shortcut floor scales (motion_free's ``floor``)
 
 
 @nb.njit(cache=True)
@@ -118,10 +119,12 @@ def _to_chain(q: np.ndarray, jmap: np.ndarray, ident: bool, out: np.ndarray) -> 
 
 
 @nb.njit(cache=True)
-def motion_free(qa: np.ndarray, qb: np.ndarray, lim, chk) -> bool:
+def motion_free(qa: np.ndarray, qb: np.ndarray, lim, chk, work: np.ndarray, floor: float = 0.0) -> bool:
     """``JointProblem.segments_free`` of one joint line (module docstring); ``lim = (lower, upper, coupled,
     coupled_lower, coupled_upper, joint_map, map_identity)``, ``chk`` = the verdict kernel's arrays
-    ``(chain, caps, groups, obstacles, reach, margin, near, flange_lo, flange_hi)``."""
+    ``(chain, caps, groups, obstacles, reach, margin, near, flange_lo, flange_hi)``. ``floor`` > 0: a line that comes closer to an obstacle than ``floor`` times its ends' clearance
+    (capped at :data:`FLOOR_CAP`) is refused early (``fast_motion_kernel``'s ``floor_ratio``; only for lines
+    that replace a part of a valid path). ``work[1]`` counts the configuration samples."""
     lo, hi, cpl, clo, chi, jmap, ident = lim
     if not (within(qa, lo, hi, cpl, clo, chi) and within(qb, lo, hi, cpl, clo, chi)):
         return False
@@ -132,8 +135,10 @@ def motion_free(qa: np.ndarray, qb: np.ndarray, lim, chk) -> bool:
     _to_chain(qb, jmap, ident, ub)
     # ``qa`` is always a free configuration here (a tree node, a node or point of a valid path): the new end
     # first, so that a colliding one costs a single sample
-    return fast_motion_kernel(ua, ub, chain, caps, grp, obs, reach, margin, near, False, 1e-4, fl_lo, fl_hi,
-                              True)[0]
+    r = fast_motion_kernel(ua, ub, chain, caps, grp, obs, reach, margin, near, False, 1e-4, fl_lo, fl_hi, True,
+                           floor, FLOOR_CAP)
+    work[1] += r[4]
+    return r[0]
 
 
 @nb.njit(cache=True)
@@ -217,7 +222,7 @@ def _spend(work: np.ndarray, max_checks: int, deadline: float) -> int:
 
 
 @nb.njit(cache=True)
-def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, deadline: float
+def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, deadline: float, floor: float = 0.0
                 ) -> tuple[np.ndarray, int]:
     """Linear node removal (module docstring, step 2); the status that stopped it or -1.
 
@@ -230,7 +235,7 @@ def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, dead
         stop = _spend(work, max_checks, deadline)
         if stop >= 0:
             break
-        if motion_free(q[k], q[j + 1], lim, chk):
+        if motion_free(q[k], q[j + 1], lim, chk, work, floor):
             keep[j] = False
         else:
             k = j
@@ -249,9 +254,12 @@ def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, dead
 
 @nb.njit(cache=True)
 def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.ndarray, max_checks: int,
-             deadline: float) -> tuple[np.ndarray, int, int, int]:
+             deadline: float, floor: float = 0.0, patience: int = 0) -> tuple[np.ndarray, int, int, int]:
     """Corner cuts then ``iterations`` random shortcuts of a valid joint path ``q`` (module docstring, step 3;
-    the length objective). Returns ``(path, accepted, checked, stop status or -1)``."""
+    the length objective). Returns ``(path, accepted, checked, stop status or -1)``. ``floor``: see
+    :func:`motion_free`. ``patience`` > 0: the random shortcuts stop after that many candidates in a row that
+    did not shorten the path (a path where most random cuts fail is near a local optimum: each further
+    accepted cut would be paid with many proofs of nearly the same length)."""
     nf = len(CORNER_FRACTIONS)
     fr = np.empty(nf)
     for k in range(nf):
@@ -260,6 +268,7 @@ def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.
     ncorner = max(n0 - 2, 0) * nf
     accepted = checked = 0
     stop = -1
+    idle = 0
     a = np.empty(q.shape[1])
     b = np.empty(q.shape[1])
     for it in range(ncorner + iterations):
@@ -273,6 +282,9 @@ def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.
             if j >= n - 1:
                 continue
         else:
+            if patience > 0 and idle >= patience:
+                break
+            idle += 1
             i = _below(rs, n - 1)
             j = _below(rs, n - 2)
             if j >= i:
@@ -297,7 +309,7 @@ def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.
         if stop >= 0:
             break
         checked += 1
-        if motion_free(a, b, lim, chk):
+        if motion_free(a, b, lim, chk, work, floor):
             ins_a = ta > 0.0
             ins_b = tb < 1.0
             m = (i + 1) + (1 if ins_a else 0) + (1 if ins_b else 0) + (n - j - 1)
@@ -317,13 +329,14 @@ def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.
                 r += 1
             q = out
             accepted += 1
+            idle = 0
     return q, accepted, checked, stop
 
 
 @nb.njit(cache=True)
 def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, step: float, max_iterations: int,
-              max_nodes: int, max_checks: int, deadline: float, shortcut_iterations: int
-              ) -> tuple[int, np.ndarray, np.ndarray, int, int, int, int, int]:
+              max_nodes: int, max_checks: int, deadline: float, shortcut_iterations: int, floor: float = 0.0,
+              patience: int = 0) -> tuple[int, np.ndarray, np.ndarray, int, int, int, int, int, np.ndarray]:
     """Plan ``start -> goal`` (module docstring) in one call.
 
     Parameters
@@ -335,14 +348,20 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
     max_iterations, max_nodes, max_checks : budgets (extensions, nodes of both trees, motion checks)
     deadline : ``time.perf_counter()`` value at which to stop (<= 0: none)
     shortcut_iterations : random shortcut candidates after the corner cuts (0: no shortcutting)
+    floor : > 0: node removal and shortcuts refuse lines that come closer to an obstacle than ``floor`` times
+        their ends' clearance (capped at :data:`FLOOR_CAP`; :func:`motion_free`)
+    patience : > 0: the random shortcuts stop after that many candidates in a row without a shorter path
 
     Returns
     -------
     (status, raw path (k, n), final path (m, n), iterations, checks, tree nodes, shortcuts accepted, shortcut
-    checks): ``status`` is :data:`FOUND` (both paths valid) or why the search stopped (paths empty).
+    checks, stats): ``status`` is :data:`FOUND` (both paths valid) or why the search stopped (paths empty);
+    ``stats`` (int64) = motion checks and configuration samples of the search, the node removal and the
+    shortcut pass (6 values).
     """
     dim = start.shape[0]
-    work = np.zeros(1, np.int64)
+    work = np.zeros(2, np.int64)  # motion checks, configuration samples
+    stats = np.zeros(6, np.int64)
     empty = np.empty((0, dim))
     cap = max(2, min(max_nodes, INITIAL_CAPACITY))
     na, pa = np.empty((cap, dim)), np.full(cap, -1, np.int64)
@@ -355,8 +374,8 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
     it = 0
     stop = _spend(work, max_checks, deadline)
     if stop >= 0:
-        return stop, empty, empty, 0, work[0], 2, 0, 0
-    if motion_free(start, goal, lim, chk):
+        return stop, empty, empty, 0, work[0], 2, 0, 0, stats
+    if motion_free(start, goal, lim, chk, work):
         raw = np.empty((2, dim))
         raw[0] = start
         raw[1] = goal
@@ -384,7 +403,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
                 status = stop
                 break
             joined = -1
-            if motion_free(ta[i], new, lim, chk):
+            if motion_free(ta[i], new, lim, chk, work):
                 ta, tpa = _append(ta, tpa, n_a, max_nodes, new, i)
                 ia = n_a
                 n_a += 1
@@ -395,7 +414,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
                     stop = _spend(work, max_checks, deadline)
                     if stop >= 0:
                         break
-                    if not motion_free(tb_[j], nxt, lim, chk):
+                    if not motion_free(tb_[j], nxt, lim, chk, work):
                         break
                     tb_, tpb = _append(tb_, tpb, n_b, max_nodes, nxt, j)
                     j = n_b
@@ -430,7 +449,8 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
                 break
             a = 1 - a
     if status != FOUND:
-        return status, empty, empty, it, work[0], sa + sb, 0, 0
+        stats[0], stats[1] = work[0], work[1]
+        return status, empty, empty, it, work[0], sa + sb, 0, 0, stats
     # consecutive duplicates (a connect step that landed on a node) would make zero-length segments
     m = 1
     for r in range(1, raw.shape[0]):
@@ -438,8 +458,12 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
             raw[m] = raw[r]
             m += 1
     raw = raw[:m].copy()
-    q, stop = _drop_nodes(raw, lim, chk, work, max_checks, deadline)
+    stats[0], stats[1] = work[0], work[1]
+    q, stop = _drop_nodes(raw, lim, chk, work, max_checks, deadline, floor)
+    stats[2], stats[3] = work[0] - stats[0], work[1] - stats[1]
     acc = chk_n = 0
     if stop < 0 and shortcut_iterations > 0:
-        q, acc, chk_n, stop = shortcut(q, lim, chk, rs, shortcut_iterations, work, max_checks, deadline)
-    return FOUND, raw, q, it, work[0], sa + sb, acc, chk_n
+        q, acc, chk_n, stop = shortcut(q, lim, chk, rs, shortcut_iterations, work, max_checks, deadline, floor,
+                                       patience)
+    stats[4], stats[5] = work[0] - stats[0] - stats[2], work[1] - stats[1] - stats[3]
+    return FOUND, raw, q, it, work[0], sa + sb, acc, chk_n, stats

@@ -7,6 +7,13 @@ call: see :mod:`armplan.planners._rrtc_kernel`. The compiled loop's finished pat
 more by the base class before it is returned; a path that failed that check would make the result fall back
 to the raw path's checks (it cannot happen while both use the same kernel, and is tested).
 
+Two choices beyond session 4's pass, both parameters (``shortcut_floor=0, shortcut_patience=0`` is that
+pass): node removal and shortcuts refuse a line that comes closer to an obstacle than half its ends' clearance
+(``shortcut_floor``), because the proof of a line that grazes an obstacle costs thousands of samples (one
+MotionBenchMaker line: 3154 samples at 0.00 mm) and the base class proves the finished path again; and the
+random shortcuts stop after ``shortcut_patience`` candidates in a row without a shorter path. Measured in
+docs/mbm.md (session 5).
+
 Seeded: the solve's generator seeds the kernel's own xoshiro256** state, so the same seed gives the same
 path. Budgets are kept inside the compiled loop: iterations, tree nodes, motion checks (``max_checks``, the
 work budget) and the wall-time limit.
@@ -63,6 +70,11 @@ class RRTConnectCompiled(RRTConnectJoint):
         Param("shortcut_iterations", None, "int",
               "random shortcut candidates after the corner cuts; null: the problem's (0 when its shortcut is off)",
               range=(0, None)),
+        Param("shortcut_floor", 0.5, "float", "node removal and shortcuts refuse a line that comes closer to an "
+              "obstacle than this share of its ends' clearance (capped at 1 cm); 0: the session-4 pass",
+              range=(0.0, 1.0)),
+        Param("shortcut_patience", 20, "int", "random shortcuts stop after this many candidates in a row "
+              "without a shorter path; 0: all of them", range=(0, None)),
         TIME_LIMIT,
     )
 
@@ -87,11 +99,15 @@ class RRTConnectCompiled(RRTConnectJoint):
         if sc is None:
             sc = jp.shortcut_iterations if jp.shortcut else 0
         step = float(p["step_size"])
-        status, raw, q, it, checks, nodes, acc, scn = K.rrtc_plan(
+        status, raw, q, it, checks, nodes, acc, scn, stats = K.rrtc_plan(
             np.ascontiguousarray(jp.start, dtype=float), np.ascontiguousarray(jp.goal, dtype=float), lim, chk,
             seed_state(rng), step, int(p["max_iterations"]), int(p["max_nodes"]), int(p["max_checks"]),
-            -1.0 if deadline is None else float(deadline), int(sc) if length else 0)
-        extras: dict[str, Any] = {"tree_nodes": int(nodes), "step_size_rad": step, "motion_checks": int(checks)}
+            -1.0 if deadline is None else float(deadline), int(sc) if length else 0, float(p["shortcut_floor"]),
+            int(p["shortcut_patience"]))
+        extras: dict[str, Any] = {"tree_nodes": int(nodes), "step_size_rad": step, "motion_checks": int(checks),
+                                  "samples": {k: int(v) for k, v in zip(
+                                      ("search_checks", "search_samples", "removal_checks", "removal_samples",
+                                       "shortcut_checks", "shortcut_samples"), stats)}}
         if status != K.FOUND:
             return Outcome(None, _STATUS[status], f"no joint path after {it} iterations ({nodes} tree nodes, "
                                                   f"{checks} motion checks): {K.STATUS_TEXT[status]}",
@@ -99,6 +115,7 @@ class RRTConnectCompiled(RRTConnectJoint):
         if length:
             extras["shortcut"] = {"objective": "length", "before": float(jp.length(raw)),
                                   "after": float(jp.length(q)), "accepted": int(acc), "checked": int(scn),
-                                  "iterations": int(sc), "compiled": True}
+                                  "iterations": int(sc), "compiled": True, "floor": float(p["shortcut_floor"]),
+                                  "patience": int(p["shortcut_patience"])}
         # with another objective the problem's own shortcut pass follows (base: prune + polish)
         return Outcome(raw, Status.EXACT, "", int(it), int(checks), extras=extras, refined=q, polished=length)

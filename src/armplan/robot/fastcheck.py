@@ -249,7 +249,7 @@ def _group_speed(adq: np.ndarray, greach: np.ndarray, amov: np.ndarray, r0: np.n
 def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs,
                        reach: np.ndarray, margin: float, near: float, clearance: bool = False, tol: float = 1e-4,
                        fl_lo: np.ndarray | None = None, fl_hi: np.ndarray | None = None,
-                       b_first: bool = False) -> tuple[bool, float, float, float, int]:
+                       b_first: bool = False, floor_ratio: float = 0.0, floor_cap: float = 0.0) -> tuple[bool, float, float, float, int]:
     """Continuous check of the URDF joint line ``qa -> qb`` (module docstring; the bisection of
     :func:`~armplan.robot.collision.motion_kernel` on the grouped entries).
 
@@ -265,6 +265,12 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     ``b_first`` (verdict mode): sample ``qb`` before ``qa``. A planner extending from a node known to be free
     gives it, so that a colliding new node costs one sample instead of two (``s`` = 1 is then reported even if
     ``qa`` collides too); the verdict is the same.
+    ``floor_ratio`` > 0 (verdict mode): the line is also refused (reported as not free at the sample, though it
+    may not collide) as soon as an interior sample comes closer than ``margin + floor_ratio * min(c_a, c_b,
+    floor_cap)``, where ``c_a``, ``c_b`` are the ends' smallest entries above the margin: a shortcut that
+    would graze an obstacle more closely than its own ends is dropped early instead of being proven at great
+    cost (the number of samples of a proof grows as the clearance along the line shrinks). "Free" is still a
+    proof of the margin.
     """
     ng = grp.body.shape[0]
     nq = grp.pair_a.shape[0]
@@ -335,6 +341,10 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
         if not clearance:
             return False, cmin, cmin, 1.0, nsamp
     lower = 1e300
+    floor = -1e300
+    if floor_ratio > 0.0 and not clearance and ne > 0:
+        ce = min(st_c0[0].min(), st_c1[0].min(), margin + floor_cap) - margin
+        floor = margin + floor_ratio * (ce if ce > 0.0 else 0.0)
     st_s0[0], st_s1[0], st_d[0] = 0.0, 1.0, 0  # the whole motion, depth 0
     top = 1
     while top > 0:
@@ -388,6 +398,8 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
             free, s_hit = False, sm
             if not clearance:
                 return False, cmin, cmin, sm, nsamp
+        if m < floor:
+            return False, cmin, cmin, sm, nsamp
         st_s0[top] = sm
         st_c0[top] = st_c1[top + 1]
         st_r0[top] = st_r1[top + 1]
