@@ -5,12 +5,16 @@ obstacle on the straight joint path, start and goal on opposite sides of the rob
 low ceiling between walls) and per planner (default: the default arm plan -- ``cycle_time`` on the
 ``cycle-time`` preset, what ``armplan plan`` runs -- and the joint-space RRT-Connect on the plain arm
 problem, in the same process), it plans,
-times the planner's joint path (``--timing time-optimal``: :mod:`armplan.trajectory.topp`, corner
-blends checked with the problem's continuous whole-arm check; ``quintic``: the paper's spline, not
-re-checked here) and prints
+executes the planner's joint path (``--timing time-optimal``: :func:`armplan.trajectory.execute_joint_path`,
+the motion every export writes -- QP smoothing, ``CNT`` corners only where the blend region is proven free, the
+faster of blended and stop-at-every-waypoint; ``quintic``: the paper's spline, not re-checked here) and prints
 
-* ``T`` the trajectory duration (s), ``bound`` the obstacle-free lower bound (s,
-  :mod:`armplan.trajectory.bounds`) and ``ratio = T / bound``;
+* ``T`` the executed trajectory duration (s), ``bound`` the obstacle-free lower bound (s,
+  :mod:`armplan.trajectory.bounds`) and ``ratio = T / bound``; ``corners`` and ``cnt`` what the execution chose;
+* ``path`` the time-optimal timing of the same joint path with corner blends of free size (half the shorter
+  chord) checked on their own samples by the continuous whole-arm check but *not* proven inside a ``CNT``
+  region (what sessions 2-4 reported as ``T``), and ``fine`` the same path stopping at every waypoint: with the
+  bounds, the breakdown of where the time goes (docs/arm-motions.md);
 * ``ok`` success; ``limits`` the largest of |qd|/vmax, |qdd|/amax, |jerk|/jmax, |tau|/tau_max
   over 1 ms samples of the executed motion (<= 1 means no limit exceeded); ``jerk`` the peak jerk ratio;
 * ``dense`` the smallest bare-capsule clearance (mm) of the motion sampled at 1 ms under the
@@ -60,6 +64,7 @@ from armplan.trajectory import quintic_trajectory, time_optimal_trajectory
 from armplan.trajectory.actuators import TAU_PEAK_URDF_EFFORT
 from armplan.errors import InputError
 from armplan.trajectory.bounds import rest_to_rest_time, world_duration_bound
+from armplan.trajectory.execution import execute_joint_path
 from armplan.trajectory.path import chord_check
 from armplan.world import bundled_worlds, load_world, world_from_dict
 
@@ -221,19 +226,28 @@ def run(world: Any, planner_names: list[str], seeds: int, timing: str, bound_cac
             if res.success:
                 jp = np.asarray(res.joint_path, dtype=float)
                 t0 = time.perf_counter()
-                tr = timed(arm, jp, timing)
+                if timing == "time-optimal":
+                    # the motion the product ships (every export writes it): QP smoothing, CNT corners only where
+                    # their blend region is proven free, the faster of blended and stop-at-every-waypoint
+                    ex = execute_joint_path(arm, jp)
+                    tr, ex_corners = ex.trajectory, ex.corners
+                else:
+                    tr, ex_corners = timed(arm, jp, timing), "quintic"
                 row["exec_s"] = time.perf_counter() - t0
                 lim, s = limit_ratios(arm, tr)
                 clr = dense_path_clearance(arm.robot, world.obstacles, s.q, arm.frame)
-                corners = getattr(getattr(tr, "path", None), "corner", ())
                 row.update(T=tr.duration, ratio=tr.duration / bound, ratio_j=tr.duration / bound_j,
                            ratio_l=tr.duration / bound_l,
                            limits=max(lim["vel"], lim["acc"], lim["jerk"], lim["torque"]), jerk=lim["jerk"],
                            torque=lim["torque"], pos_excess=lim["pos"], dense_mm=clr * 1e3,
                            dense_ok=bool(clr >= arm.margin - 1e-4 and lim["pos"] <= 1e-9),
-                           nodes=len(jp), found_by=res.extras.get("found_by", ""),
-                           corners=f"{sum(c == 'blend' for c in corners)}/{len(corners)} blended" if corners
-                           else f"{len(jp) - 2} corners")
+                           nodes=len(jp), found_by=res.extras.get("found_by", ""), corners=ex_corners,
+                           cnt="/".join(str(int(c)) for c in ex.cnt[1:-1]) if timing == "time-optimal" else "")
+                if timing == "time-optimal":
+                    # where the time goes (docs/arm-motions.md): the planner's path with free-size blends checked
+                    # on their own samples (no CNT region proof), and the same path stopping at every waypoint
+                    row["T_path"] = timed(arm, jp, timing).duration
+                    row["T_fine"] = time_optimal_trajectory(jp, model=arm.robot, blend=0.0).duration
             rows.append(row)
             print(_fmt(row), flush=True)
     return rows
@@ -245,7 +259,8 @@ def _fmt(r: dict) -> str:
     return (f"{r['world']:<18} {r['planner']:<18} {r['seed']:>3}  T {r['T']:6.3f} s  bound {r['bound_s']:5.3f} s  "
             f"ratio {r['ratio']:5.2f} (jerk bound {r['ratio_j']:4.2f}, line {r['ratio_l']:4.2f})  limits {r['limits']:5.3f}  jerk {r['jerk']:5.3f}  "
             f"dense {r['dense_mm']:6.1f} mm {'ok' if r['dense_ok'] else 'BAD'}  plan {r['plan_s']:6.3f} s  "
-            f"cpu {r['cpu_s']:6.3f} s  timing {r['exec_s']:5.2f} s  {r['nodes']} nodes {r['corners']} {r['found_by']}")
+            f"cpu {r['cpu_s']:6.3f} s  timing {r['exec_s']:5.2f} s  {r['nodes']} nodes {r['corners']} cnt {r.get('cnt', '')} "
+            f"{r['found_by']}" + (f"  path {r['T_path']:6.3f} fine {r['T_fine']:6.3f}" if "T_path" in r else ""))
 
 
 def summary(rows: list[dict]) -> None:
@@ -270,6 +285,16 @@ def summary(rows: list[dict]) -> None:
               f"{np.median([r['plan_s'] for r in rs]):.3f} s wall, {np.median([r['cpu_s'] for r in rs]):.3f} s cpu, "
               f"max {max(r['plan_s'] for r in rs):.3f} s wall, {max(r['cpu_s'] for r in rs):.3f} s cpu "
               f"(target <= 0.5); timing median {np.median([r['exec_s'] for r in ok]):.2f} s")
+        if all("T_path" in r for r in ok):
+            kinds = {k: sum(r["corners"] == k for r in ok) for k in ("blended", "fine", "fine-faster")}
+            print(f"    where the time goes (medians over runs): jerk floor / bound "
+                  f"{np.median([r['bound_j_s'] / r['bound_s'] for r in ok]):.3f}, line floor / bound "
+                  f"{np.median([r['bound_l_s'] / r['bound_s'] for r in ok]):.3f}, path with free blends / bound "
+                  f"{np.median([r['T_path'] / r['bound_s'] for r in ok]):.3f}, path stopping at every waypoint / "
+                  f"bound {np.median([r['T_fine'] / r['bound_s'] for r in ok]):.3f}, executed / bound "
+                  f"{np.median(ratios):.3f}; executed / free blends median "
+                  f"{np.median([r['T'] / r['T_path'] for r in ok]):.3f}, max {max(r['T'] / r['T_path'] for r in ok):.3f}; "
+                  f"executed corners {kinds}")
         cpu_w: dict[str, list[float]] = {}
         for r in rs:
             cpu_w.setdefault(r["world"], []).append(r["cpu_s"])

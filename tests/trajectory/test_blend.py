@@ -8,7 +8,7 @@ import pytest
 
 import armplan
 from armplan.robot.collision import ArmCollision
-from armplan.trajectory.blend import corner_cnt, corner_free, densify
+from armplan.trajectory.blend import CNT_LEVELS, corner_cnt, corner_free, densify
 
 N = 300 if os.environ.get("ARMPLAN_TEST_SIZE", "").lower() == "large" else 40
 
@@ -57,7 +57,15 @@ def test_corner_cnt_ends_and_straight_points(coll):
     np.testing.assert_allclose(Q[::2], q)
     np.testing.assert_allclose(Q[1::2], (q[:-1] + q[1:]) / 2)
     cnt = corner_cnt(c, Q, straight=inserted)
-    assert cnt[0] == cnt[-1] == 0 and set(cnt[inserted]) == {100} and set(cnt) <= {0, 25, 50, 100}
+    assert cnt[0] == cnt[-1] == 0 and set(cnt[inserted]) == {100} and set(cnt) <= {0, *CNT_LEVELS}
+    # each corner gets the largest proven level: the next larger one is not proven free, the given one is
+    for i in np.flatnonzero(~inserted)[1:-1]:
+        a, b = Q[i] - Q[i - 1], Q[i + 1] - Q[i]
+        if cnt[i]:
+            assert corner_free(c, Q[i], a, b, cnt[i] / 200.0)
+        larger = [n for n in CNT_LEVELS if n > cnt[i]]
+        if larger:
+            assert not corner_free(c, Q[i], a, b, min(larger) / 200.0)
     # a region that leaves the joint limits is refused whatever the obstacles
     P = Q[2]
     assert not corner_free(c, P, P - Q[0] + 10.0, Q[0] - P, 0.5)  # far outside the joint limits

@@ -28,8 +28,13 @@ from typing import Any
 
 import numpy as np
 
-#: CNT values tried per corner, largest first
-CNT_LEVELS = (100, 50, 25)
+#: CNT values tried per corner, largest first. A fine ladder because a larger blend is faster (measured, session 5:
+#: on the cycle_time plans of the generated worlds the corners that turn round an obstacle collide at CNT100 and
+#: often at CNT50 -- the region's inside tip reaches the obstacle -- but are free somewhere between; the ladder
+#: (100, 50, 25) left them at CNT25 or FINE, this one gives e.g. CNT80 / CNT30 and motions 2-7 % shorter,
+#: docs/arm-motions.md). It stops at 25: a smaller quintic blend is slower than stopping under the jerk limit
+#: (its curvature must be taken slowly), and execute() would keep FINE anyway.
+CNT_LEVELS = (100, 90, 80, 70, 60, 50, 45, 40, 35, 30, 25)
 #: clearance evaluations allowed per corner and level
 CELL_BUDGET = 4096
 
