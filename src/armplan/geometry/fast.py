@@ -11,6 +11,8 @@ import math
 
 import numba
 import numpy as np
+from numba.cpython.unsafe.numbers import trailing_zeros
+from numba.extending import intrinsic
 
 from . import distance
 from .distance import REL_TOL
@@ -85,6 +87,21 @@ def _box_gmin(a, v, bc, bh, j):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, fastmath=False, inline="always")
+def _sphere_d2(x0, y0, z0, vx, vy, vz, vv, cx, cy, cz):  # pragma: no cover - compiled
+    """Squared distance from the centre ``c`` to the segment ``x0 -> x0 + v`` (``vv = |v|^2``)."""
+    ux = x0 - cx  # relative to the centre: less rounding
+    uy = y0 - cy
+    uz = z0 - cz
+    t = 0.0
+    if vv > 0.0:
+        t = min(max(-(ux * vx + uy * vy + uz * vz) / vv, 0.0), 1.0)
+    wx = ux + t * vx
+    wy = uy + t * vy
+    wz = uz + t * vz
+    return wx * wx + wy * wy + wz * wz
+
+
+@numba.njit(cache=True, fastmath=False, inline="always")
 def _segment_cost(x0, y0, z0, x1, y1, z1, d, sx, sy, sz, sr, smag, bc, bh, bmag, rel, a, v):  # pragma: no cover
     """(collides, penetration) of one finite segment against all obstacles; ``a``, ``v`` are (d,) scratch.
 
@@ -111,16 +128,7 @@ def _segment_cost(x0, y0, z0, x1, y1, z1, d, sx, sy, sz, sr, smag, bc, bh, bmag,
         cx, cy, cz = sx[s], sy[s], sz[s]
         if cx - xh > rt or xl - cx > rt or cy - yh > rt or yl - cy > rt or cz - zh > rt or zl - cz > rt:
             continue
-        ux = x0 - cx  # relative to the centre: less rounding
-        uy = y0 - cy
-        uz = z0 - cz
-        t = 0.0
-        if vv > 0.0:
-            t = min(max(-(ux * vx + uy * vy + uz * vz) / vv, 0.0), 1.0)
-        wx = ux + t * vx
-        wy = uy + t * vy
-        wz = uz + t * vz
-        d2 = wx * wx + wy * wy + wz * wz
+        d2 = _sphere_d2(x0, y0, z0, vx, vy, vz, vv, cx, cy, cz)
         if d2 < rt * rt:
             hit = True
             if d2 < r * r:
@@ -220,42 +228,48 @@ def _columns(sc, d):  # pragma: no cover - compiled
     return scx, scy, scz
 
 
+@numba.njit(cache=True, fastmath=False, inline="always")
+def _sphere_pass(px, py, pz, scx, scy, scz, sr, smag, rel, margin):  # pragma: no cover - compiled
+    """One round of the push-out over the spheres, in order: returns the moved point and whether it moved."""
+    moved = False
+    pm = max(abs(px), abs(py), abs(pz))
+    for s in range(sr.shape[0]):
+        m = max(smag[s], pm)
+        lim = sr[s] + rel * m
+        dx = px - scx[s]
+        if dx >= lim or -dx >= lim:  # exact early reject on one axis (most pairs)
+            continue
+        dy = py - scy[s]
+        dz = pz - scz[s]
+        dist2 = dx * dx + dy * dy + dz * dz
+        if dist2 < lim * lim:  # squared first: the sqrt only for the few points inside
+            dist = math.sqrt(dist2)
+            moved = True
+            target = sr[s] + margin * m
+            if dist > 0.0:
+                f = target / dist
+                px = scx[s] + dx * f
+                py = scy[s] + dy * f
+                pz = scz[s] + dz * f
+            else:
+                px, py, pz = scx[s] + target, scy[s], scz[s]
+            pm = max(abs(px), abs(py), abs(pz))
+    return px, py, pz, moved
+
+
 @numba.njit(cache=True, fastmath=False)
 def _push_rows(q, scx, scy, scz, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi):  # pragma: no cover
     """Repair the points ``q (n, d)`` in place: the numpy reference's sequence of moves (obstacles in
     order, up to ``passes`` rounds), then the clip to the bounds (serial, see armplan.backend)."""
     n, d = q.shape
-    S = sr.shape[0]
     B = bh.shape[0]
     for i in range(n):
         for _ in range(passes):
-            moved = False
             # coordinates in scalars (z = 0 in 2-D) so the sphere loop stays in registers
             px = q[i, 0]
             py = q[i, 1] if d > 1 else 0.0
             pz = q[i, 2] if d > 2 else 0.0
-            pm = max(abs(px), abs(py), abs(pz))
-            for s in range(S):
-                m = max(smag[s], pm)
-                lim = sr[s] + rel * m
-                dx = px - scx[s]
-                if dx >= lim or -dx >= lim:  # exact early reject on one axis (most pairs)
-                    continue
-                dy = py - scy[s]
-                dz = pz - scz[s]
-                dist2 = dx * dx + dy * dy + dz * dz
-                if dist2 < lim * lim:  # squared first: the sqrt only for the few points inside
-                    dist = math.sqrt(dist2)
-                    moved = True
-                    target = sr[s] + margin * m
-                    if dist > 0.0:
-                        f = target / dist
-                        px = scx[s] + dx * f
-                        py = scy[s] + dy * f
-                        pz = scz[s] + dz * f
-                    else:
-                        px, py, pz = scx[s] + target, scy[s], scz[s]
-                    pm = max(abs(px), abs(py), abs(pz))
+            px, py, pz, moved = _sphere_pass(px, py, pz, scx, scy, scz, sr, smag, rel, margin)
             q[i, 0] = px
             if d > 1:
                 q[i, 1] = py
@@ -300,10 +314,26 @@ def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, pa
     Per vulture: its waypoints repaired as :func:`_push_rows`, the path start -> waypoints -> goal
     costed exactly as :func:`_path_costs_kernel` (``length``, ``pen``, ``ncol``) and whether a
     waypoint leaves the bounds (``oob``). Raw terms only: the problem applies its weights.
+
+    Worlds of spheres only (the paper's) go to :func:`_fused_lanes`, which computes the same numbers
+    with the population in the vector lanes; boxes to :func:`_fused_rows`, one vulture at a time.
     """
-    N = X.shape[0]
     d = start.shape[0]
     scx, scy, scz = _columns(sc, d)
+    if bh.shape[0] == 0 and d <= 3:
+        _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, do_repair,
+                     length, pen, ncol, oob)
+    else:
+        _fused_rows(X, k, start, goal, scx, scy, scz, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi,
+                    do_repair, length, pen, ncol, oob)
+
+
+@numba.njit(cache=True, fastmath=False)
+def _fused_rows(X, k, start, goal, scx, scy, scz, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
+                length, pen, ncol, oob):  # pragma: no cover - compiled
+    """:func:`_fused_kernel` one vulture after the other (any world; the reference of :func:`_fused_lanes`)."""
+    N = X.shape[0]
+    d = start.shape[0]
     # serial: the threading policy of armplan.backend
     a = np.zeros(d)  # box scratch
     v = np.zeros(d)
@@ -339,6 +369,218 @@ def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, pa
         length[p], pen[p], ncol[p] = _polyline_cost(path, scx, scy, scz, sr, smag, bc, bh, bmag, rel, a, v)
         oob[p] = not inb
 
+
+@intrinsic
+def _popcount(typingctx, x):  # pragma: no cover - compiled
+    """The number of set bits of an integer (LLVM's ctpop)."""
+    def codegen(context, builder, sig, args):
+        return builder.ctpop(args[0])
+    return x(x), codegen
+
+
+#: spheres per candidate bit mask in :func:`_fused_lanes` (an int64 holds 32 bits without sign trouble)
+_CHUNK = 32
+
+
+@numba.njit(cache=True, fastmath=False, inline="always")
+def _clip_point(P, q, d, lo, hi):  # pragma: no cover - compiled
+    """The push-out's final clip of point ``q`` of :func:`_fused_lanes` (``np.clip`` order: max, then min)."""
+    for c in range(d):
+        P[c, q] = min(max(P[c, q], lo[c]), hi[c])
+
+
+@numba.njit(cache=True, fastmath=False)
+def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, do_repair,
+                 length, pen, ncol, oob):  # pragma: no cover - compiled
+    """:func:`_fused_rows` for worlds of spheres only, with the population in the vector lanes.
+
+    Why: about 96 % of the (segment, sphere) pairs and 88 % of the (waypoint, sphere) pairs of a
+    CC-AVOA run are settled by the exact early rejects, and one vulture at a time those rejects are
+    unpredictable branches. Here the paths live as flat coordinate arrays ``P[c]``, point ``j`` of
+    vulture ``i`` at ``j * N + i``, so that for each sphere ONE branch-free loop over every waypoint
+    (or segment) of the whole population, which LLVM vectorises, answers "can this sphere matter
+    here?" with a test that keeps every pair the exact test could keep (the tolerance grown to the
+    population's largest coordinate, and fewer conditions). Only the pairs it keeps run the exact
+    scalar code of :func:`_fused_rows`, in the same order, so the results are the same bits
+    (``tests/geometry/test_fast_lanes.py``):
+
+    - push-out: a waypoint that no sphere can move in the first round is left as it is (the rounds
+      after an unmoved one repeat it; the clip changes only coordinates outside the bounds); any other
+      runs :func:`_sphere_pass` from its start and the clip, exactly as one vulture at a time;
+    - costs: a segment's candidate spheres are taken in increasing order (the bits of a mask) through
+      :func:`_segment_cost`'s own bounding-box reject and distance test, so penetration sums add the
+      same terms in the same order; a pair left out would have added nothing.
+
+    Vultures with a NaN or inf coordinate are not repaired and score as in :func:`_fused_rows`; they
+    are left out of the population-wide bounds (their numbers are overwritten anyway).
+    """
+    N = X.shape[0]
+    d = start.shape[0]
+    S = sr.shape[0]
+    M = k + 2
+    n = k * N  # waypoints
+    Q = (M - 1) * N  # segments: point q -> point q + N
+    P = np.zeros((3, M * N))  # z (and y) stay 0 in lower dimensions, as in the scalar code
+    bad = np.zeros(N, dtype=np.int64)  # vulture has a NaN or inf coordinate
+    for j in range(k):
+        for c in range(d):
+            row = P[c, (j + 1) * N:(j + 2) * N]
+            col = j * d + c
+            for i in range(N):
+                x = X[i, col]
+                row[i] = x
+                bad[i] |= np.int64(not (x - x == 0.0))  # x - x is NaN for NaN and inf
+    for c in range(d):
+        P[c, :N] = start[c]
+        P[c, (M - 1) * N:] = goal[c]
+    px, py, pz = P[0], P[1], P[2]
+    three = d > 2
+    if do_repair:  # a vulture with NaN is left as it is and scores +inf below
+        # views from 0: loops from 0 over views are what LLVM vectorises (a loop from an offset keeps
+        # numba's negative-index wraparound branch)
+        wx, wy, wz = px[N:N + n], py[N:N + n], pz[N:N + n]
+        pmax = 0.0
+        for j in range(k):
+            for i in range(N):
+                q = j * N + i
+                if bad[i] == 0:
+                    pmax = max(pmax, max(abs(wx[q]), abs(wy[q]), abs(wz[q])))
+        need = np.zeros(n, dtype=np.int64)  # int, not bool: a bool |= does not vectorise
+        for s in range(S):
+            cx, cy, cz = scx[s], scy[s], scz[s]
+            lim = sr[s] + rel * max(smag[s], pmax)  # >= _sphere_pass's lim for every repaired point
+            lim2 = lim * lim
+            if three:
+                for q in range(n):
+                    dx, dy, dz = wx[q] - cx, wy[q] - cy, wz[q] - cz
+                    need[q] |= np.int64(dx * dx + dy * dy + dz * dz < lim2)
+            else:  # dz = 0: the same sum without the zero term
+                for q in range(n):
+                    dx, dy = wx[q] - cx, wy[q] - cy
+                    need[q] |= np.int64(dx * dx + dy * dy < lim2)
+        out = np.zeros(N, dtype=np.int64)
+        for j in range(k):
+            for c in range(d):
+                row = P[c, (j + 1) * N:(j + 2) * N]
+                a, b = lo[c], hi[c]
+                for i in range(N):
+                    out[i] |= np.int64((row[i] < a) | (row[i] > b))
+            for i in range(N):
+                q = (j + 1) * N + i
+                if bad[i] != 0 or (need[q - N] == 0 and out[i] == 0):
+                    out[i] = 0
+                    continue
+                out[i] = 0
+                if need[q - N] != 0:
+                    x, y, z = px[q], py[q], pz[q]
+                    for _ in range(passes):
+                        x, y, z, moved = _sphere_pass(x, y, z, scx, scy, scz, sr, smag, rel, margin)
+                        if not moved:
+                            break
+                    px[q], py[q], pz[q] = x, y, z
+                _clip_point(P, q, d, lo, hi)
+                for c in range(d):
+                    X[i, j * d + c] = P[c, q]
+    G = np.empty((8, Q))  # per segment: length, |end|_inf, bounding box
+    seg, amag, xl, xh, yl, yh, zl, zh = G[0], G[1], G[2], G[3], G[4], G[5], G[6], G[7]
+    ax, ay, az = px[:Q], py[:Q], pz[:Q]
+    bx, by, bz = px[N:], py[N:], pz[N:]
+    for q in range(Q):
+        x0, y0, z0, x1, y1, z1 = ax[q], ay[q], az[q], bx[q], by[q], bz[q]
+        seg[q] = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
+        amag[q] = max(max(abs(x0), abs(y0), abs(z0)), max(abs(x1), abs(y1), abs(z1)))
+        xl[q], xh[q] = min(x0, x1), max(x0, x1)
+        yl[q], yh[q] = min(y0, y1), max(y0, y1)
+        zl[q], zh[q] = min(z0, z1), max(z0, z1)
+    # in 2-D the z terms of the reject are 0 > rt, false for every rt >= 0 (radius >= 0): dropped then
+    zfree = not three
+    for s in range(S):
+        zfree = zfree and sr[s] >= 0.0
+    bits = np.empty(Q, dtype=np.int64)
+    ps = np.zeros(Q)
+    hit = np.zeros(Q, dtype=np.int64)
+    for s0 in range(0, S, _CHUNK):
+        bits[:] = 0
+        for s in range(s0, min(S, s0 + _CHUNK)):
+            cx, cy, cz, ms, rs = scx[s], scy[s], scz[s], smag[s], sr[s]
+            b = s - s0
+            if zfree:
+                for q in range(Q):  # _segment_cost's bounding-box reject, no branch
+                    rt = rs + rel * max(amag[q], ms)
+                    far = (cx - xh[q] > rt) | (xl[q] - cx > rt) | (cy - yh[q] > rt) | (yl[q] - cy > rt)
+                    bits[q] |= np.int64(not far) << b
+            else:
+                for q in range(Q):
+                    rt = rs + rel * max(amag[q], ms)
+                    far = ((cx - xh[q] > rt) | (xl[q] - cx > rt) | (cy - yh[q] > rt) | (yl[q] - cy > rt)
+                           | (cz - zh[q] > rt) | (zl[q] - cz > rt))
+                    bits[q] |= np.int64(not far) << b
+        # the pairs the reject keeps, in (segment, sphere) order, as contiguous columns
+        npair = 0
+        for q in range(Q):
+            npair += _popcount(bits[q])
+        W = np.empty((12, npair))
+        w0, w1, w2, w3, w4, w5, w6 = W[0], W[1], W[2], W[3], W[4], W[5], W[6]
+        w7, w8, w9, w10, w11 = W[7], W[8], W[9], W[10], W[11]
+        pq = np.empty(npair, dtype=np.int64)  # the segment of each pair
+        e = 0
+        for q in range(Q):
+            m = bits[q]
+            if m == 0:
+                continue
+            x0, y0, z0 = ax[q], ay[q], az[q]
+            vx, vy, vz = bx[q] - x0, by[q] - y0, bz[q] - z0
+            vv = vx * vx + vy * vy + vz * vz
+            am = amag[q]
+            while m != 0:
+                s = s0 + trailing_zeros(m)
+                m &= m - 1
+                pq[e] = q
+                w0[e], w1[e], w2[e], w3[e], w4[e], w5[e], w6[e] = x0, y0, z0, vx, vy, vz, vv
+                w7[e], w8[e], w9[e], w10[e], w11[e] = scx[s], scy[s], scz[s], sr[s], sr[s] + rel * max(am, smag[s])
+                e += 1
+        # the exact distance test of every pair in one branch-free loop (pair by pair, the division
+        # and the unpredictable comparisons are what cost), then the sums in pair order
+        hp = np.empty(e, dtype=np.int64)
+        tp = np.empty(e)
+        for p in range(e):
+            d2 = _sphere_d2(w0[p], w1[p], w2[p], w3[p], w4[p], w5[p], w6[p], w7[p], w8[p], w9[p])
+            r, rt = w10[p], w11[p]
+            hp[p] = np.int64(d2 < rt * rt)
+            tp[p] = r - math.sqrt(d2) if d2 < r * r else 0.0  # adding 0.0 leaves a sum >= 0 as it is
+        for p in range(e):
+            q = pq[p]
+            hit[q] |= hp[p]
+            ps[q] += tp[p]
+    lsum = np.zeros(N)
+    psum = np.zeros(N)
+    nc = np.zeros(N, dtype=np.int64)
+    out = np.zeros(N, dtype=np.int64)
+    for j in range(M - 1):  # in segment order, as _polyline_cost adds them
+        sj, pj, hj = seg[j * N:(j + 1) * N], ps[j * N:(j + 1) * N], hit[j * N:(j + 1) * N]
+        for i in range(N):
+            lsum[i] += sj[i]
+            psum[i] += pj[i]
+            nc[i] += hj[i]
+    for j in range(k):
+        for c in range(d):
+            row = P[c, (j + 1) * N:(j + 2) * N]
+            a, b = lo[c], hi[c]
+            for i in range(N):
+                x = row[i]
+                bad[i] |= np.int64(not (x - x == 0.0))
+                out[i] |= np.int64((x < a) | (x > b))
+    for i in range(N):
+        if bad[i] != 0:  # as the reference: infinite length and penetration, colliding, not in bounds
+            length[i] = _INF
+            pen[i] = _INF
+            ncol[i] = k + 1
+            oob[i] = True
+        else:
+            length[i] = lsum[i]
+            pen[i] = psum[i]
+            ncol[i] = nc[i]
+            oob[i] = out[i] != 0
 
 def _push_args(obs: Obstacles) -> tuple[np.ndarray, ...]:
     ka = obs.kernel_arrays

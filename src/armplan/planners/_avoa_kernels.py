@@ -230,7 +230,11 @@ if nb is not None:
 draw_block = run_block = None
 
 if nb is not None:
-    from ..geometry.fast import _fused_kernel as _raw_costs  # repair + decode + raw cost terms, one population
+    # repair + decode + raw cost terms, one population. Numba's disk cache of the kernels below holds a
+    # copy of this callee and is keyed on THIS file only: after a change to geometry/fast.py, edit this
+    # file too (or delete src/**/__pycache__/*.nb[ic]), else run_block keeps the old code (session 5:
+    # the population-in-lanes kernel, _fused_lanes).
+    from ..geometry.fast import _fused_kernel as _raw_costs
     from ..problems.base import weigh_terms
     from ..problems.point import point_terms
 
