@@ -114,12 +114,24 @@ def test_worlds_with_boxes_keep_the_rows_kernel():
 #: (preset="paper", N=50, T=500, K=20) before the lanes kernel (commit 55a769d); they must not change
 PINNED_PAPER = {("2d-dense", 0): "fc62586af5f00210", ("2d-dense", 1): "5db507ba494e062d",
                 ("3d-moderate", 0): "af55900fa7652fe1", ("3d-moderate", 1): "23fc6a4a6b2ab658"}
+#: the same digest of numpy's tan and power on a fixed probe, on the machine that pinned the runs: numpy
+#: picks its SIMD tan/power by CPU (SVML with AVX-512), and a run's trajectory follows their last bits
+PINNED_PROBE = "0f952e12982809e6"
+
+
+def _digest(*arrays) -> str:
+    m = hashlib.sha256()
+    for a in arrays:
+        m.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+    return m.hexdigest()[:16]
 
 
 @pytest.mark.parametrize("world,seed", sorted(PINNED_PAPER))
 def test_paper_run_is_unchanged(world, seed):
+    rng = np.random.default_rng(20261216)
+    xi, g = rng.random(4096), rng.standard_normal(4096)
+    if _digest(np.tan((xi - 0.5) * np.pi), np.abs(g) ** (1.0 / 1.5)) != PINNED_PROBE:
+        pytest.skip("numpy's tan/power give other last bits on this CPU: the pinned run hashes do not apply "
+                    "(test_lanes_equal_rows_* still compare the kernels)")
     r = armplan.planners.get("ccavoa", preset="paper").solve(PointProblem(world), rng=seed)
-    m = hashlib.sha256()
-    for a in (r.history, r.path):
-        m.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
-    assert m.hexdigest()[:16] == PINNED_PAPER[world, seed]
+    assert _digest(r.history, r.path) == PINNED_PAPER[world, seed]
