@@ -31,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--per-scenario", type=int, default=2)
     ap.add_argument("--scenarios", default=",".join(B.SCENARIOS))
     ap.add_argument("--floor", type=float, default=0.5, help="shortcut_floor (0: session 4's pass)")
-    ap.add_argument("--patience", type=int, default=20, help="shortcut_patience (0: every candidate)")
+    ap.add_argument("--patience", type=int, default=5, help="shortcut_patience (0: every candidate)")
     ap.add_argument("--iterations", type=int, default=120, help="random shortcut candidates")
     a = ap.parse_args(argv)
     rows = []

@@ -73,7 +73,7 @@ class RRTConnectCompiled(RRTConnectJoint):
         Param("shortcut_floor", 0.5, "float", "node removal and shortcuts refuse a line that comes closer to an "
               "obstacle than this share of its ends' clearance (capped at 1 cm); 0: the session-4 pass",
               range=(0.0, 1.0)),
-        Param("shortcut_patience", 20, "int", "random shortcuts stop after this many candidates in a row "
+        Param("shortcut_patience", 5, "int", "random shortcuts stop after this many candidates in a row "
               "without a shorter path; 0: all of them", range=(0, None)),
         TIME_LIMIT,
     )
