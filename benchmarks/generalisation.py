@@ -76,7 +76,7 @@ def run_one(pl, case: suite.Case, budget: float | None, seed: int = 0) -> dict[s
 def make_best_known(cases: list[suite.Case], path: Path, long_s: float, seeds: int,
                     refresh: bool = False) -> dict[str, Any]:
     """Best-known lengths of the 3-D worlds: the shortest valid path of ``seeds`` memetic runs of
-    ``long_s`` s each (with ``bridge=4``) and one ``ompl:AORRTC`` run of ``long_s`` s (when OMPL is installed); ``null``
+    ``long_s`` s each (with ``bridge=4`` and unlimited restarts) and one ``ompl:AORRTC`` run of ``long_s`` s (when OMPL is installed); ``null``
     when none found a path. A world that already has an entry is skipped unless ``refresh`` (then
     the entry can only get shorter); an entry shorter than the straight start-goal line is not a
     length at all (session 2's file held 0.0 from an OMPL path of [goal, goal]) and is recomputed."""
@@ -92,7 +92,8 @@ def make_best_known(cases: list[suite.Case], path: Path, long_s: float, seeds: i
         elif c.name in best and not refresh:
             continue
         # memetic with bridge samples: they find the 3-D narrow worlds' holes (docs/avoa.md)
-        runs = [("memetic", s, {"bridge": 4.0}) for s in range(seeds)] + \
+        # restarts: a long run keeps drawing fresh roadmaps until its budget ends (the default stops after 8)
+        runs = [("memetic", s, {"bridge": 4.0, "restarts": 10_000}) for s in range(seeds)] + \
             ([("ompl:AORRTC", 0, {})] if "ompl:AORRTC" in names else [])
         lengths = []
         for name, s, kw in runs:

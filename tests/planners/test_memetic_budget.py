@@ -17,6 +17,7 @@ import pytest
 import armplan.optimum as optimum
 from armplan import make_problem, planners
 from armplan.bench import suite
+from armplan.planners import _band_kernel, memetic
 from armplan.world import world_from_dict
 
 #: virtual seconds per segment- (or point-) obstacle test: about what the compiled tests cost
@@ -65,6 +66,19 @@ def _big_world(dim: int, n: int, seed: int, sealed: bool = False):
 
 def _instrument(monkeypatch, clock: VirtualClock, problem) -> None:
     n = max(1, len(problem.obstacles))
+    # the compiled elastic band tests segments without segments_free: it stays on (it would be off for
+    # a problem whose segments_free is replaced) and its sweeps are counted as the tests they make
+    compiled = memetic._band_applies(problem)
+    assert compiled
+    monkeypatch.setattr(memetic, "_band_applies", lambda p: compiled)
+    sweeps = _band_kernel.band_sweeps_compiled
+
+    def band(q, *args):
+        done, stopped = sweeps(q, *args)
+        clock.spend(PAIR_S * 2 * max(0, len(q) - 2) * done * n)
+        return done, stopped
+
+    monkeypatch.setattr(_band_kernel, "band_sweeps_compiled", band)
     seg, pts, val = problem.segments_free, problem.points_free, problem.validate
 
     def segments_free(a, b):

@@ -102,7 +102,8 @@ def bridge_samples(problem: Problem, rng: np.random.Generator, n: int, sigma: fl
 
 def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | None, samples: int,
                   neighbors: int, candidates: int = 1, max_rounds: int | None = None,
-                  bridge: int = 0, bridge_sigma: float = 0.02) -> tuple[list[np.ndarray] | None, int]:
+                  bridge: int = 0, bridge_sigma: float = 0.02, sep: float = 0.1, ladder: bool = False,
+                  ends: bool = False, alt_share: float = 0.25) -> tuple[list[np.ndarray] | None, int]:
     """Roadmap paths from start to goal, shortest first, and the number of segment checks.
 
     ``samples`` free-space candidates are drawn per round until start and goal connect; ``None``
@@ -111,6 +112,10 @@ def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | 
     clean failure). ``bridge`` bridge tests per round (:func:`bridge_samples`, spread ``sigma =
     bridge_sigma`` times the bounds diagonal; scaled with the rounds like ``samples``) add nodes in
     narrow passages: point tests only, so they cost far less than the segment checks of the edges.
+    ``ends``: also an edge from start and from goal to every node (2 checks per node, once).
+    ``sep``, ``ladder``: how alternatives are told apart (:func:`alternatives`; ``ladder``: by the
+    ladder test on ``problem``, stopped after ``alt_share`` of the time left with the candidates
+    found so far).
     """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import dijkstra
@@ -166,6 +171,11 @@ def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | 
             tick()
             # symmetric kNN graph: an edge once, whichever end found it (unique int64 keys i * M + j sort
             # exactly as the (i, j) rows would, and many times faster than a row-wise unique)
+            if ends:
+                # start and goal to every node: a shortest path is a few long free chords between bends,
+                # which k nearest neighbours (short edges) approximate only with detours
+                i = np.concatenate([i, np.zeros(m, np.int64), np.ones(m, np.int64)])
+                j = np.concatenate([j, np.arange(m), np.arange(m)])
             keys = np.unique(np.minimum(i, j).astype(np.int64) * M + np.maximum(i, j))
             pairs = np.stack([keys // M, keys % M], 1)
             keep = pairs[:, 0] != pairs[:, 1]
@@ -194,19 +204,40 @@ def roadmap_paths(problem: Problem, rng: np.random.Generator, deadline: float | 
         except _Late:
             return None, checks
         if np.isfinite(dist[0, 1]):
-            return alternatives(allp, dist, pred, candidates), checks
+            break
         if deadline is not None and time.perf_counter() >= deadline:
             return None, checks
         if len(pts) >= MAX_SAMPLES or (max_rounds is not None and rounds >= max_rounds):
             return None, checks
+    if not ladder:
+        return alternatives(allp, dist, pred, candidates, sep), checks
+    # a share of the time left at most: the candidates still have to be refined
+    t_alt = None if deadline is None else time.perf_counter() + alt_share * max(0.0, deadline - time.perf_counter())
+    late = (lambda: False) if t_alt is None else (lambda: time.perf_counter() >= t_alt)
+    return alternatives(allp, dist, pred, candidates, sep, problem=problem, late=late), checks
 
 
-def alternatives(allp: np.ndarray, dist: np.ndarray, pred: np.ndarray, candidates: int) -> list[np.ndarray]:
+def _at_fractions(path: np.ndarray, k: int) -> np.ndarray:
+    """``k`` points of ``path`` at the arc-length fractions ``1/(k+1) .. k/(k+1)``, ``(k, d)``."""
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    f = np.arange(1, k + 1) / (k + 1) * s[-1]
+    return np.stack([np.interp(f, s, path[:, c]) for c in range(path.shape[1])], 1)
+
+
+def alternatives(allp: np.ndarray, dist: np.ndarray, pred: np.ndarray, candidates: int, sep: float = 0.1,
+                 problem: Problem | None = None, rungs: int = 8, examine: int = 256,
+                 late: Callable[[], bool] | None = None) -> list[np.ndarray]:
     """The shortest roadmap path plus via-node alternatives in other homotopy classes.
 
     A via node v gives the path start -> v -> goal of length ``d_s(v) + d_g(v)``. Nodes are taken
-    in order of that length; a node is a new candidate when it lies farther than a tenth of the
-    bounds diagonal from every candidate so far (a cheap proxy for "another class").
+    in order of that length (up to 1.25 times the shortest). Without ``problem``, a node is a new
+    candidate when it lies farther than ``sep`` times the roadmap's diagonal from every candidate
+    so far (a cheap proxy for "another class"). With ``problem``, the **ladder test** decides: the
+    via path is another class than a candidate when one of ``rungs`` straight segments between
+    the two paths at equal arc-length fractions is blocked (``problem.segments_free``), i.e. an
+    obstacle lies between them; if every rung is free the two bound a free ruled surface and are
+    taken as the same class. Nodes closer than ``sep`` to a candidate are not tested (the first
+    ``examine`` nodes beyond are; the search stops with the candidates so far when ``late()``).
     """
     def chain(src: int, v: int) -> list[int]:
         out = [v]
@@ -214,9 +245,12 @@ def alternatives(allp: np.ndarray, dist: np.ndarray, pred: np.ndarray, candidate
             out.append(int(pred[src, out[-1]]))
         return out
 
+    def via_path(v: int) -> np.ndarray:
+        return allp[chain(0, v)[::-1] + chain(1, v)[1:]]
+
     via = dist[0] + dist[1]
     best = via[1]
-    sep = 0.1 * float(np.linalg.norm(allp.max(0) - allp.min(0)))
+    sep = float(sep) * float(np.linalg.norm(allp.max(0) - allp.min(0)))
     paths = [allp[chain(0, 1)[::-1]]]
     order = np.argsort(via)
     ok = np.isfinite(via[order]) & (via[order] <= 1.25 * best)
@@ -224,21 +258,64 @@ def alternatives(allp: np.ndarray, dist: np.ndarray, pred: np.ndarray, candidate
     # distance of every via node (in order) to the nearest node of any candidate so far, updated once
     # per new candidate: linear work per candidate (a node-by-node scan was quadratic in big roadmaps)
     near = np.full(len(order), np.inf)
-    pos = 0
-    while len(paths) < int(candidates):
-        q = paths[-1]
+
+    def update_near(q: np.ndarray) -> None:
         for c in range(0, len(order), 4096):
             P = allp[order[c:c + 4096]]
             d = np.linalg.norm(q[None, :, :] - P[:, None, :], axis=2).min(1)
             near[c:c + 4096] = np.minimum(near[c:c + 4096], d)
-        far = np.nonzero(near[pos:] > sep)[0]
-        if not len(far):
+
+    pos = 0
+    if problem is None:
+        while len(paths) < int(candidates):
+            update_near(paths[-1])
+            far = np.nonzero(near[pos:] > sep)[0]
+            if not len(far):
+                break
+            pos += int(far[0])
+            paths.append(via_path(int(order[pos])))
+            pos += 1
+        return paths
+    rung_pts = [_at_fractions(paths[0], rungs)]
+    update_near(paths[0])
+    d = allp.shape[1]
+
+    def same(R: np.ndarray, c: int) -> np.ndarray:
+        """Per via path (rung points ``R (b, rungs, d)``): every rung to candidate ``c`` is free."""
+        a = R.reshape(-1, d)
+        b = np.broadcast_to(rung_pts[c][None], R.shape).reshape(-1, d)
+        return problem.segments_free(a, b).reshape(len(R), rungs).all(1)
+
+    tested = 0
+    n_known = len(paths)
+    while len(paths) < int(candidates) and tested < examine:
+        far = pos + np.nonzero(near[pos:] > sep)[0][:32]
+        if not len(far) or (late is not None and late()):
             break
-        pos += int(far[0])
-        v = int(order[pos])
-        pos += 1
-        idx = chain(0, v)[::-1] + chain(1, v)[1:]
-        paths.append(allp[idx])
+        tested += len(far)
+        pos = int(far[-1]) + 1
+        cand = [via_path(int(order[f])) for f in far]
+        R = np.stack([_at_fractions(q, rungs) for q in cand])     # (b, rungs, d)
+        # each undecided via path against one candidate at a time, in the candidates' order: most are
+        # the first candidate's class and drop out after one test (far fewer rungs than all at once)
+        undecided = np.arange(len(R))
+        checked = np.zeros(len(R), dtype=np.int64)   # candidates it was found distinct from
+        while len(undecided) and len(paths) < int(candidates):
+            need = undecided[checked[undecided] < len(paths)]
+            if not len(need):
+                r = int(undecided[0])   # distinct from every candidate: the next candidate
+                paths.append(cand[r])
+                rung_pts.append(R[r])
+                undecided = undecided[1:]
+                continue
+            c = int(checked[need].min())
+            grp = need[checked[need] == c]
+            s_ = same(R[grp], c)
+            checked[grp[~s_]] += 1
+            undecided = undecided[~np.isin(undecided, grp[s_])]
+        for q in paths[n_known:]:
+            update_near(q)
+        n_known = len(paths)
     return paths
 
 

@@ -18,8 +18,13 @@ roadmap's memory is bounded by ``_seeding.MAX_SAMPLES`` points whatever the budg
    passages, k nearest neighbours, every edge checked with the exact
    ``problem.segments_free``; :func:`armplan.planners._seeding.roadmap_paths`) searched with
    Dijkstra, grown until start and goal connect (only new edges are checked, in chunks between
-   deadline checks; a round that cannot finish by the deadline is not started). ``seed="ccavoa"``:
-   a short CC-AVOA run on ``seed_share`` of the budget.
+   deadline checks; a round that cannot finish by the deadline is not started). Start and goal are
+   also joined to every node they see (``ends``): a shortest path is a few long free chords, which
+   short k-nearest-neighbour edges only approximate with detours of 10-20 % in 3-D. The
+   ``candidates`` paths to probe are via-node alternatives told apart by the **ladder test**
+   (``ladder``: an obstacle blocks a rung between the two paths at equal arc-length fractions, so
+   they pass it on different sides). ``seed="ccavoa"``: a short CC-AVOA run on ``seed_share`` of
+   the budget.
 2. **Refinement** (local search, the "meme"): an elastic band with an exact line search. The
    path is resampled to spacing ``h``; each interior point moves towards the chord of its two
    neighbours (length is convex along that move, so every accepted move shortens the path); a
@@ -27,7 +32,12 @@ roadmap's memory is bounded by ``_seeding.MAX_SAMPLES`` points whatever the budg
    point's step halves (and doubles again after a success, up to the full move). Even and odd points alternate so that
    the moves checked together never share a segment. After each round the redundant nodes are
    removed (optimal pruning over the visibility DAG) and ``h`` shrinks, until the length stops
-   improving or the budget ends.
+   improving or the budget ends. In point worlds the sweeps run compiled
+   (:mod:`armplan.planners._band_kernel`, the same points bit for bit as :func:`band_sweeps`).
+3. **Restarts** (anytime): while budget is left, up to ``restarts`` fresh roadmaps (new samples)
+   are drawn and their candidates probed; a class whose probe beats the incumbent is refined and
+   kept if shorter. Session 5 (docs/benchmarks.md): in 3-D the tail of the gap was the homotopy
+   class (the right class was never among the candidates), not the refinement.
 
 Apart from the 2-D graphs (which read the world's circles and boxes), only the
 :class:`~armplan.problems.base.Problem` interface is used (``points_free``, ``segments_free``),
@@ -46,7 +56,7 @@ import numpy as np
 from ..params import Param
 from ..problems import Problem
 from ..result import Status
-from ._seeding import roadmap_paths
+from ._seeding import _PAIR_WORK, roadmap_paths
 from .base import Outcome, Planner, prune, register
 
 SEEDS = ("auto", "roadmap", "ccavoa")
@@ -92,6 +102,99 @@ def _length(p: np.ndarray) -> float:
     return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
 
 
+def band_sweeps(problem: Problem, q: np.ndarray, step: np.ndarray, sweeps: int, tiny: float,
+                deadline: float | None = None, compiled: bool | None = None) -> int:
+    """Elastic-band sweeps on the points ``q`` and their steps ``step`` (both changed in place).
+
+    In one sweep every interior point, odd ones first and then even ones (so that the moves
+    checked together never share a segment), moves towards the chord of its two neighbours
+    (target: half its projection on the chord, half the chord's midpoint, which evens the
+    spacing) by its ``step``; the move is kept only if both adjacent segments are free
+    (``problem.segments_free``), and then the step doubles (up to 1), else it halves (an exact line
+    search spread over the sweeps). Stops after ``sweeps`` sweeps, after a sweep that moved the
+    points by less than ``tiny`` in total, or at ``deadline``.
+
+    Parameters
+    ----------
+    problem : the point problem
+    q : (n, d) float array, the path's points (ends fixed)
+    step : (n,) float array, the points' current steps in (0, 1]
+    sweeps, tiny, deadline : as above
+    compiled : use the compiled kernel (``_band_kernel``; the same points bit for bit); ``None``: when
+        the problem is a point world of spheres and boxes on the numba backend
+
+    Returns
+    -------
+    the number of segment checks made
+    """
+    if compiled is None:
+        compiled = _band_applies(problem)
+    n = len(q)
+    if compiled:
+        from ._band_kernel import band_sweeps_compiled
+
+        obs = problem.obstacles
+        # sweeps per call: about _PAIR_WORK segment-obstacle tests between two deadline checks
+        per = max(1, _PAIR_WORK // max(1, 2 * n * max(1, len(obs))))
+        done = 0
+        while done < sweeps:
+            if deadline is not None and time.perf_counter() >= deadline:
+                break
+            k, stopped = band_sweeps_compiled(q, step, min(per, sweeps - done), tiny, problem.lower,
+                                              problem.upper, obs)
+            done += k
+            if stopped:
+                break
+        return 2 * max(0, n - 2) * done
+    checks = 0
+    for _sweep in range(sweeps):
+        if deadline is not None and time.perf_counter() >= deadline:
+            break
+        moved = 0.0
+        for parity in (1, 2):
+            ii = np.arange(parity, n - 1, 2)
+            if not len(ii):
+                continue
+            a, b, x = q[ii - 1], q[ii + 1], q[ii]
+            ab = b - a
+            L2 = np.maximum((ab * ab).sum(1), 1e-300)
+            t = np.clip(((x - a) * ab).sum(1) / L2, 0.0, 1.0)
+            proj = a + t[:, None] * ab
+            target = 0.5 * proj + 0.25 * (a + b)
+            cand = x + step[ii, None] * (target - x)
+            ok = problem.segments_free(np.concatenate([a, cand]), np.concatenate([cand, b]))
+            checks += 2 * len(ii)
+            ok = ok[: len(ii)] & ok[len(ii):]
+            for v in np.abs(cand[ok] - x[ok]).ravel():  # the kernel's summation order
+                moved += float(v)
+            q[ii[ok]] = cand[ok]
+            step[ii[ok]] = np.minimum(1.0, 2.0 * step[ii[ok]])
+            step[ii[~ok]] *= 0.5
+        if moved < tiny:
+            break
+    return checks
+
+
+def _band_applies(problem: Problem) -> bool:
+    """The compiled band answers exactly what ``problem.segments_free`` would: a point problem of
+    spheres and axis-aligned boxes, on the numba backend, with its own ``segments_free``."""
+    from ..backend import resolve
+    from ..problems.point import PointProblem
+
+    return (isinstance(problem, PointProblem) and resolve(problem.backend) == "numba"
+            and "segments_free" not in vars(problem) and problem.dim <= 3)
+
+
+def _band_warm_up() -> None:
+    """Compile the band kernel on a tiny batch (before a planner's clock starts)."""
+    from ..geometry.obstacles import Obstacles
+    from ._band_kernel import band_sweeps_compiled
+
+    obs = Obstacles(2, np.array([[1.0, 1.0]]), np.array([0.5]), np.array([[3.0, 3.0]]), np.array([[0.5, 0.5]]))
+    band_sweeps_compiled(np.array([[0.0, 0.0], [2.0, 0.5], [4.0, 0.0]]), np.ones(3), 2, 0.0, np.zeros(2),
+                         np.full(2, 5.0), obs)
+
+
 @register
 class Memetic(Planner):
     """Roadmap (or CC-AVOA) seed + elastic-band refinement with exact collision checks."""
@@ -128,8 +231,17 @@ class Memetic(Planner):
         Param("tol", 1e-7, "float", "stop refining when a round gains less than this fraction of the length",
               range=(0.0, None)),
         Param("max_rounds", 12, "int", "refinement rounds of the chosen candidate", range=(0, None)),
-        Param("candidates", 4, "int", "roadmap candidate paths in distinct homotopy classes to probe",
+        Param("candidates", 6, "int", "roadmap candidate paths in distinct homotopy classes to probe",
               range=(1, None)),
+        Param("class_sep", 0.03, "float", "roadmap candidates: a via node starts a new candidate when it is farther "
+              "than this fraction of the bounds diagonal from every candidate so far", range=(0.0, None)),
+        Param("ladder", True, "bool", "tell roadmap candidates apart by the ladder test (an obstacle between "
+              "the two paths) instead of by distance alone"),
+        Param("alt_share", 0.25, "float", "ladder test: share of the time left it may use", range=(0.0, 1.0)),
+        Param("ends", True, "bool", "roadmap: also connect start and goal to every node they see (one- and "
+              "two-bend paths directly)"),
+        Param("restarts", 8, "int", "with budget left after refining, up to this many fresh roadmaps (new "
+              "samples, their candidates probed; the shorter class is kept)", range=(0, None)),
         Param("probe_rounds", 2, "int", "coarse refinement rounds per candidate before choosing one",
               range=(0, None)),
     )
@@ -140,6 +252,8 @@ class Memetic(Planner):
 
         if exact_applies(problem.world):
             _jit.warm_up(("optimum",), warm_up)
+        if _band_applies(problem):
+            _jit.warm_up(("memetic-band",), _band_warm_up)
 
     # -- stage 1 ---------------------------------------------------------------------------------
     def _roadmap(self, problem: Problem, rng: np.random.Generator, deadline: float | None
@@ -148,7 +262,9 @@ class Memetic(Planner):
         # 0.1 s: median gap 0.11 % with 1200, 0.16 % with 800; docs/benchmarks.md)
         n = self.params["samples"] or (400 if problem.dim == 2 else 1200)
         return roadmap_paths(problem, rng, deadline, int(n), int(self.params["neighbors"]),
-                             int(self.params["candidates"]), bridge=int(round(float(self.params["bridge"]) * n)))
+                             int(self.params["candidates"]), bridge=int(round(float(self.params["bridge"]) * n)),
+                             sep=float(self.params["class_sep"]), ladder=bool(self.params["ladder"]), ends=bool(self.params["ends"]),
+                             alt_share=float(self.params["alt_share"]))
 
     def _exact_seed(self, problem: Problem, deadline: float | None) -> list[np.ndarray] | None:
         """The exact 2-D optimum as the seed (``seed="auto"`` in 2-D point worlds), built until
@@ -237,32 +353,7 @@ class Memetic(Planner):
                 break
             q = _resample_bends(best, h)
             step = np.ones(len(q))
-            for _sweep in range(int(p["sweeps"])):
-                if deadline is not None and time.perf_counter() >= deadline:
-                    break
-                moved_any = 0.0
-                for parity in (1, 2):
-                    ii = np.arange(parity, len(q) - 1, 2)
-                    if not len(ii):
-                        continue
-                    a, b, x = q[ii - 1], q[ii + 1], q[ii]
-                    ab = b - a
-                    L2 = np.maximum((ab * ab).sum(1), 1e-300)
-                    t = np.clip(((x - a) * ab).sum(1) / L2, 0.0, 1.0)
-                    proj = a + t[:, None] * ab
-                    # chord target: half projection (keeps spacing), half midpoint (evens it)
-                    target = 0.5 * proj + 0.25 * (a + b)
-                    cand = x + step[ii, None] * (target - x)
-                    ok = problem.segments_free(np.concatenate([a, cand]), np.concatenate([cand, b]))
-                    checks += 2 * len(ii)
-                    ok = ok[: len(ii)] & ok[len(ii):]
-                    moved_any += float(np.abs(cand[ok] - x[ok]).sum())
-                    q[ii[ok]] = cand[ok]
-                    # exact line search spread over sweeps: a blocked point halves its step
-                    step[ii[ok]] = np.minimum(1.0, 2.0 * step[ii[ok]])
-                    step[ii[~ok]] *= 0.5
-                if moved_any < 1e-12 * diag:
-                    break
+            checks += band_sweeps(problem, q, step, int(p["sweeps"]), 1e-12 * diag, deadline)
             # a round cut short by the deadline is still pruned and kept if shorter, but the prune
             # stops at the deadline too (a long resampled path costs O(n^2) checks otherwise)
             cur = prune(problem, q, deadline=deadline)
@@ -316,19 +407,41 @@ class Memetic(Planner):
                                history=np.asarray([seed_len, _length(poly)]),
                                extras={**extras, "seed": "corridor", "corridor_s": time.perf_counter() - t})
         checks = 0
-        # probe each candidate class with a few coarse rounds, then refine the best one fully
-        probed = []
-        for k, path in enumerate(paths):
-            if k and deadline is not None and time.perf_counter() >= deadline:
+        restarts = 0
+
+        def late() -> bool:
+            return deadline is not None and time.perf_counter() >= deadline
+
+        inc = None  # the incumbent: (length, path, history, chosen candidate, restart)
+        while True:
+            # probe each candidate class with a few coarse rounds, then refine the best one fully
+            probed = []
+            for k, path in enumerate(paths):
+                if (k or inc is not None) and late():
+                    break
+                best, c, hist, h = self._refine(problem, np.asarray(path, float), deadline,
+                                                int(self.params["probe_rounds"]) if len(paths) > 1 else 0)
+                checks += c
+                probed.append((_length(best), k, best, hist, h))
+            if probed:
+                probed.sort(key=lambda x: x[0])
+                L, k, best, hist, h = probed[0]
+                if inc is None or L < inc[0]:
+                    best, c, hist2, _ = self._refine(problem, best, deadline, int(self.params["max_rounds"]), h)
+                    checks += c
+                    if inc is None or _length(best) < inc[0]:
+                        inc = (_length(best), best, hist + hist2[1:], k, restarts)
+            # anytime: while budget is left, a fresh roadmap (new samples) may find a shorter class (the
+            # straight line needs none); only with a budget, or the loop would never end
+            if deadline is None or restarts >= int(self.params["restarts"]) or len(inc[1]) == 2 or late():
                 break
-            best, c, hist, h = self._refine(problem, np.asarray(path, float), deadline,
-                                            int(self.params["probe_rounds"]) if len(paths) > 1 else 0)
-            checks += c
-            probed.append((_length(best), k, best, hist, h))
-        probed.sort(key=lambda x: x[0])
-        _, k, best, hist, h = probed[0]
-        best, c, hist2, _ = self._refine(problem, best, deadline, int(self.params["max_rounds"]), h)
-        checks += c
-        hist = hist + hist2[1:]
+            more, n1 = self._roadmap(problem, rng, deadline)
+            n0 += n1
+            if not more:
+                break
+            restarts += 1
+            paths = more
+        _, best, hist, k, r = inc
         return Outcome(best, Status.EXACT, "", iterations=len(hist), evaluations=n0 + checks,
-                       history=np.asarray(hist), extras={**extras, "chosen": k})
+                       history=np.asarray(hist), extras={**extras, "chosen": k, "restarts": restarts,
+                                                         "chosen_restart": r})
