@@ -301,6 +301,8 @@ def alternatives(allp: np.ndarray, dist: np.ndarray, pred: np.ndarray, candidate
         undecided = np.arange(len(R))
         checked = np.zeros(len(R), dtype=np.int64)   # candidates it was found distinct from
         while len(undecided) and len(paths) < int(candidates):
+            if late is not None and late():
+                break
             need = undecided[checked[undecided] < len(paths)]
             if not len(need):
                 r = int(undecided[0])   # distinct from every candidate: the next candidate

@@ -442,6 +442,9 @@ class Memetic(Planner):
             restarts += 1
             paths = more
         _, best, hist, k, r = inc
+        # refined + polished: the band's own prune is final, so the base class only validates it (its
+        # full prune of a round cut short by the deadline ran 20-30 ms past the budget in 3-D)
         return Outcome(best, Status.EXACT, "", iterations=len(hist), evaluations=n0 + checks,
+                       refined=best, polished=True,
                        history=np.asarray(hist), extras={**extras, "chosen": k, "restarts": restarts,
                                                          "chosen_restart": r})
