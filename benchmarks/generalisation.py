@@ -215,9 +215,15 @@ def main() -> None:
     if a.optima and len(optima) > n_optima:
         Path(a.optima).write_text(json.dumps(optima, indent=0, sort_keys=True))
     rows = []
+    import gc
+
     for label in labels:
         pl = _planner(label, params)
         pl.solve(make_problem("2d-dense"), rng=0, time_limit_s=0.05 if is_budgeted(label) else None)  # JIT warm-up
+        # the harness's own heap (modules, worlds, rows so far) out of the collector's reach: a full
+        # collection of it paused a 0.1 s run for 20-40 ms, charged to whichever planner ran then
+        gc.collect()
+        gc.freeze()
         for c in cases:
             budget = a.budget if is_budgeted(label) else None
             out = run_one(pl, c, budget)

@@ -76,3 +76,30 @@ def test_band_on_grazing_and_bounds():
         band_sweeps(prob, qb, sb, 20, 0.0, compiled=False)
         assert np.array_equal(qa, qb) and np.array_equal(sa, sb)
         assert prob.segments_free(qa[:-1], qa[1:]).all()
+
+
+def test_collector_state_is_restored():
+    """A budgeted run switches Python's cyclic collector off for its duration only (it makes no cycles of
+    its own): on before means on after, off before stays off, and an unbudgeted run leaves it alone."""
+    import gc
+
+    prob = make_problem(suite.make_case("random", 3, 1).world)
+    pl = planners.get("memetic")
+    assert gc.isenabled()
+    assert pl.solve(prob, rng=0, time_limit_s=0.05) is not None
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        pl.solve(prob, rng=0, time_limit_s=0.05)
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
+    gc.collect()
+    gc.set_debug(gc.DEBUG_SAVEALL)
+    try:
+        pl.solve(prob, rng=0, time_limit_s=0.05)
+        gc.collect()
+        assert not [o for o in gc.garbage if type(o).__module__.startswith("armplan")]
+    finally:
+        gc.set_debug(0)
+        gc.garbage.clear()

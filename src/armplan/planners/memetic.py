@@ -48,6 +48,7 @@ of being within a small fraction of a percent of the optimum.
 """
 from __future__ import annotations
 
+import gc
 import time
 from typing import ClassVar
 
@@ -368,6 +369,19 @@ class Memetic(Planner):
         return best, checks, hist, h
 
     def _plan(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
+        if deadline is None or not gc.isenabled():
+            return self._plan_budgeted(problem, rng, deadline)
+        # Python's cyclic collector, triggered by this run's allocations, walks the caller's whole heap:
+        # in the suite harness such full collections paused 0.1 s runs for 30-100 ms (max 1.7-2.2x the
+        # budget; 1.17x with the collector off, same runs, docs/benchmarks.md "Session 5"). The run makes
+        # no reference cycles of its own (checked with gc.DEBUG_SAVEALL), so nothing is left uncollected.
+        gc.disable()
+        try:
+            return self._plan_budgeted(problem, rng, deadline)
+        finally:
+            gc.enable()
+
+    def _plan_budgeted(self, problem: Problem, rng: np.random.Generator, deadline: float | None) -> Outcome:
         t0 = time.perf_counter()
         share = self.params["seed_share"]
         seed_deadline = None if deadline is None else t0 + share * (deadline - t0)
