@@ -22,6 +22,8 @@ This module builds plain data (keyword arguments of :class:`armplan.world.World`
 """
 from __future__ import annotations
 
+import dataclasses
+
 import functools
 import json
 import math
@@ -248,6 +250,31 @@ def _signed_permutation(r: np.ndarray) -> bool:
     return bool(np.all((np.abs(np.abs(r) - 1.0) < AXIS_ALIGNED_TOL) | (np.abs(r) < AXIS_ALIGNED_TOL)))
 
 
+def _allowed(entries: list, obs: Obstacles, ids: list[str]) -> tuple[tuple, Obstacles]:
+    """``allowed_collisions`` entries -> (link pairs, the obstacles with their allowed links). An entry naming an
+    obstacle ``id`` (or the object id ``X`` of the pieces ``X#k`` a converter writes) and a link is a
+    link-obstacle entry: that link is never checked against that obstacle (every triangle of a mesh); two
+    obstacle ids allow nothing (obstacles are not checked against each other); the rest are link pairs,
+    checked against the robot's links where the robot is built (:func:`armplan.robot.worldrobot.world_robot`)."""
+    short = [i.split("#", 1)[0] if i else "" for i in ids]
+    named = (set(ids) | set(short)) - {""}
+    pairs: list[tuple[str, str]] = []
+    allow: list[set[str]] = [set() for _ in ids]
+    for a, b in ((str(a), str(b)) for a, b in entries):
+        if a in named and b in named:
+            continue
+        if a not in named and b not in named:
+            pairs.append((a, b))
+            continue
+        oid, link = (a, b) if a in named else (b, a)
+        for i, (full, sh) in enumerate(zip(ids, short)):
+            if oid in (full, sh):
+                allow[i].add(link)
+    if not any(allow):
+        return tuple(pairs), obs
+    return tuple(pairs), dataclasses.replace(obs, allowed_links=tuple(tuple(sorted(x)) for x in allow))
+
+
 def _inline_mesh(o: dict, w: str, scale: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
     """Inline ``vertices`` + ``triangles`` (file units) -> vertices times ``scale``, faces, closed (every edge
     of the faces, after merging vertices with equal coordinates, in exactly two faces: watertight)."""
@@ -452,7 +479,7 @@ def parse(data: dict, source: str, base_dir: str | Path | None = None) -> dict[s
             wpr = np.array([V.number(WorldError, x, f"world.{key}.wpr[{i}]") for i, x in
                             enumerate(f.get("wpr", [0, 0, 0]))]) * asc
             frames[key] = (int(f["number"]), xyz, wpr)
-    acm = tuple((str(a), str(b)) for a, b in data.get("allowed_collisions", []))
+    acm, obs = _allowed(data.get("allowed_collisions", []), obs, ids)
     attached = tuple((str(a.get("id", f"object{k}")), str(a["link"]), a["geometry"], tuple(a.get("touch_links", [])),
                       f"world.attached[{k}]") for k, a in enumerate(data.get("attached", [])))
 

@@ -21,9 +21,10 @@ What is read (MoveIt's message fields, as ``moveit_msgs`` YAML; positions, orien
   link, a mesh as one capsule around its vertices); a link the model does not have, a plane, or an object
   in another frame is refused naming the object;
 * scene ``allowed_collision_matrix`` (``entry_names`` x ``entry_values``): every allowed pair of robot
-  links becomes an ``allowed_collisions`` entry. A link-object entry cannot be expressed (armplan checks
-  every link against every obstacle), so it is left out, which is conservative, and listed under
-  ``x-moveit.ignored_acm``;
+  links, and of a robot link and a world object, becomes an ``allowed_collisions`` entry (a link-object
+  entry: that link is never checked against any shape of that object); a link and an attached object: one
+  of its ``touch_links``; an attached and a world object: the pair ``attached:<id>``, object;
+  object-object entries and names of neither kind are listed under ``x-moveit.ignored_acm``;
 * scene ``robot_state.multi_dof_joint_state``: the virtual joint's transform places the robot's root in
   the scene frame; obstacles are written in the robot's base frame (``frame: base_link``);
 * request ``group_name`` (the SRDF planning group), ``start_state.joint_state`` (names, positions; the
@@ -321,7 +322,7 @@ def _attached(ao: Any, w: str, model: RobotModel) -> dict:
     touch = ao.get("touch_links") or []
     if not isinstance(touch, list) or not all(isinstance(x, str) for x in touch):
         raise InputError(f"{w}.touch_links: must be a list of link names, got {V.short(touch)}")
-    return {"id": oid, "link": link, "geometry": geo, "touch_links": touch}
+    return {"id": oid, "link": link, "geometry": geo, "touch_links": list(touch)}  # a copy: _acm may add links
 
 
 def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None = None, *,
@@ -425,7 +426,7 @@ def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None 
         t_obj = _pose(ob["pose"], f"{w}.pose") if isinstance(ob.get("pose"), dict) else np.eye(4)
         obstacles += [_obstacle_entry(e, to_base @ t_obj, reach) for e in _shapes(ob, w, oid)]
 
-    allowed, ignored = _acm(sc, set(model.link_names))
+    allowed, ignored = _acm(sc, set(model.link_names), set(ids), {a["id"]: a for a in attached})
     rel = Path(relative_to).resolve() if relative_to is not None else None
 
     def path(p: str | Path) -> str:
@@ -503,7 +504,13 @@ def _frozen_known(frozen: dict[str, float], urdf: str | Path) -> dict[str, float
     return {n: min(max(v, mov[n][0]), mov[n][1]) for n, v in frozen.items() if n in mov}
 
 
-def _acm(sc: dict, links: set[str]) -> tuple[list[tuple[str, str]], list[tuple[str, str]]]:
+def _acm(sc: dict, links: set[str], objects: set[str], attached: dict[str, dict]
+         ) -> tuple[list[tuple[str, str]], list[tuple[str, str]]]:
+    """The allowed collision matrix's true entries ``(kept, ignored)``: link pairs and link-object pairs (a
+    world object id) are kept; a link and an attached object become one of its ``touch_links`` (``attached``
+    is updated in place); an attached and a world object become the pair of its collision link
+    ``attached:<id>`` and the object; object-object entries (obstacles are not checked against each other)
+    and names armplan does not know are ignored."""
     acm = _map(sc.get("allowed_collision_matrix") or {}, "scene.allowed_collision_matrix")
     names = acm.get("entry_names") or []
     vals = acm.get("entry_values") or []
@@ -517,9 +524,23 @@ def _acm(sc: dict, links: set[str]) -> tuple[list[tuple[str, str]], list[tuple[s
         if not isinstance(ev, list) or len(ev) != len(names):
             raise InputError(f"scene.allowed_collision_matrix.entry_values[{i}]: must be {len(names)} true/false values")
         for j in range(i + 1, len(names)):
-            if ev[j] is True:
-                a, b = str(names[i]), str(names[j])
-                (allowed if a in links and b in links else ignored).append((a, b))
+            if ev[j] is not True:
+                continue
+            a, b = str(names[i]), str(names[j])
+            ka, kb = (("link" if n in links else "object" if n in objects else "attached" if n in attached else "")
+                      for n in (a, b))
+            kinds = {ka, kb}
+            if kinds in ({"link"}, {"link", "object"}):
+                allowed.append((a, b))
+            elif kinds == {"link", "attached"}:
+                att, link = (a, b) if ka == "attached" else (b, a)
+                if link not in attached[att]["touch_links"]:
+                    attached[att]["touch_links"].append(link)
+            elif kinds == {"attached", "object"}:
+                att, obj = (a, b) if ka == "attached" else (b, a)
+                allowed.append((f"attached:{att}", obj))
+            else:
+                ignored.append((a, b))
     return allowed, ignored
 
 

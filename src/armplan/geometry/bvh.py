@@ -57,7 +57,7 @@ from ..params import Param
 if TYPE_CHECKING:
     from .obstacles import Obstacles
 from .mesh import solid_adjust
-from .shapes import (NO_TREE, ObstacleArrays, point_obstacle_sd, point_obstacles_sd, seg_obstacle_lb,
+from .shapes import (NO_TREE, ObstacleArrays, n_obstacles, point_obstacle_sd, point_obstacles_sd, seg_obstacle_lb,
                      seg_obstacles_lb)
 
 LEAF_SIZE = 4  #: obstacles per leaf
@@ -203,16 +203,27 @@ def _gap(lo: np.ndarray, hi: np.ndarray, k: int, x0: float, y0: float, z0: float
 
 
 @nb.njit(cache=True)
-def _nearest(a: np.ndarray, b: np.ndarray, point: bool, obs: ObstacleArrays, rad: float, stop_below: float) -> float:
+def _nearest(a: np.ndarray, b: np.ndarray, point: bool, obs: ObstacleArrays, rad: float, stop_below: float,
+             bit: int) -> float:
     """Smallest per-obstacle value minus ``rad`` (segment ``a``-``b``: :func:`seg_obstacle_lb`; the point ``a``
     when ``point``: :func:`point_obstacle_sd`), ``1e300`` without obstacles; returns as soon as a value
     ``< stop_below`` is found (an upper bound of the minimum then). Nearer child first; nodes and obstacles
     whose bound is not below the best value (by :data:`BOUND_SLACK`) are skipped, so the result equals the
-    flat loop's."""
+    flat loop's. Obstacles whose ``skip`` mask has ``bit`` (the querying link's; 0: none) are left out."""
     first, count, order = obs.bvh_first, obs.bvh_count, obs.bvh_order
     best = 1e300
     if count[0] >= 0 or count[0] == NO_TREE:  # no hierarchy, or a one-leaf root: the kind-by-kind flat loops
         # (several times faster per pair than the per-obstacle dispatch below, and no stack)
+        if bit != 0:  # allowed link-obstacle collisions: obstacle by obstacle, the masked ones left out
+            skip = obs.skip
+            for i in range(n_obstacles(obs)):
+                if (skip[i] & bit) == 0:
+                    v = point_obstacle_sd(a[0], a[1], a[2], obs, i) - rad if point else seg_obstacle_lb(a, b, obs, i, rad)
+                    if v < best:
+                        best = v
+                        if best < stop_below:
+                            return best
+            return best
         if point:
             return point_obstacles_sd(a[0], a[1], a[2], obs) - rad
         return seg_obstacles_lb(a, b, obs, rad, stop_below)
@@ -237,6 +248,8 @@ def _nearest(a: np.ndarray, b: np.ndarray, point: bool, obs: ObstacleArrays, rad
                 if g > 0.0 and math.sqrt(g) - rad - BOUND_SLACK >= best:
                     continue
                 i = order[j]
+                if bit != 0 and (obs.skip[i] & bit) != 0:
+                    continue
                 v = point_obstacle_sd(a[0], a[1], a[2], obs, i) - rad if point else seg_obstacle_lb(a, b, obs, i, rad)
                 if v < best:
                     best = v
@@ -276,37 +289,41 @@ def simple_cell(obs: ObstacleArrays) -> bool:
     """No hierarchy to walk (none, or a one-leaf root) and no mesh triangles: the kernels' inlined flat loops
     apply (comment above). Branch-free on purpose."""
     c = obs.bvh_count[0]
-    return ((c >= 0) | (c == NO_TREE)) & (obs.tri_a.shape[0] == 0)
+    return ((c >= 0) | (c == NO_TREE)) & (obs.tri_a.shape[0] == 0) & (obs.skip.shape[0] == 0)
 
 
 @nb.njit(cache=True)
-def nearest_segment(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: float, stop_below: float) -> float:
+def nearest_segment(a: np.ndarray, b: np.ndarray, obs: ObstacleArrays, rad: float, stop_below: float,
+                    bit: int = 0) -> float:
     """Smallest clearance of the capsule ``a``-``b`` of radius ``rad`` (:func:`seg_obstacle_lb` minimised over
     the obstacles; ``1e300`` without any); returns as soon as it drops below ``stop_below`` (some value below
     it then, an upper bound of the minimum). With ``stop_below = -1e300`` it equals the flat loop
     (:func:`~armplan.geometry.shapes.seg_obstacles_lb`) bit for bit. Inside a closed mesh (a solid) the
     clearance is negative (:func:`~armplan.geometry.mesh.solid_adjust`). A plain (not inlined) call: kernels
     use it where :func:`simple_cell` is false (comment above); closed meshes have triangles, so they always
-    come here."""
-    v = _nearest(a, b, False, obs, rad, stop_below)
+    come here. ``bit``: the capsule's collision link (``1 << k``, :attr:`~armplan.robot.collision.CapsuleArrays.bit`;
+    0: every obstacle): obstacles whose ``skip`` mask has it (allowed collisions) are left out."""
+    v = _nearest(a, b, False, obs, rad, stop_below, bit)
     if obs.solid_f.shape[0] > 0 and v >= stop_below and v + rad > 0.0:
-        v = solid_adjust(a, b, v, rad, obs.solid_f, obs.solid_i)
+        v = solid_adjust(a, b, v, rad, obs.solid_f, obs.solid_i, obs.skip, bit)
     return v
 
 
 @nb.njit(cache=True)
-def nearest_point(x: float, y: float, z: float, obs: ObstacleArrays, rad: float = 0.0) -> float:
+def nearest_point(x: float, y: float, z: float, obs: ObstacleArrays, rad: float = 0.0, bit: int = 0) -> float:
     """Smallest signed distance of the point ``(x, y, z)`` to the obstacles minus ``rad`` (``1e300`` without
-    any; the flat loop's value bit for bit, :func:`~armplan.geometry.shapes.point_obstacles_sd`). A plain
-    call, like :func:`nearest_segment`."""
+    any; the flat loop's value bit for bit, :func:`~armplan.geometry.shapes.point_obstacles_sd`), leaving out
+    the obstacles the collision link ``bit`` may touch (as :func:`nearest_segment`). A plain call, like
+    :func:`nearest_segment`."""
     count = obs.bvh_count
     if obs.solid_f.shape[0] > 0:  # closed meshes: the containment test takes the point as an array
         p = np.empty(3)
         p[0], p[1], p[2] = x, y, z
-        v = _nearest(p, p, True, obs, rad, -1e300)
-        return solid_adjust(p, p, v, rad, obs.solid_f, obs.solid_i) if v + rad > 0.0 else v
-    if count[0] < 0 and count[0] != NO_TREE:  # a real tree: the traversal needs the point as an array
+        v = _nearest(p, p, True, obs, rad, -1e300, bit)
+        return solid_adjust(p, p, v, rad, obs.solid_f, obs.solid_i, obs.skip, bit) if v + rad > 0.0 else v
+    if (count[0] < 0 and count[0] != NO_TREE) or bit != 0:  # a real tree or masks: the per-obstacle path takes
+        # the point as an array
         p = np.empty(3)
         p[0], p[1], p[2] = x, y, z
-        return _nearest(p, p, True, obs, rad, -1e300)
+        return _nearest(p, p, True, obs, rad, -1e300, bit)
     return point_obstacles_sd(x, y, z, obs) - rad

@@ -233,27 +233,29 @@ SOLID_COLS = 11  #: columns of ``solid_f``: a solid's box row or a triangle row 
 ORIENT_ERR = 1e-15  #: relative error bound of the 2-D orientation determinant (Shewchuk's is 3.3e-16)
 HEIGHT_ERR = 1e-14  #: relative rounding allowance of the products and differences of the crossing-height test
 GRID_MAX = 256  #: largest grid side per solid
+HEAD = 6  #: ints per solid in the header of ``solid_i``
 NO_SOLID_F = np.zeros((0, SOLID_COLS))
 NO_SOLID_I = np.zeros(1, np.int64)
 
 
-def solid_arrays(solids: tuple) -> tuple[np.ndarray, np.ndarray]:
+def solid_arrays(solids: tuple, first_index: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """The compiled form ``(solid_f, solid_i)`` of closed meshes ``solids`` (each ``(vertices (V, 3), faces
-    (F, 3), ...)``, planning frame).
+    (F, 3), first)``, planning frame; ``first_index + first`` is the global obstacle index of its first triangle).
 
     ``solid_f`` rows ``0 .. M-1``: per solid ``lo (3), hi (3)`` (its bounding box), the grid origin ``x0, y0``,
     the inverse cell sizes ``icx, icy`` and the box's smallest half extent; the rows after: one per triangle,
     its corners ``a, b, c`` (copied from the vertices, so a vertex shared by faces has one value).
-    ``solid_i``: ``M``, then per solid ``nx, ny, off, row0, F`` (grid size; ``solid_i[off + k] .. solid_i[off + k +
-    1]`` are the positions in ``solid_i`` of the ``solid_f`` rows of the triangles over cell ``k = j nx + i``;
-    its triangle rows ``row0 .. row0 + F - 1``), then the cell starts and triangle rows themselves.
+    ``solid_i``: ``M``, then per solid ``nx, ny, off, row0, F, g0`` (grid size; ``solid_i[off + k] .. solid_i[off + k
+    + 1]`` are the positions in ``solid_i`` of the ``solid_f`` rows of the triangles over cell ``k = j nx + i``;
+    its triangle rows ``row0 .. row0 + F - 1``; ``g0`` the global obstacle index of its first triangle, whose
+    allowed-collision mask stands for the solid's), then the cell starts and triangle rows themselves.
     """
     if not solids:
         return NO_SOLID_F.copy(), NO_SOLID_I.copy()
     m = len(solids)
     boxes, tris, heads, chunks = [], [], [], []
     row = m  # first triangle row of the next solid
-    pos = 1 + 5 * m  # next free position in solid_i
+    pos = 1 + HEAD * m  # next free position in solid_i
     for s in solids:
         v = np.asarray(s[0], dtype=float)
         f = np.asarray(s[1], dtype=np.int64)
@@ -280,7 +282,7 @@ def solid_arrays(solids: tuple) -> tuple[np.ndarray, np.ndarray]:
         order = np.argsort(cell, kind="stable")
         starts = np.searchsorted(cell[order], np.arange(n * n + 1))
         off = pos
-        heads.append((n, n, off, row, nf))
+        heads.append((n, n, off, row, nf, first_index + (int(s[2]) if len(s) > 2 else 0)))
         chunks.append(starts + off + n * n + 1)  # absolute positions of the triangle rows
         chunks.append(tid[order] + row)
         pos += n * n + 1 + total
@@ -368,7 +370,8 @@ def point_in_solid(x: float, y: float, z: float, sf: np.ndarray, si: np.ndarray,
     bx = sf[m]
     if not (bx[0] <= x <= bx[3] and bx[1] <= y <= bx[4] and bx[2] <= z <= bx[5]):
         return 0
-    nx, ny, off = si[1 + 5 * m], si[2 + 5 * m], si[3 + 5 * m]
+    h0 = 1 + HEAD * m
+    nx, ny, off = si[h0], si[h0 + 1], si[h0 + 2]
     i = min(int((x - bx[6]) * bx[8]), nx - 1)
     j = min(int((y - bx[7]) * bx[9]), ny - 1)
     k = off + j * nx + i
@@ -377,21 +380,26 @@ def point_in_solid(x: float, y: float, z: float, sf: np.ndarray, si: np.ndarray,
         t = sf[si[q]]
         h = _crossing(x, y, z, t[0], t[1], t[2], t[3], t[4], t[5], t[6], t[7], t[8])
         if h < 0:
-            r0 = si[4 + 5 * m]
-            return _parity_oblique(x, y, z, sf, r0, r0 + si[5 + 5 * m], _OBLIQUE)
+            r0 = si[h0 + 3]
+            return _parity_oblique(x, y, z, sf, r0, r0 + si[h0 + 4], _OBLIQUE)
         hits += h
     return hits & 1
 
 
 @nb.njit(cache=True)
-def solid_adjust(a: np.ndarray, b: np.ndarray, v: float, rad: float, sf: np.ndarray, si: np.ndarray) -> float:
+def solid_adjust(a: np.ndarray, b: np.ndarray, v: float, rad: float, sf: np.ndarray, si: np.ndarray,
+                 skip: np.ndarray, bit: int) -> float:
     """The clearance ``v`` (``= d - rad``, ``d > 0`` the distance of the segment ``a``-``b`` to every obstacle)
     of a capsule, or ``-d - rad`` when it lies inside a closed mesh (module docstring): containment of ``a``,
-    else (undecided) of ``b``, else of the midpoint; undecided at all three counts as inside."""
+    else (undecided) of ``b``, else of the midpoint; undecided at all three counts as inside. A solid the
+    capsule's collision link ``bit`` may touch (``skip`` of its first triangle, allowed collisions; ``bit`` 0:
+    none) is not tested."""
     d = v + rad
     for m in range(si[0]):
         if d > sf[m, 10]:
             continue  # farther from every surface than any point inside this solid can be
+        if bit != 0 and (skip[si[6 + HEAD * m]] & bit) != 0:
+            continue
         r = point_in_solid(a[0], a[1], a[2], sf, si, m)
         if r < 0:
             r = point_in_solid(b[0], b[1], b[2], sf, si, m)

@@ -76,6 +76,8 @@ class Obstacles:
     solids : the closed meshes among the triangles, which are solids (:mod:`armplan.geometry.mesh`): a tuple of
         ``(vertices (V, 3), faces (F, 3) int, first)``, the mesh's faces being triangles ``first .. first + F - 1``
         (index within the triangles, same order); open meshes are surfaces only
+    allowed_links : per obstacle (global index order) the names of robot links never checked against it (an
+        allowed-collision matrix's link-object entries, MoveIt's), or ``()`` for no such entry at all
     """
 
     dim: int
@@ -97,6 +99,7 @@ class Obstacles:
     tri_b: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     tri_c: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
     solids: tuple = field(default=(), repr=False)
+    allowed_links: tuple = field(default=(), repr=False)
 
     def __post_init__(self) -> None:
         d = self.dim
@@ -128,6 +131,10 @@ class Obstacles:
                 raise ValueError(f"solids[{k}]: faces must index its vertices and lie within the triangles")
             solids.append((v, f, first))
         object.__setattr__(self, "solids", tuple(solids))
+        al = tuple(tuple(str(n) for n in a) for a in self.allowed_links)
+        if al and len(al) != len(self):
+            raise ValueError(f"allowed_links: {len(al)} entries for {len(self)} obstacles")
+        object.__setattr__(self, "allowed_links", al if any(al) else ())  # () = the unmasked kernels
 
     @cached_property
     def kernel_arrays(self) -> KernelArrays:
@@ -218,6 +225,7 @@ class Obstacles:
         tri = idx[idx >= start[5]] - start[5]
         kw["solids"] = tuple((v, f, int(np.searchsorted(tri, first))) for v, f, first in self.solids
                              if np.isin(np.arange(first, first + len(f)), tri).all())
+        kw["allowed_links"] = tuple(self.allowed_links[i] for i in idx) if self.allowed_links else ()
         return Obstacles(self.dim, **kw)
 
     def shape_arrays(self) -> "ObstacleArrays":
@@ -235,9 +243,9 @@ class Obstacles:
 
         # the bvh_* fields keep their defaults here (no hierarchy); geometry.bvh.with_bvh attaches one
         arr = ObstacleArrays(*(np.array(getattr(self, f), dtype=np.float64, order="C") for f in ObstacleArrays._fields
-                               if not f.startswith(("bvh_", "solid_"))))
+                               if not f.startswith(("bvh_", "solid_")) and f != "skip"))
         if self.solids:
-            sf, si = solid_arrays(self.solids)
+            sf, si = solid_arrays(self.solids, len(self) - self.n_triangles)
             arr = arr._replace(solid_f=sf, solid_i=si)
         self.__dict__["_shape_arrays"] = arr
         return arr
@@ -254,6 +262,7 @@ class Obstacles:
         """The same obstacles with every length multiplied by ``s``."""
         kw = {n: getattr(self, n) if n.endswith("_rot") else getattr(self, n) * s for n in SHAPE_FIELDS}
         kw["solids"] = tuple((v * s, f, first) for v, f, first in self.solids)
+        kw["allowed_links"] = self.allowed_links
         return Obstacles(self.dim, self.sphere_centers * s, self.sphere_radii * s,
                          self.box_centers * s, self.box_half * s, **kw)
 
@@ -264,6 +273,7 @@ class Obstacles:
             raise ValueError("obstacles: mesh triangles cannot be inflated; grow the capsules instead")
         kw = {n: getattr(self, n) for n in SHAPE_FIELDS}
         kw.update(obox_half=self.obox_half + margin, cyl_radius=self.cyl_radius + margin,
-                  cyl_half=self.cyl_half + margin, cap_radius=self.cap_radius + margin)
+                  cyl_half=self.cyl_half + margin, cap_radius=self.cap_radius + margin,
+                  allowed_links=self.allowed_links)
         return Obstacles(self.dim, self.sphere_centers, self.sphere_radii + margin,
                          self.box_centers, self.box_half + margin, **kw)

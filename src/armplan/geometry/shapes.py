@@ -50,6 +50,7 @@ _NO_TREE_BOX = np.zeros((1, 3))
 _NO_TREE_DEPTH = np.zeros(1)
 _NO_TREE_INDEX = np.zeros(1, np.int64)
 _NO_TREE_COUNT = np.full(1, NO_TREE, np.int64)
+NO_SKIP = np.zeros(0, np.int64)  #: ``ObstacleArrays.skip`` without link-obstacle allowed collisions
 # writable like every other field: one numba type for arrays with and without a hierarchy
 
 
@@ -89,6 +90,10 @@ class ObstacleArrays(NamedTuple):
     # closed meshes as solids (armplan.geometry.mesh.solid_arrays; the defaults: none)
     solid_f: np.ndarray = NO_SOLID_F           #: (M + F, 11) solid boxes and grids, then their triangles
     solid_i: np.ndarray = NO_SOLID_I           #: (K,) int64 grid cells and triangle rows
+    # allowed collisions between robot links and obstacles (armplan.robot.collision.obstacle_arrays): bit k of
+    # skip[i] set = collision link k is never checked against obstacle i; the default (empty): no such entry,
+    # and the kernels' inlined flat loops apply (armplan.geometry.bvh.simple_cell)
+    skip: np.ndarray = NO_SKIP                 #: (N,) int64 or (0,)
 
 
 def quaternion_matrix(q: np.ndarray) -> np.ndarray:

@@ -82,6 +82,8 @@ class CapsuleArrays(NamedTuple):
     pair_a: np.ndarray  #: (P,) int64, self-collision pairs: capsule on the proximal body (``link[a] < link[b]``)
     pair_b: np.ndarray  #: (P,) int64, capsule on the distal body
     pair_shift: float   #: m, added to pair clearances (``margin - self_margin``) so one threshold serves all
+    bit: np.ndarray     #: (C,) int64 ``1 << collision link`` of a capsule whose link may touch some obstacle
+    #: (``ObstacleArrays.skip``, allowed collisions), else 0: the query leaves out nothing
 
 
 class PathCostSettings(NamedTuple):
@@ -132,7 +134,7 @@ def config_clearance_below(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArra
         c = w0.shape[0] - 1 - cc
         r = caps.radius[c]
         best = min(best, seg_obstacles_lb(w0[c], w1[c], obs, r, margin) if simple else
-                   nearest_segment(w0[c], w1[c], obs, r, margin))
+                   nearest_segment(w0[c], w1[c], obs, r, margin, caps.bit[c]))
         if best < margin:
             return best
     if caps.pair_a.shape[0] > 0:
@@ -184,7 +186,7 @@ def config_clearances(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, o
     for c in range(nc):
         r = caps.radius[c]
         out[c] = (seg_obstacles_lb(w0[c], w1[c], obs, r, -1e300) if simple else
-                  nearest_segment(w0[c], w1[c], obs, r, -1e300))
+                  nearest_segment(w0[c], w1[c], obs, r, -1e300, caps.bit[c]))
     _pairs_into(w0, w1, caps.pair_a, caps.pair_b, caps.radius, caps.pair_shift, out, nc)
 
 
@@ -506,22 +508,63 @@ def reach_radii(model: RobotModel) -> np.ndarray:
 
 
 def capsule_arrays(model: RobotModel, pairs: tuple[np.ndarray, np.ndarray] | None = None,
-                   pair_shift: float = 0.0) -> CapsuleArrays:
-    """The :class:`CapsuleArrays` of a model, with the self-collision capsule ``pairs`` (default none)."""
+                   pair_shift: float = 0.0, skip: np.ndarray | None = None) -> CapsuleArrays:
+    """The :class:`CapsuleArrays` of a model, with the self-collision capsule ``pairs`` (default none); ``skip``:
+    the obstacles' allowed link masks (:func:`link_masks`), which give each capsule whose collision link appears
+    in one its :attr:`CapsuleArrays.bit` (every other capsule: 0, nothing left out)."""
     c = model.capsules
     cen, crad = capsule_spheres(model)
     pa, pb = (np.zeros(0, np.int64), np.zeros(0, np.int64)) if pairs is None else pairs
+    bit = np.zeros(len(c.radius), np.int64)
+    if skip is not None and len(skip):
+        bit = np.left_shift(np.int64(1), c.owner.astype(np.int64)) & np.bitwise_or.reduce(skip)
     return CapsuleArrays(np.ascontiguousarray(c.link), np.ascontiguousarray(c.p0), np.ascontiguousarray(c.p1),
                          np.ascontiguousarray(c.radius), cen, crad, np.ascontiguousarray(pa, dtype=np.int64),
-                         np.ascontiguousarray(pb, dtype=np.int64), float(pair_shift))
+                         np.ascontiguousarray(pb, dtype=np.int64), float(pair_shift), np.ascontiguousarray(bit))
 
 
-def obstacle_arrays(obs: Obstacles, broad_phase: str = "auto") -> ObstacleArrays:
+def obstacle_arrays(obs: Obstacles, broad_phase: str = "auto", model: RobotModel | None = None) -> ObstacleArrays:
     """The :class:`ObstacleArrays` of a 3-D obstacle set with its broad phase (``broad_phase``:
-    :data:`~armplan.geometry.bvh.BROAD_PHASE`)."""
+    :data:`~armplan.geometry.bvh.BROAD_PHASE`) and, given the ``model``, the allowed link masks of
+    ``obs.allowed_links`` (:func:`link_masks`; without such entries none: the unmasked kernels)."""
     if obs.dim != 3:
         raise InputError(f"obstacles: arm worlds are 3-D, got dim {obs.dim}")
-    return with_bvh(obs.shape_arrays(), *query_boxes(obs), broad_phase)
+    arr = with_bvh(obs.shape_arrays(), *query_boxes(obs), broad_phase)
+    if model is not None and obs.allowed_links:
+        skip = link_masks(obs, model)
+        if skip.any():  # entries that name only links without collision geometry leave nothing to skip
+            arr = arr._replace(skip=skip)
+    return arr
+
+
+#: most collision links a link-obstacle mask can name (bits of an int64)
+MAX_MASK_LINKS = 63
+
+
+def link_masks(obs: Obstacles, model: RobotModel) -> np.ndarray:
+    """``(N,)`` int64: bit ``k`` of entry ``i`` set when collision link ``k`` of ``model`` is never checked
+    against obstacle ``i`` (``obs.allowed_links``; a URDF link without collision geometry is accepted and
+    masks nothing).
+
+    Raises
+    ------
+    InputError
+        for a name that is no link of the model, or a model of more than :data:`MAX_MASK_LINKS` collision links.
+    """
+    names = list(model.link_names)
+    if len(names) > MAX_MASK_LINKS:
+        raise InputError(f"allowed_collisions: link-obstacle entries need at most {MAX_MASK_LINKS} collision links, "
+                         f"the robot has {len(names)}")
+    index = {n: k for k, n in enumerate(names)}
+    out = np.zeros(len(obs), np.int64)
+    for i, links in enumerate(obs.allowed_links):
+        for ln in links:
+            if ln in index:
+                out[i] |= np.int64(1) << np.int64(index[ln])
+            elif ln not in model.link_poses:
+                raise InputError(f"allowed_collisions: '{ln}' (allowed to touch obstacle {i}) is not a link of the "
+                                 "robot")
+    return out
 
 
 class MotionCheck(NamedTuple):
@@ -577,10 +620,10 @@ class ArmCollision:
         self.chain = chain_arrays(model, frame)
         use_self = model.self_collision if self_collision is None else bool(self_collision)
         pairs = self_pairs(dataclasses.replace(model, self_collision=True)) if use_self else None
-        self.capsules = capsule_arrays(model, pairs, self.margin - self.self_margin)
+        self.obstacle_arrays = obstacle_arrays(obstacles, self.broad_phase, model)
+        self.capsules = capsule_arrays(model, pairs, self.margin - self.self_margin, self.obstacle_arrays.skip)
         self.n_capsules = len(model.capsules)
         self.n_pairs = 0 if pairs is None else len(pairs[0])
-        self.obstacle_arrays = obstacle_arrays(obstacles, self.broad_phase)
         self.reach = np.ascontiguousarray(reach_radii(model))
         from .fastcheck import group_arrays  # the fast verdict kernel builds on this module
 
@@ -758,15 +801,15 @@ def capsule_clear_fast(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, 
         x = t[0, 0] * cen[c, 0] + t[0, 1] * cen[c, 1] + t[0, 2] * cen[c, 2] + t[0, 3]
         y = t[1, 0] * cen[c, 0] + t[1, 1] * cen[c, 1] + t[1, 2] * cen[c, 2] + t[1, 3]
         z = t[2, 0] * cen[c, 0] + t[2, 1] * cen[c, 1] + t[2, 2] * cen[c, 2] + t[2, 3]
-        lb = point_solids_sd(x, y, z, obs) - crad[c] if simple else nearest_point(x, y, z, obs, crad[c])
+        lb = point_solids_sd(x, y, z, obs) - crad[c] if simple else nearest_point(x, y, z, obs, crad[c], caps.bit[c])
         if lb >= near:
             out[c] = lb
             continue
         for r in range(3):
             a[r] = t[r, 0] * p0[c, 0] + t[r, 1] * p0[c, 1] + t[r, 2] * p0[c, 2] + t[r, 3]
             b[r] = t[r, 0] * p1[c, 0] + t[r, 1] * p1[c, 1] + t[r, 2] * p1[c, 2] + t[r, 3]
-        out[c] = (seg_obstacles_lb(a, b, obs, 0.0, -1e300) if simple else nearest_segment(a, b, obs, 0.0, -1e300)) \
-            - caps.radius[c]
+        out[c] = (seg_obstacles_lb(a, b, obs, 0.0, -1e300) if simple else
+                  nearest_segment(a, b, obs, 0.0, -1e300, caps.bit[c])) - caps.radius[c]
     if caps.pair_a.shape[0] > 0:
         _pairs_exact(frames, base, caps, out)
 

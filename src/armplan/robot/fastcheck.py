@@ -151,7 +151,7 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
     for g in range(ng):
         rg_ = grp.radius[g]
         lb = point_solids_sd(gw[g, 0], gw[g, 1], gw[g, 2], obs) - rg_ if simple else nearest_point(
-            gw[g, 0], gw[g, 1], gw[g, 2], obs, rg_)
+            gw[g, 0], gw[g, 1], gw[g, 2], obs, rg_, caps.bit[grp.caps[grp.cap_start[g]]])  # one link per group
         if lb < near:
             k = grp.body[g]
             t = base if k < 0 else frames[k]
@@ -161,14 +161,14 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
                 _to_world(t, caps.centre[c], c0)
                 rb = caps.bound[c]
                 v = point_solids_sd(c0[0], c0[1], c0[2], obs) - rb if simple else nearest_point(
-                    c0[0], c0[1], c0[2], obs, rb)
+                    c0[0], c0[1], c0[2], obs, rb, caps.bit[c])
                 if v < near and caps.bound[c] > caps.radius[c]:  # (a sphere's bounding sphere is itself)
                     _to_world(t, caps.p0[c], cw0[c])
                     _to_world(t, caps.p1[c], cw1[c])
                     done[c] = True
                     rc_ = caps.radius[c]
                     v = (seg_obstacles_lb(cw0[c], cw1[c], obs, rc_, -1e300) if simple else
-                         nearest_segment(cw0[c], cw1[c], obs, rc_, -1e300))
+                         nearest_segment(cw0[c], cw1[c], obs, rc_, -1e300, caps.bit[c]))
                 if v < lb:
                     lb = v
         out[g] = lb

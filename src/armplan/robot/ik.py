@@ -784,8 +784,9 @@ def _search_ik_kernel(pts: np.ndarray, cand: np.ndarray, prm: IKParams, lmargin:
         best_cl_k = -1
         # quick exit: the flange capsule holds a ball of radius rf around the flange point, so a point
         # closer than rf + margin to an obstacle collides in every orientation (obstacles are in the
-        # planning frame, the point in the J1 frame: subtract the offset)
-        dmin = nearest_point(px - off[0], py - off[1], pz - off[2], obs)
+        # planning frame, the point in the J1 frame: subtract the offset). Not with allowed link-obstacle
+        # collisions (obs.skip): the flange link may be allowed to touch that obstacle
+        dmin = nearest_point(px - off[0], py - off[1], pz - off[2], obs) if obs.skip.shape[0] == 0 else 1e300
         kstart = 0
         if dmin - rf < margin:
             kstart = nk  # skip the search; fall through to the best-effort branch below
