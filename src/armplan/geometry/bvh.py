@@ -286,8 +286,8 @@ def _nearest(a: np.ndarray, b: np.ndarray, point: bool, obs: ObstacleArrays, rad
 
 @nb.njit(cache=True, inline="always")
 def simple_cell(obs: ObstacleArrays) -> bool:
-    """No hierarchy to walk (none, or a one-leaf root) and no mesh triangles: the kernels' inlined flat loops
-    apply (comment above). Branch-free on purpose."""
+    """No hierarchy to walk (none, or a one-leaf root), no mesh triangles and no allowed link-obstacle masks
+    (``obs.skip``): the kernels' inlined flat loops apply (comment above). Branch-free on purpose."""
     c = obs.bvh_count[0]
     return ((c >= 0) | (c == NO_TREE)) & (obs.tri_a.shape[0] == 0) & (obs.skip.shape[0] == 0)
 
