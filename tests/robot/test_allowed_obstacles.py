@@ -93,7 +93,13 @@ def test_masked_clearances_equal_the_subset_checks(panda, broad, mesh):
     plain = ArmCollision(panda, dataclasses.replace(obs, allowed_links=()), broad_phase=broad, self_collision=False)
     assert not plain.capsules.bit.any() and plain.obstacle_arrays.skip.shape == (0,)
     assert not plain.free(q).any()
-    assert masked.free(q).sum() > 10
+    free = masked.free(q)
+    assert free.sum() > 10
+    # the fast verdict kernel (robot.fastcheck, which takes the flat loops on small cells) at rest: never free
+    # where the rigorous check is not, and free often (it would never be if it ignored the masks)
+    qu = np.ascontiguousarray(panda.to_urdf(q[:40]))
+    fast = np.array([masked.motion_free_urdf(u, u)[0] for u in qu])
+    assert not (fast & ~free[:40]).any() and fast.sum() > 3
 
 
 def test_masked_clearances_against_fcl(panda):
@@ -137,7 +143,7 @@ def test_masked_motions_against_dense_sampling(panda):
     ac = ArmCollision(panda, obs, self_collision=False)
     qa = panda.random_configurations(40, 8)
     qb = np.clip(qa + rng.normal(0, 0.3, qa.shape), panda.lower, panda.upper)
-    nfree = 0
+    nfree = nfast = 0
     for a, b in zip(qa, qb):
         s = np.linspace(0, 1, 60)[:, None]
         dense = _expected(panda, obs, a + s * (b - a), "bvh").min()
@@ -150,7 +156,8 @@ def test_masked_motions_against_dense_sampling(panda):
         if dense < ac.margin:
             assert not any(verdicts)
         nfree += bool(verdicts[0])
-    assert nfree > 3
+        nfast += bool(verdicts[2])
+    assert nfree > 3 and nfast > 3  # (a kernel that ignored the masks would find link0 in the ball every time)
     # the population kernel: a path it scores free is free for the rigorous check
     qu = panda.to_urdf(np.stack([qa[:10], qb[:10]], axis=1).reshape(-1, panda.dof)).reshape(10, 2, -1)
     _, _, nbad, _ = ac.path_costs_urdf(qu, PathCostSettings(ac.margin, ac.margin + 0.03, 18, 6, 10),

@@ -114,14 +114,14 @@ FLAT_FAST = 64  #: obstacles up to which this kernel ignores the hierarchy (flat
 
 @nb.njit(cache=True, inline="always")
 def flat_cell(obs) -> bool:
-    """The inlined flat loops apply: :func:`~armplan.geometry.bvh.simple_cell`, or no mesh triangles and at most
-    :data:`FLAT_FAST` obstacles. The hierarchy's values are the flat loops' bit for bit (geometry/bvh.py), but
+    """The inlined flat loops apply: :func:`~armplan.geometry.bvh.simple_cell`, or no mesh triangles, no allowed
+    link-obstacle masks (``obs.skip``: the flat loops do not read them) and at most :data:`FLAT_FAST` obstacles. The hierarchy's values are the flat loops' bit for bit (geometry/bvh.py), but
     each of its queries is a plain call that copies the 27-array tuple; this kernel makes up to ~100 queries
     per sample, so below a few dozen obstacles the tree costs 5-8x the flat loops (MotionBenchMaker's 12-21
     obstacle shelves: 50-84 us per sample against 9-17 us, measured in docs/mbm.md)."""
     n = (obs.sphere_radii.shape[0] + obs.box_half.shape[0] + obs.obox_half.shape[0] + obs.cyl_radius.shape[0]
          + obs.cap_radius.shape[0])
-    return simple_cell(obs) | ((obs.tri_a.shape[0] == 0) & (n <= FLAT_FAST))
+    return simple_cell(obs) | ((obs.tri_a.shape[0] == 0) & (obs.skip.shape[0] == 0) & (n <= FLAT_FAST))
 
 
 @nb.njit(cache=True)
