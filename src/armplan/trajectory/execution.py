@@ -277,7 +277,8 @@ def execute(problem: Any, result: Any, *, timing: str | Callable[..., Timed] | N
 
     Parameters
     ----------
-    problem : the arm problem the result was planned on
+    problem : the arm problem the result was planned on (a joint- or pose-space problem stands for its arm
+        problem, ``problem.arm``, which the joint path is checked and timed on)
     result : :class:`~armplan.result.PlanResult` with a ``joint_path``
     timing : name in :data:`TIMINGS` or a callable like :func:`quintic_timing`; ``None``:
         :data:`DEFAULT_TIMING` (today ``quintic``)
@@ -302,6 +303,7 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
     from ..robot.collision import ArmCollision
     from ..robot.dynamics import DEFAULT_FRICTION, rnea_fanuc
 
+    problem = getattr(problem, "arm", problem)  # a joint- or pose-space problem: its arm problem (same robot, cell)
     model = problem.robot
     q0 = np.array(joint_path, dtype=float)
     check = problem.validate_joint_path
