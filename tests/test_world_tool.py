@@ -196,7 +196,7 @@ def test_world_tool_execution_clearance_and_torques(planned, bare):
     tool_min = min(_fcl_min_clearance(w.obstacles, ta[k], tb[k], tr) for k in range(len(qs)))
     margin = p.arm.margin
     assert fcl_min >= margin - 2e-3 and tool_min >= margin - 2e-3  # fcl's GJK: ~1 mm on boxes/cylinders
-    assert ex.metrics["clearance_mm"] <= fcl_min * 1e3 + 2.0  # the rigorous minimum is below every sample's
+    assert ex.metrics.clearance_m <= fcl_min + 2e-3  # the rigorous minimum is below every sample's
     # dynamics: the execution's torques = pinocchio with the tool as its own body and the payload at the TCP
     ref = _pinocchio_torques(bare, s.q, s.qd, s.qdd, PAYLOAD_KG)
     assert np.abs(s.tau - ref).max() < 1e-8 * max(1.0, np.abs(ref).max())
