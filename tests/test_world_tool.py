@@ -27,6 +27,8 @@ from armplan.robot.tool import tool_from_dict
 from armplan.trajectory import execute
 from armplan.world import load_world, world_from_dict
 
+from fcl_refs import fcl_capsule, fcl_obstacles  # noqa: E402  (tests/fcl_refs.py)
+
 #: a spindle: mount turned and raised, TCP off-axis and tilted, an off-centre COM, a full inertia tensor
 TOOL = {"format": "armplan-tool/1", "name": "spindle", "units": "SI: m, rad, kg",
         "mount": {"xyz": [0.0, 0.0, 0.02], "rpy": [0.0, 0.0, 0.3]},
@@ -78,29 +80,13 @@ def _tcp_and_tool_caps(bare, q):
 def _fcl_min_clearance(obs, a, b, rad):
     """Smallest python-fcl distance of the capsules ``a[k]``-``b[k]`` (radius ``rad``) to the obstacles (m)."""
     fcl = pytest.importorskip("fcl")
-    objs = [fcl.CollisionObject(fcl.Sphere(r), fcl.Transform(c)) for c, r in zip(obs.sphere_centers, obs.sphere_radii)]
-    objs += [fcl.CollisionObject(fcl.Box(*(2 * h)), fcl.Transform(c)) for c, h in zip(obs.box_centers, obs.box_half)]
-    objs += [fcl.CollisionObject(fcl.Box(*(2 * h)), fcl.Transform(r, c))
-             for c, r, h in zip(obs.obox_centers, obs.obox_rot, obs.obox_half)]
-    objs += [fcl.CollisionObject(fcl.Cylinder(rc, 2 * hh), fcl.Transform(r, c))
-             for c, r, rc, hh in zip(obs.cyl_centers, obs.cyl_rot, obs.cyl_radius, obs.cyl_half)]
-    objs += [_fcl_capsule(fcl, p, q, rc) for p, q, rc in zip(obs.cap_p0, obs.cap_p1, obs.cap_radius)]
+    objs = fcl_obstacles(fcl, obs)
     req = fcl.DistanceRequest()
     best = np.inf
     for p, q, r in zip(a, b, rad):
-        cap = _fcl_capsule(fcl, p, q, r)
+        cap = fcl_capsule(fcl, p, q, r)
         best = min(best, min(fcl.distance(cap, o, req, fcl.DistanceResult()) for o in objs))
     return best
-
-
-def _fcl_capsule(fcl, a, b, r):
-    axis = b - a
-    ln = float(np.linalg.norm(axis))
-    z = axis / ln if ln > 1e-9 else np.array([0, 0, 1.0])
-    x = np.cross(z, [1.0, 0, 0]) if abs(z[0]) < 0.9 else np.cross(z, [0, 1.0, 0])
-    x /= np.linalg.norm(x)
-    return fcl.CollisionObject(fcl.Capsule(r, max(ln, 1e-9)), fcl.Transform(np.stack([x, np.cross(z, x), z], 1),
-                                                                            0.5 * (a + b)))
 
 
 def _pinocchio_torques(bare, q, qd, qdd, payload):

@@ -13,6 +13,8 @@ from armplan.geometry.obstacles import Obstacles
 from armplan.geometry.shapes import quaternion_matrix
 from armplan.robot.collision import ArmCollision, PathCostSettings, capsule_segments, dense_path_clearance
 
+from fcl_refs import fcl_capsule, fcl_obstacles  # noqa: E402  (tests/fcl_refs.py)
+
 LO, HI = np.array([-1.5, -1.5, -0.5]), np.array([2.5, 1.5, 2.0])
 
 
@@ -29,26 +31,6 @@ def _shapes(rng: np.random.Generator, n: int = 2) -> Obstacles:
                      cap_radius=rng.uniform(0.05, 0.25, n))
 
 
-def _fcl_objects(fcl, o: Obstacles) -> list:
-    objs = [fcl.CollisionObject(fcl.Box(*(2 * h)), fcl.Transform(r, c))
-            for c, r, h in zip(o.obox_centers, o.obox_rot, o.obox_half)]
-    objs += [fcl.CollisionObject(fcl.Cylinder(rc, 2 * hh), fcl.Transform(r, c))
-             for c, r, rc, hh in zip(o.cyl_centers, o.cyl_rot, o.cyl_radius, o.cyl_half)]
-    for a, b, rc in zip(o.cap_p0, o.cap_p1, o.cap_radius):
-        objs.append(_fcl_capsule(fcl, a, b, rc))
-    return objs
-
-
-def _fcl_capsule(fcl, a: np.ndarray, b: np.ndarray, r: float):
-    axis = b - a
-    ln = float(np.linalg.norm(axis))
-    z = axis / ln if ln > 1e-9 else np.array([0, 0, 1.0])
-    x = np.cross(z, [1.0, 0, 0]) if abs(z[0]) < 0.9 else np.cross(z, [0, 1.0, 0])
-    x /= np.linalg.norm(x)
-    return fcl.CollisionObject(fcl.Capsule(r, max(ln, 1e-9)), fcl.Transform(np.stack([x, np.cross(z, x), z], 1),
-                                                                            0.5 * (a + b)))
-
-
 def test_configuration_clearance_against_fcl(model, sized):
     fcl = pytest.importorskip("fcl")
     rng = np.random.default_rng(31)
@@ -58,12 +40,12 @@ def test_configuration_clearance_against_fcl(model, sized):
     ours = col.clearances(q)
     a, b = capsule_segments(model, q)
     rad = model.capsules.radius
-    objs = _fcl_objects(fcl, obs)
+    objs = fcl_obstacles(fcl, obs)
     req, creq = fcl.DistanceRequest(), fcl.CollisionRequest()
     checked = hits = 0
     for i in range(len(q)):
         for c in range(len(rad)):
-            cap = _fcl_capsule(fcl, a[i, c], b[i, c], rad[c])
+            cap = fcl_capsule(fcl, a[i, c], b[i, c], rad[c])
             d_fcl = min(fcl.distance(cap, o, req, fcl.DistanceResult()) for o in objs)
             hit = any(fcl.collide(cap, o, creq, fcl.CollisionResult()) for o in objs)
             hits += hit
