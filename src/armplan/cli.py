@@ -217,6 +217,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
         raise InputError(f"--joint-names: only for arm worlds, and '{world.name}' is a point world")
     planner = planners.get(args.planner, **params)
     problem = make_problem(world, **prob_kw)
+    added = getattr(getattr(problem, "robot", None), "sources", {}).get("self_collision_added")
+    if added:
+        print(f"armplan: note: self-collision pairs left unchecked: {added}", file=sys.stderr)
     result = planner.solve(problem, rng=args.seed, time_limit_s=args.time_limit)
     if hasattr(problem, "to_arm_result"):  # joint/pose spaces: the outputs speak of the flange path and joint path
         result, problem = problem.to_arm_result(result), problem.arm

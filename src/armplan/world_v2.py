@@ -109,6 +109,9 @@ class RobotSpec:
     label: str | None = None
     package_dirs: tuple[tuple[str, str], ...] = ()
     frozen: tuple[tuple[str, float], ...] = ()
+    #: seeded random configurations of the self-collision sampling (:func:`armplan.robot.selfcollision.sample_pairs`):
+    #: a checked link pair in contact in every one is left unchecked and reported; 0 = off
+    self_collision_samples: int = 2000
     angle_scale: float = 1.0
     length_scale: float = 1.0
 
@@ -116,6 +119,12 @@ class RobotSpec:
     def display(self) -> str:
         """A name for people: the bundled name, or the URDF's file name."""
         return self.name if self.name is not None else (self.label or Path(str(self.urdf)).stem)
+
+
+def _samples(v: Any, field: str) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 100000:
+        raise WorldError(f"{field}: must be an integer from 0 to 100000, got {V.short(v)}")
+    return int(v)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -455,7 +464,8 @@ def parse(data: dict, source: str, base_dir: str | Path | None = None) -> dict[s
                 group=r.get("group"), base_link=r.get("base_link"), tip_link=r.get("tip_link"), label=r.get("name"),
                 package_dirs=tuple((str(k), _resolve(x, base, f"{w}.package_dirs.{k}", must_exist=False))
                                    for k, x in r.get("package_dirs", {}).items()),
-                frozen=frozen, angle_scale=asc, length_scale=ls)
+                frozen=frozen, angle_scale=asc, length_scale=ls,
+                self_collision_samples=_samples(r.get("self_collision_samples", 2000), f"{w}.self_collision_samples"))
             robot_label = robot_spec.display
         frame = data.get("frame", "fanuc_world" if robot_spec.name else "base_link")
     elif "frame" in data:

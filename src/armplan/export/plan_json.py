@@ -35,6 +35,8 @@ def arm_keys(problem: Any, result: Any, execution: Execution | None) -> dict[str
     w = problem.world
     out: dict[str, Any] = {"robot": problem.robot.name, "joint_names": list(problem.robot.joint_names),
                            "margin_mm": problem.margin * 1e3, "joint_path": None, "clearance_mm": None}
+    if "self_collision_added" in problem.robot.sources:  # link pairs the loader left unchecked, and why
+        out["self_collision_added"] = problem.robot.sources["self_collision_added"]
     if result.success and result.joint_path is not None:
         ex = result.extras
         out["joint_path"] = np.asarray(result.joint_path).tolist()

@@ -426,7 +426,8 @@ class ArmProblem(ConfigurationStates, Problem):
                     return status, f"{label} violates the joint limits of {self.robot.name}"
                 c = float(self.robot_clearance(qk)[0])
                 if c < self.margin:
-                    return status, f"{label}: the arm collides (clearance {c:.4f} m, margin {self.margin:g} m)"
+                    return status, (f"{label}: the arm collides (clearance {c:.4f} m, margin {self.margin:g} m; "
+                                    f"{self.nearest_contact(qk)})")
                 code[k] = 0
         for k, (status, label) in enumerate(((Status.INVALID_START, "start"), (Status.INVALID_GOAL, "goal"))):
             where = f"{label} {self._fmt(pts[k])} mm" if self.world.units == "mm" else f"{label} {self._fmt(pts[k])}"
@@ -518,6 +519,32 @@ class ArmProblem(ConfigurationStates, Problem):
     def flange_positions(self, q: np.ndarray) -> np.ndarray:
         """Flange positions ``(n, 3)`` in the planning frame of configurations ``(n, 6)`` (FANUC)."""
         return fk(self.robot, np.atleast_2d(np.asarray(q, dtype=float)), self.frame)[:, self.robot.dof, :3, 3]
+
+    def nearest_contact(self, q: np.ndarray) -> str:
+        """Which link comes closest to what at one configuration ``(dof,)`` (model convention), for messages:
+        ``"nearest: link 'base_link' and world.obstacles[0] (id 'table')"`` or a self pair.
+
+        The obstacle is found by bisecting the obstacle set with throw-away checkers (about ``log2 N`` of
+        them): slow next to a verdict, so only for the error path."""
+        col = self.collision
+        names = self.robot.link_names
+        owner = np.asarray(self.robot.capsules.owner)
+        qu = self.robot.to_urdf(np.asarray(q, dtype=float)[None])
+        cl = col.clearances_urdf(qu)[0]
+        k = int(np.argmin(cl))
+        if k >= col.n_capsules:  # a self pair (shifted entries, as the verdict compares them)
+            pa, pb = col.capsules.pair_a[k - col.n_capsules], col.capsules.pair_b[k - col.n_capsules]
+            return f"nearest: links '{names[owner[pa]]}' and '{names[owner[pb]]}' (self-collision)"
+        obs, idx = col.obstacles, np.arange(len(col.obstacles))
+        while len(idx) > 1:  # keep the half that holds the smallest clearance of capsule k
+            half = idx[:len(idx) // 2]
+            sub = ArmCollision(self.robot, obs.select(half), col.margin, col.frame, self_collision=False)
+            idx = half if sub.clearances_urdf(qu)[0, k] <= cl[k] else idx[len(idx) // 2:]
+        w, i = self.world, int(idx[0])
+        where = f"world.obstacles[{w.obstacle_order[i]}]" if len(w.obstacle_order) > i else f"obstacle {i}"
+        oid = w.obstacle_ids[i] if len(w.obstacle_ids) > i and w.obstacle_ids[i] else ""
+        kind = obs.kind_of(i)[0].replace("_", " ")
+        return f"nearest: link '{names[owner[k]]}' and {where} ({kind}{f', id {oid!r}' if oid else ''})"
 
     def robot_clearance(self, q: np.ndarray) -> np.ndarray:
         """Smallest bare-capsule clearance (m, no margin) of configurations ``(n, 6)`` (FANUC)."""

@@ -61,13 +61,19 @@ def free_configurations(arm: Any, point: np.ndarray, rotations: np.ndarray, extr
     from ..robot.kinematics import fk
 
     m = arm.robot
-    T = np.broadcast_to(np.eye(4), (len(rotations), 4, 4)).copy()
-    T[:, :3, :3] = rotations
-    T[:, :3, 3] = point
-    sols, reach = _analytic(m, T, np.zeros((len(T), 6)), arm.frame)
-    q = sols[reach]
+    if getattr(arm, "analytic", True):
+        T = np.broadcast_to(np.eye(4), (len(rotations), 4, 4)).copy()
+        T[:, :3, :3] = rotations
+        T[:, :3, 3] = point
+        sols, reach = _analytic(m, T, np.zeros((len(T), 6)), arm.frame)
+        q = sols[reach]
+    else:
+        # no closed-form branches for this chain (a UR5, a 7-axis arm): only the problem's own numeric-IK
+        # configuration is a candidate, i.e. the end is as with ends="ik" (a numeric IK per random orientation
+        # would cost 30-60 ms each)
+        q = np.zeros((0, m.dof))
     if extra is not None:
-        q = np.concatenate([np.asarray(extra, float).reshape(-1, 6), q])
+        q = np.concatenate([np.asarray(extra, float).reshape(-1, m.dof), q])
     q = q[np.all(np.isfinite(q), axis=1)]
     lo, hi = np.asarray(m.lower, float), np.asarray(m.upper, float)
     q = _dedupe(_turns(q, lo, hi))

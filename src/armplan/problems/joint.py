@@ -106,7 +106,7 @@ class JointProblem(BoxSpace, Problem):
         :func:`~armplan.problems.ends.end_configurations` (:attr:`start` / :attr:`goal` first when they are
         free), with ``"ik"`` just :attr:`start` and :attr:`goal`."""
         own = [self.start[None], self.goal[None]]
-        if self.ends == "ik":
+        if self.ends == "ik" or all(e is not None for e in self.arm.joint_ends):  # nothing left to choose
             return EndSets(*own)
         sets = end_configurations(self.arm, n_orientations, rng)
         out = []
@@ -216,6 +216,8 @@ class JointProblem(BoxSpace, Problem):
         bad = self.arm.check_endpoints()
         if bad is None or self.ends != "free" or "the arm collides" not in bad[1]:
             return bad
+        if self.arm.joint_ends[0 if bad[0] == Status.INVALID_START else 1] is not None:
+            return bad  # an end given as a configuration is that configuration: no other one may replace it
         sets = end_configurations(self.arm, 64, 0)
         for k, status in enumerate((Status.INVALID_START, Status.INVALID_GOAL)):
             if not len(sets[k]):

@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import WorldError, did_you_mean
 from ..world import World
 from .model import RobotModel, load_robot
+from .selfcollision import link_pairs, sample_pairs
 from .tool import attach, geometry_caps, load_tool, tool_from_dict, with_tool
 from .urdf import load_urdf
 
@@ -91,10 +92,37 @@ def world_robot(world: World) -> RobotModel:
         model = with_tool(model, tool)
     for oid, link, geo, touch, where in world.attached:  # objects fixed to links (MoveIt attached objects)
         model = attach(model, link, geometry_caps(geo, where), oid, touch, where)
+    if spec is not None and spec.name is None and spec.self_collision_samples > 0:
+        # after the world's allowed collisions, tool and attached objects: their pairs count as well (a tool
+        # always touching the wrist it is bolted to); cached with the model, per world content
+        model = _drop_always_pairs(model, spec.self_collision_samples)
     if len(_CACHE) >= _CACHE_MAX:
         _CACHE.pop(next(iter(_CACHE)))
     _CACHE[key] = model
     return model
+
+
+def _drop_always_pairs(model: RobotModel, samples: int) -> RobotModel:
+    """``model`` without the checked link pairs in contact in every one of ``samples`` seeded random
+    configurations (MoveIt's setup assistant's "always in collision"), listed in
+    ``model.sources["self_collision_added"]``.
+
+    SRDFs in the wild miss such pairs (a sensor flange bolted round the wrist, a tool on its link); checking
+    them would refuse every configuration. Only "always" is added: a pair "never" seen in contact may still
+    touch in a configuration the samples missed, so leaving it unchecked would not be safe (MoveIt adds it
+    for speed; ``with_sampled_pairs(model, report, ("always", "never"))`` does that on request).
+    """
+    if not model.self_collision or not len(link_pairs(model)):
+        return model
+    always = sample_pairs(model, samples, seed=0).always  # checked pairs only
+    names = list(model.link_names)
+    if not always:
+        return model
+    added = "; ".join(f"{a}-{b}" for a, b in always)
+    sources = {**model.sources, "self_collision_added": f"{added} (in contact in every one of {samples} seeded "
+                                                         "random configurations: not checked)"}
+    pairs = set(model.allowed_pairs) | {tuple(sorted((names.index(a), names.index(b)))) for a, b in always}
+    return dataclasses.replace(model, allowed_pairs=frozenset(pairs), sources=sources)
 
 
 def world_joint_ends(world: World, model: RobotModel) -> tuple[np.ndarray | None, np.ndarray | None]:
