@@ -120,6 +120,7 @@ class _Search:
         self.jp, self.p, self.rng, self.deadline = jp, p, rng, deadline
         lim = model_limits(jp.robot)
         self.vel, self.acc, self.jerk = (np.asarray(x, float) for x in (lim.vel, lim.acc, lim.jerk))
+        self.dof = int(jp.robot.dof)  # any serial chain (the bundled FANUC has 6)
         self.evals = 0
         self.cache: dict[bytes, bool] = {}   # joint line -> verdict of the rigorous continuous check
         self.kcache: dict[bytes, bool] = {}  # joint line -> verdict of the population kernel
@@ -130,14 +131,14 @@ class _Search:
 
     # -- measures ---------------------------------------------------------------------------------
     def seg_times(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Line times (s) of the joint lines ``a -> b`` (broadcast, ``(..., 6) -> (...)``)."""
+        """Line times (s) of the joint lines ``a -> b`` (broadcast, ``(..., dof) -> (...)``)."""
         a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
         shape = a.shape[:-1]
-        fa, fb = (np.ascontiguousarray(x.reshape(-1, 6)) for x in (a, b))
+        fa, fb = (np.ascontiguousarray(x.reshape(-1, self.dof)) for x in (a, b))
         return self._lines(fa, fb, self.vel, self.acc, self.jerk, HEADROOM).reshape(shape)
 
     def path_times(self, q: np.ndarray) -> np.ndarray:
-        """The ranking measure of joint paths ``(..., M, 6)`` (s): the stop-to-stop duration less ``BLEND_GAIN``
+        """The ranking measure of joint paths ``(..., M, dof)`` (s): the stop-to-stop duration less ``BLEND_GAIN``
         of what blending the corners could save at most (:func:`~armplan.planners._cycle_kernels.path_times_numpy`);
         the time-optimal timing of a blended path lands between the two."""
         q = np.asarray(q, dtype=float)
@@ -247,7 +248,7 @@ class _Search:
         return np.stack([ii[order], jj[order]], 1), lt[order]
 
     def valid_batch(self, C: np.ndarray) -> np.ndarray:
-        """Which joint paths ``(P, M, 6)`` are proven free, segment by segment (a path is free when each of its
+        """Which joint paths ``(P, M, dof)`` are proven free, segment by segment (a path is free when each of its
         joint lines is). A line already proven by the rigorous check (:meth:`free`) or decided by the population
         kernel is not checked again; the others go to the kernel in one batched call as two-node paths. The kernel
         decides each line of a path on its own (its verdict ``nbad == 0`` is per motion and node), so this gives
@@ -301,7 +302,7 @@ class _Search:
         t = rng.uniform(0.15, 0.85, n)[:, None]
         sig = np.array([0.05, 0.15, 0.3, 0.6])[rng.integers(0, 4, n)][:, None]
         qa, qb = S[top[r, 0]], G[top[r, 1]]
-        V = qa + t * (qb - qa) + sig * self.vel * rng.standard_normal((n, 6))
+        V = qa + t * (qb - qa) + sig * self.vel * rng.standard_normal((n, self.dof))
         V[: n // 5] = jp.sample(n // 5, rng)
         V = V[jp.robot.within_limits(V)]
         if not len(V):
@@ -339,13 +340,13 @@ class _Search:
             C = np.repeat(q[None], lam, 0)
             if m > 2:
                 pick = self.rng.random((lam, m - 2)) < 0.7
-                C[:, 1:-1] += pick[..., None] * sigma * self.vel * self.rng.standard_normal((lam, m - 2, 6))
+                C[:, 1:-1] += pick[..., None] * sigma * self.vel * self.rng.standard_normal((lam, m - 2, self.dof))
             for end, E in ((0, S), (-1, G)):
                 d = np.abs((E - q[end]) / self.vel).max(axis=1)
                 cand = np.argsort(d, kind="stable")[:near]
                 swap = self.rng.random(lam) < 0.3
                 C[swap, end] = E[cand[self.rng.integers(0, len(cand), int(swap.sum()))]]
-            inl = self.jp.robot.within_limits(C.reshape(-1, 6)).reshape(lam, m).all(axis=1)
+            inl = self.jp.robot.within_limits(C.reshape(-1, self.dof)).reshape(lam, m).all(axis=1)
             c = self.path_times(C)
             better = np.flatnonzero(inl & (c < best - 1e-9))
             if not len(better):
@@ -367,8 +368,8 @@ class _Search:
         scale = self.vel
         step = float(p["step_s"])
         n_max = int(p["extensions"]) * 4 + len(roots_a) + len(roots_b) + 8
-        X = [np.empty((n_max, 6)), np.empty((n_max, 6))]  # scaled (q / v)
-        Q = [np.empty((n_max, 6)), np.empty((n_max, 6))]
+        X = [np.empty((n_max, self.dof)), np.empty((n_max, self.dof))]  # scaled (q / v)
+        Q = [np.empty((n_max, self.dof)), np.empty((n_max, self.dof))]
         par = [np.full(n_max, -1, dtype=np.int64), np.full(n_max, -1, dtype=np.int64)]
         size = [0, 0]
 
