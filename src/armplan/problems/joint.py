@@ -34,7 +34,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..result import PlanResult, Status
-from ..robot.fastcheck import NEAR, fast_motion_kernel
+from ..robot.fastcheck import NEAR, as_q, fast_motion_kernel_t
 from ..world import World
 from .arm import ArmProblem
 from .base import BoxSpace, PathCosts, Problem, Validation
@@ -174,9 +174,9 @@ class JointProblem(BoxSpace, Problem):
         rb = self.robot
         ua = a if rb._map_identity else rb.to_urdf(a)
         ub = b if rb._map_identity else rb.to_urdf(b)
-        return bool(fast_motion_kernel(np.ascontiguousarray(ua, dtype=float), np.ascontiguousarray(ub, dtype=float),
-                                       c.chain, c.capsules, c.groups, c.obstacle_arrays, c.reach, c.margin,
-                                       c.margin + NEAR, False, 1e-4, self._bounds_lo, self._bounds_hi)[0])
+        return bool(fast_motion_kernel_t(as_q(ua), as_q(ub),
+                                         *c.plain, c.reach, c.margin, c.margin + NEAR, False, 1e-4, as_q(self._bounds_lo),
+                                         as_q(self._bounds_hi))[0])
 
     def checker_arrays(self) -> tuple[tuple, tuple]:
         """The arrays of :meth:`segments_free` for compiled planners (:mod:`armplan.planners._rrtc_kernel`):

@@ -632,19 +632,33 @@ class ArmCollision:
         self.groups = group_arrays(c.link, c.owner, c.p0, c.p1, c.radius, self.capsules.pair_a,
                                    self.capsules.pair_b, self.reach)
 
+    @property
+    def plain(self) -> tuple[tuple, tuple, tuple, tuple]:
+        """``(chain, capsules, groups, obstacle_arrays)`` as plain tuples for the compiled trampolines
+        (:func:`armplan.robot.fastcheck.plain`: a NamedTuple argument costs numba's dispatcher 0.2-0.6 ms)."""
+        p = self.__dict__.get("_plain")
+        if p is None:
+            from .fastcheck import plain
+
+            p = self.__dict__["_plain"] = plain(self.chain, self.capsules, self.groups, self.obstacle_arrays)
+        return p
+
     def motion_free_urdf(self, ua: np.ndarray, ub: np.ndarray) -> tuple[bool, float, float]:
         """Verdict of the URDF joint line ``ua -> ub`` by the fast kernel (:mod:`armplan.robot.fastcheck`):
         ``(free, smallest sampled entry (a lower bound above margin + NEAR), s of the first collision or -1)``."""
-        from .fastcheck import NEAR, fast_motion_kernel
+        from .fastcheck import NEAR, NO_BOUNDS, as_q, fast_motion_kernel_t
 
-        free, cmin, _, s_hit, _ = fast_motion_kernel(ua, ub, self.chain, self.capsules, self.groups,
-                                                     self.obstacle_arrays, self.reach, self.margin, self.margin + NEAR)
+        free, cmin, _, s_hit, _ = fast_motion_kernel_t(as_q(ua),
+                                                       as_q(ub), *self.plain,
+                                                       self.reach, self.margin, self.margin + NEAR, False, 1e-4,
+                                                       *NO_BOUNDS)
         return bool(free), float(cmin), float(s_hit)
 
     def clearances_urdf(self, qu: np.ndarray) -> np.ndarray:
         """``(n, dof)`` URDF configurations -> ``(n, C + P)`` clearance entries (m, bare capsules): the
         capsule-obstacle clearances, then the self pairs' (shifted, see the class docstring)."""
-        return batch_clearances(np.ascontiguousarray(qu, dtype=float), self.chain, self.capsules, self.obstacle_arrays)
+        ch, ca, _, ob = self.plain
+        return batch_clearances_t(np.require(qu, np.float64, ("C", "W")), ch, ca, ob)
 
     def clearances(self, q: np.ndarray) -> np.ndarray:
         """``(n, dof)`` configurations -> ``(n, C)`` capsule-obstacle distances (m, tight capsules)."""
@@ -683,12 +697,13 @@ class ArmCollision:
             # verdict only: the fast kernel (same proof, coarser entries; a free motion's lower bound is the margin)
             free, cmin, s_hit = self.motion_free_urdf(ua, ub)
             return MotionCheck(free, cmin, self.margin if free else cmin, s_hit)
-        from .fastcheck import fast_motion_kernel
+        from .fastcheck import NO_BOUNDS, as_q, fast_motion_kernel_t
 
         # clearance mode: the grouped kernel, exact near the smallest clearance; motion_kernel is its reference
-        free, cmin, lb, s_hit, _ = fast_motion_kernel(ua, ub, self.chain, self.capsules, self.groups,
-                                                      self.obstacle_arrays, self.reach, self.margin, self.margin,
-                                                      True, tol)
+        free, cmin, lb, s_hit, _ = fast_motion_kernel_t(as_q(ua),
+                                                        as_q(ub), *self.plain,
+                                                        self.reach, self.margin, self.margin, True, float(tol),
+                                                        *NO_BOUNDS)
         return MotionCheck(bool(free), float(cmin), float(lb), float(s_hit))
 
     def motion(self, qa: np.ndarray, qb: np.ndarray, clearance: bool = False, tol: float = 1e-4
@@ -715,14 +730,15 @@ class ArmCollision:
         ``bad == 0`` proves every motion free with ``settings.margin``; ``known[p]``: the caller knows
         path ``p`` invalid, grade it coarsely (``settings.pathdepth``).
         """
-        qu = np.ascontiguousarray(qu, dtype=float)
+        qu = np.require(qu, np.float64, ("C", "W"))  # one numba type for the trampoline (read-only is another)
         npth = len(qu)
         pen = np.empty(npth)
         unres = np.empty(npth)
         nbad = np.empty(npth, dtype=np.int64)
         ns = np.empty(npth, dtype=np.int64)
-        path_cost_kernel(qu, self.chain, self.capsules, self.obstacle_arrays, self.reach, settings,
-                         np.ascontiguousarray(known, dtype=np.bool_), pen, unres, nbad, ns)
+        ch, ca, _, ob = self.plain
+        path_cost_kernel_t(qu, ch, ca, ob, self.reach, tuple(settings), np.ascontiguousarray(known, dtype=np.bool_),
+                           pen, unres, nbad, ns)
         return pen, unres, nbad, ns
 
 
@@ -1064,3 +1080,21 @@ def dense_path_clearance(model: RobotModel, obstacles: Obstacles, q: np.ndarray,
             best = min(best, float((sd - rad).min()))
     return best
 
+
+# ----------------------------------------------------------------------------------------------
+# Python entries with plain tuples (see :func:`armplan.robot.fastcheck.plain` for why)
+
+
+@nb.njit(cache=True)
+def batch_clearances_t(qu: np.ndarray, chain_t: tuple, caps_t: tuple, obs_t: tuple) -> np.ndarray:
+    """:func:`batch_clearances` with plain-tuple arrays."""
+    return batch_clearances(qu, ChainArrays(*chain_t), CapsuleArrays(*caps_t), ObstacleArrays(*obs_t))
+
+
+@nb.njit(cache=True)
+def path_cost_kernel_t(qu: np.ndarray, chain_t: tuple, caps_t: tuple, obs_t: tuple, reach: np.ndarray,
+                       cfg_t: tuple, known: np.ndarray, pen_out: np.ndarray, unres_out: np.ndarray,
+                       nbad_out: np.ndarray, nsamp_out: np.ndarray) -> None:
+    """:func:`path_cost_kernel` with plain-tuple arrays and settings."""
+    path_cost_kernel(qu, ChainArrays(*chain_t), CapsuleArrays(*caps_t), ObstacleArrays(*obs_t), reach,
+                     PathCostSettings(*cfg_t), known, pen_out, unres_out, nbad_out, nsamp_out)

@@ -44,8 +44,8 @@ import numpy as np
 
 from ..geometry.bvh import nearest_point, nearest_segment, simple_cell
 from ..geometry.primitives import seg_seg_dist
-from ..geometry.shapes import point_solids_sd, seg_obstacles_lb
-from .collision import (MAX_BISECTION, _axes_world, bisection_stack, fk_fast, motion_rates,
+from ..geometry.shapes import ObstacleArrays, point_solids_sd, seg_obstacles_lb
+from .collision import (MAX_BISECTION, CapsuleArrays, _axes_world, bisection_stack, fk_fast, motion_rates,
                         segment_axis_radii)
 from .kinematics import ChainArrays
 
@@ -408,3 +408,38 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     if not clearance:
         return True, cmin, margin, -1.0, nsamp
     return free, cmin, min(lower, cmin), s_hit, nsamp
+
+
+# ----------------------------------------------------------------------------------------------
+# Python entry (why: numba's dispatcher fingerprints plain tuples of arrays in C, but a NamedTuple argument
+# falls back to Python ``typeof`` of every field: with the ~50 arrays of a checker that is 0.2-0.6 ms per
+# call, 100x the cost of a short motion's check. Python callers hand the arrays over as plain tuples
+# (:func:`plain`) and the trampoline rebuilds the NamedTuples inside compiled code, where that is free.)
+
+
+def plain(*nts: tuple) -> tuple:
+    """The NamedTuple arguments ``nts`` as plain tuples, for the ``*_t`` trampolines; read-only arrays are
+    copied (writable), so that every robot gives the trampolines the same numba types: one compile, not one per
+    model (the JSON models' chains are read-only, the URDF ones are not)."""
+    return tuple(tuple(np.require(x, requirements="W") if isinstance(x, np.ndarray) else x for x in t) for t in nts)
+
+
+def as_q(x: np.ndarray) -> np.ndarray:
+    """A configuration as the trampolines' one argument type: float64, C-contiguous and writable (a read-only
+    array is another numba type, i.e. another compile)."""
+    return np.require(x, np.float64, ("C", "W"))
+
+
+#: flange bounds that refuse nothing, so that every trampoline call has one type signature (one compile)
+NO_BOUNDS = (np.full(3, -np.inf), np.full(3, np.inf))
+
+
+@nb.njit(cache=True)
+def fast_motion_kernel_t(qa: np.ndarray, qb: np.ndarray, chain_t: tuple, caps_t: tuple, grp_t: tuple,
+                         obs_t: tuple, reach: np.ndarray, margin: float, near: float, clearance: bool, tol: float,
+                         fl_lo: np.ndarray, fl_hi: np.ndarray) -> tuple[bool, float, float, float, int]:
+    """:func:`fast_motion_kernel` with the chain, capsule, group and obstacle arrays as plain tuples
+    (:func:`plain`) and every argument given (flange bounds :data:`NO_BOUNDS` for none): the same values,
+    dispatched in microseconds."""
+    return fast_motion_kernel(qa, qb, ChainArrays(*chain_t), CapsuleArrays(*caps_t), GroupArrays(*grp_t),
+                              ObstacleArrays(*obs_t), reach, margin, near, clearance, tol, fl_lo, fl_hi)
