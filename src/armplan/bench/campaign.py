@@ -30,7 +30,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ..backend import single_thread
-from ..errors import InputError, one_line
+from ..errors import ArmplanError, InputError, one_line
 from .store import Store, budget_key, dumps, now, params_hash
 from . import stats
 
@@ -55,11 +55,12 @@ class Task:
     """One run: everything a worker needs, all picklable."""
 
     world: str          # world name or path, as given
-    world_name: str     # the world's own name (the storage key)
+    world_name: str     # the world's own name (the storage key; "name (paper)" for the paper preset of an arm world)
     planner: PlannerSpec
     seed: int
     budget_s: float | None
     optimum: float | None
+    preset: str | None = None  # arm worlds: the problem preset (armplan.problems.ARM_PRESETS); None: point world
 
     @property
     def key(self) -> tuple:
@@ -70,16 +71,19 @@ class Task:
 # ------------------------------------------------------------------------------------------------
 # worker side
 
-_cache: dict[str, Any] = {}
+_cache: dict[tuple, Any] = {}
+#: arm worlds are benchmarked as ``armplan plan`` plans them (the cycle-time preset); ``--preset paper`` for the paper
+DEFAULT_PRESET = "cycle-time"
 _warm: set[tuple] = set()
 
 
-def _problem(world: str) -> Any:
+def _problem(world: str, preset: str | None = None) -> Any:
     from ..problems import make_problem
 
-    if world not in _cache:
-        _cache[world] = make_problem(world)
-    return _cache[world]
+    key = (world, preset)
+    if key not in _cache:
+        _cache[key] = make_problem(world) if preset is None else make_problem(world, preset=preset)
+    return _cache[key]
 
 
 def _planner(spec: PlannerSpec) -> Any:
@@ -90,7 +94,7 @@ def _planner(spec: PlannerSpec) -> Any:
     return planners.get(spec.name, **spec.params)
 
 
-_bounds: dict[str, float] = {}
+_bounds: dict[str, float | None] = {}
 
 
 def _motion(world: str, problem: Any, joint_path: Any) -> dict[str, Any]:
@@ -101,7 +105,10 @@ def _motion(world: str, problem: Any, joint_path: Any) -> dict[str, Any]:
     from ..trajectory.motion import motion_figures
 
     if world not in _bounds:
-        _bounds[world] = world_duration_bound(problem).duration_s
+        try:
+            _bounds[world] = world_duration_bound(problem).duration_s
+        except ArmplanError:  # flange-point ends on a chain without closed-form IK: no bound, the rest stays
+            _bounds[world] = None
     try:
         d = motion_figures(problem, joint_path, _bounds[world]).to_dict()
     except Exception as e:  # noqa: BLE001 - the plan's own figures stay; the row says what failed
@@ -146,18 +153,20 @@ def failed_row(task: Task, status: str, message: str, time_s: float = 0.0) -> di
 
 
 def _run_task(task: Task, warmup: bool) -> dict[str, Any]:
-    problem = _problem(task.world)
+    problem = _problem(task.world, task.preset)
     planner = _planner(task.planner)
-    wkey = (task.world, task.planner.name, params_hash(task.planner.full_params))
+    wkey = (task.world, task.preset, task.planner.name, params_hash(task.planner.full_params))
     if warmup and wkey not in _warm:
         _warm.add(wkey)
         # short untimed solve: compiles kernels; its result is discarded
         planner.solve(problem, rng=task.seed, time_limit_s=min(0.05, task.budget_s or 0.05))
     res = planner.solve(problem, rng=task.seed, time_limit_s=task.budget_s)
+    if hasattr(problem, "to_arm_result"):  # joint/pose spaces: rows speak of the flange path, as `armplan plan`
+        res, problem = problem.to_arm_result(res), problem.arm
     ok = bool(res.success)
     extras = _scalar_extras(res.extras)
     if ok and res.joint_path is not None:  # arm worlds: how the robot would run the plan
-        extras.update(_motion(task.world, problem, res.joint_path))
+        extras.update(_motion(task.world_name, problem, res.joint_path))
     length = float(res.length) if ok and math.isfinite(res.length) else None
     gap = None
     if length is not None and task.optimum is not None:
@@ -228,28 +237,40 @@ def not_applicable(spec: PlannerSpec, problem: Any) -> str | None:
 
 
 def make_tasks(worlds: Sequence[str], specs: Sequence[PlannerSpec], runs: int, seed: int,
-               budget_s: float | None, skipped: list[tuple[str, str, str]] | None = None) -> list[Task]:
+               budget_s: float | None, skipped: list[tuple[str, str, str]] | None = None,
+               preset: str = DEFAULT_PRESET) -> list[Task]:
     """Every (world, planner, seed) task; pairs that cannot run are appended to ``skipped`` as
-    ``(world, planner label, reason)`` instead."""
+    ``(world, planner label, reason)`` instead. Arm worlds are planned with ``preset`` (default
+    ``cycle-time``, as ``armplan plan``); a run of another preset stores its world as ``"name (preset)"``."""
     from ..optimum import best_known_length
+    from ..problems import ARM_PRESETS
     from ..world import load_world
 
+    if preset not in ARM_PRESETS:
+        raise InputError(f"preset: must be one of {', '.join(ARM_PRESETS)}, got {preset!r}")
     tasks = []
     for w in worlds:
         world = load_world(w)
-        problem = _problem(w)
+        pre = preset if world.is_arm else None
+        name = world.name if pre in (None, DEFAULT_PRESET) else f"{world.name} ({pre})"
+        try:
+            problem = _problem(w, pre)
+        except InputError as e:  # e.g. the paper preset on a world with joint-space ends: skip it, say why
+            if skipped is not None:
+                skipped.extend((name, s.label, f"preset {pre}: {e}") for s in specs)
+            continue
         opt = None
         for s in specs:
             why = not_applicable(s, problem)
             if why is not None:
                 if skipped is not None:
-                    skipped.append((world.name, s.label, why))
+                    skipped.append((name, s.label, why))
                 continue
             if opt is None:
                 opt = best_known_length(world)
             for k in range(runs):
-                tasks.append(Task(world=w, world_name=world.name, planner=s, seed=seed + k,
-                                  budget_s=budget_s, optimum=opt))
+                tasks.append(Task(world=w, world_name=name, planner=s, seed=seed + k,
+                                  budget_s=budget_s, optimum=opt, preset=pre))
     return tasks
 
 
@@ -329,7 +350,7 @@ def run_campaign(worlds: Sequence[str] | str, planners: Sequence[Any] | str, run
                  jobs: int | None = None, budget_s: float | None = None, store: str | Store | None = None,
                  resume: bool = False, executor: str = "local", scheduler: Any = None, progress: bool = False,
                  planner_params: dict[str, dict[str, Any]] | None = None, warmup: bool = True,
-                 on_row: Callable[[dict[str, Any]], None] | None = None) -> Campaign:
+                 on_row: Callable[[dict[str, Any]], None] | None = None, preset: str = "cycle-time") -> Campaign:
     """Run every (world, planner, seed) combination and store one row per run.
 
     Parameters
@@ -347,6 +368,8 @@ def run_campaign(worlds: Sequence[str] | str, planners: Sequence[Any] | str, run
     progress : show a progress bar on stderr (only when stderr is a terminal)
     planner_params : ``{planner: {param: value}}`` applied to every run of that planner
     warmup : one untimed solve per (world, planner) in each worker before the timed runs
+    preset : the problem preset of arm worlds (``cycle-time``, the default of ``armplan plan``, or ``paper``,
+        the paper's Cartesian formulation; :data:`armplan.problems.ARM_PRESETS`); point worlds have none
 
     Returns
     -------
@@ -376,7 +399,7 @@ def run_campaign(worlds: Sequence[str] | str, planners: Sequence[Any] | str, run
 
     specs = resolve_planners(planners, planner_params)
     skipped: list[tuple[str, str, str]] = []
-    tasks = make_tasks(list(worlds), specs, int(runs), int(seed), budget_s, skipped)
+    tasks = make_tasks(list(worlds), specs, int(runs), int(seed), budget_s, skipped, preset)
     if not tasks:
         w, p, why = skipped[0]
         raise InputError(f"planners: none applies to any of the worlds ({why})")

@@ -72,6 +72,9 @@ def add_bench_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:port)")
     p.add_argument("--format", choices=FORMATS, default="table", dest="fmt")
     p.add_argument("--plot", default=None, metavar="DIR", help="write PNG plots (paths, convergence, box plots)")
+    p.add_argument("--preset", choices=("cycle-time", "paper"), default="cycle-time",
+                   help="arm worlds: the problem preset, as for 'armplan plan' (default cycle-time; paper: the "
+                        "paper's Cartesian formulation, stored as 'WORLD (paper)')")
     p.add_argument("--quiet", action="store_true", help="no progress bar or notes on stderr")
     p.add_argument("--set", action="append", default=[], metavar="PLANNER.KEY=VALUE", dest="sets",
                    help="planner parameter, e.g. ccavoa.iterations=250 (repeatable)")
@@ -95,7 +98,7 @@ def run_bench(args: argparse.Namespace) -> int:
         prepare_output(args.plot, "--plot", directory=True)
     camp = run_campaign(args.worlds, planners, args.runs, seed=args.seed, jobs=args.jobs, budget_s=args.budget_s,
                         store=args.store, resume=args.resume, executor=args.executor, scheduler=args.scheduler,
-                        progress=not args.quiet, planner_params=sets)
+                        progress=not args.quiet, planner_params=sets, preset=args.preset)
     if not args.quiet:
         for world, label, why in camp.skipped:
             sys.stderr.write(f"note: skipped (world '{world}', planner '{label}'): {one_line(why, 300)}\n")

@@ -254,6 +254,19 @@ def duration_bound(model: Any, p_start: Any, p_goal: Any, frame: str | None = No
 
 
 def world_duration_bound(problem: Any, **kw: Any) -> DurationBound:
-    """:func:`duration_bound` of an arm problem's start and goal (its robot and planning frame)."""
+    """:func:`duration_bound` of an arm problem's start and goal (its robot and planning frame).
+
+    When the world gives both ends as joint configurations there is nothing to choose: the bound is the
+    rest-to-rest time between exactly those two (no other turn either: the motion must end there), for any
+    chain. Otherwise the ends are flange points and the bound searches IK branches and orientations, which
+    needs the closed-form IK (``RobotModelError`` for other chains)."""
     arm = getattr(problem, "arm", problem)  # a joint-space problem's flange points are its arm problem's
+    qs, qg = getattr(arm, "start_q", None), getattr(arm, "goal_q", None)
+    if qs is not None and qg is not None:
+        m = problem.robot
+        vel, acc = np.asarray(m.velocity, float), np.asarray(m.acceleration, float)
+        jk = np.asarray(m.jerk, float) if kw.get("jerk") or kw.get("line") else None
+        t = float(rest_to_rest_time(qs, qg, vel, acc, jerk=jk, line=bool(kw.get("line")) and jk is not None))
+        j = int(np.argmax(_joint_times(np.abs(np.asarray(qg, float) - qs), vel, acc, jk)))
+        return DurationBound(t, np.array(qs, float), np.array(qg, float), j, 1)
     return duration_bound(problem.robot, arm.start, arm.goal, getattr(problem, "frame", None), **kw)
