@@ -91,3 +91,19 @@ def test_bad_sample_count_is_one_line(tmp_path, capsys, bad):
     code, _, err = run_cli(capsys, "plan", str(_world(tmp_path, **{"robot.self_collision_samples": bad})))
     assert code == 2
     assert "world.robot.self_collision_samples" in one_error_line(without_compile_notice(err))
+
+
+def test_cylinder_by_center_is_the_cylinder_by_pose(tmp_path, capsys):
+    # a post: `center` alone means the axis is the frame's z, as a box's `center` means axis-aligned
+    w = json.loads(_world(tmp_path).read_text())
+    by_pose = load_world(_world(tmp_path)).obstacles
+    w["obstacles"][1] = {"type": "cylinder", "center": [300, 300, 300], "radius": 60, "height": 600}
+    p = tmp_path / "c.json"
+    p.write_text(json.dumps(w))
+    by_center = load_world(p).obstacles
+    for f in ("cyl_centers", "cyl_rot", "cyl_radius", "cyl_half"):
+        assert np.array_equal(getattr(by_pose, f), getattr(by_center, f))
+    w["obstacles"][1] = {"type": "cylinder", "radius": 60, "height": 600}
+    p.write_text(json.dumps(w))
+    code, _, err = run_cli(capsys, "validate", str(p))
+    assert code == 2 and "world.obstacles[1]" in one_error_line(err)
