@@ -53,3 +53,22 @@ def test_bench_cli_preset_option(capsys):
                              "--jobs", "1", "--preset", "paper", "--format", "json")
     assert code == 0, err
     assert "arm-seed (paper)" in out
+
+
+def test_problem_keys_reach_every_world_and_name_the_rows():
+    c = run_campaign(["arm-seed"], ["rrt_connect_joint"], 1, jobs=1, problem_params={"margin": 0.0})
+    (row,) = c.store.rows()
+    assert row["world"] == "arm-seed (margin=0.0)" and row["success"]
+    from armplan.bench.campaign import _problem
+
+    assert _problem("arm-seed", "cycle-time", (("margin", 0.0),)).arm.margin == 0.0
+
+
+def test_bench_cli_problem_set(capsys):
+    code, out, err = run_cli(capsys, "bench", "arm-seed", "--planners", "rrt_connect_joint", "--runs", "1",
+                             "--jobs", "1", "--set", "problem.margin=0", "--format", "json")
+    assert code == 0, err
+    assert "arm-seed (margin=0)" in out
+    code, _, err = run_cli(capsys, "bench", "arm-seed", "--planners", "rrt_connect_joint", "--runs", "1",
+                           "--jobs", "1", "--set", "problem.bogus=1")
+    assert code == 2 and "bogus" in err and len(err.strip().splitlines()) == 1

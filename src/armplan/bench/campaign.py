@@ -61,6 +61,7 @@ class Task:
     budget_s: float | None
     optimum: float | None
     preset: str | None = None  # arm worlds: the problem preset (armplan.problems.ARM_PRESETS); None: point world
+    problem_kw: tuple = ()     # (key, value) pairs of problem keys (make_problem), the same for every world
 
     @property
     def key(self) -> tuple:
@@ -77,12 +78,13 @@ DEFAULT_PRESET = "cycle-time"
 _warm: set[tuple] = set()
 
 
-def _problem(world: str, preset: str | None = None) -> Any:
+def _problem(world: str, preset: str | None = None, problem_kw: tuple = ()) -> Any:
     from ..problems import make_problem
 
-    key = (world, preset)
+    key = (world, preset, problem_kw)
     if key not in _cache:
-        _cache[key] = make_problem(world) if preset is None else make_problem(world, preset=preset)
+        kw = dict(problem_kw) if preset is None else {**dict(problem_kw), "preset": preset}
+        _cache[key] = make_problem(world, **kw)
     return _cache[key]
 
 
@@ -153,9 +155,9 @@ def failed_row(task: Task, status: str, message: str, time_s: float = 0.0) -> di
 
 
 def _run_task(task: Task, warmup: bool) -> dict[str, Any]:
-    problem = _problem(task.world, task.preset)
+    problem = _problem(task.world, task.preset, task.problem_kw)
     planner = _planner(task.planner)
-    wkey = (task.world, task.preset, task.planner.name, params_hash(task.planner.full_params))
+    wkey = (task.world, task.preset, task.problem_kw, task.planner.name, params_hash(task.planner.full_params))
     if warmup and wkey not in _warm:
         _warm.add(wkey)
         # short untimed solve: compiles kernels; its result is discarded
@@ -238,23 +240,26 @@ def not_applicable(spec: PlannerSpec, problem: Any) -> str | None:
 
 def make_tasks(worlds: Sequence[str], specs: Sequence[PlannerSpec], runs: int, seed: int,
                budget_s: float | None, skipped: list[tuple[str, str, str]] | None = None,
-               preset: str = DEFAULT_PRESET) -> list[Task]:
+               preset: str = DEFAULT_PRESET, problem_params: dict[str, Any] | None = None) -> list[Task]:
     """Every (world, planner, seed) task; pairs that cannot run are appended to ``skipped`` as
     ``(world, planner label, reason)`` instead. Arm worlds are planned with ``preset`` (default
-    ``cycle-time``, as ``armplan plan``); a run of another preset stores its world as ``"name (preset)"``."""
+    ``cycle-time``, as ``armplan plan``); a run of another preset stores its world as ``"name (preset)"``, and
+    ``problem_params`` (problem keys of every world, e.g. ``margin``) are named there too: ``"name (margin=0)"``."""
     from ..optimum import best_known_length
     from ..problems import ARM_PRESETS
     from ..world import load_world
 
     if preset not in ARM_PRESETS:
         raise InputError(f"preset: must be one of {', '.join(ARM_PRESETS)}, got {preset!r}")
+    pkw = tuple(sorted((problem_params or {}).items()))
     tasks = []
     for w in worlds:
         world = load_world(w)
         pre = preset if world.is_arm else None
-        name = world.name if pre in (None, DEFAULT_PRESET) else f"{world.name} ({pre})"
+        tags = ([] if pre in (None, DEFAULT_PRESET) else [pre]) + [f"{k}={v}" for k, v in pkw]
+        name = world.name if not tags else f"{world.name} ({', '.join(tags)})"
         try:
-            problem = _problem(w, pre)
+            problem = _problem(w, pre, pkw)
         except InputError as e:  # e.g. the paper preset on a world with joint-space ends: skip it, say why
             if skipped is not None:
                 skipped.extend((name, s.label, f"preset {pre}: {e}") for s in specs)
@@ -270,7 +275,7 @@ def make_tasks(worlds: Sequence[str], specs: Sequence[PlannerSpec], runs: int, s
                 opt = best_known_length(world)
             for k in range(runs):
                 tasks.append(Task(world=w, world_name=name, planner=s, seed=seed + k,
-                                  budget_s=budget_s, optimum=opt, preset=pre))
+                                  budget_s=budget_s, optimum=opt, preset=pre, problem_kw=pkw))
     return tasks
 
 
@@ -350,7 +355,8 @@ def run_campaign(worlds: Sequence[str] | str, planners: Sequence[Any] | str, run
                  jobs: int | None = None, budget_s: float | None = None, store: str | Store | None = None,
                  resume: bool = False, executor: str = "local", scheduler: Any = None, progress: bool = False,
                  planner_params: dict[str, dict[str, Any]] | None = None, warmup: bool = True,
-                 on_row: Callable[[dict[str, Any]], None] | None = None, preset: str = "cycle-time") -> Campaign:
+                 on_row: Callable[[dict[str, Any]], None] | None = None, preset: str = "cycle-time",
+                 problem_params: dict[str, Any] | None = None) -> Campaign:
     """Run every (world, planner, seed) combination and store one row per run.
 
     Parameters
@@ -370,6 +376,8 @@ def run_campaign(worlds: Sequence[str] | str, planners: Sequence[Any] | str, run
     warmup : one untimed solve per (world, planner) in each worker before the timed runs
     preset : the problem preset of arm worlds (``cycle-time``, the default of ``armplan plan``, or ``paper``,
         the paper's Cartesian formulation; :data:`armplan.problems.ARM_PRESETS`); point worlds have none
+    problem_params : problem keys given to every world's :func:`~armplan.problems.make_problem` (e.g.
+        ``{"margin": 0.0}``; stored with the world's name, see :func:`make_tasks`)
 
     Returns
     -------
@@ -399,7 +407,7 @@ def run_campaign(worlds: Sequence[str] | str, planners: Sequence[Any] | str, run
 
     specs = resolve_planners(planners, planner_params)
     skipped: list[tuple[str, str, str]] = []
-    tasks = make_tasks(list(worlds), specs, int(runs), int(seed), budget_s, skipped, preset)
+    tasks = make_tasks(list(worlds), specs, int(runs), int(seed), budget_s, skipped, preset, problem_params)
     if not tasks:
         w, p, why = skipped[0]
         raise InputError(f"planners: none applies to any of the worlds ({why})")

@@ -77,7 +77,8 @@ def add_bench_arguments(p: argparse.ArgumentParser) -> None:
                         "paper's Cartesian formulation, stored as 'WORLD (paper)')")
     p.add_argument("--quiet", action="store_true", help="no progress bar or notes on stderr")
     p.add_argument("--set", action="append", default=[], metavar="PLANNER.KEY=VALUE", dest="sets",
-                   help="planner parameter, e.g. ccavoa.iterations=250 (repeatable)")
+                   help="planner parameter, e.g. ccavoa.iterations=250, or a problem key of every world, e.g. "
+                        "problem.margin=0 (repeatable; see 'armplan problems')")
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -86,6 +87,7 @@ def run_bench(args: argparse.Namespace) -> int:
 
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     sets = parse_sets(args.sets)
+    problem_kw = sets.pop("problem", {}) if "problem" not in planners else {}
     unknown_sets = sorted(set(sets) - set(planners))
     if unknown_sets:
         raise InputError(f"--set: planner(s) {', '.join(unknown_sets)} not in --planners {args.planners}")
@@ -98,7 +100,7 @@ def run_bench(args: argparse.Namespace) -> int:
         prepare_output(args.plot, "--plot", directory=True)
     camp = run_campaign(args.worlds, planners, args.runs, seed=args.seed, jobs=args.jobs, budget_s=args.budget_s,
                         store=args.store, resume=args.resume, executor=args.executor, scheduler=args.scheduler,
-                        progress=not args.quiet, planner_params=sets, preset=args.preset)
+                        progress=not args.quiet, planner_params=sets, preset=args.preset, problem_params=problem_kw)
     if not args.quiet:
         for world, label, why in camp.skipped:
             sys.stderr.write(f"note: skipped (world '{world}', planner '{label}'): {one_line(why, 300)}\n")
