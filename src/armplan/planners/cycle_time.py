@@ -93,6 +93,10 @@ class CycleTime(Planner):
               "once spent, no new restart and no more improvement rounds; the best path so far is returned",
               range=(1, None)),
         Param("end_swaps", 24, "int", "other end configurations tried per end and pass", range=(0, 100_000)),
+        Param("candidate_check", "rigorous", "str", "how the two-segment and local-search candidates are proven: "
+              "'rigorous' (each joint line by the continuous verdict kernel, fastest candidate first, stop at the "
+              "first free one) or 'kernel' (batched population kernel, session 5's behaviour)",
+              choices=("rigorous", "kernel")),
         BACKEND,
         TIME_LIMIT,
     )
@@ -274,8 +278,20 @@ class _Search:
                          for row in keys], dtype=bool)
 
     def first_valid(self, C: np.ndarray, chunks: tuple[int, ...]) -> int:
-        """Index of the first path of ``C`` (in order) that :meth:`valid_batch` proves free, or -1: checked lazily
-        in chunks of the given sizes (the last one repeated), so an early hit spares the later checks."""
+        """Index of the first path of ``C`` (in order) that is proven free, or -1. ``candidate_check="rigorous"``:
+        path by path, each line by :meth:`free` (the rigorous check, cached; a path stops at its first refused
+        line); ``"kernel"``: :meth:`valid_batch` lazily in chunks of the given sizes (the last one repeated), so
+        an early hit spares the later checks.
+
+        Why rigorous by default: through its entry point the verdict kernel proves a joint line in ~30 us, the
+        batched population kernel costs ~150 us per line (gen-gate-8, docs/arm-motions.md "Session 6") and is
+        conservative (it may refuse a free line), so checking the fastest candidates one by one is both cheaper
+        and exact."""
+        if self.p["candidate_check"] == "rigorous":
+            for i, path in enumerate(C):
+                if all(self.free(path[k], path[k + 1]) for k in range(len(path) - 1)):
+                    return i
+            return -1
         c, n = 0, 0
         while c < len(C):
             size = chunks[min(n, len(chunks) - 1)]
