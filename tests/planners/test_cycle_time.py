@@ -173,3 +173,18 @@ def test_cli_default_arm_plan_is_the_cycle_time_planner(capsys):
     assert main(["plan", "arm-seed", "--json", "--no-trajectory"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["success"] and d["planner"] == "cycle_time"
+
+
+def test_candidate_check_modes_both_give_valid_plans_and_the_choice_is_checked():
+    from armplan.errors import InputError
+
+    jp = make_problem("arm-workcell", preset="cycle-time")
+    arm = jp.arm
+    for mode in ("rigorous", "kernel"):
+        res = planners.get("cycle_time").with_params(candidate_check=mode).solve(jp, rng=0)
+        assert res.success, (mode, res.message)
+        q = np.asarray(res.path, dtype=float)
+        assert jp.validate(q)
+        assert dense_path_clearance(arm.robot, arm.world.obstacles, q, arm.frame) >= arm.margin - 1e-3
+    with pytest.raises(InputError, match="candidate_check"):
+        planners.get("cycle_time").with_params(candidate_check="sometimes")

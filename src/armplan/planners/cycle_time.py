@@ -23,8 +23,12 @@ free by the rigorous continuous whole-arm check (:meth:`JointProblem.segments_fr
    tried (Geraerts & Overmars 2007), and interior nodes are moved by shrinking random steps; a change is
    kept only when it is faster and its new joint lines are proven free.
 5. **Restarts.** ``restarts`` seeded restarts (more, up to ``max_restarts``, while none has found a path);
-   the fastest path is kept. The time-optimal, jerk-limited timing of the kept path
+   the fastest path is kept (a path with corners replaces the direct move of step 2 only when it is faster even
+   stopping at every corner: the ranking's blend credit is not a proven blend). The time-optimal, jerk-limited timing of the kept path
    (``armplan.trajectory.execute``) is the last step.
+
+Candidate paths of the two-segment and local searches are proven line by line by the same rigorous check, fastest
+first (``candidate_check``; :meth:`JointProblem.motion_free`, one compiled verdict-kernel call per line).
 
 Every budget is a count of work (checks, samples, restarts), not of wall time, so that the same seed gives
 the same path on a loaded machine; ``time_limit_s`` (default none) is an optional wall-time cap. ``work`` caps
@@ -161,6 +165,16 @@ class _Search:
             hit = self.nodes[key] = bool(self.jp.robot.within_limits(q[None])[0])
         return hit
 
+    def limits_known(self, C: np.ndarray) -> None:
+        """Fill :meth:`node_ok`'s cache for the nodes of the paths ``C (P, M, dof)`` in one batched limit check (the
+        same function, so the same verdicts; one call per node costs ~50 us of numpy overhead)."""
+        flat = C.reshape(-1, C.shape[-1])
+        keys = [x.tobytes() for x in flat]
+        todo = [i for i, k in enumerate(keys) if k not in self.nodes]
+        if todo:
+            for i, v in zip(todo, self.jp.robot.within_limits(flat[todo])):
+                self.nodes[keys[i]] = bool(v)
+
     def free(self, a: np.ndarray, b: np.ndarray) -> bool:
         """The joint line ``a -> b`` is free: what :meth:`JointProblem.segments_free` checks, with the node checks
         cached (the rigorous continuous whole-arm check runs once per line)."""
@@ -201,6 +215,7 @@ class _Search:
                 break
         if best is not None and best_c <= float(p["stop_ratio"]) * t_line:
             return self.outcome(best, best_c, how, 0, extras)
+        direct = best
         via = self.via_search(S, G, pairs, best_c)
         if via is not None:
             q = self.improve(via, S, G)
@@ -223,6 +238,13 @@ class _Search:
         if best is None:
             return Outcome(None, Status.BUDGET_EXHAUSTED, f"no joint path after {done} RRT-Connect restarts",
                            done, self.evals, extras=extras)
+        if direct is not None and best is not direct and \
+                float(self.seg_times(best[:-1], best[1:]).sum()) >= float(self.seg_times(direct[0], direct[1])):
+            # the ranking credits blends that the execution may not prove (CNT regions near obstacles) or that
+            # are slower than stopping under the jerk limit; a path with corners replaces the direct move only
+            # when it is faster even stopping at every corner (the direct move has no corner, so its executed
+            # time is its line time)
+            best, best_c, how = direct, float(self.seg_times(direct[0], direct[1])), "direct"
         return self.outcome(best, best_c, how, done, extras)
 
     def outcome(self, q: np.ndarray, c: float, how: str, restarts: int, extras: dict) -> Outcome:
@@ -289,6 +311,8 @@ class _Search:
         and exact."""
         if self.p["candidate_check"] == "rigorous":
             for i, path in enumerate(C):
+                if i % 64 == 0:
+                    self.limits_known(C[i:i + 64])
                 if all(self.free(path[k], path[k + 1]) for k in range(len(path) - 1)):
                     return i
             return -1
