@@ -305,8 +305,8 @@ class _Search:
         line); ``"kernel"``: :meth:`valid_batch` lazily in chunks of the given sizes (the last one repeated), so
         an early hit spares the later checks.
 
-        Why rigorous by default: through its entry point the verdict kernel proves a joint line in ~30 us, the
-        batched population kernel costs ~150 us per line (gen-gate-8, docs/arm-motions.md "Session 6") and is
+        Why rigorous by default: without numba's per-call argument typing (``fast_motion_kernel_t``) the verdict
+        kernel proves a joint line in ~30 us of work, the batched population kernel costs ~150 us per line (gen-gate-8, docs/arm-motions.md "Session 6") and is
         conservative (it may refuse a free line), so checking the fastest candidates one by one is both cheaper
         and exact."""
         if self.p["candidate_check"] == "rigorous":
