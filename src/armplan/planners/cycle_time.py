@@ -306,9 +306,9 @@ class _Search:
         an early hit spares the later checks.
 
         Why rigorous by default: without numba's per-call argument typing (``fast_motion_kernel_t``) the verdict
-        kernel proves a joint line in ~30 us of work, the batched population kernel costs ~150 us per line (gen-gate-8, docs/arm-motions.md "Session 6") and is
-        conservative (it may refuse a free line), so checking the fastest candidates one by one is both cheaper
-        and exact."""
+        kernel proves a joint line in ~30 us of work, the batched population kernel costs ~150 us per line
+        (gen-gate-8, docs/arm-motions.md "Session 6") and is conservative (it may refuse a free line), so checking
+        the fastest candidates one by one is both cheaper and exact."""
         if self.p["candidate_check"] == "rigorous":
             for i, path in enumerate(C):
                 if i % 64 == 0:
