@@ -1,5 +1,6 @@
-"""The population-in-lanes fitness kernel (``fast._fused_lanes``) gives the one-vulture-at-a-time
-kernel's (``fast._fused_rows``) numbers bit for bit, and the paper's CC-AVOA run is unchanged.
+"""The population-in-lanes fitness kernel (``fast._fused_lanes``, and ``_fused_lanes_ws`` in a reused
+workspace) gives the one-vulture-at-a-time kernel's (``fast._fused_rows``) numbers bit for bit, and the
+paper's CC-AVOA run is unchanged.
 
 Bit for bit is the point: the lanes kernel exists only to make the paper run faster, and
 docs/reproduction.md stays true only if every seeded run gives the same path.
@@ -84,6 +85,36 @@ def test_lanes_equal_rows_bit_for_bit(seed, d, S, N, k, repair, passes):
     start, goal = np.zeros(d), np.full(d, 50.0)
     _assert_same_bits(_both(X, k, start, goal, sc, sr, smag, lo, hi, repair, passes))
 
+
+
+@given(seed=st.integers(0, 2**32 - 1), d=st.sampled_from([1, 2, 3]), S=st.sampled_from([0, 5, 14, 40]),
+       N=st.sampled_from([1, 7, 50]), k=st.sampled_from([1, 6, 20]), repair=st.booleans(),
+       pair_room=st.sampled_from([None, 0, 5]))
+def test_lanes_in_a_dirty_reused_workspace(seed, d, S, N, k, repair, pair_room):
+    """``_fused_lanes_ws`` in a workspace left dirty by garbage (NaN, huge numbers, random bits) gives the
+    rows kernel's bits: nothing is read before it is written. ``pair_room`` shrinks the room for the
+    candidate pairs (0 or 5 pairs: the per-call fallback) or keeps the full workspace (None)."""
+    rng = np.random.default_rng(seed)
+    sc, sr, smag = _world(rng, d, S)
+    lo, hi = np.zeros(d), np.full(d, 50.0)
+    start, goal = np.zeros(d), np.full(d, 50.0)
+    Fw, Iw = fast.lanes_workspace(N, k, d, S)
+    if pair_room is not None:  # keep the fixed arrays, cut the pair room to pair_room pairs
+        Q, M = (k + 1) * N, k + 2
+        Fw = np.empty(3 * M * N + 9 * Q + 2 * N + 13 * pair_room)
+        Iw = np.empty(3 * N + k * N + 2 * Q + 2 * pair_room, dtype=np.int64)
+    scx, scy, scz = fast._columns(sc, d)
+    for _ in range(2):  # the second call finds the first call's leftovers too
+        Fw[:] = rng.choice([np.nan, -np.inf, 1e300, -3.0, 0.0], size=Fw.shape)
+        Iw[:] = rng.integers(-2**62, 2**62, size=Iw.shape)
+        X = rng.uniform(-5, 55, size=(N, k * d))
+        if N > 1 and rng.random() < 0.5:
+            X[rng.integers(N), rng.integers(k * d)] = np.nan
+        ref = _both(X, k, start, goal, sc, sr, smag, lo, hi, repair, 3)[0]
+        Y, o = X.copy(), _outputs(N)
+        fast._fused_lanes_ws(Y, k, start, goal, scx, scy, scz, sr, smag, REL_TOL, PUSH_MARGIN, 3, lo, hi, repair,
+                             *o, Fw, Iw)
+        _assert_same_bits([ref, (Y, o)])
 
 @pytest.mark.parametrize("world", ["2d-dense", "2d-sparse", "3d-moderate"])
 def test_lanes_equal_rows_on_recorded_like_populations(world):

@@ -307,8 +307,8 @@ def _push_out_kernel(q, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi)
 
 
 @numba.njit(cache=True, fastmath=False)
-def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
-                  length, pen, ncol, oob):  # pragma: no cover - compiled
+def _fused_kernel_ws(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
+                     length, pen, ncol, oob, Fw, Iw):  # pragma: no cover - compiled
     """Repair (in place, if ``do_repair``), decode and cost a population of flat vultures ``X (N, k * d)``.
 
     Per vulture: its waypoints repaired as :func:`_push_rows`, the path start -> waypoints -> goal
@@ -317,15 +317,28 @@ def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, pa
 
     Worlds of spheres only (the paper's) go to :func:`_fused_lanes`, which computes the same numbers
     with the population in the vector lanes; boxes to :func:`_fused_rows`, one vulture at a time.
+    ``Fw``, ``Iw``: the lanes kernel's workspace (:func:`lanes_workspace`; unused for boxes).
     """
     d = start.shape[0]
     scx, scy, scz = _columns(sc, d)
     if bh.shape[0] == 0 and d <= 3:
-        _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, do_repair,
-                     length, pen, ncol, oob)
+        _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, do_repair,
+                        length, pen, ncol, oob, Fw, Iw)
     else:
         _fused_rows(X, k, start, goal, scx, scy, scz, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi,
                     do_repair, length, pen, ncol, oob)
+
+
+@numba.njit(cache=True, fastmath=False)
+def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
+                  length, pen, ncol, oob):  # pragma: no cover - compiled
+    """:func:`_fused_kernel_ws` with a workspace of its own (one call)."""
+    if bh.shape[0] == 0 and start.shape[0] <= 3:
+        nf, ni = _lanes_sizes(X.shape[0], k, start.shape[0], sr.shape[0])
+    else:
+        nf, ni = 0, 0
+    _fused_kernel_ws(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
+                     length, pen, ncol, oob, np.empty(nf), np.empty(ni, dtype=np.int64))
 
 
 @numba.njit(cache=True, fastmath=False)
@@ -390,9 +403,43 @@ def _clip_point(P, q, d, lo, hi):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, fastmath=False)
+def _lanes_sizes(N, k, d, S):  # pragma: no cover - compiled
+    """Workspace lengths (float64, int64) of :func:`_fused_lanes_ws`: the fixed arrays and room for every
+    candidate pair of a chunk of spheres (at most ``(k + 1) N min(S, 32)``)."""
+    M = k + 2
+    Q = (M - 1) * N
+    pairs = Q * min(S, _CHUNK)
+    return 3 * M * N + 9 * Q + 2 * N + 13 * pairs, 3 * N + k * N + 2 * Q + 2 * pairs
+
+
+def lanes_workspace(n: int, k: int, d: int, n_spheres: int) -> tuple[np.ndarray, np.ndarray]:
+    """A workspace ``(Fw, Iw)`` of :func:`_fused_kernel_ws` for populations of ``n`` vultures of ``k``
+    waypoints in ``d`` dimensions among ``n_spheres`` spheres (reused call after call)."""
+    nf, ni = _lanes_sizes(int(n), int(k), int(d), int(n_spheres))
+    return np.empty(nf), np.empty(ni, dtype=np.int64)
+
+
+@numba.njit(cache=True, fastmath=False)
 def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, do_repair,
                  length, pen, ncol, oob):  # pragma: no cover - compiled
-    """:func:`_fused_rows` for worlds of spheres only, with the population in the vector lanes.
+    """:func:`_fused_rows` for worlds of spheres only, with the population in the vector lanes
+    (:func:`_fused_lanes_ws` in a workspace of its own)."""
+    nf, ni = _lanes_sizes(X.shape[0], k, start.shape[0], sr.shape[0])
+    _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, do_repair,
+                    length, pen, ncol, oob, np.empty(nf), np.empty(ni, dtype=np.int64))
+
+
+@numba.njit(cache=True, fastmath=False)
+def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, do_repair,
+                    length, pen, ncol, oob, Fw, Iw):  # pragma: no cover - compiled
+    """:func:`_fused_lanes` in the workspace ``Fw`` (float64), ``Iw`` (int64) of :func:`lanes_workspace`.
+
+    Session 6: every array of a call lives in the workspace, which a run allocates once (the fused
+    AVOA loop calls this ~1 000 times per run), and the loops index the flat arrays with unsigned
+    offsets instead of taking per-row views: a view costs a reference-count round trip (~7 ns, about
+    200 of them per call), and an unsigned index has no negative-index wraparound, so the loops still
+    vectorise. Nothing is read from the workspace before it is written in the same call. Workspace
+    too small (more candidate pairs than it holds): the pair arrays are allocated for the call.
 
     Why: about 96 % of the (segment, sphere) pairs and 88 % of the (waypoint, sphere) pairs of a
     CC-AVOA run are settled by the exact early rejects, and one vulture at a time those rejects are
@@ -415,25 +462,48 @@ def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes
     are left out of the population-wide bounds (their numbers are overwritten anyway).
     """
     N = X.shape[0]
+    uN = numba.uint64(N)
     d = start.shape[0]
     S = sr.shape[0]
     M = k + 2
     n = k * N  # waypoints
     Q = (M - 1) * N  # segments: point q -> point q + N
-    P = np.zeros((3, M * N))  # z (and y) stay 0 in lower dimensions, as in the scalar code
-    bad = np.zeros(N, dtype=np.int64)  # vulture has a NaN or inf coordinate
+    MN = M * N
+    P = Fw[:3 * MN].reshape((3, MN))  # z (and y) stay 0 in lower dimensions, as in the scalar code
+    px, py, pz = P[0], P[1], P[2]
+    G = Fw[3 * MN:3 * MN + 8 * Q].reshape((8, Q))  # per segment: length, |end|_inf, bounding box
+    ps = Fw[3 * MN + 8 * Q:3 * MN + 9 * Q]
+    sums = Fw[3 * MN + 9 * Q:3 * MN + 9 * Q + 2 * N]
+    bad = Iw[:N]  # vulture has a NaN or inf coordinate
+    need = Iw[N:N + n]  # int, not bool: a bool |= does not vectorise
+    bits = Iw[N + n:N + n + Q]
+    hit = Iw[N + n + Q:N + n + 2 * Q]
+    out = Iw[N + n + 2 * Q:2 * N + n + 2 * Q]
+    nc = Iw[2 * N + n + 2 * Q:3 * N + n + 2 * Q]
+    f0 = 3 * MN + 9 * Q + 2 * N  # the pair arrays follow
+    i0 = 3 * N + n + 2 * Q
+    for c in range(d, 3):
+        Pc = P[c]
+        for q in range(MN):
+            Pc[q] = 0.0
+    for i in range(N):
+        bad[i] = 0
     for j in range(k):
         for c in range(d):
-            row = P[c, (j + 1) * N:(j + 2) * N]
+            o = numba.uint64((j + 1) * N)
             col = j * d + c
-            for i in range(N):
+            Pc = P[c]
+            for i in range(uN):
                 x = X[i, col]
-                row[i] = x
+                Pc[o + i] = x
                 bad[i] |= np.int64(not (x - x == 0.0))  # x - x is NaN for NaN and inf
     for c in range(d):
-        P[c, :N] = start[c]
-        P[c, (M - 1) * N:] = goal[c]
-    px, py, pz = P[0], P[1], P[2]
+        Pc = P[c]
+        a, b = start[c], goal[c]
+        o = numba.uint64((M - 1) * N)
+        for i in range(uN):
+            Pc[i] = a
+            Pc[o + i] = b
     three = d > 2
     if do_repair:  # a vulture with NaN is left as it is and scores +inf below
         # views from 0: loops from 0 over views are what LLVM vectorises (a loop from an offset keeps
@@ -445,7 +515,8 @@ def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes
                 q = j * N + i
                 if bad[i] == 0:
                     pmax = max(pmax, max(abs(wx[q]), abs(wy[q]), abs(wz[q])))
-        need = np.zeros(n, dtype=np.int64)  # int, not bool: a bool |= does not vectorise
+        for q in range(n):
+            need[q] = 0
         for s in range(S):
             cx, cy, cz = scx[s], scy[s], scz[s]
             lim = sr[s] + rel * max(smag[s], pmax)  # >= _sphere_pass's lim for every repaired point
@@ -458,13 +529,16 @@ def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes
                 for q in range(n):
                     dx, dy = wx[q] - cx, wy[q] - cy
                     need[q] |= np.int64(dx * dx + dy * dy < lim2)
-        out = np.zeros(N, dtype=np.int64)
+        for i in range(N):
+            out[i] = 0
         for j in range(k):
+            o = numba.uint64((j + 1) * N)
             for c in range(d):
-                row = P[c, (j + 1) * N:(j + 2) * N]
+                Pc = P[c]
                 a, b = lo[c], hi[c]
-                for i in range(N):
-                    out[i] |= np.int64((row[i] < a) | (row[i] > b))
+                for i in range(uN):
+                    x = Pc[o + i]
+                    out[i] |= np.int64((x < a) | (x > b))
             for i in range(N):
                 q = (j + 1) * N + i
                 if bad[i] != 0 or (need[q - N] == 0 and out[i] == 0):
@@ -481,7 +555,6 @@ def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes
                 _clip_point(P, q, d, lo, hi)
                 for c in range(d):
                     X[i, j * d + c] = P[c, q]
-    G = np.empty((8, Q))  # per segment: length, |end|_inf, bounding box
     seg, amag, xl, xh, yl, yh, zl, zh = G[0], G[1], G[2], G[3], G[4], G[5], G[6], G[7]
     ax, ay, az = px[:Q], py[:Q], pz[:Q]
     bx, by, bz = px[N:], py[N:], pz[N:]
@@ -496,11 +569,12 @@ def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes
     zfree = not three
     for s in range(S):
         zfree = zfree and sr[s] >= 0.0
-    bits = np.empty(Q, dtype=np.int64)
-    ps = np.zeros(Q)
-    hit = np.zeros(Q, dtype=np.int64)
+    for q in range(Q):
+        ps[q] = 0.0
+        hit[q] = 0
     for s0 in range(0, S, _CHUNK):
-        bits[:] = 0
+        for q in range(Q):
+            bits[q] = 0
         for s in range(s0, min(S, s0 + _CHUNK)):
             cx, cy, cz, ms, rs = scx[s], scy[s], scz[s], smag[s], sr[s]
             b = s - s0
@@ -519,10 +593,11 @@ def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes
         npair = 0
         for q in range(Q):
             npair += _popcount(bits[q])
-        W = np.empty((12, npair))
+        roomy = f0 + 13 * npair <= Fw.shape[0] and i0 + 2 * npair <= Iw.shape[0]
+        W = Fw[f0:f0 + 12 * npair].reshape((12, npair)) if roomy else np.empty((12, npair))
         w0, w1, w2, w3, w4, w5, w6 = W[0], W[1], W[2], W[3], W[4], W[5], W[6]
         w7, w8, w9, w10, w11 = W[7], W[8], W[9], W[10], W[11]
-        pq = np.empty(npair, dtype=np.int64)  # the segment of each pair
+        pq = Iw[i0:i0 + npair] if roomy else np.empty(npair, dtype=np.int64)  # the segment of each pair
         e = 0
         for q in range(Q):
             m = bits[q]
@@ -541,8 +616,8 @@ def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes
                 e += 1
         # the exact distance test of every pair in one branch-free loop (pair by pair, the division
         # and the unpredictable comparisons are what cost), then the sums in pair order
-        hp = np.empty(e, dtype=np.int64)
-        tp = np.empty(e)
+        hp = Iw[i0 + npair:i0 + npair + e] if roomy else np.empty(e, dtype=np.int64)
+        tp = Fw[f0 + 12 * npair:f0 + 12 * npair + e] if roomy else np.empty(e)
         for p in range(e):
             d2 = _sphere_d2(w0[p], w1[p], w2[p], w3[p], w4[p], w5[p], w6[p], w7[p], w8[p], w9[p])
             r, rt = w10[p], w11[p]
@@ -552,22 +627,25 @@ def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes
             q = pq[p]
             hit[q] |= hp[p]
             ps[q] += tp[p]
-    lsum = np.zeros(N)
-    psum = np.zeros(N)
-    nc = np.zeros(N, dtype=np.int64)
-    out = np.zeros(N, dtype=np.int64)
+    lsum, psum = sums[:N], sums[N:]
+    for i in range(N):
+        lsum[i] = 0.0
+        psum[i] = 0.0
+        nc[i] = 0
+        out[i] = 0
     for j in range(M - 1):  # in segment order, as _polyline_cost adds them
-        sj, pj, hj = seg[j * N:(j + 1) * N], ps[j * N:(j + 1) * N], hit[j * N:(j + 1) * N]
-        for i in range(N):
-            lsum[i] += sj[i]
-            psum[i] += pj[i]
-            nc[i] += hj[i]
+        o = numba.uint64(j * N)
+        for i in range(uN):
+            lsum[i] += seg[o + i]
+            psum[i] += ps[o + i]
+            nc[i] += hit[o + i]
     for j in range(k):
+        o = numba.uint64((j + 1) * N)
         for c in range(d):
-            row = P[c, (j + 1) * N:(j + 2) * N]
+            Pc = P[c]
             a, b = lo[c], hi[c]
-            for i in range(N):
-                x = row[i]
+            for i in range(uN):
+                x = Pc[o + i]
                 bad[i] |= np.int64(not (x - x == 0.0))
                 out[i] |= np.int64((x < a) | (x > b))
     for i in range(N):

@@ -26,6 +26,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ..geometry.fast import lanes_workspace
 from . import _avoa_kernels as _K
 
 #: iterations per compiled call
@@ -62,7 +63,9 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
     L = np.empty((n, D))
     hb = np.empty(B)
     geo, wts = fargs
-    work = (np.empty(n), np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_))
+    # the kernel's outputs and its workspace, allocated once per run (geo: k, start, goal, sc, sr, ...)
+    work = (np.empty(n), np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_),
+            *lanes_workspace(n, geo[0], len(geo[1]), len(geo[4])))
     kept = np.zeros(1, dtype=np.int64)
     cnt = np.zeros(1, dtype=np.int64)
     best_f = np.empty(1)

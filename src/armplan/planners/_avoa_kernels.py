@@ -233,8 +233,8 @@ if nb is not None:
     # repair + decode + raw cost terms, one population. Numba's disk cache of the kernels below holds a
     # copy of this callee and is keyed on THIS file only: after a change to geometry/fast.py, edit this
     # file too (or delete src/**/__pycache__/*.nb[ic]), else run_block keeps the old code (session 5:
-    # the population-in-lanes kernel, _fused_lanes).
-    from ..geometry.fast import _fused_kernel as _raw_costs
+    # the population-in-lanes kernel, _fused_lanes; session 6: its workspace, _fused_lanes_ws).
+    from ..geometry.fast import _fused_kernel_ws as _raw_costs
     from ..problems.base import weigh_terms
     from ..problems.point import point_terms
 
@@ -261,12 +261,13 @@ if nb is not None:
         """One evaluation of the population ``Xe`` into ``fe``, as the base loop's ``evaluate``.
 
         The point objective (``PointProblem.population_objective``): the geometry's raw terms
-        (``geo``: the kernel's arguments; ``work``: its four output arrays), then ``point_terms`` and
+        (``geo``: the kernel's arguments; ``work``: its four output arrays and its workspace
+        ``Fw, Iw``, :func:`armplan.geometry.fast.lanes_workspace`), then ``point_terms`` and
         ``weigh_terms`` (``wts = (char, alpha, beta, binary, big_m)``). Then the bookkeeping: NaN ->
         inf, the first minimiser, a strict improvement of the best so far, the evaluation count.
         """
-        length, pen, ncol, oob = work
-        _raw_costs(Xe, *geo, length, pen, ncol, oob)
+        length, pen, ncol, oob, Fw, Iw = work
+        _raw_costs(Xe, *geo, length, pen, ncol, oob, Fw, Iw)
         lt, viol, col = _point_terms(length, pen, ncol, oob, wts[0])
         fe[:] = _weigh_terms(lt, viol, col, wts[1], wts[2], wts[3], wts[4])
         i = 0
