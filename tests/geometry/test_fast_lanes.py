@@ -98,7 +98,7 @@ def test_lanes_in_a_dirty_reused_workspace(seed, d, S, N, k, repair, pair_room):
     sc, sr, smag = _world(rng, d, S)
     lo, hi = np.zeros(d), np.full(d, 50.0)
     start, goal = np.zeros(d), np.full(d, 50.0)
-    Fw, Iw = fast.lanes_workspace(N, k, d, S)
+    Fw, Iw = fast.lanes_workspace(N, k, S)
     if pair_room is not None:  # keep the fixed arrays, cut the pair room to pair_room pairs
         Q, M = (k + 1) * N, k + 2
         Fw = np.empty(3 * M * N + 9 * Q + 2 * N + 13 * pair_room)

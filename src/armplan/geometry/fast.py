@@ -8,6 +8,7 @@ argument of the tolerance, is kept. Kernels compile on first call and are cached
 from __future__ import annotations
 
 import math
+import threading
 
 import numba
 import numpy as np
@@ -332,9 +333,10 @@ def _fused_kernel_ws(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin,
 @numba.njit(cache=True, fastmath=False)
 def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
                   length, pen, ncol, oob):  # pragma: no cover - compiled
-    """:func:`_fused_kernel_ws` with a workspace of its own (one call)."""
+    """:func:`_fused_kernel_ws` with a workspace of its own (one call: no room for the pairs, which are
+    then allocated per sphere chunk as before session 6)."""
     if bh.shape[0] == 0 and start.shape[0] <= 3:
-        nf, ni = _lanes_sizes(X.shape[0], k, start.shape[0], sr.shape[0])
+        nf, ni = _lanes_sizes(X.shape[0], k, 0)
     else:
         nf, ni = 0, 0
     _fused_kernel_ws(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
@@ -403,19 +405,25 @@ def _clip_point(P, q, d, lo, hi):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, fastmath=False)
-def _lanes_sizes(N, k, d, S):  # pragma: no cover - compiled
-    """Workspace lengths (float64, int64) of :func:`_fused_lanes_ws`: the fixed arrays and room for every
-    candidate pair of a chunk of spheres (at most ``(k + 1) N min(S, 32)``)."""
+def _lanes_sizes(N, k, pairs):  # pragma: no cover - compiled
+    """Workspace lengths (float64, int64) of :func:`_fused_lanes_ws`: the fixed arrays and room for
+    ``pairs`` candidate pairs."""
     M = k + 2
     Q = (M - 1) * N
-    pairs = Q * min(S, _CHUNK)
     return 3 * M * N + 9 * Q + 2 * N + 13 * pairs, 3 * N + k * N + 2 * Q + 2 * pairs
 
 
-def lanes_workspace(n: int, k: int, d: int, n_spheres: int) -> tuple[np.ndarray, np.ndarray]:
-    """A workspace ``(Fw, Iw)`` of :func:`_fused_kernel_ws` for populations of ``n`` vultures of ``k``
-    waypoints in ``d`` dimensions among ``n_spheres`` spheres (reused call after call)."""
-    nf, ni = _lanes_sizes(int(n), int(k), int(d), int(n_spheres))
+def lanes_workspace(n: int, k: int, n_spheres: int) -> tuple[np.ndarray, np.ndarray]:
+    """A workspace ``(Fw, Iw)`` of :func:`_fused_kernel_ws`, reused call after call.
+
+    Parameters
+    ----------
+    n, k, n_spheres : int
+        Vultures per population, waypoints per vulture, spheres of the world.
+    """
+    # room for every candidate pair of a chunk of spheres: (k + 1) n min(S, 32); the pages a run never
+    # touches are never mapped
+    nf, ni = _lanes_sizes(int(n), int(k), (int(k) + 1) * int(n) * min(int(n_spheres), _CHUNK))
     return np.empty(nf), np.empty(ni, dtype=np.int64)
 
 
@@ -423,8 +431,8 @@ def lanes_workspace(n: int, k: int, d: int, n_spheres: int) -> tuple[np.ndarray,
 def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, do_repair,
                  length, pen, ncol, oob):  # pragma: no cover - compiled
     """:func:`_fused_rows` for worlds of spheres only, with the population in the vector lanes
-    (:func:`_fused_lanes_ws` in a workspace of its own)."""
-    nf, ni = _lanes_sizes(X.shape[0], k, start.shape[0], sr.shape[0])
+    (:func:`_fused_lanes_ws` in a workspace of its own, without room for the pairs: one call)."""
+    nf, ni = _lanes_sizes(X.shape[0], k, 0)
     _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, do_repair,
                     length, pen, ncol, oob, np.empty(nf), np.empty(ni, dtype=np.int64))
 
@@ -690,9 +698,32 @@ def fused_costs(X: np.ndarray, k: int, start: np.ndarray, goal: np.ndarray, obs:
     """
     n = len(X)
     length, pen, ncol, oob = np.empty(n), np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_)
-    _fused_kernel(X, int(k), start, goal, *_push_args(obs), REL_TOL, margin, int(passes), lo, hi, bool(repair),
-                  length, pen, ncol, oob)
+    pa = _push_args(obs)
+    if len(pa[4]) == 0 and len(start) <= 3:  # the lanes kernel (spheres only): this thread's workspace
+        Fw, Iw = _thread_workspace(n, int(k), len(pa[1]))
+    else:
+        Fw, Iw = np.empty(0), np.empty(0, dtype=np.int64)
+    _fused_kernel_ws(X, int(k), start, goal, *pa, REL_TOL, margin, int(passes), lo, hi, bool(repair),
+                     length, pen, ncol, oob, Fw, Iw)
     return length, pen, ncol, oob
+
+
+_WORKSPACES = threading.local()
+
+
+def _thread_workspace(n: int, k: int, n_spheres: int) -> tuple[np.ndarray, np.ndarray]:
+    """The calling thread's :func:`lanes_workspace` for these sizes (a few kept per thread): a workspace
+    allocated per call cost 45 ms per paper run against 33 ms reused (``benchmarks/lanes_replay.py``,
+    2026-12-16 14:58, load ~9; 39 ms per call with glibc's trimming and mmap thresholds raised, so part
+    of it is the allocator returning and re-mapping the pages call after call)."""
+    cache = _WORKSPACES.__dict__.setdefault("cache", {})
+    key = (n, k, n_spheres)
+    ws = cache.get(key)
+    if ws is None:
+        if len(cache) >= 4:
+            cache.clear()
+        ws = cache[key] = lanes_workspace(n, k, n_spheres)
+    return ws
 
 
 @numba.njit(cache=True, fastmath=False)
