@@ -14,9 +14,10 @@ Panda and around the UR5 test fixture (``tests/robot/data``), and the bundled FA
 Usage::
 
     PYTHONPATH=src python benchmarks/mbm.py [--per-scenario 5 | --all] [--scenarios box,cage]
-        [--planners rrt_connect_compiled,ompl:RRTConnect,rrt_connect_joint,rrt_connect_compiled@s4] [--own]
+        [--planners rrt_connect_compiled,ompl:RRTConnect,rrt_connect_joint,rrt_connect_compiled@s5] [--own]
         [--json out.json] [--quiet]
     # rrt_connect_compiled@s4: the compiled planner with session 4's shortcut pass (no floor, no patience)
+    # rrt_connect_compiled@s5: session 5's defaults (per-capsule axis distances; the final path proven again)
     # the converted worlds as files, for ``armplan plan`` / ``armplan bench``:
     PYTHONPATH=src python benchmarks/mbm.py --write-worlds DIR --per-scenario 3
 """
@@ -47,7 +48,11 @@ PLANNER_PARAMS: dict[str, dict[str, Any]] = {"ompl:RRTConnect": {"simplify": Fal
                                              "rrt_connect_joint": {"max_iterations": 20000, "max_nodes": 40000},
                                              # session 4's pass (no shortcut floor, all 120 random shortcuts)
                                              "rrt_connect_compiled@s4": {"shortcut_floor": 0.0,
-                                                                         "shortcut_patience": 0}}
+                                                                         "shortcut_patience": 0,
+                                                                         "coarse_axes": False, "reprove": True},
+                                             # session 5's defaults (per-capsule axis distances, the finished
+                                             # path proven again by the base class)
+                                             "rrt_connect_compiled@s5": {"coarse_axes": False, "reprove": True}}
 PROBLEM_KW: dict[str, Any] = {"space": "joint", "margin": 0.0, "shortcut": True, "clearance": False}
 
 
@@ -143,7 +148,8 @@ def main(argv: list[str] | None = None) -> int:
     print(mbm.format_table(summary))
     phases = mbm.phase_table(rows)
     if phases.count("\n") > 1:
-        print("\nwhere the work goes (medians over solved cases; the base class proves the finished path once more):")
+        print("\nwhere the work goes (medians over solved cases; CPU per sample over the whole call, whose base class "
+              "proves the finished path again only with reprove=True):")
         print(phases)
     inv = [r for r in rows if not r["valid"]]
     print(f"\ninvalid problems (start or goal not a valid state under the model): {len(inv)}")

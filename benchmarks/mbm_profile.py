@@ -7,7 +7,7 @@ the kernel's motion checks and configuration samples per phase and the CPU per s
 Usage::
 
     PYTHONPATH=src python benchmarks/mbm_profile.py [--per-scenario 2] [--scenarios box,cage] [--floor 0.5]
-        [--patience 20] [--iterations 120]
+        [--patience 20] [--iterations 120] [--exact-axes]
 """
 from __future__ import annotations
 
@@ -33,6 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--floor", type=float, default=0.5, help="shortcut_floor (0: session 4's pass)")
     ap.add_argument("--patience", type=int, default=5, help="shortcut_patience (0: every candidate)")
     ap.add_argument("--iterations", type=int, default=120, help="random shortcut candidates")
+    ap.add_argument("--exact-axes", action="store_true", help="per-capsule axis distances (session 5)")
     a = ap.parse_args(argv)
     rows = []
     for c in B.mbm_cases(tuple(s for s in a.scenarios.split(",") if s), a.per_scenario):
@@ -43,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
 
         def run(n: int) -> tuple:
             return K.rrtc_plan(p.start, p.goal, lim, chk, seed_state(np.random.default_rng(0)), 0.3, 20000, 40000,
-                               200000, -1.0, n, a.floor, a.patience)
+                               200000, -1.0, n, a.floor, a.patience, not a.exact_axes)
 
         run(1)  # compiled and warm
         t = time.process_time()

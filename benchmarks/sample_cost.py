@@ -1,7 +1,8 @@
 """What one configuration sample of the verdict kernel costs, and its axis-distance part (docs/mbm.md, session 5).
 
 Per configuration, CPU, on 2000 configurations of the start-goal line of the first problem of two
-MotionBenchMaker scenarios: the whole ``fastcheck._sample``; forward kinematics + joint axes + the axis
+MotionBenchMaker scenarios: the whole ``fastcheck._sample``; the same with the axis distances from the group
+centres (``coarse_axes``, session 6), and without the self pairs; forward kinematics + joint axes + the axis
 distances of every capsule (the part only the tight speed bound needs); forward kinematics alone.
 
 Usage::
@@ -41,9 +42,9 @@ def fk_only(Q, chain, frames):
         fk_fast(Q[qi], chain, frames)
 
 @nb.njit
-def samples(Q, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, out, rg, aw):
+def samples(Q, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, out, rg, aw, coarse=False):
     for qi in range(Q.shape[0]):
-        _sample(Q[qi], chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, out, rg, aw)
+        _sample(Q[qi], chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, out, rg, aw, coarse)
 
 for c in B.mbm_cases(("bookshelf_small", "table_pick"), 1):
     p = c.build(); lim, chk = p.checker_arrays()
@@ -55,8 +56,14 @@ for c in B.mbm_cases(("bookshelf_small", "table_pick"), 1):
     nj = chain.origins.shape[0]; ng = grp.body.shape[0]; nc = caps.link.shape[0]; ne = ng + grp.pair_a.shape[0]
     frames = np.empty((nj + 1, 4, 4)); gw = np.empty((ng, 3)); cw0 = np.empty((nc, 3)); cw1 = np.empty((nc, 3))
     done = np.empty(nc, np.bool_); out = np.empty(ne); rg = np.empty((nj, ng)); aw = np.empty((nj, 7))
-    for f, args in (("sample", (Q, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, out, rg, aw)), ("axis", (Q, chain, caps, grp, frames, aw, rg)), ("fk", (Q, chain, frames))):
-        fn = {"sample": samples, "axis": axis_part, "fk": fk_only}[f]
+    # the same groups without their self pairs: the obstacle part alone
+    solo = grp._replace(pair_a=grp.pair_a[:0], pair_b=grp.pair_b[:0], pp_start=grp.pp_start[:1], pp=grp.pp[:0])
+    args = (Q, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, out, rg, aw)
+    print(c.scenario, f"{ng} groups, {len(grp.pair_a)} group pairs, {len(caps.pair_a)} capsule pairs")
+    for f, args in 3 * (("sample", args), ("sample, coarse axes", args + (True,)),
+                    ("sample, coarse axes, no self pairs", (Q, chain, caps, solo) + args[4:] + (True,)),
+                    ("axis", (Q, chain, caps, grp, frames, aw, rg)), ("fk", (Q, chain, frames))):  # 3 rounds
+        fn = {"axis": axis_part, "fk": fk_only}.get(f, samples)
         fn(*args); ts = []
         for r in range(5):
             t = time.process_time(); fn(*args); ts.append(time.process_time() - t)

@@ -92,7 +92,7 @@ def test_fast_verdicts_are_rigorous_and_agree_with_the_reference(robots, name, s
     m = robots[name]
     rng = np.random.default_rng({"panda": 1, "ur5": 2, "four": 3, "fanuc": 4}[name])
     reach = _reach(m)
-    n_free = n_col = n_refused = 0
+    n_free = n_col = n_refused = n_coarse = n_coarse_lost = 0
     for w in range(sized(3, 12)):
         margin = [0.0, 0.02][w % 2]
         col = ArmCollision(m, _obstacles(rng, reach), margin=margin)
@@ -113,6 +113,14 @@ def test_fast_verdicts_are_rigorous_and_agree_with_the_reference(robots, name, s
                                     margin, margin + NEAR, False, 1e-4, None, None, True, 0.5, 0.01)
             assert fl[4] <= bf[4] and (not fl[0] or fl == bf)
             n_refused += bool(bf[0] and not fl[0])
+            # axis distances from the group centres: another rigorous proof (looser speed bound, same samples
+            # up to the first interval where it differs); a colliding sample is exact, so "colliding" agrees
+            co = fast_motion_kernel(ua, ub, col.chain, col.capsules, col.groups, col.obstacle_arrays, col.reach,
+                                    margin, margin + NEAR, False, 1e-4, None, None, True, 0.0, 0.0, True)
+            if co[0]:
+                n_coarse += 1
+                assert _dense_min(col, qa, qb) >= margin - 1e-9
+            n_coarse_lost += bool(bf[0] and not co[0])
             if fast.free:
                 n_free += 1
                 assert _dense_min(col, qa, qb) >= margin - 1e-9
@@ -123,6 +131,7 @@ def test_fast_verdicts_are_rigorous_and_agree_with_the_reference(robots, name, s
             if ref[1] < margin:
                 assert not fast.free
     assert n_free > 10 and n_col > 3
+    assert n_coarse >= n_free - n_coarse_lost and n_coarse_lost <= 0.1 * n_free
 
 
 @pytest.mark.parametrize("name", ["panda", "ur5", "four", "fanuc"])
@@ -153,6 +162,49 @@ def test_sample_bounds_are_lower_bounds_exact_below_near(robots, name, sized):
         low = want < near
         assert np.allclose(out[low], want[low], atol=1e-12)
         assert np.array_equal(out.min(initial=np.inf) >= col.margin, col.free(q[i])[0])
+        # the coarse axis distances: the same entries, and axis distances at least the per-capsule ones
+        out2, rg2 = np.empty_like(out), np.empty_like(rg)
+        _sample(m.to_urdf(q[i]), col.chain, caps, grp, col.obstacle_arrays, near, *bufs, out2, rg2,
+                np.empty((nj, 7)), True)
+        assert np.array_equal(out, out2) and np.all(rg2 >= rg)
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5", "four", "fanuc"])
+def test_coarse_axis_distances_bound_every_point_of_every_capsule(robots, name, sized):
+    """``group_axis_radii`` against the distances of 9 points along every capsule segment from every joint
+    axis it moves with, computed here in numpy from the world frames (revolute joints; prismatic: 1)."""
+    if name not in robots:
+        pytest.skip("Panda files not present")
+    from armplan.robot.collision import _axes_world, fk_fast
+    from armplan.robot.fastcheck import group_axis_radii
+
+    m = robots[name]
+    col = ArmCollision(m, _obstacles(np.random.default_rng(0), _reach(m)), margin=0.0)  # (obstacles unused)
+    grp, caps, ch = col.groups, col.capsules, col.chain
+    nj, ng = m.dof, len(grp.body)
+    frames, aw, gw, rg = np.empty((nj + 1, 4, 4)), np.empty((nj, 7)), np.empty((ng, 3)), np.empty((nj, ng))
+    t = np.linspace(0.0, 1.0, 9)[:, None]
+    for qq in m.random_configurations(sized(40, 400), np.random.default_rng(5)):
+        fk_fast(m.to_urdf(qq), ch, frames)
+        _axes_world(frames, ch, aw)
+        tr = [ch.base if grp.body[g] < 0 else frames[grp.body[g]] for g in range(ng)]
+        for g in range(ng):
+            gw[g] = tr[g][:3, :3] @ grp.centre[g] + tr[g][:3, 3]
+        group_axis_radii(grp, gw, aw, rg)
+        for g in range(ng):
+            k = grp.body[g]
+            cs = grp.caps[grp.cap_start[g]:grp.cap_start[g + 1]]
+            loc = np.concatenate([caps.p0[c] + t * (caps.p1[c] - caps.p0[c]) for c in cs])
+            pts = loc @ tr[g][:3, :3].T + tr[g][:3, 3]
+            for j in range(nj):
+                if j > k:
+                    assert rg[j, g] == 0.0
+                elif ch.kinds[j] == 1:
+                    assert rg[j, g] == 1.0
+                else:
+                    u = aw[j, :3] / np.linalg.norm(aw[j, :3])
+                    d = np.linalg.norm(np.cross(pts - aw[j, 3:6], u), axis=1).max()
+                    assert rg[j, g] >= d - 1e-12
 
 
 def test_fast_verdict_against_fcl(robots, sized):

@@ -152,9 +152,12 @@ def test_shortcut_kernel_keeps_ends_and_never_lengthens(robots):
     assert jp.validate(raw) and jp.validate(q) and len(q) <= len(raw)
     for it in (0, 5, 60):
         work = np.zeros(2, np.int64)
-        s, acc, checked, stop = K.shortcut(q.copy(), lim, chk, seed_state(np.random.default_rng(it)), it, work,
-                                           10**6, -1.0)
+        s, acc, checked, stop, w = K.shortcut(q.copy(), lim, chk, seed_state(np.random.default_rng(it)), it, work,
+                                              10**6, -1.0)
         assert stop == -1 and checked == work[0] and acc <= checked
+        # the proof log: every segment lies on a line that is proven free again here, independently of the log
+        assert K.witnesses_hold(s, w) and len(w) == len(s) - 1
+        assert all(jp.motion_free(a, b) for a, b in w)
         np.testing.assert_array_equal(s[0], jp.start)
         np.testing.assert_array_equal(s[-1], jp.goal)
         assert jp.length(s) <= jp.length(q) + 1e-12 and jp.validate(s)
@@ -179,8 +182,9 @@ def test_patience_stops_the_random_shortcuts_and_the_floor_keeps_proofs(robots):
     ncorner = 3 * max(len(q) - 2, 0)
     for patience in (1, 3, 10):
         work = np.zeros(2, np.int64)
-        s, acc, checked, stop = K.shortcut(q.copy(), lim, chk, seed_state(np.random.default_rng(1)), 500, work,
-                                           10**6, -1.0, 0.5, patience)
+        s, acc, checked, stop, w = K.shortcut(q.copy(), lim, chk, seed_state(np.random.default_rng(1)), 500, work,
+                                              10**6, -1.0, 0.5, patience)
+        assert K.witnesses_hold(s, w)
         assert stop == -1 and checked <= ncorner + (acc + 1) * patience
         if patience == 1:  # stops at the first candidate after the last accepted one that does not shorten
             assert checked < ncorner + 500
@@ -202,3 +206,35 @@ def test_session4_pass_and_the_default_both_dense_valid():
             smp = r.extras["samples"]
             assert smp["search_checks"] + smp["removal_checks"] + smp["shortcut_checks"] == r.extras["motion_checks"]
             assert smp["search_samples"] >= smp["search_checks"]
+
+
+def test_witnesses_hold_checks_containment():
+    """The proof log's check against hand-made lines: a piece of a line, the line itself, a point off it, a
+    point beyond its end, a wrong count."""
+    w = np.array([[[0.0, 0.0], [2.0, 4.0]]])
+    assert K.witnesses_hold(np.array([[0.5, 1.0], [1.5, 3.0]]), w)
+    assert K.witnesses_hold(np.array([[0.0, 0.0], [2.0, 4.0]]), w)
+    assert not K.witnesses_hold(np.array([[0.5, 1.0], [1.5, 3.0 + 1e-9]]), w)
+    assert not K.witnesses_hold(np.array([[0.5, 1.0], [2.5, 5.0]]), w)
+    assert not K.witnesses_hold(np.array([[0.5, 1.0], [1.0, 2.0], [1.5, 3.0]]), w)
+
+
+def test_proof_log_replaces_the_second_proof_and_reprove_restores_it(robots):
+    """Default: the base class trusts the kernel's proof log (``extras["proof"] == "kernel"``) and checks only
+    ends, limits and nodes; the path still passes the full rigorous check and the dense check. ``reprove``: the
+    base class proves it again. Same seed, same path either way."""
+    jp = _blocked(robots)
+    a = planners.get("rrt_connect_compiled").solve(jp, 3)
+    b = planners.get("rrt_connect_compiled", reprove=True).solve(jp, 3)
+    assert a.success and b.success
+    assert a.extras["proof"] == "kernel" and b.extras["proof"] == "base class"
+    np.testing.assert_array_equal(a.path, b.path)
+    assert jp.validate(np.asarray(a.path))
+    ok, _, why = mbm.dense_check(jp, np.asarray(a.path))
+    assert ok, why
+    # the cheap check still refuses a colliding node or a path that misses the goal
+    p = np.asarray(a.path)
+    assert not jp.validate(p[:-1], motions=False)
+    qs = jp.robot.random_configurations(400, 0)
+    bad = next(q for q in qs if not jp.points_free(q[None])[0])
+    assert not jp.validate(np.vstack([p[:1], bad, p[1:]]), motions=False)

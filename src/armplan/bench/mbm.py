@@ -80,6 +80,9 @@ def run_case(problem: JointProblem, planner: Any, seed: int) -> dict[str, Any]:
     if r.success:
         ok, cmin, why = dense_check(problem, np.asarray(r.path))
         row.update(dense_ok=ok, dense_min_m=cmin, dense_reason=why)
+        # the rigorous continuous check once more, outside the timed call (a planner may trust its own proof
+        # log instead of proving its path twice: rrt_connect_compiled's ``reprove``)
+        row["proof_ok"] = bool(problem.validate(np.asarray(r.path)))
     else:
         row["message"] = r.message
     return row
@@ -173,7 +176,8 @@ def _pct(x: list[float], p: float) -> float | None:
 def summarize(rows: list[dict[str, Any]], by_scenario: bool = True) -> list[dict[str, Any]]:
     """Per planner (and per scenario, plus ``"all"``): ``valid``, ``invalid``, ``solved``, ``solved_pct``,
     ``time_ms_median``/``_p95`` (wall, ``time_s``), ``cpu_ms_median``/``_p95``, ``length_rad_median``,
-    ``dense_rejected`` (paths reported valid that the dense check rejects)."""
+    ``dense_rejected`` (paths reported valid that the dense check rejects), ``proof_rejected`` (that the
+    rigorous continuous check, rerun untimed, rejects)."""
     scen = sorted({r["scenario"] for r in rows}) if by_scenario else []
     names = sorted({r["planner"] for r in rows if r["planner"] is not None})
     out = []
@@ -189,7 +193,8 @@ def summarize(rows: list[dict[str, Any]], by_scenario: bool = True) -> list[dict
                         "time_ms_median": _pct(t, 50), "time_ms_p95": _pct(t, 95),
                         "cpu_ms_median": _pct(c, 50), "cpu_ms_p95": _pct(c, 95),
                         "length_rad_median": _pct([r["length_rad"] for r in ok], 50),
-                        "dense_rejected": sum(1 for r in ok if not r["dense_ok"])})
+                        "dense_rejected": sum(1 for r in ok if not r["dense_ok"]),
+                        "proof_rejected": sum(1 for r in ok if r.get("proof_ok") is False)})
     return out
 
 
@@ -219,8 +224,8 @@ def phase_table(rows: list[dict[str, Any]]) -> str:
 def format_table(summary: list[dict[str, Any]]) -> str:
     """The summary as a Markdown table."""
     head = ("| planner | scenario | valid | invalid | solved | time median / p95 (ms) | CPU median / p95 (ms) "
-            "| length median (rad) | dense rejected |")
-    lines = [head, "|" + "---|" * 9]
+            "| length median (rad) | dense rejected | proof rejected |")
+    lines = [head, "|" + "---|" * 10]
 
     def f(x: float | None, d: int = 1) -> str:
         return "-" if x is None else f"{x:.{d}f}"
@@ -229,7 +234,7 @@ def format_table(summary: list[dict[str, Any]]) -> str:
         lines.append(f"| {s['planner']} | {s['scenario']} | {s['valid']} | {s['invalid']} | {s['solved']} "
                      f"({f(s['solved_pct'])} %) | {f(s['time_ms_median'])} / {f(s['time_ms_p95'])} | "
                      f"{f(s['cpu_ms_median'])} / {f(s['cpu_ms_p95'])} | {f(s['length_rad_median'], 2)} | "
-                     f"{s['dense_rejected']} |")
+                     f"{s['dense_rejected']} | {s.get('proof_rejected', 0)} |")
     return "\n".join(lines)
 
 

@@ -119,12 +119,14 @@ def _to_chain(q: np.ndarray, jmap: np.ndarray, ident: bool, out: np.ndarray) -> 
 
 
 @nb.njit(cache=True)
-def motion_free(qa: np.ndarray, qb: np.ndarray, lim, chk, work: np.ndarray, floor: float = 0.0) -> bool:
+def motion_free(qa: np.ndarray, qb: np.ndarray, lim, chk, work: np.ndarray, floor: float = 0.0,
+                coarse: bool = False) -> bool:
     """``JointProblem.segments_free`` of one joint line (module docstring); ``lim = (lower, upper, coupled,
     coupled_lower, coupled_upper, joint_map, map_identity)``, ``chk`` = the verdict kernel's arrays
     ``(chain, caps, groups, obstacles, reach, margin, near, flange_lo, flange_hi)``. ``floor`` > 0: a line that comes closer to an obstacle than ``floor`` times its ends' clearance
     (capped at :data:`FLOOR_CAP`) is refused early (``fast_motion_kernel``'s ``floor_ratio``; only for lines
-    that replace a part of a valid path). ``work[1]`` counts the configuration samples."""
+    that replace a part of a valid path). ``coarse``: the kernel's ``coarse_axes`` (cheaper samples, a looser
+    but still rigorous speed bound). ``work[1]`` counts the configuration samples."""
     lo, hi, cpl, clo, chi, jmap, ident = lim
     if not (within(qa, lo, hi, cpl, clo, chi) and within(qb, lo, hi, cpl, clo, chi)):
         return False
@@ -136,7 +138,7 @@ def motion_free(qa: np.ndarray, qb: np.ndarray, lim, chk, work: np.ndarray, floo
     # ``qa`` is always a free configuration here (a tree node, a node or point of a valid path): the new end
     # first, so that a colliding one costs a single sample
     r = fast_motion_kernel(ua, ub, chain, caps, grp, obs, reach, margin, near, False, 1e-4, fl_lo, fl_hi, True,
-                           floor, FLOOR_CAP)
+                           floor, FLOOR_CAP, coarse)
     work[1] += r[4]
     return r[0]
 
@@ -222,8 +224,8 @@ def _spend(work: np.ndarray, max_checks: int, deadline: float) -> int:
 
 
 @nb.njit(cache=True)
-def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, deadline: float, floor: float = 0.0
-                ) -> tuple[np.ndarray, int]:
+def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, deadline: float, floor: float = 0.0,
+                coarse: bool = False) -> tuple[np.ndarray, int]:
     """Linear node removal (module docstring, step 2); the status that stopped it or -1.
 
     ``k`` is the last kept node; interior node ``j`` goes when ``q[k]`` sees ``q[j + 1]``. Consecutive kept
@@ -235,7 +237,7 @@ def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, dead
         stop = _spend(work, max_checks, deadline)
         if stop >= 0:
             break
-        if motion_free(q[k], q[j + 1], lim, chk, work, floor):
+        if motion_free(q[k], q[j + 1], lim, chk, work, floor, coarse):
             keep[j] = False
         else:
             k = j
@@ -253,10 +255,27 @@ def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, dead
 
 
 @nb.njit(cache=True)
+def edge_witnesses(q: np.ndarray) -> np.ndarray:
+    """``(n - 1, 2, dim)``: each segment of ``q`` as its own witness (a path whose every segment was proven)."""
+    w = np.empty((q.shape[0] - 1, 2, q.shape[1]))
+    for e in range(q.shape[0] - 1):
+        w[e, 0] = q[e]
+        w[e, 1] = q[e + 1]
+    return w
+
+
+@nb.njit(cache=True)
 def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.ndarray, max_checks: int,
-             deadline: float, floor: float = 0.0, patience: int = 0) -> tuple[np.ndarray, int, int, int]:
+             deadline: float, floor: float = 0.0, patience: int = 0, coarse: bool = False,
+             wit: np.ndarray | None = None) -> tuple[np.ndarray, int, int, int, np.ndarray]:
     """Corner cuts then ``iterations`` random shortcuts of a valid joint path ``q`` (module docstring, step 3;
-    the length objective). Returns ``(path, accepted, checked, stop status or -1)``. ``floor``: see
+    the length objective). Returns ``(path, accepted, checked, stop status or -1, witnesses)``.
+
+    The proof log: ``wit (n - 1, 2, dim)`` (default: every segment its own) gives, per segment of ``q``, a joint
+    line that :func:`motion_free` proved and that contains the segment; it is carried along, so that each
+    segment of the returned path has one too: an accepted line is its own witness, and the two pieces it
+    leaves of the segments it cuts into (``q[i] .. a``, ``b .. q[j + 1]``) keep theirs (a piece of a free line
+    is free). The caller checks the containment (:func:`witnesses_hold`). ``floor``: see
     :func:`motion_free`. ``patience`` > 0: the random shortcuts stop after that many candidates in a row that
     did not shorten the path (a path where most random cuts fail is near a local optimum: each further
     accepted cut would be paid with many proofs of nearly the same length)."""
@@ -271,6 +290,7 @@ def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.
     idle = 0
     a = np.empty(q.shape[1])
     b = np.empty(q.shape[1])
+    w = edge_witnesses(q) if wit is None else wit
     for it in range(ncorner + iterations):
         n = q.shape[0]
         if n < 3:
@@ -309,34 +329,74 @@ def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.
         if stop >= 0:
             break
         checked += 1
-        if motion_free(a, b, lim, chk, work, floor):
+        if motion_free(a, b, lim, chk, work, floor, coarse):
             ins_a = ta > 0.0
             ins_b = tb < 1.0
             m = (i + 1) + (1 if ins_a else 0) + (1 if ins_b else 0) + (n - j - 1)
             out = np.empty((m, q.shape[1]))
+            ow = np.empty((m - 1, 2, q.shape[1]))
             r = 0
             for t in range(i + 1):
                 out[r] = q[t]
+                if t < i:
+                    ow[r] = w[t]
                 r += 1
-            if ins_a:
+            if ins_a:  # q[i] .. a lies on segment i
+                ow[r - 1] = w[i]
                 out[r] = a
                 r += 1
-            if ins_b:
+            # the accepted line (ends a .. b; a node q[i] or q[j + 1] stands for a or b when t is 0 or 1)
+            ow[r - 1, 0] = a
+            ow[r - 1, 1] = b
+            if ins_b:  # b .. q[j + 1] lies on segment j
                 out[r] = b
+                ow[r] = w[j]
                 r += 1
             for t in range(j + 1, n):
                 out[r] = q[t]
+                if t < n - 1:
+                    ow[r] = w[t]
                 r += 1
             q = out
+            w = ow
             accepted += 1
             idle = 0
-    return q, accepted, checked, stop
+    return q, accepted, checked, stop, w
+
+
+@nb.njit(cache=True)
+def witnesses_hold(q: np.ndarray, wit: np.ndarray, tol: float = 1e-12) -> bool:
+    """Does every segment of ``q`` lie on its witness line (both ends within ``tol`` rad of the line's
+    points, at parameters in ``[0, 1]`` within ``tol``)? The rounding of a cut point is about 1e-16 rad per
+    cut; ``tol`` leaves room for thousands of nested cuts and is far below any geometric tolerance."""
+    if wit.shape[0] != q.shape[0] - 1:
+        return False
+    dim = q.shape[1]
+    for e in range(q.shape[0] - 1):
+        uu = 0.0
+        for d in range(dim):
+            uu += (wit[e, 1, d] - wit[e, 0, d]) ** 2
+        for k in range(2):
+            p = q[e + k]
+            t = 0.0
+            if uu > 0.0:
+                for d in range(dim):
+                    t += (p[d] - wit[e, 0, d]) * (wit[e, 1, d] - wit[e, 0, d])
+                t /= uu
+            if t < -tol or t > 1.0 + tol:
+                return False
+            t = min(max(t, 0.0), 1.0)
+            for d in range(dim):
+                if abs(p[d] - (wit[e, 0, d] + t * (wit[e, 1, d] - wit[e, 0, d]))) > tol:
+                    return False
+    return True
 
 
 @nb.njit(cache=True)
 def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, step: float, max_iterations: int,
               max_nodes: int, max_checks: int, deadline: float, shortcut_iterations: int, floor: float = 0.0,
-              patience: int = 0) -> tuple[int, np.ndarray, np.ndarray, int, int, int, int, int, np.ndarray]:
+              patience: int = 0, coarse: bool = False
+              ) -> tuple[int, np.ndarray, np.ndarray, int, int, int, int, int, np.ndarray, np.ndarray]:
     """Plan ``start -> goal`` (module docstring) in one call.
 
     Parameters
@@ -351,13 +411,15 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
     floor : > 0: node removal and shortcuts refuse lines that come closer to an obstacle than ``floor`` times
         their ends' clearance (capped at :data:`FLOOR_CAP`; :func:`motion_free`)
     patience : > 0: the random shortcuts stop after that many candidates in a row without a shorter path
+    coarse : every motion check with the kernel's ``coarse_axes`` (:func:`motion_free`)
 
     Returns
     -------
     (status, raw path (k, n), final path (m, n), iterations, checks, tree nodes, shortcuts accepted, shortcut
     checks, stats): ``status`` is :data:`FOUND` (both paths valid) or why the search stopped (paths empty);
     ``stats`` (int64) = motion checks and configuration samples of the search, the node removal and the
-    shortcut pass (6 values).
+    shortcut pass (6 values); ``witnesses (m - 1, 2, dim)``: the proof log, per segment of the final path a
+    joint line that :func:`motion_free` proved and that contains it (:func:`shortcut`).
     """
     dim = start.shape[0]
     work = np.zeros(2, np.int64)  # motion checks, configuration samples
@@ -374,8 +436,8 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
     it = 0
     stop = _spend(work, max_checks, deadline)
     if stop >= 0:
-        return stop, empty, empty, 0, work[0], 2, 0, 0, stats
-    if motion_free(start, goal, lim, chk, work):
+        return stop, empty, empty, 0, work[0], 2, 0, 0, stats, np.empty((0, 2, dim))
+    if motion_free(start, goal, lim, chk, work, 0.0, coarse):
         raw = np.empty((2, dim))
         raw[0] = start
         raw[1] = goal
@@ -403,7 +465,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
                 status = stop
                 break
             joined = -1
-            if motion_free(ta[i], new, lim, chk, work):
+            if motion_free(ta[i], new, lim, chk, work, 0.0, coarse):
                 ta, tpa = _append(ta, tpa, n_a, max_nodes, new, i)
                 ia = n_a
                 n_a += 1
@@ -414,7 +476,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
                     stop = _spend(work, max_checks, deadline)
                     if stop >= 0:
                         break
-                    if not motion_free(tb_[j], nxt, lim, chk, work):
+                    if not motion_free(tb_[j], nxt, lim, chk, work, 0.0, coarse):
                         break
                     tb_, tpb = _append(tb_, tpb, n_b, max_nodes, nxt, j)
                     j = n_b
@@ -450,7 +512,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
             a = 1 - a
     if status != FOUND:
         stats[0], stats[1] = work[0], work[1]
-        return status, empty, empty, it, work[0], sa + sb, 0, 0, stats
+        return status, empty, empty, it, work[0], sa + sb, 0, 0, stats, np.empty((0, 2, dim))
     # consecutive duplicates (a connect step that landed on a node) would make zero-length segments
     m = 1
     for r in range(1, raw.shape[0]):
@@ -459,11 +521,12 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
             m += 1
     raw = raw[:m].copy()
     stats[0], stats[1] = work[0], work[1]
-    q, stop = _drop_nodes(raw, lim, chk, work, max_checks, deadline, floor)
+    q, stop = _drop_nodes(raw, lim, chk, work, max_checks, deadline, floor, coarse)
     stats[2], stats[3] = work[0] - stats[0], work[1] - stats[1]
     acc = chk_n = 0
+    wit = edge_witnesses(q)  # every kept segment is a raw tree edge or a line node removal proved
     if stop < 0 and shortcut_iterations > 0:
-        q, acc, chk_n, stop = shortcut(q, lim, chk, rs, shortcut_iterations, work, max_checks, deadline, floor,
-                                       patience)
+        q, acc, chk_n, stop, wit = shortcut(q, lim, chk, rs, shortcut_iterations, work, max_checks, deadline,
+                                            floor, patience, coarse, wit)
     stats[4], stats[5] = work[0] - stats[0] - stats[2], work[1] - stats[1] - stats[3]
-    return FOUND, raw, q, it, work[0], sa + sb, acc, chk_n, stats
+    return FOUND, raw, q, it, work[0], sa + sb, acc, chk_n, stats, wit

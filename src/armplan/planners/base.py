@@ -105,6 +105,10 @@ class Outcome:
     #: ``refined`` is already pruned and polished by the planner (e.g. the compiled RRT-Connect's own node
     #: removal and shortcutting): when it validates, it is returned as it is (no prune, no problem.polish)
     polished: bool = False
+    #: every joint line of ``refined`` was proven free by the same rigorous check the problem's ``validate`` uses
+    #: (a planner's proof log, e.g. the compiled RRT-Connect's witnesses): ``validate(refined, motions=False)``
+    #: then checks everything but the motions (ends, limits, bounds), so the path is not proven twice
+    proven: bool = False
 
 
 class Planner(ABC):
@@ -270,7 +274,7 @@ class Planner(ABC):
         if out.polished and out.refined is not None:
             # one exact check of the planner's finished path; the raw path is kept for the record only
             ref = np.asarray(out.refined, dtype=float)
-            if problem.validate(ref):
+            if problem.validate(ref, motions=False) if out.proven else problem.validate(ref):
                 return done(ref, False)
         raw_check = problem.validate(raw)
         if not raw_check:  # a planner's "found" path that fails the exact check is a failure

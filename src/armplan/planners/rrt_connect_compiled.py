@@ -3,9 +3,12 @@
 The same algorithm as :mod:`armplan.planners.rrt_connect_joint` (its Python reference) with the same motion
 check (:meth:`JointProblem.segments_free`'s verdict kernel, conservative and continuous), and the problem's
 post-processing (node removal, corner cuts, random shortcuts with the length objective) inside the same
-call: see :mod:`armplan.planners._rrtc_kernel`. The compiled loop's finished path is validated exactly once
-more by the base class before it is returned; a path that failed that check would make the result fall back
-to the raw path's checks (it cannot happen while both use the same kernel, and is tested).
+call: see :mod:`armplan.planners._rrtc_kernel`. Every joint line of the finished path lies on a line the kernel
+proved with the verdict kernel of ``JointProblem.validate`` (the kernel's proof log, checked here by
+``witnesses_hold``), so the base class does not prove it a second time: it checks the ends, limits, bounds and
+nodes (``validate(path, motions=False)``). ``reprove=True`` (session 5) proves the lines again; a path that
+failed a check would make the result fall back to the raw path's checks (it cannot happen while both use the
+same kernel, and is tested). Why: the second proof cost about a fifth of a MotionBenchMaker problem.
 
 Two choices beyond session 4's pass, both parameters (``shortcut_floor=0, shortcut_patience=0`` is that
 pass): node removal and shortcuts refuse a line that comes closer to an obstacle than half its ends' clearance
@@ -75,6 +78,11 @@ class RRTConnectCompiled(RRTConnectJoint):
               range=(0.0, 1.0)),
         Param("shortcut_patience", 5, "int", "random shortcuts stop after this many candidates in a row "
               "without a shorter path; 0: all of them", range=(0, None)),
+        Param("coarse_axes", True, "bool", "motion checks bound the joints' axis distances from each collision "
+              "link's bounding-sphere centre instead of every capsule (cheaper samples, a looser speed bound, the "
+              "same rigour); false: session 5's check"),
+        Param("reprove", False, "bool", "prove the finished path's joint lines again in the base class (session 5) "
+              "instead of trusting the kernel's proof log (every segment on a line the kernel proved)"),
         TIME_LIMIT,
     )
 
@@ -85,8 +93,9 @@ class RRTConnectCompiled(RRTConnectJoint):
         lim, chk = problem.checker_arrays()
 
         def run() -> None:
+            # every argument given, as in _plan: the same compiled signature (see ArmCollision.motion_free_urdf)
             K.rrtc_plan(problem.start, problem.goal, lim, chk, seed_state(np.random.default_rng(0)), 0.3, 1, 4, 1,
-                        0.0, 1)
+                        0.0, 1, 0.0, 0, True)
 
         _jit.warm_up(("rrt_connect_compiled", problem.dim, lim[6]), run)
 
@@ -99,11 +108,11 @@ class RRTConnectCompiled(RRTConnectJoint):
         if sc is None:
             sc = jp.shortcut_iterations if jp.shortcut else 0
         step = float(p["step_size"])
-        status, raw, q, it, checks, nodes, acc, scn, stats = K.rrtc_plan(
+        status, raw, q, it, checks, nodes, acc, scn, stats, wit = K.rrtc_plan(
             np.ascontiguousarray(jp.start, dtype=float), np.ascontiguousarray(jp.goal, dtype=float), lim, chk,
             seed_state(rng), step, int(p["max_iterations"]), int(p["max_nodes"]), int(p["max_checks"]),
             -1.0 if deadline is None else float(deadline), int(sc) if length else 0, float(p["shortcut_floor"]),
-            int(p["shortcut_patience"]))
+            int(p["shortcut_patience"]), bool(p["coarse_axes"]))
         extras: dict[str, Any] = {"tree_nodes": int(nodes), "step_size_rad": step, "motion_checks": int(checks),
                                   "samples": {k: int(v) for k, v in zip(
                                       ("search_checks", "search_samples", "removal_checks", "removal_samples",
@@ -117,5 +126,10 @@ class RRTConnectCompiled(RRTConnectJoint):
                                   "after": float(jp.length(q)), "accepted": int(acc), "checked": int(scn),
                                   "iterations": int(sc), "compiled": True, "floor": float(p["shortcut_floor"]),
                                   "patience": int(p["shortcut_patience"])}
+        # the proof log: each segment of q lies on a line the kernel proved; then the base class does not prove
+        # the path a second time (only its cheap node checks), unless ``reprove`` asks for it
+        proven = length and not p["reprove"] and bool(K.witnesses_hold(q, wit))
+        extras["proof"] = "kernel" if proven else "base class"
         # with another objective the problem's own shortcut pass follows (base: prune + polish)
-        return Outcome(raw, Status.EXACT, "", int(it), int(checks), extras=extras, refined=q, polished=length)
+        return Outcome(raw, Status.EXACT, "", int(it), int(checks), extras=extras, refined=q, polished=length,
+                       proven=proven)

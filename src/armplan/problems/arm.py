@@ -394,10 +394,10 @@ class ArmProblem(ConfigurationStates, Problem):
         bad = waypoint_failure(code, clr, self.margin, lambda i: f"waypoint {i} {self._fmt(path[i])} is out of reach")
         return bad if bad is not None else self.validate_joint_path(q)
 
-    def validate_joint_path(self, q: np.ndarray) -> Validation:
+    def validate_joint_path(self, q: np.ndarray, motions: bool = True) -> Validation:
         """Exact check of a joint path ``(n, 6)`` (FANUC): limits, every node free, every joint-space
         line between consecutive nodes free (rigorous continuous check). Start and goal must be the
-        flange's end points."""
+        flange's end points. ``motions=False``: limits, ends and nodes only (the lines proven by the caller)."""
         q = np.asarray(q, dtype=float)
         n = self.robot.dof
         if q.ndim != 2 or q.shape[1] != n or len(q) < 2 or not np.all(np.isfinite(q)):
@@ -409,7 +409,14 @@ class ArmProblem(ConfigurationStates, Problem):
         if not inl.all():
             i = int(np.flatnonzero(~inl)[0])
             return Validation(False, f"node {i}: joint limits violated", max(i - 1, 0))
-        for i in range(len(q) - 1):
+        if not motions:  # the cheap part of the check: every node free (a zero-length motion: two samples)
+            for i in range(len(q)):
+                u = np.ascontiguousarray(self.robot.to_urdf(q[i]), dtype=float)
+                free, cmin, _ = self.collision.motion_free_urdf(u, u)
+                if not free:
+                    return Validation(False, f"node {i}: the arm collides (clearance {cmin:.4f} m, margin "
+                                             f"{self.margin:g} m)", max(i - 1, 0), {"clearance_m": cmin})
+        for i in range(len(q) - 1 if motions else 0):
             free, cmin, _, s_hit = self.motion(q[i], q[i + 1])
             if not free:
                 return Validation(False, f"segment {i}: the arm collides along the joint motion (at s = {s_hit:.3f}, "
@@ -418,7 +425,11 @@ class ArmProblem(ConfigurationStates, Problem):
 
     def check_endpoints(self) -> tuple[Status, str] | None:
         pts = np.stack([self.start, self.goal])
-        _, code, infeas, clr = self.configurations(pts)
+        if self.start_q is not None and self.goal_q is not None:
+            # joint-space ends: no IK to run (it cost about a tenth of a MotionBenchMaker plan, for nothing)
+            code, clr = np.zeros(2, np.int64), np.full(2, np.nan)
+        else:
+            _, code, _, clr = self.configurations(pts)
         for k, qk in enumerate((self.start_q, self.goal_q)):
             if qk is not None:  # a joint-space end: its limits and clearance, no IK
                 status, label = ((Status.INVALID_START, "start_q"), (Status.INVALID_GOAL, "goal_q"))[k]

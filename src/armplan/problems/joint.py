@@ -194,10 +194,12 @@ class JointProblem(BoxSpace, Problem):
                self._bounds_lo, self._bounds_hi)
         return lim, chk
 
-    def validate(self, path: np.ndarray) -> Validation:
+    def validate(self, path: np.ndarray, motions: bool = True) -> Validation:
         """Exact check of a joint path ``(n, dof)``: it starts at :attr:`start`, ends at :attr:`goal` (``ends="free"``:
         its end nodes put the flange at the start and goal points), every node's flange is inside the bounds,
-        and :meth:`ArmProblem.validate_joint_path` accepts it (which checks the flange at both ends)."""
+        and :meth:`ArmProblem.validate_joint_path` accepts it (which checks the flange at both ends).
+        ``motions=False``: everything but the continuous check of the joint lines, for a path whose every line a
+        planner has proven with the same check (``Outcome.proven``)."""
         q = np.asarray(path, dtype=float)
         if q.ndim != 2 or q.shape[1] != self._n or len(q) < 2 or not np.all(np.isfinite(q)):
             return Validation(False, f"joint path must be a finite (n >= 2, {self._n}) array")
@@ -208,7 +210,7 @@ class JointProblem(BoxSpace, Problem):
         out = self._flange_out(q)
         for i in np.flatnonzero(out)[:1]:
             return Validation(False, f"node {i}: the flange lies outside the bounds", max(i - 1, 0))
-        return self.arm.validate_joint_path(q)
+        return self.arm.validate_joint_path(q, motions)
 
     def check_endpoints(self) -> tuple[Status, str] | None:
         """The arm's check; with ``ends="free"`` an end where the arm IK's configuration collides is still valid

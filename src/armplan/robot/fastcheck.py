@@ -45,7 +45,7 @@ import numpy as np
 from ..geometry.bvh import nearest_point, nearest_segment, simple_cell
 from ..geometry.primitives import seg_seg_dist
 from ..geometry.shapes import ObstacleArrays, point_solids_sd, seg_obstacles_lb
-from .collision import (MAX_BISECTION, CapsuleArrays, _axes_world, bisection_stack, fk_fast, motion_rates,
+from .collision import (AXIS_SLACK, MAX_BISECTION, CapsuleArrays, _axes_world, bisection_stack, fk_fast, motion_rates,
                         segment_axis_radii)
 from .kinematics import ChainArrays
 
@@ -66,6 +66,7 @@ class GroupArrays(NamedTuple):
     pair_b: np.ndarray    #: (Q,) int64 distal group
     pp_start: np.ndarray  #: (Q + 1,) int64 offsets into ``pp``
     pp: np.ndarray        #: (P,) int64 capsule-pair indices (into ``CapsuleArrays.pair_a/pair_b``) grouped
+    extent: np.ndarray    #: (G,) largest distance of a capsule end point of the group from ``centre`` (m, no radii)
 
 
 def group_arrays(link: np.ndarray, owner: np.ndarray, p0: np.ndarray, p1: np.ndarray, radius: np.ndarray,
@@ -87,6 +88,7 @@ def group_arrays(link: np.ndarray, owner: np.ndarray, p0: np.ndarray, p1: np.nda
     order = np.argsort(g_of, kind="stable")
     start = np.searchsorted(g_of[order], np.arange(ng + 1)).astype(np.int64)
     greach = np.zeros((reach.shape[0], ng))
+    ext = np.zeros(ng)
     for g in range(ng):
         cs = order[start[g]:start[g + 1]]
         bodies = np.unique(link[cs])
@@ -96,8 +98,9 @@ def group_arrays(link: np.ndarray, owner: np.ndarray, p0: np.ndarray, p1: np.nda
         pts = np.concatenate([p0[cs], p1[cs]])
         o = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
         centre[g] = o
-        rad[g] = float(np.max(np.maximum(np.linalg.norm(p0[cs] - o, axis=1), np.linalg.norm(p1[cs] - o, axis=1))
-                              + radius[cs])) * (1.0 + 1e-12) + 1e-12
+        dist = np.maximum(np.linalg.norm(p0[cs] - o, axis=1), np.linalg.norm(p1[cs] - o, axis=1))
+        rad[g] = float(np.max(dist + radius[cs])) * (1.0 + 1e-12) + 1e-12
+        ext[g] = float(np.max(dist)) * (1.0 + 1e-12) + 1e-12
         greach[:, g] = reach[:, cs].max(axis=1)
     ga, gb = g_of[pair_a], g_of[pair_b]
     key = ga * ng + gb
@@ -106,7 +109,7 @@ def group_arrays(link: np.ndarray, owner: np.ndarray, p0: np.ndarray, p1: np.nda
     pstart = np.searchsorted(inv[porder], np.arange(len(uk) + 1)).astype(np.int64)
     return GroupArrays(body, np.ascontiguousarray(centre), rad, start, np.ascontiguousarray(order.astype(np.int64)),
                        np.ascontiguousarray(greach), (uk // ng).astype(np.int64), (uk % ng).astype(np.int64),
-                       pstart, np.ascontiguousarray(porder.astype(np.int64)))
+                       pstart, np.ascontiguousarray(porder.astype(np.int64)), ext)
 
 
 FLAT_FAST = 64  #: obstacles up to which this kernel ignores the hierarchy (flat loops, same values: see flat_cell)
@@ -133,9 +136,10 @@ def _to_world(t: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
 @nb.njit(cache=True)
 def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, near: float, frames: np.ndarray,
             gw: np.ndarray, cw0: np.ndarray, cw1: np.ndarray, done: np.ndarray, out: np.ndarray,
-            rg: np.ndarray, aw: np.ndarray) -> None:
+            rg: np.ndarray, aw: np.ndarray, coarse_axes: bool = False) -> None:
     """Entry lower bounds ``out (G + Q,)`` (exact below ``near``) and group axis distances ``rg (dof, G)`` of
-    one configuration (module docstring)."""
+    one configuration (module docstring). ``coarse_axes``: ``rg`` from the group's centre instead of every
+    capsule (:func:`group_axis_radii`)."""
     base = chain.base
     fk_fast(qu, chain, frames)
     ng = grp.body.shape[0]
@@ -209,6 +213,9 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
     # axis distances of every capsule's segment, maximised over each group
     _axes_world(frames, chain, aw)
     nj = rg.shape[0]
+    if coarse_axes:
+        group_axis_radii(grp, gw, aw, rg)
+        return
     rc = np.empty(nj)
     for g in range(ng):
         k = grp.body[g]
@@ -221,6 +228,34 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
             for j in range(nj):
                 if rc[j] > rg[j, g]:
                     rg[j, g] = rc[j]
+
+
+@nb.njit(cache=True)
+def group_axis_radii(grp: GroupArrays, gw: np.ndarray, aw: np.ndarray, rg: np.ndarray) -> None:
+    """``rg (dof, G)``: per group and joint, ``|o_g - axis_j| + extent_g`` (rounded up), an upper bound of the
+    axis distance of every point of the group's capsule segments (the distance to a line is 1-Lipschitz, and
+    every segment point lies within ``extent_g`` of the centre ``o_g``: ``gw``, world frame); 0 where the group
+    does not move with joint ``j``, 1 for a prismatic ``j`` (as :func:`~armplan.robot.collision.segment_axis_radii`).
+
+    One cross product per group and joint instead of two per capsule: on the spherized Panda (59 spheres in 11
+    links) the axis part of a sample drops about tenfold. The bound is looser by at most twice the extent
+    (about a link's half length), and the tight speed bound only uses it where the global one fails, so a
+    proof costs somewhat more samples (measured in docs/mbm.md, session 6)."""
+    nj = rg.shape[0]
+    for g in range(grp.body.shape[0]):
+        k = grp.body[g]
+        e = grp.extent[g]
+        x, y, z = gw[g, 0], gw[g, 1], gw[g, 2]
+        for j in range(nj):
+            if j > k:
+                rg[j, g] = 0.0
+            elif aw[j, 6] == 0.0:
+                rg[j, g] = 1.0
+            else:
+                ax, ay, az = aw[j, 0], aw[j, 1], aw[j, 2]
+                vx, vy, vz = x - aw[j, 3], y - aw[j, 4], z - aw[j, 5]
+                cx, cy, cz = vy * az - vz * ay, vz * ax - vx * az, vx * ay - vy * ax
+                rg[j, g] = math.sqrt(cx * cx + cy * cy + cz * cz) * aw[j, 6] + e + AXIS_SLACK
 
 
 @nb.njit(cache=True)
@@ -249,7 +284,8 @@ def _group_speed(adq: np.ndarray, greach: np.ndarray, amov: np.ndarray, r0: np.n
 def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs,
                        reach: np.ndarray, margin: float, near: float, clearance: bool = False, tol: float = 1e-4,
                        fl_lo: np.ndarray | None = None, fl_hi: np.ndarray | None = None,
-                       b_first: bool = False, floor_ratio: float = 0.0, floor_cap: float = 0.0) -> tuple[bool, float, float, float, int]:
+                       b_first: bool = False, floor_ratio: float = 0.0, floor_cap: float = 0.0,
+                       coarse_axes: bool = False) -> tuple[bool, float, float, float, int]:
     """Continuous check of the URDF joint line ``qa -> qb`` (module docstring; the bisection of
     :func:`~armplan.robot.collision.motion_kernel` on the grouped entries).
 
@@ -271,6 +307,8 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     would graze an obstacle more closely than its own ends is dropped early instead of being proven at great
     cost (the number of samples of a proof grows as the clearance along the line shrinks). "Free" is still a
     proof of the margin.
+    ``coarse_axes``: the tight speed bound takes each group's axis distances from its centre
+    (:func:`group_axis_radii`: cheaper per sample, looser, still rigorous).
     """
     ng = grp.body.shape[0]
     nq = grp.pair_a.shape[0]
@@ -312,12 +350,12 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     maxdepth = MAX_BISECTION
     st_s0, st_s1, st_c0, st_c1, st_r0, st_r1, st_d = bisection_stack(ne, nj, ng)
     if b_first and not clearance:
-        _sample(qb, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c1[0], st_r1[0], aw)
+        _sample(qb, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c1[0], st_r1[0], aw, coarse_axes)
         m = st_c1[0].min() if ne > 0 else 1e300
         if (fl_lo is not None and fl_hi is not None and not _inside(frames[nj], fl_lo, fl_hi)) or m < margin:
             return False, m, m, 1.0, 1
     _sample(qa, chain, caps, grp, obs, 1e300 if clearance else near, frames, gw, cw0, cw1, done, st_c0[0],
-            st_r0[0], aw)
+            st_r0[0], aw, coarse_axes)
     nsamp = 1
     if fl_lo is not None and fl_hi is not None and not _inside(frames[nj], fl_lo, fl_hi):
         return False, 1e300, 1e300, 0.0, nsamp
@@ -330,7 +368,7 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
             return False, cmin, cmin, 0.0, nsamp
     if not (b_first and not clearance):
         _sample(qb, chain, caps, grp, obs, 1e300 if clearance else near, frames, gw, cw0, cw1, done, st_c1[0],
-                st_r1[0], aw)
+                st_r1[0], aw, coarse_axes)
         if fl_lo is not None and fl_hi is not None and not _inside(frames[nj], fl_lo, fl_hi):
             return False, cmin, cmin, 1.0, nsamp + 1
     nsamp += 1
@@ -390,7 +428,8 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
         st_c0[top + 1] = st_c0[top]
         st_r0[top + 1] = st_r0[top]
         nr = max(near, cmin + CLEAR_BAND) if clearance else near
-        _sample(q, chain, caps, grp, obs, nr, frames, gw, cw0, cw1, done, st_c1[top + 1], st_r1[top + 1], aw)
+        _sample(q, chain, caps, grp, obs, nr, frames, gw, cw0, cw1, done, st_c1[top + 1], st_r1[top + 1], aw,
+                coarse_axes)
         nsamp += 1
         m = st_c1[top + 1].min() if ne > 0 else 1e300
         cmin = min(cmin, m)
