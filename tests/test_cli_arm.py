@@ -94,7 +94,7 @@ def test_exports_read_back(arm_plan, capsys):
     capsys.readouterr()
     assert main(["export", str(plan), "--format", "ros-json", "-o", str(folder / "n.json"), "--joint-names",
                  "a,b"]) == 2
-    assert "--joint-names: must be 6 distinct" in capsys.readouterr().err
+    assert "--joint-names: must be 6 names (the robot's joints)" in capsys.readouterr().err
 
 
 def test_export_needs_a_trajectory(tmp_path, capsys):

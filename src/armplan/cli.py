@@ -217,6 +217,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         raise InputError(f"--joint-names: only for arm worlds, and '{world.name}' is a point world")
     planner = planners.get(args.planner, **params)
     problem = make_problem(world, **prob_kw)
+    if joint_names is not None:
+        _joint_names(args.joint_names, problem.robot.dof)  # the count is the robot's, known once it is loaded
     added = getattr(getattr(problem, "robot", None), "sources", {}).get("self_collision_added")
     if added:
         print(f"armplan: note: self-collision pairs left unchecked: {added}", file=sys.stderr)
@@ -294,13 +296,16 @@ def _plot(world, problem, result, file: str) -> None:
         plot_paths(world, paths, file, title)
 
 
-def _joint_names(text: str | None) -> list[str] | None:
-    """The ``--joint-names A,B,C,D,E,F`` option: six distinct non-empty names, or None when not given."""
+def _joint_names(text: str | None, dof: int | None = None) -> list[str] | None:
+    """The ``--joint-names A,B,C,...`` option: distinct non-empty names, one per joint of the robot (``dof``, when
+    known), or None when not given."""
     if text is None:
         return None
     names = [n.strip() for n in text.split(",")]
-    if len(names) != 6 or len(set(names)) != 6 or not all(names):
-        raise InputError(f"--joint-names: must be 6 distinct non-empty names, comma-separated, got {text!r}")
+    if len(set(names)) != len(names) or not all(names):
+        raise InputError(f"--joint-names: must be distinct non-empty names, comma-separated, got {text!r}")
+    if dof is not None and len(names) != dof:
+        raise InputError(f"--joint-names: must be {dof} names (the robot's joints), got {len(names)} in {text!r}")
     return names
 
 
@@ -316,7 +321,7 @@ def cmd_export(args: argparse.Namespace) -> int:
         raise InputError(f"{args.result}: file not found") from None
     data = V.loads_json(InputError, text, args.result)
     ex = execution_from_plan(data, args.result)
-    export_file(ex, args.format, args.output, name=args.name, joint_names=_joint_names(args.joint_names))
+    export_file(ex, args.format, args.output, name=args.name, joint_names=_joint_names(args.joint_names, ex.dof))
     print(f"wrote {args.output} ({args.format})", file=sys.stderr)
     return 0
 
@@ -360,8 +365,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="arm worlds: cycle-time (default: time objective, joint-space search, shortcut) or paper "
                          "(the paper's Cartesian length formulation, unchanged)")
     sp.add_argument("--no-trajectory", action="store_true", help="arm worlds: skip the timed trajectory")
-    sp.add_argument("--joint-names", default=None, metavar="A,B,C,D,E,F",
-                    help="arm worlds: the 6 joint names the motion carries, which the ROS export then uses "
+    sp.add_argument("--joint-names", default=None, metavar="A,B,C,...",
+                    help="arm worlds: the joint names (one per joint) the motion carries, which the ROS export uses "
                          "(default: the robot's URDF names)")
     sp.add_argument("--timing", default=None, help="arm worlds: trajectory timing method, time-optimal, quintic or "
                     "time-optimal-lp (the slower LP solver, for comparison) (default: "
@@ -397,8 +402,8 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument("--format", required=True, choices=["ls", "csv", "ros-json"])
     se.add_argument("-o", "--output", required=True)
     se.add_argument("--name", default="ARMPLAN", help="program name for .LS (A-Z, 0-9, _)")
-    se.add_argument("--joint-names", default=None, metavar="A,B,C,D,E,F",
-                    help="ros-json: the 6 joint names (default: the robot's URDF names)")
+    se.add_argument("--joint-names", default=None, metavar="A,B,C,...",
+                    help="ros-json: the joint names, one per joint (default: the robot's URDF names)")
     se.set_defaults(func=cmd_export)
 
     sr = sub.add_parser("report", help="interactive offline HTML report of a plan JSON or a campaign store")

@@ -21,6 +21,10 @@ clipped to 1..100, the peak joint speed of the execution between ``P[i-1]`` and 
 ``%`` only scales it). ``speed=`` sets one fixed percentage. The first move (from wherever the robot
 stands) uses ``first_speed``.
 
+Robots: only FANUC models in FANUC joint convention (the bundled 6R models). Any other robot (a URDF
+model, a UR5, a 7-axis arm) is refused with one line naming ``--format``: a TP program of URDF joint values
+would be a wrong program on a FANUC controller, and other vendors' controllers do not read .LS.
+
 Program names: uppercase letters, digits and ``_``, starting with a letter, at most
 ``max_name_length`` (default 8, the old-controller limit; RoboDK uses 10) characters. Remarks are
 at most 32 characters (the TP comment limit).
@@ -35,6 +39,7 @@ from typing import Any, NamedTuple, Sequence
 import numpy as np
 
 from ..errors import InputError
+from ..trajectory.execution import CONVENTION
 from ._common import execution
 
 _NAME = re.compile(r"^[A-Z][A-Z0-9_]*$")
@@ -170,8 +175,12 @@ def to_ls(
     from ..robot import load_robot
 
     ex = execution(ex)
+    if ex.convention != CONVENTION:
+        raise InputError(f"--format ls: a FANUC TP program is written only for a FANUC model in FANUC joint "
+                         f"convention; robot '{ex.robot}' ({ex.dof} joints, {ex.convention}) is not one: "
+                         f"use --format csv or ros-json")
     Q = ex.waypoints
-    model = load_robot(ex.robot)
+    model = load_robot(ex.robot.split("+")[0])  # "NAME+TOOL" (robot.tool.attach): a tool leaves the joint limits
     tol = 1e-9
     inl = model.within_limits(Q, tol=tol)
     if not inl.all():

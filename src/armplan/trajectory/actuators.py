@@ -1,6 +1,6 @@
 """Actuator limits and the dynamic penalty D(P) (paper secs. 4.4.2-4.4.3).
 
-Limits per joint (FANUC joints, SI):
+Limits per joint (SI; the bundled FANUC models below, any other robot after them):
 
 * peak torque ``tau_peak``: the ``effort`` values of FANUC's URDF (J1..J6 = 10000, 20000, 20000,
   4000, 4000, 3000 N m) — **published, undocumented nominal**: FANUC does not say what they
@@ -9,6 +9,11 @@ Limits per joint (FANUC joints, SI):
   x peak;
 * velocity and acceleration: the joint limits of the model (velocities published, accelerations
   estimated ``nominal``), see :mod:`armplan.trajectory.limits`.
+
+Any other robot (a model loaded from a URDF, any number of joints): peak torque = the URDF ``effort`` of each
+joint, continuous = ``cont_fraction`` x peak, velocity and acceleration = the model's limits. A joint whose
+URDF gives no effort (or 0) has **no torque limit** (``inf``; ``status`` names the joints): nothing
+is invented, and its torque terms in D(P) are 0.
 
 Dynamic penalty (sec. 4.4.3), sampled trajectory of duration ``T``::
 
@@ -34,7 +39,7 @@ from ..errors import InputError
 from .limits import model_limits
 
 __all__ = ["ActuatorLimits", "ActuatorReport", "default_actuator_limits", "actuator_report",
-           "penalty_terms", "PROHIBITIVE_PENALTY", "WEIGHTS", "TAU_PEAK_URDF_EFFORT"]
+           "penalty_terms", "is_fanuc_convention", "PROHIBITIVE_PENALTY", "WEIGHTS", "TAU_PEAK_URDF_EFFORT"]
 
 #: added to D(P) for a candidate that breaks a hard limit (eliminates it from the search)
 PROHIBITIVE_PENALTY = 1.0e6
@@ -42,12 +47,13 @@ PROHIBITIVE_PENALTY = 1.0e6
 WEIGHTS = (0.5, 0.3, 0.2)
 #: FANUC URDF ``effort`` values (N m), published without documentation of their meaning
 TAU_PEAK_URDF_EFFORT = np.array([10000.0, 20000.0, 20000.0, 4000.0, 4000.0, 3000.0])
-JOINTS = ("J1", "J2", "J3", "J4", "J5", "J6")
+JOINTS = ("J1", "J2", "J3", "J4", "J5", "J6")  #: joint labels of the messages (``J7``... beyond six)
 
 
 @dataclass(frozen=True)
 class ActuatorLimits:
-    """Per-joint actuator limits (FANUC joints): N m, N m, rad/s, rad/s^2, each ``(6,)``."""
+    """Per-joint actuator limits (the model's public joints): N m, N m, rad/s, rad/s^2, each ``(n,)``; a torque
+    limit may be ``inf`` (unknown: no limit)."""
 
     tau_peak: np.ndarray
     tau_cont: np.ndarray
@@ -57,16 +63,30 @@ class ActuatorLimits:
 
     @property
     def e_ref(self) -> np.ndarray:
-        """Default energy normalisation ``tau_cont * vel * 1 s`` (J), ``(6,)``."""
+        """Default energy normalisation ``tau_cont * vel * 1 s`` (J), ``(n,)``."""
         return self.tau_cont * self.vel * 1.0
 
 
 def default_actuator_limits(model: Any = None, cont_fraction: float = 0.5) -> ActuatorLimits:
     """Limits from the URDF efforts (peak), ``cont_fraction`` x peak (continuous) and the model's
-    joint velocity/acceleration limits (reference values when ``model`` is None)."""
+    joint velocity/acceleration limits (reference values when ``model`` is None).
+
+    The bundled FANUC models (FANUC joint convention) take FANUC's URDF efforts
+    (:data:`TAU_PEAK_URDF_EFFORT`); any other model its own ``effort`` (``inf``: no torque limit)."""
     if not (np.isfinite(cont_fraction) and 0 < cont_fraction <= 1):
         raise InputError(f"cont_fraction: must be in (0, 1], got {cont_fraction}")
     lim = model_limits(model)
+    if model is not None and not is_fanuc_convention(model):
+        eff = np.asarray(model.effort, float).copy()
+        names = tuple(getattr(model, "joint_names", ())) or tuple(_label(j) for j in range(len(eff)))
+        unknown = [names[j] for j in np.flatnonzero(~np.isfinite(eff))]
+        peak = "URDF effort" + (f"; none (no torque limit) for {', '.join(unknown)}" if unknown else "")
+        return ActuatorLimits(
+            tau_peak=eff, tau_cont=cont_fraction * eff, vel=np.asarray(lim.vel, float).copy(),
+            acc=np.asarray(lim.acc, float).copy(),
+            status={"tau_peak": peak, "tau_cont": f"estimated ({cont_fraction:g} x peak)",
+                    "vel": "model (URDF velocity)", "acc": "model (" + str(getattr(model, "sources", {}).get(
+                        "acceleration", "estimated")) + ")"})
     return ActuatorLimits(
         tau_peak=TAU_PEAK_URDF_EFFORT.copy(),
         tau_cont=cont_fraction * TAU_PEAK_URDF_EFFORT,
@@ -77,6 +97,19 @@ def default_actuator_limits(model: Any = None, cont_fraction: float = 0.5) -> Ac
                 "vel": "published (manual via ROS-I = FANUC URDF)",
                 "acc": "estimated (reference 'nominal')"},
     )
+
+
+def is_fanuc_convention(model: Any) -> bool:
+    """Whether ``model``'s public joint values are FANUC convention (the bundled 6R JSON models: J3 from the
+    horizontal, ``joint_map`` = the FANUC map); URDF-loaded models use the URDF convention (identity map)."""
+    from ..robot.model import FANUC_JOINT_MAP
+
+    jm = getattr(model, "joint_map", None)
+    return jm is not None and np.shape(jm) == FANUC_JOINT_MAP.shape and bool(np.array_equal(jm, FANUC_JOINT_MAP))
+
+
+def _label(j: int) -> str:
+    return JOINTS[j] if j < len(JOINTS) else f"J{j + 1}"
 
 
 def _trapz(y: np.ndarray, dt: np.ndarray) -> np.ndarray:
@@ -96,8 +129,8 @@ def penalty_terms(
 ) -> dict[str, np.ndarray]:
     """Batched actuator figures for ``P`` uniformly sampled trajectories.
 
-    ``dt (P,)`` sample step, ``qd, qdd, tau (P, K, 6)``. Returns a dict of arrays: ``peak, rms,
-    energy, energy_signed, vel_peak, acc_peak`` (P, 6), per-limit violation masks (P, 6),
+    ``dt (P,)`` sample step, ``qd, qdd, tau (P, K, n)``. Returns a dict of arrays: ``peak, rms,
+    energy, energy_signed, vel_peak, acc_peak`` (P, n), per-limit violation masks (P, n),
     ``hard (P,)``, ``D_raw (P,)`` and ``D (P,)`` (= ``D_raw`` + prohibitive penalty where hard).
     """
     dt = np.asarray(dt, float)
@@ -110,7 +143,7 @@ def penalty_terms(
     energy_signed = _trapz(power, dt)
     vel_peak = np.abs(qd).max(axis=1)
     acc_peak = np.abs(qdd).max(axis=1)
-    E_ref = limits.e_ref if e_ref is None else np.broadcast_to(np.asarray(e_ref, float), (6,))
+    E_ref = limits.e_ref if e_ref is None else np.broadcast_to(np.asarray(e_ref, float), np.shape(limits.tau_peak))
     w1, w2, w3 = weights
     D_raw = (w1 * peak / limits.tau_peak + w2 * rms / limits.tau_cont + w3 * energy / E_ref).sum(axis=1)
     v = {
@@ -129,10 +162,10 @@ def penalty_terms(
 
 @dataclass(frozen=True)
 class ActuatorReport:
-    """Per-joint actuator figures along one trajectory (FANUC joints, SI).
+    """Per-joint actuator figures along one trajectory (the model's public joints, SI; ``n`` joints).
 
-    peak, rms : (6,) N m; energy : (6,) J, ``int |tau qd| dt``; energy_signed : (6,) J;
-    vel_peak, acc_peak : (6,); peak_margin, rms_margin, vel_margin, acc_margin : (6,)
+    peak, rms : (n,) N m; energy : (n,) J, ``int |tau qd| dt``; energy_signed : (n,) J;
+    vel_peak, acc_peak : (n,); peak_margin, rms_margin, vel_margin, acc_margin : (n,)
     ``1 - value / limit`` (negative = violated); violations : tuple of one-line strings;
     D : dynamic penalty including the prohibitive term; D_raw : without it; hard_violation : bool.
     """
@@ -173,18 +206,25 @@ class ActuatorReport:
         if not isinstance(data, dict):
             raise InputError(f"{where}: must be an object")
 
-        def vec(d: dict, k: str, w: str) -> np.ndarray:
+        def vec(d: dict, k: str, w: str, none_inf: bool = False) -> np.ndarray:
             if d.get(k) is None:
                 raise InputError(f"{w}.{k}: missing")
-            a = np.asarray(d[k], dtype=float)
-            if a.shape != (6,):
-                raise InputError(f"{w}.{k}: must have 6 values, got shape {a.shape}")
+            x = d[k]
+            if none_inf and isinstance(x, list):  # an unknown torque limit is inf, written as null
+                x = [np.inf if v is None else v for v in x]
+            try:
+                a = np.asarray(x, dtype=float)
+            except (TypeError, ValueError):
+                raise InputError(f"{w}.{k}: must be numbers") from None
+            if a.shape != (n,):
+                raise InputError(f"{w}.{k}: must have {n} values (one per joint), got shape {a.shape}")
             return a
 
         lim_d = data.get("limits")
         if not isinstance(lim_d, dict):
             raise InputError(f"{where}.limits: missing")
-        limits = ActuatorLimits(**{k: vec(lim_d, k, f"{where}.limits") for k in _LIMIT_KEYS},
+        n = int(np.size(lim_d.get("vel"))) if isinstance(lim_d.get("vel"), list) and lim_d["vel"] else 6
+        limits = ActuatorLimits(**{k: vec(lim_d, k, f"{where}.limits", k.startswith("tau")) for k in _LIMIT_KEYS},
                                 status=dict(data.get("limits_status") or {}))
         for k in ("D", "D_raw", "hard_violation", "duration"):
             if k not in data:
@@ -210,13 +250,15 @@ def actuator_report(
     e_ref: Any = None,
     tol: float = 1e-6,
 ) -> ActuatorReport:
-    """Actuator report of one trajectory sampled uniformly at times ``t (K,)`` (``qd, qdd, tau (K, 6)``)."""
+    """Actuator report of one trajectory sampled uniformly at times ``t (K,)`` (``qd, qdd, tau (K, n)``, ``n``
+    the joints of ``limits``; 6 without them)."""
     t = np.asarray(t, float)
+    nj = 6 if limits is None else int(np.size(limits.tau_peak))
     arrs = []
     for name, a in (("qd", qd), ("qdd", qdd), ("tau", tau)):
         a = np.asarray(a, float)
-        if a.shape != (len(t), 6):
-            raise InputError(f"{name}: must have shape ({len(t)}, 6) like t, got {a.shape}")
+        if a.shape != (len(t), nj):
+            raise InputError(f"{name}: must have shape ({len(t)}, {nj}) like t, got {a.shape}")
         V.require_finite(a, name)
         arrs.append(a)
     if len(t) < 2:
@@ -235,7 +277,7 @@ def actuator_report(
                            "velocity": (g["vel_peak"], lim.vel, "rad/s"),
                            "acceleration": (g["acc_peak"], lim.acc, "rad/s^2")}[kind]
         for j in np.flatnonzero(mask[0]):
-            msgs.append(f"{JOINTS[j]}: {kind.replace('_', ' ')} {val[j]:.4g} {unit} exceeds limit {limv[j]:.4g}")
+            msgs.append(f"{_label(int(j))}: {kind.replace('_', ' ')} {val[j]:.4g} {unit} exceeds limit {limv[j]:.4g}")
     return ActuatorReport(
         peak=g["peak"], rms=g["rms"], energy=g["energy"], energy_signed=g["energy_signed"],
         vel_peak=g["vel_peak"], acc_peak=g["acc_peak"],

@@ -19,6 +19,14 @@ consecutive points free):
    broken, the timing is slowed down (up to 3x, ``slowdown``); a violation slowing cannot cure
    (gravity) stays in the report.
 
+Any robot: joint values are the model's public convention (FANUC for the bundled 6R models, URDF for models
+loaded from a URDF, any number of joints); the execution carries the model's ``joint_map`` (public ->
+URDF chain values) so that exports (ROS) write URDF values from it, also after a JSON round trip. Torques:
+the bundled FANUC models with the payload (default 165 kg) and the estimated friction about the FANUC
+joints (:func:`~armplan.robot.dynamics.rnea_fanuc`); any other model RNEA on its URDF chain (tool masses
+included), payload 0 kg unless given, **no friction** (none is known), torques mapped to the public joints by
+virtual work (``tau = joint_map^T tau_urdf``).
+
 The :class:`Execution` is the one motion every export writes: the ``.LS`` program holds its
 ``waypoints`` with ``FINE`` exactly where ``stops`` is true and ``CNTn`` elsewhere, CSV and ROS hold
 its ``samples``; both pass through every waypoint at ``waypoint_times`` and come to rest at the stops.
@@ -34,7 +42,7 @@ import numpy as np
 from .._json import jsonable
 from ..errors import InputError, unknown
 from ..world import DEFAULT_TOOL, DEFAULT_USER_FRAME, ControllerFrame
-from .actuators import ActuatorReport, actuator_report, default_actuator_limits
+from .actuators import ActuatorReport, actuator_report, default_actuator_limits, is_fanuc_convention
 from .blend import CNT_LEVELS, corner_cnt, densify
 from .bounds import line_time
 from .limits import model_limits
@@ -50,9 +58,11 @@ SLOWDOWNS = (1.0, 1.25, 1.5, 2.0, 3.0)
 DENSIFY = (1, 2, 4)
 BLENDS = ("checked", "none")
 CORNERS = ("blended", "fine", "fine-faster")  #: values of :attr:`Execution.corners`
-DEFAULT_PAYLOAD_KG = 165.0
+DEFAULT_PAYLOAD_KG = 165.0  #: kg, the bundled FANUC's rated payload; other robots default to 0 (the tool's own mass
+#: is part of the model, robot.tool)
 UNITS = {"t": "s", "q": "rad", "qd": "rad/s", "qdd": "rad/s^2", "jerk": "rad/s^3", "tau": "N m"}
 CONVENTION = "FANUC (J3 from the horizontal)"
+URDF_CONVENTION = "URDF (the robot's joint values)"
 
 
 class Timed(NamedTuple):
@@ -63,7 +73,7 @@ class Timed(NamedTuple):
 
 
 def quintic_timing(waypoints: np.ndarray, model: Any, slowdown: float, stops: np.ndarray) -> Timed:
-    """C4 quintic spline (paper sec. 4.5.2) through each run of ``waypoints (n, 6)`` between two stops.
+    """C4 quintic spline (paper sec. 4.5.2) through each run of ``waypoints (n, dof)`` between two stops.
 
     ``stops (n,)`` is true at the first and last waypoint and wherever the motion must come to rest
     (velocity and acceleration zero); between stops the spline passes through the waypoints. A run of
@@ -99,7 +109,7 @@ class MotionMetrics:
     """Figures of the executed motion (SI).
 
     duration_s : s; flange_travel_m : m, length of the flange's path along the samples;
-    joint_travel : (6,) rad, sum of ``|dq|`` along the samples; peak_jerk : (6,) rad/s^3, at the samples;
+    joint_travel : (dof,) rad, sum of ``|dq|`` along the samples; peak_jerk : (dof,) rad/s^3, at the samples;
     clearance_m : smallest bare-capsule clearance along the motion, a rigorous lower bound over the chain
     of joint chords between samples (within 0.1 mm of the true minimum of that chain; margin not subtracted).
     """
@@ -124,13 +134,14 @@ class MotionMetrics:
             if not isinstance(d, dict) or d.get(k) is None:
                 raise InputError(f"{where}.{k}: missing")
         return cls(float(d["duration_s"]), float(d["flange_travel_mm"]) / 1e3,
-                   _field(d, "joint_travel_rad", where, 1, (6,)), _field(d, "peak_jerk_rad_s3", where, 1, (6,)),
+                   _field(d, "joint_travel_rad", where, 1), _field(d, "peak_jerk_rad_s3", where, 1),
                    float(d["clearance_mm"]) / 1e3)
 
 
 @dataclass(frozen=True)
 class Execution:
-    """One checked, timed arm motion and what an export needs to write it (SI, FANUC joint convention).
+    """One checked, timed arm motion and what an export needs to write it (SI, the robot's joint convention:
+    FANUC for the bundled models, URDF for URDF-loaded ones; ``dof`` joints).
 
     Attributes
     ----------
@@ -139,10 +150,10 @@ class Execution:
     samples : :class:`~armplan.trajectory.TrajectorySamples` every ``dt_s`` from 0 to the end, with
         ``tau`` (N m, RNEA with ``payload_kg`` and friction)
     actuators : :class:`~armplan.trajectory.ActuatorReport` of the samples
-    waypoints : (n, 6) rad, the points the motion passes through (after smoothing / densifying)
+    waypoints : (n, dof) rad, the points the motion passes through (after smoothing / densifying)
     waypoint_times : (n,) s, when it passes them
     cnt : (n,) int, the blend of each waypoint: 0 = ``FINE`` (the motion stops), else ``CNTn``
-    joint_path : (m, 6) rad, the planner's joint path before smoothing
+    joint_path : (m, dof) rad, the planner's joint path before smoothing
     mode : ``spline``, ``spline-densified-x2``/``-x4`` or ``rest-to-rest``; smoothing : what the QP did
     timing : name of the timing method; slowdown : the time stretch the torque limits needed
     payload_kg, dt_s : float
@@ -156,6 +167,9 @@ class Execution:
         ``fine`` (no corner could be blended, or ``blend="none"``), ``fine-faster`` (corners could be blended,
         but stopping at every waypoint was faster, so that motion was kept)
     alternative_duration_s : s, the duration of the other motion when both were timed, else None
+    joint_map : (dof, dof) the robot model's map from these joint values to its URDF chain values,
+        ``q_urdf = joint_map @ q`` (:attr:`RobotModel.joint_map <armplan.robot.model.RobotModel.joint_map>`;
+        default: the FANUC map for 6 joints, else the identity)
     """
 
     trajectory: JointTrajectory | TimeOptimalTrajectory = field(repr=False)
@@ -185,6 +199,54 @@ class Execution:
     user_frame_given: bool = False
     corners: str = "blended"
     alternative_duration_s: float | None = None
+    joint_map: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        from ..robot.model import FANUC_JOINT_MAP
+
+        n = int(np.shape(self.waypoints)[1])
+        jm = self.joint_map
+        if jm is None:
+            jm = FANUC_JOINT_MAP if n == 6 else np.eye(n)
+        jm = np.array(jm, dtype=float)
+        if jm.shape != (n, n) or not np.all(np.isfinite(jm)) or abs(np.linalg.det(jm)) < 1e-12:
+            raise InputError(f"joint_map: must be an invertible ({n}, {n}) matrix (one row per joint), "
+                             f"got shape {jm.shape}")
+        if len(self.joint_names) != n:
+            raise InputError(f"joint_names: must be {n} names (one per joint), got {len(self.joint_names)}")
+        jm.setflags(write=False)
+        object.__setattr__(self, "joint_map", jm)
+
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+        return int(self.waypoints.shape[1])
+
+    @property
+    def convention(self) -> str:
+        """The joint convention of the values: :data:`CONVENTION` (FANUC), :data:`URDF_CONVENTION` (identity map)
+        or ``"custom joint_map"``."""
+        if is_fanuc_convention(self):
+            return CONVENTION
+        return URDF_CONVENTION if np.array_equal(self.joint_map, np.eye(self.dof)) else "custom joint_map"
+
+    def to_chain(self, x: np.ndarray) -> np.ndarray:
+        """Joint values, rates or accelerations ``(..., dof)`` in this execution's convention -> URDF chain values
+        (``joint_map @ x``; linear, so rates map alike). The FANUC map is applied as ``j3 = J2 + J3``."""
+        x = np.array(x, dtype=float)
+        if is_fanuc_convention(self):
+            x[..., 2] += x[..., 1]  # exactly robot.dynamics.fanuc_to_urdf
+            return x
+        return x @ self.joint_map.T
+
+    def torques_to_chain(self, tau: np.ndarray) -> np.ndarray:
+        """Generalised forces about this execution's joints ``(..., dof)`` -> about the URDF joints, by virtual work:
+        ``tau = joint_map^T tau_urdf``, so ``tau_urdf = joint_map^-T tau`` (FANUC: ``tau2 = tau_J2 - tau_J3``)."""
+        tau = np.array(tau, dtype=float)
+        if is_fanuc_convention(self):
+            tau[..., 1] -= tau[..., 2]  # exactly robot.dynamics.torque_fanuc_to_urdf
+            return tau
+        return np.linalg.solve(self.joint_map.T, tau.reshape(-1, self.dof).T).T.reshape(tau.shape)
 
     @property
     def stops(self) -> np.ndarray:
@@ -205,7 +267,8 @@ class Execution:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (the ``trajectory`` key of ``armplan plan --json``; see ``docs/plan-json.md``).
 
-        Joint values stay in rad (FANUC convention), lengths are in mm, frame angles in degrees.
+        Joint values stay in rad (the robot's convention, ``convention``; ``joint_map`` maps them to URDF values),
+        lengths are in mm, frame angles in degrees.
         :meth:`from_dict` rebuilds an equal object.
         """
         out = self.samples.to_dict()
@@ -221,7 +284,7 @@ class Execution:
             "alternative_duration_s": self.alternative_duration_s,
             "tool": _frame_dict(self.tool, self.tool_given), "user_frame": _frame_dict(self.user_frame,
                                                                                       self.user_frame_given),
-            "units": dict(UNITS), "convention": CONVENTION,
+            "units": dict(UNITS), "convention": self.convention, "joint_map": self.joint_map.tolist(),
         })
         return jsonable(out)
 
@@ -235,8 +298,13 @@ class Execution:
             if k not in d:
                 raise InputError(f"{where}.{k}: missing")
         samples = TrajectorySamples.from_dict(d, where)
-        wp = _field(d, "waypoints", where, 2, (None, 6))
-        n = len(wp)
+        wp = _field(d, "waypoints", where, 2)
+        n, dof = wp.shape
+        if samples.q.shape[1] != dof:
+            raise InputError(f"{where}.q: must have {dof} columns like {where}.waypoints, got {samples.q.shape[1]}")
+        jm = _joint_map_from(d, where, dof)
+        names = tuple(str(x) for x in d.get("joint_names") or ()) or (
+            cls.joint_names if dof == 6 else tuple(f"joint{k + 1}" for k in range(dof)))
         times = _field(d, "knots", where, 1, (n,))
         cnt = np.asarray(_field(d, "cnt", where, 1, (n,)), dtype=int)
         tool, tg = _frame_from(d["tool"], f"{where}.tool")
@@ -244,17 +312,28 @@ class Execution:
         kind = TimeOptimalTrajectory if isinstance(d["spline"], dict) and "pieces" in d["spline"] else JointTrajectory
         return cls(trajectory=kind.from_dict(d["spline"], f"{where}.spline"), samples=samples,
                    actuators=ActuatorReport.from_dict(d["actuators"], f"{where}.actuators"), waypoints=wp,
-                   waypoint_times=times, cnt=cnt, joint_path=_field(d, "joint_path", where, 2, (None, 6)),
+                   waypoint_times=times, cnt=cnt, joint_path=_field(d, "joint_path", where, 2, (None, dof)),
                    mode=str(d["mode"]), smoothing=str(d["smoothing"]), timing=str(d["timing"]),
                    slowdown=float(d["slowdown"]), payload_kg=float(d["payload_kg"]), dt_s=float(d["dt_s"]),
                    metrics=MotionMetrics.from_dict(d["metrics"], f"{where}.metrics"), world=str(d["world"]),
                    robot=str(d["robot"]), planner=d.get("planner"), seed=d.get("seed"),
                    frame=str(d.get("frame", "fanuc_world")), margin_m=float(d["margin_mm"]) / 1e3,
-                   joint_names=tuple(str(x) for x in d.get("joint_names") or ()) or cls.joint_names,
+                   joint_names=names, joint_map=jm,
                    tool=tool, user_frame=uf, tool_given=tg, user_frame_given=ug,
                    corners=str(d.get("corners", "blended")),
                    alternative_duration_s=None if d.get("alternative_duration_s") is None
                    else float(d["alternative_duration_s"]))
+
+
+def _joint_map_from(d: dict[str, Any], where: str, dof: int) -> np.ndarray:
+    """The execution's ``joint_map``; a JSON written before it existed: the FANUC map for a bundled (FANUC) robot,
+    else the identity (every other robot armplan loads is a URDF model, identity map)."""
+    from ..robot.model import FANUC_JOINT_MAP, bundled_robots
+
+    if d.get("joint_map") is not None:
+        return _field(d, "joint_map", where, 2, (dof, dof))
+    bundled = str(d.get("robot")).split("+")[0] in bundled_robots()  # "NAME+TOOL": a bundled robot with a tool
+    return FANUC_JOINT_MAP if dof == 6 and bundled else np.eye(dof)
 
 
 def _frame_dict(f: ControllerFrame, given: bool) -> dict[str, Any]:
@@ -286,7 +365,7 @@ def execute(problem: Any, result: Any, *, timing: str | Callable[..., Timed] | N
     blend : ``checked`` (``CNT`` where the blended corner is proven free) or ``none`` (stop everywhere)
     payload_kg : payload for the torques (default: the problem's, else 165 kg)
     dt : s, sample period (at most 0.01)
-    joint_names : names for exports (default: the robot's)
+    joint_names : names for exports, one per joint (default: the robot's)
     """
     if getattr(result, "joint_path", None) is None or not result:
         raise InputError("result: no joint path to execute (a failed plan, or a point world)")
@@ -299,9 +378,9 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
                        smoothing: bool = True, blend: str = "checked", payload_kg: float | None = None,
                        dt: float = DT, joint_names: tuple[str, ...] | list[str] | None = None,
                        seed: int | None = None, planner: str | None = None) -> Execution:
-    """:func:`execute` for a joint path ``(n, 6)`` (FANUC, rad) that passes ``problem.validate_joint_path``."""
+    """:func:`execute` for a joint path ``(n, dof)`` (rad, the robot's convention) that passes
+    ``problem.validate_joint_path``."""
     from ..robot.collision import ArmCollision
-    from ..robot.dynamics import DEFAULT_FRICTION, rnea_fanuc
 
     problem = getattr(problem, "arm", problem)  # a joint- or pose-space problem: its arm problem (same robot, cell)
     model = problem.robot
@@ -324,12 +403,15 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
         raise unknown("blend", blend, BLENDS)
     if not (isinstance(dt, (int, float)) and 0 < dt <= DT):
         raise InputError(f"dt: must be a number in (0, {DT}] s, got {dt!r}")
-    payload = getattr(problem, "payload_kg", DEFAULT_PAYLOAD_KG) if payload_kg is None else payload_kg
+    fanuc = is_fanuc_convention(model)
+    payload = getattr(problem, "payload_kg", DEFAULT_PAYLOAD_KG if fanuc else 0.0) if payload_kg is None else payload_kg
     if not (isinstance(payload, (int, float)) and np.isfinite(payload) and payload >= 0):
         raise InputError(f"payload_kg: must be a finite number >= 0, got {payload!r}")
     names = tuple(model.joint_names) if joint_names is None else tuple(str(n) for n in joint_names)
-    if len(names) != 6 or len(set(names)) != 6 or not all(names):
-        raise InputError(f"joint_names: must be 6 distinct non-empty names, got {list(names)!r}")
+    dof = model.dof
+    if len(names) != dof or len(set(names)) != dof or not all(names):
+        raise InputError(f"joint_names: must be {dof} distinct non-empty names (the robot's joints), "
+                         f"got {list(names)!r}")
     coll = getattr(problem, "collision", None)
     if not isinstance(coll, ArmCollision):
         coll = ArmCollision(model, problem.world.obstacles, problem.margin, problem.frame)
@@ -394,8 +476,7 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
         # (inertial torques fall with the square of the time scale; gravity does not)
         for slowdown in SLOWDOWNS:
             mode, Q, cnt, tm, samples = timer(slowdown)
-            tau = rnea_fanuc(model.chain, samples.q, samples.qd, samples.qdd, payload=payload or None,
-                             friction=DEFAULT_FRICTION)
+            tau = joint_torques(model, samples.q, samples.qd, samples.qdd, payload)
             report = actuator_report(samples.t, samples.qd, samples.qdd, tau, limits)
             if not report.violations:
                 break
@@ -435,7 +516,20 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
         robot=model.name, planner=planner, seed=seed, frame=problem.frame, margin_m=float(problem.margin),
         joint_names=names, tool=w.tool or DEFAULT_TOOL, user_frame=w.user_frame or DEFAULT_USER_FRAME,
         tool_given=w.tool is not None, user_frame_given=w.user_frame is not None, corners=corners,
-        alternative_duration_s=other)
+        alternative_duration_s=other, joint_map=model.joint_map)
+
+
+def joint_torques(model: Any, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, payload_kg: float) -> np.ndarray:
+    """Joint torques (N m) about ``model``'s public joints of the states ``(K, dof)`` (module docstring): the
+    bundled FANUC models with the estimated friction (:func:`~armplan.robot.dynamics.rnea_fanuc`), any other
+    model the rigid-body RNEA of its URDF chain without friction, mapped by virtual work."""
+    from ..robot.dynamics import DEFAULT_FRICTION, rnea, rnea_fanuc
+
+    if is_fanuc_convention(model):
+        return rnea_fanuc(model.chain, q, qd, qdd, payload=payload_kg or None, friction=DEFAULT_FRICTION)
+    tau_u = rnea(model.chain, model.to_urdf(q), model.to_urdf(qd), model.to_urdf(qdd), payload=payload_kg or None)
+    jm = np.asarray(model.joint_map, float)
+    return tau_u if np.array_equal(jm, np.eye(len(jm))) else tau_u @ jm
 
 
 def _keywords(fn: Callable[..., Any]) -> set[str]:
@@ -465,7 +559,7 @@ def _metrics(problem: Any, coll: Any, s: TrajectorySamples) -> MotionMetrics:
 
 
 def chain_clearance(coll: Any, qs: np.ndarray) -> float:
-    """Smallest clearance (m) along the chain of joint chords through ``qs (n, 6)``: the minimum over the
+    """Smallest clearance (m) along the chain of joint chords through ``qs (n, dof)``: the minimum over the
     chords of the continuous check's lower bound (``ArmCollision.motion(..., clearance=True)``).
 
     Branch and bound, same answer as checking every chord: a chord whose cheap bound, the smallest over the

@@ -137,7 +137,7 @@ def smooth_waypoints(
 
     Parameters
     ----------
-    waypoints : (m+1, 6) joint path, FANUC convention (rad), inside the joint limits
+    waypoints : (m+1, dof) joint path, the model's convention (rad), inside the joint limits
     lam : weight of the jerk (third-difference) term, >= 0
     delta : trust radius (rad), scalar or per joint (6,), > 0
     model : robot model for the joint limits (reference limits when None)
@@ -149,18 +149,19 @@ def smooth_waypoints(
     SmoothingResult (never raises for a collision or a solver failure; the original is kept).
     """
     Q = np.asarray(waypoints, dtype=float)
-    if Q.ndim != 2 or Q.shape[1] != 6 or Q.shape[0] < 2:
-        raise InputError(f"waypoints: must have shape (m+1, 6) with m >= 1, got {np.shape(waypoints)}")
+    nj = 6 if model is None else int(np.size(model_limits(model).pos_min))  # any dof: the model's joints
+    if Q.ndim != 2 or Q.shape[1] != nj or Q.shape[0] < 2:
+        raise InputError(f"waypoints: must have shape (m+1, {nj}) with m >= 1, got {np.shape(waypoints)}")
     V.require_finite(Q, "waypoints")
     if not (np.isfinite(lam) and lam >= 0):
         raise InputError(f"lam: must be a finite number >= 0, got {lam}")
-    d = np.broadcast_to(np.asarray(delta, float), (6,)).copy() if np.ndim(delta) <= 1 else None
+    d = np.broadcast_to(np.asarray(delta, float), (nj,)).copy() if np.ndim(delta) <= 1 else None
     if d is None or not np.all(np.isfinite(d)) or np.any(d <= 0):
-        raise InputError(f"delta: must be a number or 6 numbers > 0, got {delta!r}")
+        raise InputError(f"delta: must be a number or {nj} numbers > 0, got {delta!r}")
     lim = model_limits(model)
     tol = 1e-9
     for k in range(len(Q)):
-        for j in range(6):
+        for j in range(nj):
             if not (lim.pos_min[j] - tol <= Q[k, j] <= lim.pos_max[j] + tol):
                 raise InputError(f"waypoints[{k}][{j}]: {Q[k, j]:.6g} rad is outside the joint limits "
                                  f"[{lim.pos_min[j]:.6g}, {lim.pos_max[j]:.6g}]")
