@@ -3,10 +3,14 @@
 The robots: a UR5 from its URDF (tests/robot/data/ur5_dh.urdf, 6 joints, URDF joint convention) and the
 7-joint Franka Panda of the MotionBenchMaker set (converted with ``armplan convert moveit``). The references
 are independent of the code under test: the dense sampled clearance check of :mod:`armplan.bench.mbm`
-(exact clearance every 2 mrad along every joint line) for the planner's paths.
+(exact clearance every 2 mrad along every joint line) for the planner's paths and the executed samples,
+pinocchio's RNEA on the same URDF for the torques, the plan's own joint values for the ROS positions (URDF
+robots: identity joint_map) and robot.dynamics' FANUC conversions for the bundled FANUC.
 """
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import re
 import tarfile
@@ -61,17 +65,13 @@ def _cycle_time_plan(world: dict, seed: int = 0, **kw):
     return problem, result
 
 
-@pytest.mark.parametrize("which", ["ur5", pytest.param("panda", marks=needs_panda)])
-def test_cycle_time_plans_any_dof_collision_free(which):
-    # the default arm planner on a 6-joint URDF robot and on the 7-joint Panda: a path, joining the given
-    # joint-space ends, that the independent dense check accepts
-    world = ur5_world() if which == "ur5" else panda_world()
-    kw = {} if which == "ur5" else {"margin": 0.0}
-    problem, result = _cycle_time_plan(world, **kw)
+def test_cycle_time_plans_a_urdf_robot_collision_free():
+    # the default arm planner on a 6-joint URDF robot: a path, joining the given joint-space ends, that the
+    # independent dense check accepts (the 7-joint Panda: test_panda_plan_and_exports_through_the_cli)
+    problem, result = _cycle_time_plan(ur5_world())
     assert result.success, result.message
     q = np.asarray(result.joint_path)
-    dof = 6 if which == "ur5" else 7
-    assert q.shape[1] == dof == problem.robot.dof
+    assert q.shape[1] == 6 == problem.robot.dof
     jp = problem if isinstance(problem, JointProblem) else JointProblem(problem)  # joint-space ends: already one
     ok, cmin, why = dense_check(jp, q)
     assert ok, why
@@ -87,7 +87,8 @@ def _write(tmp_path: Path, world: dict, name: str) -> Path:
 
 @pytest.fixture(scope="module")
 def panda_cli(tmp_path_factory):
-    """``armplan convert moveit`` of MBM box #1, then ``armplan plan --json`` with the default planner."""
+    """``armplan convert moveit`` of MBM box #1, then ``armplan plan --json --set margin=0`` with the default
+    planner, once per module (about 3 s CPU): the folder, the world file and the plan's JSON."""
     d = tmp_path_factory.mktemp("panda")
     with tarfile.open(TAR) as t:
         for n in ("scene", "request"):
@@ -95,7 +96,12 @@ def panda_cli(tmp_path_factory):
     w = d / "w.json"
     assert main(["convert", "moveit", str(d / "scene.yaml"), str(d / "request.yaml"), "--urdf", str(URDF),
                  "--srdf", str(SRDF), "-o", str(w)]) == 0
-    return d, w
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(io.StringIO()):
+        assert main(["plan", str(w), "--json", "--set", "margin=0"]) == 0
+    plan = json.loads(buf.getvalue())
+    assert plan["success"] and plan["planner"] == "cycle_time"
+    return d, w, plan
 
 
 def _plan_json(capsys, world: Path, *extra: str) -> dict:
@@ -150,9 +156,8 @@ def test_ur5_plan_and_exports_through_the_cli(tmp_path, capsys):
 
 @needs_panda
 def test_panda_plan_and_exports_through_the_cli(panda_cli, tmp_path, capsys):
-    d, world = panda_cli
+    _, world, plan = panda_cli
     names = [f"panda_joint{k}" for k in range(1, 8)]
-    plan = _plan_json(capsys, world, "--set", "margin=0")
     (tmp_path / "plan.json").write_text(json.dumps(plan))
     csv, ros = _exports(capsys, tmp_path / "plan.json", tmp_path)
     _check_files(plan, csv, ros, 7, names)
@@ -160,6 +165,12 @@ def test_panda_plan_and_exports_through_the_cli(panda_cli, tmp_path, capsys):
     assert isinstance(jp, JointProblem)  # joint-space ends
     ok, _, why = dense_check(jp, np.asarray(plan["joint_path"]))
     assert ok, why
+    # the HTML report of the saved plan: one column of joint curves per joint (J7 included)
+    code, _, err = run_cli(capsys, "report", str(tmp_path / "plan.json"), "--world", str(world), "-o",
+                           str(tmp_path / "r.html"))
+    assert code == 0, err
+    html = (tmp_path / "r.html").read_text()
+    assert '"J7 position (deg)"' in html and '"J8 position (deg)"' not in html
 
 
 @needs_panda
@@ -167,8 +178,7 @@ def test_panda_torques_equal_pinocchio_rnea(panda_cli, capsys):
     # independent reference: pinocchio's RNEA on the same URDF and the same samples (no payload, no friction:
     # a URDF robot gets neither by default, the module docstring of armplan.trajectory.execution)
     pin = pytest.importorskip("pinocchio")
-    _, world = panda_cli
-    tr = _plan_json(capsys, world, "--set", "margin=0")["trajectory"]
+    tr = panda_cli[2]["trajectory"]
     q, qd, qdd, tau = (np.asarray(tr[k]) for k in ("q", "qd", "qdd", "tau"))
     model = pin.buildModelFromUrdf(str(URDF))
     keep = [model.getJointId(n) for n in tr["joint_names"]]
@@ -182,16 +192,17 @@ def test_panda_torques_equal_pinocchio_rnea(panda_cli, capsys):
 
 @needs_panda
 def test_panda_joint_names_option(panda_cli, tmp_path, capsys):
-    _, world = panda_cli
+    _, world, _ = panda_cli
     seven = ",".join(f"j{k}" for k in range(7))
-    plan = _plan_json(capsys, world, "--set", "margin=0", "--joint-names", seven, "--no-trajectory")
-    assert plan["joint_names"] == [f"panda_joint{k}" for k in range(1, 8)]  # the robot's; the option names the motion
     code, _, err = run_cli(capsys, "plan", str(world), "--joint-names", "a,b,c,d,e,f")
     assert code == 2
     assert one_error_line(err) == ("armplan: error: --joint-names: must be 7 names (the robot's joints), got 6 in "
                                    "'a,b,c,d,e,f'")
+    plan = _plan_json(capsys, world, "--set", "margin=0", "--joint-names", seven)
+    assert plan["joint_names"] == [f"panda_joint{k}" for k in range(1, 8)]  # the robot's; the option names the motion
+    assert plan["trajectory"]["joint_names"] == seven.split(",")
     ex_file = tmp_path / "plan.json"
-    ex_file.write_text(json.dumps(_plan_json(capsys, world, "--set", "margin=0", "--joint-names", seven)))
+    ex_file.write_text(json.dumps(plan))
     out = tmp_path / "r.json"
     assert run_cli(capsys, "export", str(ex_file), "--format", "ros-json", "-o", str(out))[0] == 0
     assert json.loads(out.read_text())["joint_names"] == seven.split(",")

@@ -22,9 +22,14 @@ from .adapter import PlanView
 #: the scene keeps at most this many frames (the joint curves keep every sample up to MAX_CURVE)
 MAX_FRAMES = 600
 MAX_CURVE = 4000
-#: one colour per link (base, J1..J6 link); the joint curves use the same per joint
-LINK_COLORS = ("#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b")
+#: one colour per link (base, J1..J6 link); the joint curves use the same per joint (a 7th joint and beyond:
+#: the next palette colours, then round again)
+LINK_COLORS = ("#7f7f7f", "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#17becf", "#bcbd22")
 JOINT_COLORS = LINK_COLORS[1:]
+
+
+def _joint_color(j: int) -> str:
+    return JOINT_COLORS[j % len(JOINT_COLORS)]
 
 
 def _pick(n: int, m: int) -> np.ndarray:
@@ -81,9 +86,9 @@ def _cylinder(c: np.ndarray, r: float, z0: float, z1: float, n: int = 32) -> tup
 
 def _curves(t: np.ndarray, series: dict[str, np.ndarray | None], timed: bool, limits: Any,
             tau_peak: np.ndarray) -> dict[str, Any]:
-    """5 x 6 small multiples (quantity x joint) with dashed limit lines and one time cursor per column.
+    """5 x dof small multiples (quantity x joint) with dashed limit lines and one time cursor per column.
 
-    ``series`` has ``q, qd, qdd, jerk, tau`` (SI, ``(K, 6)`` or None: that row is left out)."""
+    ``series`` has ``q, qd, qdd, jerk, tau`` (SI, ``(K, dof)`` or None: that row is left out)."""
     idx = _pick(len(t), MAX_CURVE)
     deg = np.degrees
     rows = [("position (deg)", series.get("q"), deg(limits.pos_min), deg(limits.pos_max), deg),
@@ -92,7 +97,7 @@ def _curves(t: np.ndarray, series: dict[str, np.ndarray | None], timed: bool, li
             ("jerk (deg/s³)", series.get("jerk"), -deg(limits.jerk), deg(limits.jerk), deg),
             ("torque (kN·m)", series.get("tau"), -tau_peak / 1e3, tau_peak / 1e3, lambda x: x / 1e3)]
     rows = [r for r in rows if r[1] is not None]
-    nr, nc = len(rows), 6
+    nr, nc = len(rows), int(np.shape(series["q"])[1])
     data: list[dict[str, Any]] = []
     layout: dict[str, Any] = dict(height=170 * nr + 60, margin=dict(l=70, r=10, t=40, b=40), showlegend=False,
                                   hovermode="x")
@@ -105,8 +110,10 @@ def _curves(t: np.ndarray, series: dict[str, np.ndarray | None], timed: bool, li
             n = r * nc + j + 1
             xa, ya = ("x", "y") if n == 1 else (f"x{n}", f"y{n}")
             data.append(dict(type="scatter", x=t[idx], y=yv[:, j], mode="lines", xaxis=xa, yaxis=ya,
-                             line=dict(color=JOINT_COLORS[j], width=1.6), name=f"J{j + 1} {label}"))
+                             line=dict(color=_joint_color(j), width=1.6), name=f"J{j + 1} {label}"))
             for lim, nm in ((lo[j], "lower"), (hi[j], "upper")):
+                if not np.isfinite(lim):  # no limit known (a URDF joint without an effort): no line
+                    continue
                 data.append(dict(type="scatter", x=[t[0], t[-1]], y=[lim, lim], mode="lines", xaxis=xa, yaxis=ya,
                                  line=dict(color="#c00000", width=1, dash="dash"), name=f"J{j + 1} {nm} limit",
                                  hoverinfo="name+y"))
@@ -121,7 +128,7 @@ def _curves(t: np.ndarray, series: dict[str, np.ndarray | None], timed: bool, li
                                                                title=dict(text=label, font=dict(size=11)) if j == 0 else None)
             if r == 0:
                 ann.append(dict(text=f"J{j + 1}", x=x0 + wcol / 2, y=1.0, xref="paper", yref="paper",
-                                yanchor="bottom", showarrow=False, font=dict(color=JOINT_COLORS[j], size=13)))
+                                yanchor="bottom", showarrow=False, font=dict(color=_joint_color(j), size=13)))
     layout["annotations"] = ann
     # the time cursor: one vertical line per column across all rows
     layout["shapes"] = [dict(type="line", xref="x" if j == 0 else f"x{j + 1}", yref="paper", x0=t[0], x1=t[0],
@@ -183,7 +190,7 @@ def arm_report(view: PlanView) -> str:
     curves_html = ""
     if q is not None:
         T = fk(model, q, frame)
-        tcp = T[:, 6, :3, 3] / s
+        tcp = T[:, -1, :3, 3] / s  # the last frame: the flange (any dof)
         data.append(dict(type="scatter3d", x=tcp[:, 0], y=tcp[:, 1], z=tcp[:, 2], mode="lines",
                          name="TCP (flange) trace", line=dict(color="#e377c2", width=5)))
         mc = min_clearance(model, w.obstacles, q, frame)
@@ -207,7 +214,7 @@ def arm_report(view: PlanView) -> str:
         dyn0 = len(data)
         for li in links:
             data.append(dict(type="mesh3d", x=[], y=[], z=[], i=[], j=[], k=[], name="base link" if li < 0 else
-                             f"J{li + 1} link", color=LINK_COLORS[li + 1], flatshading=False, lighting=sc.LIGHTING,
+                             f"J{li + 1} link", color=LINK_COLORS[0] if li < 0 else _joint_color(li), flatshading=False, lighting=sc.LIGHTING,
                              lightposition=sc.LIGHT_POS, showlegend=True, hoverinfo="name"))
         data.append(dict(type="scatter3d", x=[], y=[], z=[], mode="lines+markers", name="joint axes origins",
                          line=dict(color="#111", width=3), marker=dict(size=3, color="#111")))
@@ -231,7 +238,7 @@ def arm_report(view: PlanView) -> str:
             rows.append(("trajectory", f"{t[-1]:.3f} s, {len(t)} samples, mode {view.trajectory_mode}, "
                                        f"payload {view.payload_kg} kg"))
         else:
-            tau_peak = np.zeros(6)
+            tau_peak = np.zeros(model.dof)
             rows.append(("trajectory", "none in this JSON (armplan plan --no-trajectory?): the slider steps "
                                        "through the joint waypoints"))
         series = {"q": q} if not timed else {"q": q, "qd": view.qd, "qdd": view.qdd, "jerk": view.jerk,
