@@ -450,10 +450,11 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
 
 
 # ----------------------------------------------------------------------------------------------
-# Python entry (why: numba's dispatcher fingerprints plain tuples of arrays in C, but a NamedTuple argument
-# falls back to Python ``typeof`` of every field: with the ~50 arrays of a checker that is 0.2-0.6 ms per
-# call, 100x the cost of a short motion's check. Python callers hand the arrays over as plain tuples
-# (:func:`plain`) and the trampoline rebuilds the NamedTuples inside compiled code, where that is free.)
+# Python entry. Why: measured (cProfile, 2026-12-16) on the NamedTuple calls from Python, numba's dispatcher
+# went through ``_compile_for_args`` on every call -- a Python ``typeof`` of every field (~50 arrays), then the
+# overload lookup: 0.6-1 ms for a trivial motion, 25-40x the check itself. Plain tuples of arrays are
+# fingerprinted in C, so Python callers hand the arrays over as plain tuples (:func:`plain`) and the trampoline
+# rebuilds the NamedTuples inside compiled code, where that is free (about 15-25 us a call, same values).
 
 
 def plain(*nts: tuple) -> tuple:
