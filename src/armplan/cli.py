@@ -217,8 +217,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         raise InputError(f"--joint-names: only for arm worlds, and '{world.name}' is a point world")
     planner = planners.get(args.planner, **params)
     problem = make_problem(world, **prob_kw)
-    if joint_names is not None:
-        _joint_names(args.joint_names, problem.robot.dof)  # the count is the robot's, known once it is loaded
+    if joint_names is not None:  # the count is the robot's, known once it is loaded
+        joint_names = _joint_names(args.joint_names, problem.robot.dof)
     added = getattr(getattr(problem, "robot", None), "sources", {}).get("self_collision_added")
     if added:
         print(f"armplan: note: self-collision pairs left unchecked: {added}", file=sys.stderr)

@@ -94,6 +94,10 @@ class JointTarget:
         return raw * scale
 
 
+#: default ``robot.self_collision_samples`` of a URDF robot in a world file
+SELF_COLLISION_SAMPLES = 2000
+
+
 @dataclass(frozen=True)
 class RobotSpec:
     """The robot of a v2 world: a bundled model ``name``, or a URDF (absolute paths, resolved against the world
@@ -111,7 +115,7 @@ class RobotSpec:
     frozen: tuple[tuple[str, float], ...] = ()
     #: seeded random configurations of the self-collision sampling (:func:`armplan.robot.selfcollision.sample_pairs`):
     #: a checked link pair in contact in every one is left unchecked and reported; 0 = off
-    self_collision_samples: int = 2000
+    self_collision_samples: int = SELF_COLLISION_SAMPLES
     angle_scale: float = 1.0
     length_scale: float = 1.0
 
@@ -465,7 +469,7 @@ def parse(data: dict, source: str, base_dir: str | Path | None = None) -> dict[s
                 package_dirs=tuple((str(k), _resolve(x, base, f"{w}.package_dirs.{k}", must_exist=False))
                                    for k, x in r.get("package_dirs", {}).items()),
                 frozen=frozen, angle_scale=asc, length_scale=ls,
-                self_collision_samples=_samples(r.get("self_collision_samples", 2000), f"{w}.self_collision_samples"))
+                self_collision_samples=_samples(r.get("self_collision_samples", SELF_COLLISION_SAMPLES), f"{w}.self_collision_samples"))
             robot_label = robot_spec.display
         frame = data.get("frame", "fanuc_world" if robot_spec.name else "base_link")
     elif "frame" in data:

@@ -409,13 +409,11 @@ class ArmProblem(ConfigurationStates, Problem):
         if not inl.all():
             i = int(np.flatnonzero(~inl)[0])
             return Validation(False, f"node {i}: joint limits violated", max(i - 1, 0))
-        if not motions:  # the cheap part of the check: every node free (a zero-length motion: two samples)
-            for i in range(len(q)):
-                u = np.ascontiguousarray(self.robot.to_urdf(q[i]), dtype=float)
-                free, cmin, _ = self.collision.motion_free_urdf(u, u)
-                if not free:
-                    return Validation(False, f"node {i}: the arm collides (clearance {cmin:.4f} m, margin "
-                                             f"{self.margin:g} m)", max(i - 1, 0), {"clearance_m": cmin})
+        if not motions:  # the cheap part of the check: every node free, all nodes in one call
+            clr = self.robot_clearance(q)
+            for i in np.flatnonzero(clr < self.margin)[:1]:
+                return Validation(False, f"node {i}: the arm collides (clearance {clr[i]:.4f} m, margin "
+                                         f"{self.margin:g} m)", max(i - 1, 0), {"clearance_m": float(clr[i])})
         for i in range(len(q) - 1 if motions else 0):
             free, cmin, _, s_hit = self.motion(q[i], q[i + 1])
             if not free:

@@ -635,7 +635,7 @@ class ArmCollision:
     @property
     def plain(self) -> tuple[tuple, tuple, tuple, tuple]:
         """``(chain, capsules, groups, obstacle_arrays)`` as plain tuples for the compiled trampolines
-        (:func:`armplan.robot.fastcheck.plain`: a NamedTuple argument costs numba's dispatcher 0.2-0.6 ms)."""
+        (:func:`armplan.robot.fastcheck.plain`: why, measured, is in the comment above it)."""
         p = self.__dict__.get("_plain")
         if p is None:
             from .fastcheck import plain

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import WorldError, did_you_mean
 from ..world import World
 from .model import RobotModel, load_robot
-from .selfcollision import link_pairs, sample_pairs
+from .selfcollision import link_pairs, sample_pairs, with_sampled_pairs
 from .tool import attach, geometry_caps, load_tool, tool_from_dict, with_tool
 from .urdf import load_urdf
 
@@ -114,15 +114,13 @@ def _drop_always_pairs(model: RobotModel, samples: int) -> RobotModel:
     """
     if not model.self_collision or not len(link_pairs(model)):
         return model
-    always = sample_pairs(model, samples, seed=0).always  # checked pairs only
-    names = list(model.link_names)
-    if not always:
+    report = sample_pairs(model, samples, seed=0)  # checked pairs only
+    if not report.always:
         return model
-    added = "; ".join(f"{a}-{b}" for a, b in always)
+    added = "; ".join(f"{a}-{b}" for a, b in report.always)
     sources = {**model.sources, "self_collision_added": f"{added} (in contact in every one of {samples} seeded "
                                                          "random configurations: not checked)"}
-    pairs = set(model.allowed_pairs) | {tuple(sorted((names.index(a), names.index(b)))) for a, b in always}
-    return dataclasses.replace(model, allowed_pairs=frozenset(pairs), sources=sources)
+    return dataclasses.replace(with_sampled_pairs(model, report, ("always",)), sources=sources)
 
 
 def world_joint_ends(world: World, model: RobotModel) -> tuple[np.ndarray | None, np.ndarray | None]:
