@@ -71,3 +71,27 @@ def test_tool_mass_changes_gravity_torque_as_hand_derived(model):
     assert d[0, 2] == pytest.approx(mass * g * dx, rel=1e-9)
     assert d[0, 4] == pytest.approx(mass * g * (0.215 + 0.3), rel=1e-9)
     assert abs(d[0, 0]) < 1e-9 and abs(d[0, 3]) < 1e-9 and abs(d[0, 5]) < 1e-9
+
+
+@pytest.mark.parametrize("path, value, field", [
+    (("geometry", 0, "capsule", "p1", 1), 1e6, r"tool.geometry\[0\].capsule.p1\[1\]"),
+    (("tcp", "xyz", 2), -1e308, r"tool.tcp.xyz\[2\]"),
+    (("tcp", "rpy", 0), 1e300, r"tool.tcp.rpy\[0\]"),
+    (("mass",), 1e300, r"tool.mass"),
+    (("inertia",), {"ixx": 1e300, "iyy": 1, "izz": 1}, r"tool.inertia.ixx"),
+    (("geometry", 1, "box", "size", 0), 11.0, r"tool.geometry\[1\].box.size\[0\]"),
+])
+def test_tool_numbers_beyond_a_flange_tool_are_refused(path, value, field):
+    # Found by fuzzing a world's tool: a capsule 1e6 m long loaded, and then every motion check bisected for
+    # minutes against a 1 s time limit (its speed bound grows with the tool's reach); 1e308 leaked overflow
+    # warnings from the IK. A tool is carried on the flange: 10 m, 100 rad, 1e4 kg bound it.
+    d = json.loads(json.dumps(LANCE))
+    d["inertia"] = {"ixx": 1, "iyy": 1, "izz": 1}
+    d["tcp"]["rpy"] = [0.0, 0.0, 0.0]
+    tool_from_dict(d)  # the tool itself (a 1 m lance, 20 kg) is fine
+    node = d
+    for k in path[:-1]:
+        node = node[k]
+    node[path[-1]] = value
+    with pytest.raises(RobotModelError, match=field + ": must be at most"):
+        tool_from_dict(d)

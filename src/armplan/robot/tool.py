@@ -36,6 +36,13 @@ from .dynamics import combine_inertials
 from .model import Capsules, RobotModel, transform
 
 TOOL_FORMAT = "armplan-tool/1"
+#: Largest magnitude of a tool length (m), angle (rad), mass (kg) and inertia entry (kg m^2). A tool rides on
+#: the flange: a coordinate 10 m from it is a unit or typing error, and an unbounded one made every motion
+#: check bisect for minutes (the speed bound grows with the tool's reach; found by fuzzing a world's tool).
+TOOL_LENGTH_LIMIT = 10.0
+TOOL_ANGLE_LIMIT = 100.0
+TOOL_MASS_LIMIT = 1.0e4
+TOOL_INERTIA_LIMIT = 1.0e5
 
 
 @dataclass(frozen=True)
@@ -56,10 +63,10 @@ def _fail(where: str, problem: str, got: Any = None) -> RobotModelError:
     return V.fail(RobotModelError, where, problem, got, True)
 
 
-def _vec(v: Any, where: str, n: int = 3) -> np.ndarray:
+def _vec(v: Any, where: str, n: int = 3, limit: float = TOOL_LENGTH_LIMIT) -> np.ndarray:
     if not isinstance(v, list) or len(v) != n:
         raise _fail(where, f"must be a list of {n} numbers", v)
-    return np.array([V.number(RobotModelError, x, f"{where}[{i}]") for i, x in enumerate(v)])
+    return np.array([V.number(RobotModelError, x, f"{where}[{i}]", limit=limit) for i, x in enumerate(v)])
 
 
 def _pose(d: Any, where: str) -> np.ndarray:
@@ -68,11 +75,12 @@ def _pose(d: Any, where: str) -> np.ndarray:
     if not isinstance(d, dict):
         raise _fail(where, "must be an object {xyz, rpy}", d)
     V.keys(RobotModelError, d, where, (), ("xyz", "rpy"))
-    return transform(_vec(d.get("xyz", [0, 0, 0]), f"{where}.xyz"), _vec(d.get("rpy", [0, 0, 0]), f"{where}.rpy"))
+    return transform(_vec(d.get("xyz", [0, 0, 0]), f"{where}.xyz"), _vec(d.get("rpy", [0, 0, 0]), f"{where}.rpy",
+                                                                       limit=TOOL_ANGLE_LIMIT))
 
 
 def _pos(v: Any, where: str) -> float:
-    return V.number(RobotModelError, v, where, positive=True)
+    return V.number(RobotModelError, v, where, positive=True, limit=TOOL_LENGTH_LIMIT)
 
 
 def tool_from_dict(d: Any, where: str = "tool") -> Tool:
@@ -84,7 +92,7 @@ def tool_from_dict(d: Any, where: str = "tool") -> Tool:
     if "format" in d and d["format"] != TOOL_FORMAT:
         raise _fail(f"{where}.format", f"unsupported format version (expected '{TOOL_FORMAT}')", d["format"])
     name = V.string(RobotModelError, d["name"], f"{where}.name")
-    mass = V.number(RobotModelError, d.get("mass", 0.0), f"{where}.mass", nonneg=True)
+    mass = V.number(RobotModelError, d.get("mass", 0.0), f"{where}.mass", nonneg=True, limit=TOOL_MASS_LIMIT)
     com = _vec(d.get("com", [0, 0, 0]), f"{where}.com")
     inertia = np.zeros((3, 3))
     if "inertia" in d:
@@ -92,7 +100,7 @@ def tool_from_dict(d: Any, where: str = "tool") -> Tool:
         if not isinstance(i, dict):
             raise _fail(f"{where}.inertia", "must be an object", i)
         V.keys(RobotModelError, i, f"{where}.inertia", ("ixx", "iyy", "izz"), ("ixy", "ixz", "iyz"))
-        g = {k: V.number(RobotModelError, i.get(k, 0.0), f"{where}.inertia.{k}")
+        g = {k: V.number(RobotModelError, i.get(k, 0.0), f"{where}.inertia.{k}", limit=TOOL_INERTIA_LIMIT)
              for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")}
         inertia = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
                             [g["ixz"], g["iyz"], g["izz"]]])
