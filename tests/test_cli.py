@@ -42,6 +42,22 @@ def test_plan_is_reproducible(capsys):
     assert da["path"] == db["path"] and da["evaluations"] == db["evaluations"]
 
 
+@pytest.mark.parametrize("planner", ["ccavoa", "avoa"])
+@pytest.mark.parametrize("how", [("--preset", "paper"), ("--set", "preset=paper")])
+def test_preset_paper_on_a_point_world_is_the_faithful_planner(capsys, planner, how):
+    # the faithful algorithm of docs/reproduction.md must be one flag away on the command line too
+    import armplan
+    from armplan.problem import PointProblem
+
+    code, out, err = run(capsys, "plan", "2d-dense", "--planner", planner, *how, "--iterations", "40", "--json")
+    assert code == 0, err
+    ref = armplan.planners.get(planner, preset="paper", iterations=40).solve(PointProblem("2d-dense"), rng=0)
+    assert json.loads(out)["path"] == ref.path.tolist()
+    if planner == "ccavoa":  # the product default seeds from a roadmap: another path
+        default = armplan.planners.get(planner, iterations=40).solve(PointProblem("2d-dense"), rng=0)
+        assert default.path.tolist() != ref.path.tolist()
+
+
 def test_plan_human_summary(capsys):
     code, out, _ = run(capsys, "plan", "2d-sparse", "--planner", "rrt")
     assert code == 0 and "found a path" in out and "seed 0" in out
@@ -67,6 +83,9 @@ def test_no_path_exit_1(capsys):
     (["plan", "2d-dense", "--time-limit", "-1"], "time_limit_s: must be a finite number > 0"),
     (["plan", "2d-dense", "--seed", "-1"], "--seed: must be an integer >= 0, got -1"),
     (["plan", "2d-dense", "--planner", "nope"], "unknown planner 'nope'; valid: astar, avoa, ccavoa"),
+    (["plan", "2d-dense", "--planner", "memetic", "--preset", "paper"],
+     "--preset paper: planner 'memetic' has no paper preset on point worlds; planners with one: avoa, ccavoa"),
+    (["plan", "2d-dense", "--preset", "cycle-time"], "'cycle-time' is only for arm worlds"),
 ])
 def test_bad_input_exit_2_one_line(capsys, argv, needle):
     code, out, err = run(capsys, *argv)

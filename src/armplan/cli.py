@@ -177,6 +177,23 @@ def default_planner(is_arm: bool, args: argparse.Namespace, sets: dict[str, Any]
     return "ccavoa"
 
 
+def _point_preset(planner: str, preset: str, world: str) -> dict[str, Any]:
+    """``--preset paper`` on a point world: the planner's own ``paper`` preset (the faithful AVOA / CC-AVOA of
+    docs/reproduction.md), so that the paper's algorithm is one flag away on the command line as in Python."""
+    from . import planners
+
+    name = planners.canonical(planner)
+    cls = None if name.startswith(("mealpy:", "ompl:")) else planners.registry[name]
+    if preset != "paper":
+        raise InputError(f"--preset: '{preset}' is only for arm worlds, and '{world}' is a point world "
+                         "(point worlds take --preset paper)")
+    if cls is None or not hasattr(cls, "presets") or "paper" not in cls.presets():
+        having = sorted(n for n, c in planners.registry.items() if hasattr(c, "presets") and "paper" in c.presets())
+        raise InputError(f"--preset paper: planner '{name}' has no paper preset on point worlds; "
+                         f"planners with one: {', '.join(having)}")
+    return {"preset": "paper"}
+
+
 #: CC-AVOA iterations of the cycle-time preset (joint space converges in fewer; keeps a warm plan < 0.5 s)
 CYCLE_TIME_ITERATIONS = 150
 
@@ -210,8 +227,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
         prob_kw["preset"] = preset
         if preset == "cycle-time" and planners.canonical(args.planner) == "ccavoa" and "iterations" not in params:
             params["iterations"] = CYCLE_TIME_ITERATIONS
-    elif args.preset is not None:
-        raise InputError(f"--preset: only for arm worlds, and '{world.name}' is a point world")
+    else:
+        point_preset = args.preset or prob_kw.pop("preset", None)
+        if point_preset is not None:
+            params = {**_point_preset(args.planner, point_preset, world.name), **params}
     joint_names = _joint_names(args.joint_names)
     if joint_names is not None and not world.is_arm:
         raise InputError(f"--joint-names: only for arm worlds, and '{world.name}' is a point world")
@@ -363,7 +382,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--dual-loop", action="store_true", help="arm worlds: add the dynamic penalty (paper 4.5.3)")
     sp.add_argument("--preset", choices=["cycle-time", "paper"], default=None,
                     help="arm worlds: cycle-time (default: time objective, joint-space search, shortcut) or paper "
-                         "(the paper's Cartesian length formulation, unchanged)")
+                         "(the paper's Cartesian length formulation, unchanged); point worlds: paper = the "
+                         "planner's faithful preset (avoa, ccavoa: chaotic initialisation, no roadmap seeding)")
     sp.add_argument("--no-trajectory", action="store_true", help="arm worlds: skip the timed trajectory")
     sp.add_argument("--joint-names", default=None, metavar="A,B,C,...",
                     help="arm worlds: the joint names (one per joint) the motion carries, which the ROS export uses "

@@ -77,7 +77,8 @@ MATLAB_SWITCHES: dict[str, Any] = {
     "levy_std": "sigma", "best_update": "matlab", "denominator_eps": 0.0,
 }
 
-PRESETS: dict[str, dict[str, Any]] = {"matlab": MATLAB_SWITCHES, "mealpy": MEALPY_SWITCHES}
+#: ``paper``: the faithful AVOA of docs/reproduction.md, the authors' MATLAB semantics (the defaults)
+PRESETS: dict[str, dict[str, Any]] = {"matlab": MATLAB_SWITCHES, "mealpy": MEALPY_SWITCHES, "paper": MATLAB_SWITCHES}
 
 _CHOICES: dict[str, tuple[str, ...]] = {
     "hunger": ("code", "paper"),
