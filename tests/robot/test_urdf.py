@@ -139,6 +139,17 @@ def test_srdf_parse_and_errors(tmp_path):
         load_urdf(DATA / "ur5_dh.urdf", tip_link="nope")
 
 
+@pytest.mark.parametrize("value, problem", [("continuous", "must be a number, got 'continuous'"),
+                                            ("", "must be a number, got ''"), ("nan", "must be finite")])
+def test_srdf_group_state_value_errors_name_the_field(value, problem):
+    # found by fuzzing the SRDF behind a world: a non-number state value was a ValueError traceback
+    x = f'<robot name="r"><group_state name="home" group="arm"><joint name="j1" value="{value}"/></group_state></robot>'
+    with pytest.raises(RobotModelError, match=r"^srdf.group_state\[0\].joint\[0\].value: " + problem):
+        parse_srdf(x)
+    ok = parse_srdf(x.replace(f'value="{value}"', 'value="0.5 1"'))  # a multi-dof state: the first value
+    assert ok.states == {"arm": {"home": {"j1": 0.5}}}
+
+
 def test_mesh_geometry_is_loaded_with_trimesh(tmp_path):
     trimesh = pytest.importorskip("trimesh")
     box = trimesh.creation.box(extents=(0.4, 0.1, 0.1))

@@ -209,8 +209,13 @@ def parse_srdf(src: str | Path) -> Srdf:
             groups[g.get("name", "")] = ("joints",) + tuple(j.get("name", "") for j in g.findall("joint"))
     dis = tuple((d.get("link1", ""), d.get("link2", ""), d.get("reason", "")) for d in root.findall("disable_collisions"))
     states: dict[str, dict[str, dict[str, float]]] = {}
-    for s in root.findall("group_state"):
-        vals = {j.get("name", ""): float(j.get("value", "0").split()[0]) for j in s.findall("joint")}
+    for k, s in enumerate(root.findall("group_state")):
+        vals = {}
+        for m, j in enumerate(s.findall("joint")):
+            # a multi-dof joint's state has several values; the chains here take the first
+            w = f"srdf.group_state[{k}].joint[{m}]"
+            first = (j.get("value") or "").split()[:1]
+            vals[j.get("name", "")] = _attr_float(ET.Element("joint", value=first[0]) if first else j, "value", w)
         states.setdefault(s.get("group", ""), {})[s.get("name", "")] = vals
     return Srdf(groups=groups, disabled=dis, states=states)
 
