@@ -191,3 +191,51 @@ def test_one_rnea_for_both_conventions(chain):
         np.testing.assert_allclose(tf, dyn.torque_urdf_to_fanuc(tu) + dyn.DEFAULT_FRICTION.torque(qd), atol=1e-9)
     with pytest.raises(InputError, match="^convention: must be one of urdf, fanuc"):
         dyn.rnea(chain, q, qd, qdd, convention="FANUC")
+
+
+PRISMATIC_URDF = """<robot name="rprp">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.01 0.02 0.1"/><mass value="4.0"/>
+    <inertia ixx="0.05" ixy="0.001" ixz="0.002" iyy="0.04" iyz="0.003" izz="0.03"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.1 0 -0.02"/><mass value="2.5"/>
+    <inertia ixx="0.02" ixy="0" ixz="0.001" iyy="0.03" iyz="0" izz="0.025"/></inertial></link>
+  <link name="l3"><inertial><origin xyz="0 0.05 0.03"/><mass value="1.5"/>
+    <inertia ixx="0.01" ixy="0.0005" ixz="0" iyy="0.012" iyz="0.001" izz="0.008"/></inertial></link>
+  <link name="l4"><inertial><origin xyz="0.02 0 0.04"/><mass value="0.8"/>
+    <inertia ixx="0.004" ixy="0" ixz="0" iyy="0.005" iyz="0" izz="0.003"/></inertial></link>
+  <joint name="lift" type="prismatic"><parent link="base"/><child link="l1"/><origin xyz="0.1 0 0.3" rpy="0 0 0.2"/>
+    <axis xyz="0 0 1"/><limit lower="0" upper="0.4" velocity="0.1" effort="450"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.05 0 0.2" rpy="0.3 0 0"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="1" effort="100"/></joint>
+  <joint name="slide" type="prismatic"><parent link="l2"/><child link="l3"/><origin xyz="0.3 0 0" rpy="0 0.4 0.1"/>
+    <axis xyz="0.6 0 0.8"/><limit lower="-0.2" upper="0.2" velocity="0.3" effort="200"/></joint>
+  <joint name="j4" type="revolute"><parent link="l3"/><child link="l4"/><origin xyz="0 0.1 0.05" rpy="0.2 0.1 0"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="50"/></joint>
+</robot>"""
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_prismatic_joints_match_pinocchio_from_the_same_urdf(backend):
+    # A linear track or torso lift (MotionBenchMaker's Fetch) made every plan fail after planning: the dynamics
+    # refused prismatic joints. Reference: pinocchio's own URDF parser and RNEA (independent of our loader).
+    pin = pytest.importorskip("pinocchio")
+    from armplan.robot.urdf import load_urdf
+
+    chain = load_urdf(PRISMATIC_URDF, require_geometry=False).chain
+    model = pin.buildModelFromXML(PRISMATIC_URDF)
+    data = model.createData()
+    np.testing.assert_allclose(chain.gravity, model.gravity.linear)
+    rng = np.random.default_rng(21)
+    q = np.column_stack([rng.uniform(0, 0.4, 100), rng.uniform(-3, 3, 100), rng.uniform(-0.2, 0.2, 100),
+                         rng.uniform(-3, 3, 100)])
+    qd, qdd = rng.normal(0, 1, (100, 4)), rng.normal(0, 3, (100, 4))
+    ours = dyn.rnea(chain, q, qd, qdd, backend=backend)
+    ref = np.array([pin.rnea(model, data, q[k], qd[k], qdd[k]) for k in range(len(q))])
+    assert np.abs(ours - ref).max() < 1e-9 * max(1.0, np.abs(ref).max())
+    # energy balance on the same chain: d(T + V)/dt = tau . qd with no friction (kinetic/potential energies)
+    h = 1e-6
+    q0, v0, a0 = q[:5], qd[:5], qdd[:5]
+    e = lambda qq, vv: dyn.kinetic_energy(chain, qq, vv) + dyn.potential_energy(chain, qq)
+    dE = (e(q0 + h * v0, v0 + h * a0) - e(q0 - h * v0, v0 - h * a0)) / (2 * h)
+    np.testing.assert_allclose(dE, np.einsum("ni,ni->n", dyn.rnea(chain, q0, v0, a0, backend=backend), v0),
+                               rtol=1e-5, atol=1e-6)

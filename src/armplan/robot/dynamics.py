@@ -1,4 +1,4 @@
-"""Batched rigid-body dynamics of a serial revolute chain (paper sec. 4.4.1).
+"""Batched rigid-body dynamics of a serial chain of revolute and prismatic joints (paper sec. 4.4.1).
 
 The chain is the robot model's :class:`Chain` (URDF convention): ``origins (6,4,4)`` parent link ->
 joint frame at q = 0, ``axes (6,3)`` unit joint axes in the joint frame, ``masses (6,)``,
@@ -31,7 +31,7 @@ from .. import _validate as V
 from ..backend import resolve
 from ..errors import InputError
 from .kinematics import _rot_into
-from .model import RobotModel
+from .model import PRISMATIC, RobotModel
 
 __all__ = [
     "DEFAULT_PAYLOAD_KG",
@@ -157,12 +157,28 @@ def _payload(payload: float | Payload | None) -> Payload | None:
     return p if p.mass > 0 else None
 
 
-def _revolute_dof(chain: Any) -> int:
-    """Number of joints; RNEA here is for revolute chains (a prismatic joint raises)."""
-    kinds = getattr(chain, "kinds", None)
-    if kinds is not None and np.any(np.asarray(kinds) != 0):
-        raise InputError("chain: dynamics supports revolute joints only (the model has a prismatic joint)")
+def _dof(chain: Any) -> int:
+    """Number of joints (revolute and prismatic)."""
     return len(np.asarray(chain.axes))
+
+
+def _prismatic(chain: Any) -> np.ndarray:
+    """``(dof,)`` bool: which joints are prismatic (:attr:`Chain.kinds`; none when the chain has no kinds)."""
+    kinds = getattr(chain, "kinds", None)
+    n = len(np.asarray(chain.axes))
+    return np.zeros(n, bool) if kinds is None else np.asarray(kinds) == PRISMATIC
+
+
+def _offsets(chain: Any, q: np.ndarray) -> np.ndarray:
+    """Origin of joint frame ``i`` in frame ``i - 1``, ``(dof, n, 3)``: the URDF origin's translation, plus
+    ``R_origin (axis q_i)`` for a prismatic joint (the frame slides along its axis)."""
+    origins = np.asarray(chain.origins, float)
+    axes = np.asarray(chain.axes, float)
+    pr = _prismatic(chain)
+    out = np.broadcast_to(origins[:, None, :3, 3], (len(axes), q.shape[0], 3)).copy()
+    for i in np.flatnonzero(pr):
+        out[i] += q[:, i, None] * (origins[i, :3, :3] @ axes[i])
+    return out
 
 
 def combine_inertials(m1: float, c1: np.ndarray, i1: np.ndarray, m2: float, c2: np.ndarray, i2: np.ndarray
@@ -207,7 +223,9 @@ def _joint_rotations(chain: Any, q: np.ndarray) -> np.ndarray:
     origins = np.asarray(chain.origins, float)
     n = q.shape[0]
     out = np.empty((len(axes), n, 3, 3))
-    c, s = np.cos(q), np.sin(q)
+    pr = _prismatic(chain)
+    qr = np.where(pr, 0.0, q)  # a prismatic joint does not turn its frame
+    c, s = np.cos(qr), np.sin(qr)
     for i in range(len(axes)):
         a = axes[i]
         K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
@@ -263,7 +281,7 @@ def rnea(
     """
     if convention not in CONVENTIONS:
         raise InputError(f"convention: must be one of {', '.join(CONVENTIONS)}, got {convention!r}")
-    nj = _revolute_dof(chain)
+    nj = _dof(chain)
     if convention == "fanuc" and nj != 6:
         raise InputError(f"convention: 'fanuc' is for 6-joint FANUC chains, this chain has {nj} joints")
     q = np.ascontiguousarray(_check_states("q", q, dof=nj))
@@ -299,23 +317,31 @@ def _rnea_urdf(chain: Any, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, pl: P
             ms[last], cs[last], Is[last] = combine_inertials(ms[last], cs[last], Is[last], mp, cp, Ip)
         tau = _rnea_kernel(q, qd, qdd, np.ascontiguousarray(origins[:, :3, :3]),
                            np.ascontiguousarray(origins[:, :3, 3]), np.ascontiguousarray(axes),
-                           ms, np.ascontiguousarray(cs), np.ascontiguousarray(Is), g)
+                           ms, np.ascontiguousarray(cs), np.ascontiguousarray(Is), g,
+                           _prismatic(chain).astype(np.int64))
         return tau
 
     R = _joint_rotations(chain, q)
+    P = _offsets(chain, q)
+    pr = _prismatic(chain)
     w = np.zeros((n, 3))
     wd = np.zeros((n, 3))
     vd = np.broadcast_to(-g, (n, 3)).astype(float)  # gravity as a base acceleration
     F = np.empty((nj, n, 3))
     N = np.empty((nj, n, 3))
     for i in range(nj):
-        p = origins[i, :3, 3]
+        p = P[i]
         Ri = R[i]
         vd = _mtv(Ri, vd + _cross(wd, p) + _cross(w, _cross(w, p)))
         w_in = _mtv(Ri, w)
         aqd = axes[i] * qd[:, i, None]
-        w = w_in + aqd
-        wd = _mtv(Ri, wd) + axes[i] * qdd[:, i, None] + _cross(w_in, aqd)
+        if pr[i]:  # the link slides: Coriolis 2 w x (a qd) and the joint acceleration enter vd, not w
+            w = w_in
+            wd = _mtv(Ri, wd)
+            vd = vd + 2.0 * _cross(w, aqd) + axes[i] * qdd[:, i, None]
+        else:
+            w = w_in + aqd
+            wd = _mtv(Ri, wd) + axes[i] * qdd[:, i, None] + _cross(w_in, aqd)
         c = coms[i]
         ac = vd + _cross(wd, c) + _cross(w, _cross(w, c))
         Fi = masses[i] * ac
@@ -336,12 +362,12 @@ def _rnea_urdf(chain: Any, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, pl: P
         if i < last:
             Rn = R[i + 1]
             f_child = _mv(Rn, f)
-            nm = N[i] + _mv(Rn, nm) + _cross(origins[i + 1, :3, 3], f_child)
+            nm = N[i] + _mv(Rn, nm) + _cross(P[i + 1], f_child)
             f = F[i] + f_child
         else:
             f = F[i]
             nm = N[i]
-        tau[:, i] = nm @ axes[i]
+        tau[:, i] = (f if pr[i] else nm) @ axes[i]  # a prismatic joint carries the force along its axis
     return tau
 
 
@@ -357,7 +383,7 @@ def rnea_fanuc(chain: Any, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, **kwa
 
 def gravity_torques(chain: Any, q: np.ndarray, payload: float | Payload | None = None) -> np.ndarray:
     """Static gravity torques ``rnea(q, 0, 0)``, URDF convention, ``(n, dof)``."""
-    q = _check_states("q", q, dof=_revolute_dof(chain))
+    q = _check_states("q", q, dof=_dof(chain))
     z = np.zeros_like(q)
     return rnea(chain, q, z, z, payload=payload)
 
@@ -369,24 +395,30 @@ def _forward(chain: Any, q: np.ndarray, qd: np.ndarray):
     origins = np.asarray(chain.origins, float)
     axes = np.asarray(chain.axes, float)
     R = _joint_rotations(chain, q)
+    P = _offsets(chain, q)
+    pr = _prismatic(chain)
     n = q.shape[0]
     R0 = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
     p0 = np.zeros((n, 3))
     w = np.zeros((n, 3))
     v = np.zeros((n, 3))
     for i in range(len(axes)):
-        p = origins[i, :3, 3]
-        p0 = p0 + _mv(R0, np.broadcast_to(p, (n, 3)))
+        p = P[i]
+        p0 = p0 + _mv(R0, p)
         R0 = np.einsum("nij,njk->nik", R0, R[i])
         v = _mtv(R[i], v + _cross(w, p))
-        w = _mtv(R[i], w) + axes[i] * qd[:, i, None]
+        if pr[i]:
+            w = _mtv(R[i], w)
+            v = v + axes[i] * qd[:, i, None]
+        else:
+            w = _mtv(R[i], w) + axes[i] * qd[:, i, None]
         yield i, R0, p0, w, v
 
 
 def kinetic_energy(chain: Any, q: np.ndarray, qd: np.ndarray,
                    payload: float | Payload | None = None) -> np.ndarray:
     """Kinetic energy (J) of the moving links (and payload), URDF convention, shape (n,)."""
-    nj = _revolute_dof(chain)
+    nj = _dof(chain)
     q = _check_states("q", q, dof=nj)
     qd = _check_states("qd", qd, q.shape[0], nj)
     pl = _payload(payload)
@@ -406,7 +438,7 @@ def kinetic_energy(chain: Any, q: np.ndarray, qd: np.ndarray,
 
 def potential_energy(chain: Any, q: np.ndarray, payload: float | Payload | None = None) -> np.ndarray:
     """Gravitational potential energy (J) ``-sum m g . p_com`` in base_link, shape (n,)."""
-    nj = _revolute_dof(chain)
+    nj = _dof(chain)
     q = _check_states("q", q, dof=nj)
     pl = _payload(payload)
     masses = np.asarray(chain.masses, float)
@@ -433,10 +465,11 @@ except Exception:  # pragma: no cover
 
 if _nb is not None:
     @_nb.njit(cache=True, fastmath=False, parallel=False)
-    def _rnea_kernel(q, qd, qdd, Ro, po, ax, ms, cs, Is, g):  # pragma: no cover - compiled
+    def _rnea_kernel(q, qd, qdd, Ro, po, ax, ms, cs, Is, g, pk):  # pragma: no cover - compiled
         n = q.shape[0]
         nj = ax.shape[0]
         tau = np.empty((n, nj))
+        P = np.empty((nj, 3))  # joint frame origins in the parent frame (a prismatic joint adds R_o a q)
         nchunk = min(n, 64)
         for ch in range(nchunk):
           R = np.empty((nj, 3, 3))
@@ -460,11 +493,15 @@ if _nb is not None:
                 wd[k] = 0.0
             for i in range(nj):
                 a0, a1, a2 = ax[i, 0], ax[i, 1], ax[i, 2]
-                _rot_into(ax[i], q[s, i], Rj)  # the joint rotation, as in the FK kernel
+                _rot_into(ax[i], 0.0 if pk[i] != 0 else q[s, i], Rj)  # the joint rotation, as in the FK kernel
                 for r in range(3):
                     for cc in range(3):
                         R[i, r, cc] = Ro[i, r, 0] * Rj[0, cc] + Ro[i, r, 1] * Rj[1, cc] + Ro[i, r, 2] * Rj[2, cc]
-                p0, p1, p2 = po[i, 0], po[i, 1], po[i, 2]
+                for k in range(3):
+                    P[i, k] = po[i, k]
+                    if pk[i] != 0:
+                        P[i, k] += q[s, i] * (Ro[i, k, 0] * a0 + Ro[i, k, 1] * a1 + Ro[i, k, 2] * a2)
+                p0, p1, p2 = P[i, 0], P[i, 1], P[i, 2]
                 # vd_prev + wd x p + w x (w x p)
                 wxp0 = w[1] * p2 - w[2] * p1
                 wxp1 = w[2] * p0 - w[0] * p2
@@ -478,13 +515,21 @@ if _nb is not None:
                     wdn[k] = R[i, 0, k] * wd[0] + R[i, 1, k] * wd[1] + R[i, 2, k] * wd[2]
                 u = qd[s, i]
                 ud = qdd[s, i]
-                w[0] = win[0] + a0 * u
-                w[1] = win[1] + a1 * u
-                w[2] = win[2] + a2 * u
-                # wd = R^T wd + a qdd + win x (a qd)
-                wd[0] = wdn[0] + a0 * ud + (win[1] * a2 - win[2] * a1) * u
-                wd[1] = wdn[1] + a1 * ud + (win[2] * a0 - win[0] * a2) * u
-                wd[2] = wdn[2] + a2 * ud + (win[0] * a1 - win[1] * a0) * u
+                if pk[i] != 0:  # sliding: w, wd pass through; vd += 2 w x (a qd) + a qdd
+                    for k in range(3):
+                        w[k] = win[k]
+                        wd[k] = wdn[k]
+                    vd[0] += 2.0 * (w[1] * a2 - w[2] * a1) * u + a0 * ud
+                    vd[1] += 2.0 * (w[2] * a0 - w[0] * a2) * u + a1 * ud
+                    vd[2] += 2.0 * (w[0] * a1 - w[1] * a0) * u + a2 * ud
+                else:
+                    w[0] = win[0] + a0 * u
+                    w[1] = win[1] + a1 * u
+                    w[2] = win[2] + a2 * u
+                    # wd = R^T wd + a qdd + win x (a qd)
+                    wd[0] = wdn[0] + a0 * ud + (win[1] * a2 - win[2] * a1) * u
+                    wd[1] = wdn[1] + a1 * ud + (win[2] * a0 - win[0] * a2) * u
+                    wd[2] = wdn[2] + a2 * ud + (win[0] * a1 - win[1] * a0) * u
                 m = ms[i]
                 c0, c1, c2 = cs[i, 0], cs[i, 1], cs[i, 2]
                 wxc0 = w[1] * c2 - w[2] * c1
@@ -509,7 +554,7 @@ if _nb is not None:
                     for k in range(3):
                         fc[k] = R[i + 1, k, 0] * f[0] + R[i + 1, k, 1] * f[1] + R[i + 1, k, 2] * f[2]
                         nc[k] = R[i + 1, k, 0] * nm[0] + R[i + 1, k, 1] * nm[1] + R[i + 1, k, 2] * nm[2]
-                    p0, p1, p2 = po[i + 1, 0], po[i + 1, 1], po[i + 1, 2]
+                    p0, p1, p2 = P[i + 1, 0], P[i + 1, 1], P[i + 1, 2]
                     nm[0] = N[i, 0] + nc[0] + (p1 * fc[2] - p2 * fc[1])
                     nm[1] = N[i, 1] + nc[1] + (p2 * fc[0] - p0 * fc[2])
                     nm[2] = N[i, 2] + nc[2] + (p0 * fc[1] - p1 * fc[0])
@@ -519,7 +564,10 @@ if _nb is not None:
                     for k in range(3):
                         f[k] = F[i, k]
                         nm[k] = N[i, k]
-                tau[s, i] = nm[0] * ax[i, 0] + nm[1] * ax[i, 1] + nm[2] * ax[i, 2]
+                if pk[i] != 0:  # a prismatic joint carries the force along its axis
+                    tau[s, i] = f[0] * ax[i, 0] + f[1] * ax[i, 1] + f[2] * ax[i, 2]
+                else:
+                    tau[s, i] = nm[0] * ax[i, 0] + nm[1] * ax[i, 1] + nm[2] * ax[i, 2]
         return tau
 else:  # pragma: no cover
     _rnea_kernel = None
