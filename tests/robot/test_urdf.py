@@ -169,3 +169,16 @@ def test_mesh_geometry_is_loaded_with_trimesh(tmp_path):
 
 def test_bundled_fanuc_json_still_loads(model):
     assert model.dof == 6 and model.opw is not None and load_robot("fanuc_r2000ic_165f_paper").dof == 6
+
+
+def test_a_group_of_groups_is_refused_by_name_and_a_group_of_one_group_is_that_group():
+    # MotionBenchMaker's Baxter requests plan 'both_arms' = right_arm + left_arm (a tree): the message said
+    # "unknown group 'both_arms'", which sent the user looking for a typo
+    urdf = (DATA / "ur5_dh.urdf").read_text()
+    base = '<robot name="r"><group name="arm"><chain base_link="base_link" tip_link="tool0"/></group>{}</robot>'
+    two = base.format('<group name="left"><chain base_link="base_link" tip_link="wrist_1_link"/></group>'
+                      '<group name="both"><group name="arm"/><group name="left"/></group>')
+    with pytest.raises(RobotModelError, match="^srdf: group 'both' is made of the groups arm, left: a tree"):
+        load_urdf(urdf, two, group="both")
+    one = base.format('<group name="alias"><group name="arm"/></group>')
+    assert load_urdf(urdf, one, group="alias").dof == load_urdf(urdf, one, group="arm").dof == 6

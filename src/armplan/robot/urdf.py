@@ -192,7 +192,7 @@ def _parse_joints(root: ET.Element, links: dict[str, _Link]) -> dict[str, _Joint
 class Srdf:
     """The parts of an SRDF used here."""
 
-    groups: dict[str, tuple[str, str] | tuple[str, ...]]  # name -> (base, tip) of a chain, or joint names
+    groups: dict[str, tuple[str, ...]]  # name -> ("chain", base, tip), ("joints", names..) or ("groups", names..)
     disabled: tuple[tuple[str, str, str], ...]  # (link1, link2, reason)
     states: dict[str, dict[str, dict[str, float]]]  # group -> state -> joint -> value
 
@@ -207,6 +207,8 @@ def parse_srdf(src: str | Path) -> Srdf:
             groups[g.get("name", "")] = ("chain", ch.get("base_link", ""), ch.get("tip_link", ""))
         elif g.findall("joint"):
             groups[g.get("name", "")] = ("joints",) + tuple(j.get("name", "") for j in g.findall("joint"))
+        elif g.findall("group"):  # made of other groups (e.g. Baxter's both_arms = right_arm + left_arm)
+            groups[g.get("name", "")] = ("groups",) + tuple(x.get("name", "") for x in g.findall("group"))
     dis = tuple((d.get("link1", ""), d.get("link2", ""), d.get("reason", "")) for d in root.findall("disable_collisions"))
     states: dict[str, dict[str, dict[str, float]]] = {}
     for k, s in enumerate(root.findall("group_state")):
@@ -365,6 +367,13 @@ def load_urdf(urdf: str | Path, srdf: str | Path | None = None, *, group: str | 
         if group is not None and group not in sr.groups:
             raise RobotModelError(f"srdf: unknown group '{group}'; groups: {', '.join(sr.groups)}")
         g = sr.groups[group] if group is not None else (next(iter(chains.values())) if chains else None)
+        seen = {group}
+        while g is not None and g[0] == "groups" and len(g) == 2 and g[1] in sr.groups and g[1] not in seen:
+            seen.add(g[1])
+            g = sr.groups[g[1]]  # a group of one group is that group
+        if g is not None and g[0] == "groups":
+            raise RobotModelError(f"srdf: group '{group}' is made of the groups {', '.join(g[1:])}: a tree of "
+                                  f"chains, and armplan plans one serial chain; plan each arm's own group instead")
         if g is not None and g[0] == "chain":
             base_link = base_link or g[1]
             tip_link = tip_link or g[2]
