@@ -1,4 +1,5 @@
-"""MotionBenchMaker (Franka Panda, 7 scenarios x 100 problems) and our own joint-space problems, side by side
+"""MotionBenchMaker (Franka Panda, 7 scenarios x 100 problems; any robot's set with --robot-dir) and our own
+joint-space problems, side by side
 with OMPL's RRT-Connect on the same validity checker (:mod:`armplan.bench.mbm`).
 
 Each MotionBenchMaker problem (a MoveIt planning scene + motion plan request) is converted by
@@ -15,7 +16,9 @@ Usage::
 
     PYTHONPATH=src python benchmarks/mbm.py [--per-scenario 5 | --all] [--scenarios box,cage]
         [--planners rrt_connect_compiled,ompl:RRTConnect,rrt_connect_joint,rrt_connect_compiled@s5] [--own]
-        [--json out.json] [--quiet]
+        [--json out.json] [--quiet] [--robot-dir DIR]
+    # another robot's set (the layout of KavrakiLab/vamp resources/ROBOT: ROBOT.srdf, ROBOT_spherized.urdf,
+    # problems.tar.bz2 with <scenario>_ROBOT/ folders), e.g. --robot-dir vamp/resources/ur5
     # rrt_connect_compiled@s4: the compiled planner with session 4's shortcut pass (no floor, no patience)
     # rrt_connect_compiled@s5: session 5's defaults (per-capsule axis distances; the final path proven again)
     # the converted worlds as files, for ``armplan plan`` / ``armplan bench``:
@@ -25,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import os
+from dataclasses import dataclass
 import json
 import sys
 import tarfile
@@ -43,7 +47,7 @@ SCENARIOS = ("table_pick", "table_under_pick", "box", "bookshelf_small", "booksh
 #: what both planners share: the problem's shortcut pass, armplan's validation and node removal; OMPL's own
 #: simplifier is off so that the post-processing is identical, and OMPL gets a 10 s budget per problem
 #: the compiled planner (rrt_connect_compiled) does the same node removal + shortcutting inside its one call and
-#: keeps its defaults (20000 iterations, 40000 nodes, 200000 motion checks, no wall-time limit)
+#: keeps its defaults (1,000,000 iterations, 500,000 nodes, 20,000,000 motion checks, no wall-time limit)
 PLANNER_PARAMS: dict[str, dict[str, Any]] = {"ompl:RRTConnect": {"simplify": False, "time_limit_s": 10.0},
                                              "rrt_connect_joint": {"max_iterations": 20000, "max_nodes": 40000},
                                              # session 4's pass (no shortcut floor, all 120 random shortcuts)
@@ -56,30 +60,69 @@ PLANNER_PARAMS: dict[str, dict[str, Any]] = {"ompl:RRTConnect": {"simplify": Fal
 PROBLEM_KW: dict[str, Any] = {"space": "joint", "margin": 0.0, "shortcut": True, "clearance": False}
 
 
-def extract(root: Path = MBM) -> Path:
-    """``problems.tar.bz2`` unpacked once into a temporary folder; returns its ``problems`` folder."""
-    out = Path(tempfile.gettempdir()) / "armplan-mbm-panda"
-    if not (out / "problems").is_dir():
-        with tarfile.open(root / "problems.tar.bz2") as t:
-            t.extractall(out, filter="data")
-    return out / "problems"
+@dataclass(frozen=True)
+class RobotSet:
+    """One robot's MotionBenchMaker folder (the layout of KavrakiLab/vamp ``resources/<robot>/``): ``<robot>.srdf``,
+    ``<robot>_spherized.urdf`` (else ``<robot>.urdf``), and ``problems.tar.bz2`` (or ``problems/``) holding
+    ``<scenario>_<robot>/{scene,request}NNNN.yaml``. Nothing here is Panda-specific: any robot's set is read the
+    same way (``--robot-dir``)."""
+
+    name: str
+    urdf: Path
+    srdf: Path | None
+    problems: Path
+
+    def scenarios(self) -> tuple[str, ...]:
+        """The scenario names (folder names without the ``_<robot>`` suffix), sorted."""
+        suffix = f"_{self.name}"
+        return tuple(sorted(d.name[:-len(suffix)] if d.name.endswith(suffix) else d.name
+                            for d in self.problems.iterdir() if d.is_dir() and any(d.glob("request*.yaml"))))
+
+    def folder(self, scenario: str) -> Path:
+        d = self.problems / f"{scenario}_{self.name}"
+        return d if d.is_dir() else self.problems / scenario
 
 
-def mbm_cases(scenarios: tuple[str, ...], per_scenario: int | None, root: Path = MBM) -> list[mbm.Case]:
-    """The MotionBenchMaker problems as cases (``per_scenario`` first problems of each, ``None``: all 100)."""
+def robot_set(root: Path = MBM) -> RobotSet:
+    """Read a robot's MotionBenchMaker folder (see :class:`RobotSet`); the archive is unpacked once into a
+    temporary folder per robot."""
+    srdfs = sorted(root.glob("*.srdf"))
+    names = [p.stem for p in srdfs] or [p.name[:-len("_spherized.urdf")] for p in sorted(root.glob("*_spherized.urdf"))]
+    if not names:
+        raise SystemExit(f"--robot-dir {root}: no ROBOT.srdf or ROBOT_spherized.urdf in it")
+    name = names[0]
+    urdf = next((p for p in (root / f"{name}_spherized.urdf", root / f"{name}.urdf") if p.exists()), None)
+    if urdf is None:
+        raise SystemExit(f"--robot-dir {root}: neither {name}_spherized.urdf nor {name}.urdf")
+    probs = root / "problems"
+    if not probs.is_dir():
+        out = Path(tempfile.gettempdir()) / f"armplan-mbm-{name}"
+        if not (out / "problems").is_dir():
+            with tarfile.open(root / "problems.tar.bz2") as t:
+                t.extractall(out, filter="data")
+        probs = out / "problems"
+    srdf = root / f"{name}.srdf"
+    return RobotSet(name, urdf, srdf if srdf.exists() else None, probs)
+
+
+def _indices(d: Path, per_scenario: int | None) -> list[int]:
+    found = sorted(int(p.stem[len("request"):]) for p in d.glob("request*.yaml") if p.stem[len("request"):].isdigit())
+    return found if per_scenario is None else found[:per_scenario]
+
+
+def mbm_cases(scenarios: tuple[str, ...], per_scenario: int | None, rs: RobotSet | None = None) -> list[mbm.Case]:
+    """The MotionBenchMaker problems as cases (``per_scenario`` first problems of each, ``None``: all)."""
     from armplan.convert.moveit import convert
     from armplan.problems import make_problem
     from armplan.world import world_from_dict
 
-    probs = extract(root)
-    urdf, srdf = root / "panda_spherized.urdf", root / "panda.srdf"
+    rs = rs or robot_set()
     cases = []
     for sc in scenarios:
-        d = probs / f"{sc}_panda"
-        n = len(list(d.glob("request*.yaml")))
-        for i in range(1, (n if per_scenario is None else min(n, per_scenario)) + 1):
+        d = rs.folder(sc)
+        for i in _indices(d, per_scenario):
             def build(i: int = i, d: Path = d) -> Any:
-                w = world_from_dict(convert(d / f"scene{i:04d}.yaml", d / f"request{i:04d}.yaml", urdf, srdf),
+                w = world_from_dict(convert(d / f"scene{i:04d}.yaml", d / f"request{i:04d}.yaml", rs.urdf, rs.srdf),
                                     f"{d.name}/{i:04d}")
                 return make_problem(w, **PROBLEM_KW)
             cases.append(mbm.Case(sc, i, build))
@@ -105,19 +148,17 @@ def own_cases(per_scenario: int) -> list[mbm.Case]:
     return cases
 
 
-def write_worlds(out: Path, scenarios: tuple[str, ...], per_scenario: int | None, root: Path = MBM) -> int:
+def write_worlds(out: Path, scenarios: tuple[str, ...], per_scenario: int | None, rs: RobotSet | None = None) -> int:
     """Write the converted MotionBenchMaker worlds as ``armplan-world/2`` JSON files (for ``armplan plan``)."""
     from armplan.convert.moveit import convert
 
-    probs = extract(root)
+    rs = rs or robot_set()
     out.mkdir(parents=True, exist_ok=True)
     k = 0
     for sc in scenarios:
-        d = probs / f"{sc}_panda"
-        n = len(list(d.glob("request*.yaml")))
-        for i in range(1, (n if per_scenario is None else min(n, per_scenario)) + 1):
-            w = convert(d / f"scene{i:04d}.yaml", d / f"request{i:04d}.yaml", root / "panda_spherized.urdf",
-                        root / "panda.srdf")
+        d = rs.folder(sc)
+        for i in _indices(d, per_scenario):
+            w = convert(d / f"scene{i:04d}.yaml", d / f"request{i:04d}.yaml", rs.urdf, rs.srdf)
             (out / f"{sc}-{i:04d}.json").write_text(json.dumps(w, indent=1))
             k += 1
     return k
@@ -127,7 +168,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--per-scenario", type=int, default=5, help="first N problems of each scenario (default 5)")
     ap.add_argument("--all", action="store_true", help="all 100 problems of every scenario")
-    ap.add_argument("--scenarios", default=",".join(SCENARIOS))
+    ap.add_argument("--robot-dir", default=str(MBM),
+                    help="a robot's MotionBenchMaker folder (ROBOT.srdf, ROBOT_spherized.urdf, problems.tar.bz2; "
+                         "the layout of KavrakiLab/vamp resources/ROBOT); default: the Panda set")
+    ap.add_argument("--scenarios", default=None, help="comma-separated; default: every scenario of the robot's set")
     ap.add_argument("--planners", default="rrt_connect_compiled,ompl:RRTConnect")
     ap.add_argument("--own", action="store_true", help="our own worlds instead of MotionBenchMaker")
     ap.add_argument("--seed", type=int, default=0)
@@ -135,12 +179,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--write-worlds", help="only write the converted worlds into this folder")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args(argv)
-    scen = tuple(s for s in a.scenarios.split(",") if s)
+    rs = None if a.own else robot_set(Path(a.robot_dir))
+    scen = tuple(s for s in a.scenarios.split(",") if s) if a.scenarios else (
+        SCENARIOS if rs is None or set(rs.scenarios()) == set(SCENARIOS) else rs.scenarios())
+    if rs is not None:
+        missing = [sc for sc in scen if not rs.folder(sc).is_dir()]
+        if missing:
+            raise SystemExit(f"--scenarios: {', '.join(missing)} not in {rs.problems}; there: {', '.join(rs.scenarios())}")
     per = None if a.all else a.per_scenario
     if a.write_worlds:
-        print(f"{write_worlds(Path(a.write_worlds), scen, per)} worlds written to {a.write_worlds}")
+        print(f"{write_worlds(Path(a.write_worlds), scen, per, rs)} worlds written to {a.write_worlds}")
         return 0
-    cases = own_cases(a.per_scenario) if a.own else mbm_cases(scen, per)
+    cases = own_cases(a.per_scenario) if a.own else mbm_cases(scen, per, rs)
     t0 = time.perf_counter()
     rows = mbm.run(cases, [p for p in a.planners.split(",") if p], a.seed, PLANNER_PARAMS,
                    None if a.quiet else lambda s: print(s, file=sys.stderr, flush=True))

@@ -87,3 +87,42 @@ def test_motionbenchmaker_problems(test_size):
     assert len(valid) >= len(b.SCENARIOS) * per // 2
     for r in valid:
         assert r["success"] and r["dense_ok"], r
+
+
+@needs_panda
+def test_another_robots_set_by_its_folder_layout(tmp_path):
+    """``--robot-dir``: any robot's MotionBenchMaker folder (ROBOT.srdf, ROBOT_spherized.urdf, problems/ with
+    <scenario>_ROBOT folders; KavrakiLab/vamp's layout) is read without a Panda name in the code. Also: a goal a
+    few microradians beyond a limit written to 5 decimals is put onto it (and recorded), one far beyond it makes
+    the case invalid with the loader's message instead of ending the run."""
+    import shutil
+
+    import yaml
+
+    b = _bench_module()
+    src = b.robot_set(MBM).folder("box")
+    root = tmp_path / "arm7"
+    (root / "problems" / "box_arm7").mkdir(parents=True)
+    shutil.copy(MBM / "panda_spherized.urdf", root / "arm7_spherized.urdf")
+    shutil.copy(MBM / "panda.srdf", root / "arm7.srdf")
+    req = yaml.safe_load((src / "request0001.yaml").read_text())
+    panda = load_urdf(MBM / "panda_spherized.urdf", MBM / "panda.srdf")
+    gc = req["goal_constraints"][0]["joint_constraints"]
+    k = next(i for i, c in enumerate(gc) if c["joint_name"] == panda.joint_names[0])
+    for i, beyond in ((1, 5e-6), (2, 1e-2)):
+        shutil.copy(src / "scene0001.yaml", root / "problems" / "box_arm7" / f"scene{i:04d}.yaml")
+        gc[k]["position"] = float(panda.upper[0]) + beyond
+        (root / "problems" / "box_arm7" / f"request{i:04d}.yaml").write_text(yaml.safe_dump(req))
+    rs = b.robot_set(root)
+    assert (rs.name, rs.urdf.name, rs.scenarios()) == ("arm7", "arm7_spherized.urdf", ("box",))
+    assert b.write_worlds(tmp_path / "w", ("box",), None, rs) == 2
+    import json
+
+    w = json.loads((tmp_path / "w" / "box-0001.json").read_text())
+    assert w["goal"]["joints"][0] == float(panda.upper[0])
+    assert w["x-moveit"]["onto_limits"] == [{"end": "goal", "joint": panda.joint_names[0],
+                                            "given": float(panda.upper[0]) + 5e-6, "used": float(panda.upper[0])}]
+    rows = mbm.run(b.mbm_cases(("box",), None, rs), ["rrt_connect_compiled"], 0, b.PLANNER_PARAMS)
+    assert [r["valid"] for r in rows] == [True, False]
+    assert rows[0]["success"] and rows[0]["dense_ok"]
+    assert "world.goal.joints" in rows[1]["invalid_reason"] and panda.joint_names[0] in rows[1]["invalid_reason"]

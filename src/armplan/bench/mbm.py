@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from .. import planners
+from ..errors import ArmplanError
 from ..problems import JointProblem
 
 #: rad: largest joint move between two samples of the dense check
@@ -109,9 +110,13 @@ def run(cases: Iterable[Case], planner_names: list[str], seed: int = 0, planner_
     rows = []
     for case in cases:
         t0 = time.perf_counter()
-        prob = case.build()
+        try:
+            prob = case.build()
+        except ArmplanError as e:  # e.g. a start beyond a joint limit: an invalid problem, not the end of the run
+            prob, why = None, str(e)
         setup_s = time.perf_counter() - t0
-        why = endpoint_status(prob)
+        if prob is not None:
+            why = endpoint_status(prob)
         base = {"scenario": case.scenario, "index": case.index, "setup_s": setup_s}
         if why is not None:
             rows.append({**base, "planner": None, "valid": False, "invalid_reason": why})

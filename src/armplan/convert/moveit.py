@@ -388,6 +388,7 @@ def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None 
                          f"'{group}' ({', '.join(chain)})")
     frozen = _frozen_known({k: v for k, v in start.items() if k not in chain}, urdf)
     model = robot_model(urdf, srdf, group, frozen)
+    clamped = _onto_limits(model, chain, start, goal, _movable_joints(urdf))
 
     # the robot's root in the scene frame (the virtual joint); obstacles go into the base frame
     t_root = np.eye(4)
@@ -460,6 +461,8 @@ def convert(scene: Any, request: Any, urdf: str | Path, srdf: str | Path | None 
     if allowed:
         world["allowed_collisions"] = [list(p) for p in allowed]
     world["x-moveit"] = {"group": group, "joint_names": chain, "object_ids": ids, "ignored_acm": [list(p) for p in ignored]}
+    if clamped:
+        world["x-moveit"]["onto_limits"] = clamped
     return world
 
 
@@ -495,6 +498,37 @@ def _movable_joints(urdf: str | Path) -> dict[str, tuple[float, float]]:
                 out[j.get("name", "")] = (lo, hi)
         _JOINTS[key] = out
     return _JOINTS[key]
+
+
+#: how far (rad or m) a start or goal value may lie outside its URDF limit and be put onto it: URDF limits are
+#: often written to 5 decimals (Fetch's +-3.14159 for +-pi), and MotionBenchMaker's goals sit on the true bound
+#: (-3.1415926 is 2.7e-6 beyond -3.14159); anything farther is refused by the world loader, naming the joint
+LIMIT_SLACK = 1e-5
+
+
+def _onto_limits(model: Any, chain: list[str], start: dict[str, float], goal: dict[str, float],
+                 movable: dict[str, tuple[float, float]]) -> list[dict[str, Any]]:
+    """Put start/goal values onto the model's limits where that changes nothing physical (in place): a
+    continuous joint's value turned by whole turns into its range (the same pose), a value within
+    :data:`LIMIT_SLACK` beyond a limit onto the limit. Returns what was changed, for the world's record."""
+    out = []
+    names = list(model.joint_names)
+    for label, ends in (("start", start), ("goal", goal)):
+        for j in chain:
+            k = names.index(j)
+            v, lo, hi = ends[j], float(model.lower[k]), float(model.upper[k])
+            if lo <= v <= hi:
+                continue
+            if movable.get(j, (0.0, 0.0))[0] == -math.inf and hi - lo >= 2 * math.pi - 1e-12:  # continuous
+                w = lo + math.fmod(math.fmod(v - lo, 2 * math.pi) + 2 * math.pi, 2 * math.pi)
+            elif lo - LIMIT_SLACK <= v <= hi + LIMIT_SLACK:
+                w = min(max(v, lo), hi)
+            else:
+                continue
+            if lo <= w <= hi:
+                ends[j] = w
+                out.append({"end": label, "joint": j, "given": v, "used": w})
+    return out
 
 
 def _frozen_known(frozen: dict[str, float], urdf: str | Path) -> dict[str, float]:

@@ -67,9 +67,11 @@ class RRTConnectCompiled(RRTConnectJoint):
     PARAMS = (
         Param("step_size", 0.3, "float", "maximum edge length in joint space (rad, Euclidean over the joints)",
               range=(0.0, None), open=(True, False)),
-        Param("max_iterations", 20000, "int", "extensions before giving up", range=(1, None)),
-        Param("max_nodes", 40000, "int", "total tree size at which to give up", range=(2, None)),
-        Param("max_checks", 200000, "int", "motion checks before giving up (the work budget)", range=(1, None)),
+        # budgets for robots much harder than the Panda: MotionBenchMaker's Fetch (torso + 7 joints) needs a median
+        # 5,000 and up to 880,000 RRT-Connect iterations (VAMP's published counts); 20,000 solved 62 % of it
+        Param("max_iterations", 1_000_000, "int", "extensions before giving up", range=(1, None)),
+        Param("max_nodes", 500_000, "int", "total tree size at which to give up", range=(2, None)),
+        Param("max_checks", 20_000_000, "int", "motion checks before giving up (the work budget)", range=(1, None)),
         Param("shortcut_iterations", None, "int",
               "random shortcut candidates after the corner cuts; null: the problem's (0 when its shortcut is off)",
               range=(0, None)),
