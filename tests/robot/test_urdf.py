@@ -182,3 +182,15 @@ def test_a_group_of_groups_is_refused_by_name_and_a_group_of_one_group_is_that_g
         load_urdf(urdf, two, group="both")
     one = base.format('<group name="alias"><group name="arm"/></group>')
     assert load_urdf(urdf, one, group="alias").dof == load_urdf(urdf, one, group="arm").dof == 6
+
+
+@pytest.mark.parametrize("edit, field", [
+    (('length="0.08"', 'length="1e308"'), r"urdf.link\[base_link\].collision\[0\].cylinder.length"),
+    (('xyz="0 0 0.089159"', 'xyz="0 0 1e9"'), r"origin.xyz: must be at most 1000"),
+])
+def test_urdf_lengths_beyond_a_robot_are_refused_in_one_line(edit, field):
+    # found by fuzzing the URDF behind a world: a 1e308 m cylinder passed and overflowed the capsule fit
+    text = (DATA / "ur5_dh.urdf").read_text()
+    assert edit[0] in text
+    with pytest.raises(RobotModelError, match=field):
+        load_urdf(text.replace(edit[0], edit[1], 1))

@@ -72,7 +72,13 @@ class _Link:
     collisions: list[tuple[np.ndarray, ET.Element]] = field(default_factory=list)
 
 
-def _floats(s: str | None, n: int, where: str, default: Iterable[float] | None = None) -> np.ndarray:
+#: largest magnitude (m) of a URDF length (origins, collision sizes): a robot's links are metres long, and a
+#: 1e308 m cylinder overflowed the capsule fit (found by fuzzing a world's URDF)
+LENGTH_LIMIT = 1.0e3
+
+
+def _floats(s: str | None, n: int, where: str, default: Iterable[float] | None = None,
+            limit: float = math.inf) -> np.ndarray:
     if s is None:
         if default is None:
             raise RobotModelError(f"{where}: missing")
@@ -83,10 +89,12 @@ def _floats(s: str | None, n: int, where: str, default: Iterable[float] | None =
         raise RobotModelError(f"{where}: must be {n} numbers, got {s!r}") from None
     if len(v) != n or not np.all(np.isfinite(v)):
         raise RobotModelError(f"{where}: must be {n} finite numbers, got {s!r}")
+    if np.any(np.abs(v) > limit):
+        raise RobotModelError(f"{where}: must be at most {limit:g} in magnitude, got {s!r}")
     return v
 
 
-def _attr_float(e: ET.Element, key: str, where: str, default: float | None = None) -> float:
+def _attr_float(e: ET.Element, key: str, where: str, default: float | None = None, limit: float = math.inf) -> float:
     s = e.get(key)
     if s is None:
         if default is None:
@@ -98,13 +106,15 @@ def _attr_float(e: ET.Element, key: str, where: str, default: float | None = Non
         raise RobotModelError(f"{where}.{key}: must be a number, got {s!r}") from None
     if not math.isfinite(v):
         raise RobotModelError(f"{where}.{key}: must be finite, got {s!r}")
+    if abs(v) > limit:
+        raise RobotModelError(f"{where}.{key}: must be at most {limit:g} in magnitude, got {s!r}")
     return v
 
 
 def _origin(e: ET.Element | None, where: str) -> np.ndarray:
     if e is None:
         return np.eye(4)
-    return transform(_floats(e.get("xyz"), 3, f"{where}.origin.xyz", (0, 0, 0)),
+    return transform(_floats(e.get("xyz"), 3, f"{where}.origin.xyz", (0, 0, 0), LENGTH_LIMIT),
                      _floats(e.get("rpy"), 3, f"{where}.origin.rpy", (0, 0, 0)))
 
 
@@ -251,15 +261,15 @@ def _geometry_caps(geo: ET.Element, where: str, urdf_dir: Path | None, package_d
     for child in geo:
         tag = child.tag
         if tag == "sphere":
-            return fit.sphere(_attr_float(child, "radius", f"{where}.sphere"))
+            return fit.sphere(_attr_float(child, "radius", f"{where}.sphere", limit=LENGTH_LIMIT))
         if tag == "box":
-            return fit.box(_floats(child.get("size"), 3, f"{where}.box.size"))
+            return fit.box(_floats(child.get("size"), 3, f"{where}.box.size", limit=LENGTH_LIMIT))
         if tag == "cylinder":
-            return fit.cylinder(_attr_float(child, "radius", f"{where}.cylinder"),
-                                _attr_float(child, "length", f"{where}.cylinder"))
+            return fit.cylinder(_attr_float(child, "radius", f"{where}.cylinder", limit=LENGTH_LIMIT),
+                                _attr_float(child, "length", f"{where}.cylinder", limit=LENGTH_LIMIT))
         if tag == "capsule":
-            return fit.capsule(_attr_float(child, "radius", f"{where}.capsule"),
-                               _attr_float(child, "length", f"{where}.capsule"))
+            return fit.capsule(_attr_float(child, "radius", f"{where}.capsule", limit=LENGTH_LIMIT),
+                               _attr_float(child, "length", f"{where}.capsule", limit=LENGTH_LIMIT))
         if tag == "mesh":
             fname = child.get("filename", "")
             path = _resolve_mesh(fname, urdf_dir, package_dirs)
@@ -277,7 +287,7 @@ def _geometry_caps(geo: ET.Element, where: str, urdf_dir: Path | None, package_d
             if len(verts) == 0:
                 skipped.append(f"{where}: mesh '{fname}' is empty")
                 return None
-            scale = _floats(child.get("scale"), 3, f"{where}.mesh.scale", (1, 1, 1))
+            scale = _floats(child.get("scale"), 3, f"{where}.mesh.scale", (1, 1, 1), LENGTH_LIMIT)
             return fit.points(verts * scale)
     skipped.append(f"{where}: no supported geometry")
     return None
