@@ -188,3 +188,19 @@ def test_candidate_check_modes_both_give_valid_plans_and_the_choice_is_checked()
         assert dense_path_clearance(arm.robot, arm.world.obstacles, q, arm.frame) >= arm.margin - 1e-3
     with pytest.raises(InputError, match="candidate_check"):
         planners.get("cycle_time").with_params(candidate_check="sometimes")
+
+
+def test_compiled_rrt_connect_takes_over_when_the_restarts_find_nothing():
+    # MotionBenchMaker's Fetch: the seeded restarts' 2,000 extensions each found no path where the compiled
+    # RRT-Connect (large budgets) does; here the restarts are starved (5 extensions, no two-segment search) on a
+    # world whose straight line is blocked, so only the compiled search can find the path
+    jp = make_problem("arm-workcell", preset="cycle-time")
+    starved = dict(extensions=5, vias=0, restarts=1, max_restarts=2, direct_checks=1)
+    res = planners.get("cycle_time").with_params(**starved).solve(jp, rng=0)
+    assert res.success and res.extras["found_by"] == "compiled rrt-connect", res.extras.get("found_by")
+    q = np.asarray(res.path, dtype=float)
+    assert jp.validate(q)
+    arm = jp.arm
+    assert dense_path_clearance(arm.robot, arm.world.obstacles, q, arm.frame) >= arm.margin - 1e-3
+    again = planners.get("cycle_time").with_params(**starved).solve(jp, rng=0)
+    np.testing.assert_array_equal(again.path, res.path)

@@ -22,7 +22,9 @@ free by the rigorous continuous whole-arm check (:meth:`JointProblem.segments_fr
    then its end nodes are swapped for other free end configurations, random shortcuts and corner cuts are
    tried (Geraerts & Overmars 2007), and interior nodes are moved by shrinking random steps; a change is
    kept only when it is faster and its new joint lines are proven free.
-5. **Restarts.** ``restarts`` seeded restarts (more, up to ``max_restarts``, while none has found a path);
+5. **Restarts.** ``restarts`` seeded restarts (more, up to ``max_restarts``, while none has found a path; the
+   first of those more is the compiled RRT-Connect of ``rrt_connect_compiled`` with its large budgets, for
+   robots whose free space is too narrow for the restarts' 2,000 extensions, e.g. MotionBenchMaker's Fetch);
    the fastest path is kept (a path with corners replaces the direct move of step 2 only when it is faster even
    stopping at every corner: the ranking's blend credit is not a proven blend). The time-optimal, jerk-limited timing of the kept path
    (``armplan.trajectory.execute``) is the last step.
@@ -224,9 +226,20 @@ class _Search:
         roots_s = _first_unique(pairs[:, 0], int(p["roots"]))
         roots_g = _first_unique(pairs[:, 1], int(p["roots"]))
         done = 0
+        compiled = False
         for r in range(int(p["max_restarts"])):
             if self.late() or (best is not None and (r >= int(p["restarts"]) or self.spent())):
                 break
+            if best is None and r >= int(p["restarts"]) and not compiled:
+                # hard robots (MotionBenchMaker's Fetch needs up to ~10^5-10^6 extensions): once the seeded
+                # restarts found nothing, the compiled RRT-Connect of rrt_connect_compiled from the best-ranked
+                # pair, its path then improved in the time metric as any other
+                compiled = True
+                q = self.compiled_rrt_connect(S[pairs[0, 0]], G[pairs[0, 1]])
+                if q is not None:
+                    q = self.improve(q, S, G)
+                    best, best_c, how = q, self.cost(q), "compiled rrt-connect"
+                    break
             q = self.rrt_connect(S[roots_s], G[roots_g])
             done += 1
             if q is None:
@@ -236,8 +249,8 @@ class _Search:
             if c < best_c:
                 best, best_c, how = q, c, f"rrt-connect restart {r}"
         if best is None:
-            return Outcome(None, Status.BUDGET_EXHAUSTED, f"no joint path after {done} RRT-Connect restarts",
-                           done, self.evals, extras=extras)
+            return Outcome(None, Status.BUDGET_EXHAUSTED, f"no joint path after {done} RRT-Connect restarts "
+                           "and the compiled RRT-Connect's budget", done, self.evals, extras=extras)
         if direct is not None and best is not direct and \
                 float(self.seg_times(best[:-1], best[1:]).sum()) >= float(self.seg_times(direct[0], direct[1])):
             # the ranking credits blends that the execution may not prove (CNT regions near obstacles) or that
@@ -464,6 +477,22 @@ class _Search:
                 return None
             a = 1 - a
         return None
+
+    def compiled_rrt_connect(self, a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+        """A joint path ``a -> b`` by :mod:`~armplan.planners._rrtc_kernel` with ``rrt_connect_compiled``'s default
+        budgets (no shortcutting there: :meth:`improve` follows), or None; its motion checks count as work."""
+        from ..params import by_name
+        from . import _rrtc_kernel as K
+        from .rrt_connect_compiled import RRTConnectCompiled, seed_state
+
+        d = {k: v.default for k, v in by_name(RRTConnectCompiled.PARAMS).items()}
+        lim, chk = self.jp.checker_arrays()
+        out = K.rrtc_plan(np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float), lim, chk,
+                          seed_state(self.rng), float(d["step_size"]), int(d["max_iterations"]), int(d["max_nodes"]),
+                          int(d["max_checks"]), -1.0 if self.deadline is None else float(self.deadline), 0,
+                          float(d["shortcut_floor"]), int(d["shortcut_patience"]), bool(d["coarse_axes"]))
+        self.evals += int(out[4])
+        return np.array(out[2]) if out[0] == K.FOUND else None
 
     # -- local improvement in the time metric ----------------------------------------------------------
     def improve(self, q: np.ndarray, S: np.ndarray, G: np.ndarray) -> np.ndarray:

@@ -435,8 +435,11 @@ class ArmProblem(ConfigurationStates, Problem):
                     return status, f"{label} violates the joint limits of {self.robot.name}"
                 c = float(self.robot_clearance(qk)[0])
                 if c < self.margin:
+                    # clear of contact but inside the safety margin (MoveIt checks with none): say how to plan it
+                    hint = (f"; it is clear of contact, within the margin: --set margin={math.floor(max(c, 0.0) * 1e3) / 1e3:g} or less "
+                            "plans it") if c >= 0.0 else ""
                     return status, (f"{label}: the arm collides (clearance {c:.4f} m, margin {self.margin:g} m; "
-                                    f"{self.nearest_contact(qk)})")
+                                    f"{self.nearest_contact(qk)}{hint})")
                 code[k] = 0
         for k, (status, label) in enumerate(((Status.INVALID_START, "start"), (Status.INVALID_GOAL, "goal"))):
             where = f"{label} {self._fmt(pts[k])} mm" if self.world.units == "mm" else f"{label} {self._fmt(pts[k])}"
