@@ -68,7 +68,7 @@ def main() -> None:
     A, geo = record()
     k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, rep = geo
     scx, scy, scz = fast._columns(sc, len(start))
-    Fw, Iw = fast.lanes_workspace(A.shape[1], k, len(sr))
+    Fw, Iw = fast.lanes_workspace(A.shape[1], k)
     args_ = (k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, rep, Fw, Iw)
     times: dict[bool, list[float]] = {False: [], True: []}
     res = {}

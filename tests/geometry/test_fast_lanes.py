@@ -89,20 +89,18 @@ def test_lanes_equal_rows_bit_for_bit(seed, d, S, N, k, repair, passes):
 
 @given(seed=st.integers(0, 2**32 - 1), d=st.sampled_from([1, 2, 3]), S=st.sampled_from([0, 5, 14, 40]),
        N=st.sampled_from([1, 7, 50]), k=st.sampled_from([1, 6, 20]), repair=st.booleans(),
-       pair_room=st.sampled_from([None, 0, 5]))
-def test_lanes_in_a_dirty_reused_workspace(seed, d, S, N, k, repair, pair_room):
+       slack=st.sampled_from([0, 7]))
+def test_lanes_in_a_dirty_reused_workspace(seed, d, S, N, k, repair, slack):
     """``_fused_lanes_ws`` in a workspace left dirty by garbage (NaN, huge numbers, random bits) gives the
-    rows kernel's bits: nothing is read before it is written. ``pair_room`` shrinks the room for the
-    candidate pairs (0 or 5 pairs: the per-call fallback) or keeps the full workspace (None)."""
+    rows kernel's bits: nothing is read before it is written. ``slack``: extra room at the end of both
+    arrays (the kernel must not depend on their exact lengths)."""
     rng = np.random.default_rng(seed)
     sc, sr, smag = _world(rng, d, S)
     lo, hi = np.zeros(d), np.full(d, 50.0)
     start, goal = np.zeros(d), np.full(d, 50.0)
-    Fw, Iw = fast.lanes_workspace(N, k, S)
-    if pair_room is not None:  # keep the fixed arrays, cut the pair room to pair_room pairs
-        Q, M = (k + 1) * N, k + 2
-        Fw = np.empty(3 * M * N + 9 * Q + 2 * N + 13 * pair_room)
-        Iw = np.empty(3 * N + k * N + 2 * Q + 2 * pair_room, dtype=np.int64)
+    nf, ni = fast._lanes_sizes(N, k)
+    assert [len(a) for a in fast.lanes_workspace(N, k)] == [nf, ni]
+    Fw, Iw = np.empty(nf + slack), np.empty(ni + slack, dtype=np.int64)
     scx, scy, scz = fast._columns(sc, d)
     for _ in range(2):  # the second call finds the first call's leftovers too
         Fw[:] = rng.choice([np.nan, -np.inf, 1e300, -3.0, 0.0], size=Fw.shape)
@@ -115,6 +113,34 @@ def test_lanes_in_a_dirty_reused_workspace(seed, d, S, N, k, repair, pair_room):
         fast._fused_lanes_ws(Y, k, start, goal, scx, scy, scz, sr, smag, REL_TOL, PUSH_MARGIN, 3, lo, hi, repair,
                              *o, Fw, Iw)
         _assert_same_bits([ref, (Y, o)])
+
+@given(seed=st.integers(0, 2**32 - 1), d=st.sampled_from([1, 2, 3]), far=st.sampled_from([0.0, 1e3, 1e9]),
+       repair=st.booleans())
+def test_lanes_prefilter_tolerance_edges(seed, d, far, repair):
+    """Segments whose bounding box lies within a few ulps of a sphere's grown radius on one axis (there the
+    exact reject decides), in a population whose largest coordinate (one vulture far out, which grows the
+    pre-filters' per-sphere tolerance above the segments' own) differs from theirs: still the rows' bits."""
+    rng = np.random.default_rng(seed)
+    S, N, k = 9, 8, 5
+    sc, sr, smag = _world(rng, d, S)
+    X = rng.uniform(0, 50, size=(N, k * d))
+    W = X.reshape(N, k, d)
+    for i in range(N - 1):
+        for j in range(k - 1):  # waypoints j, j + 1 at offset r (1 + e) from a centre along one axis
+            s, ax = rng.integers(S), rng.integers(d)
+            off = sr[s] * (1.0 + rng.choice([-1e-15, 0.0, 1e-15, 1e-12, 2e-12])) + rng.choice([0.0, 50 * REL_TOL])
+            p = sc[s].copy()
+            p[ax] += off * rng.choice([-1.0, 1.0])
+            W[i, j] = p
+            W[i, j + 1] = p
+            if d > 1:
+                W[i, j + 1, (ax + 1) % d] += rng.uniform(-5, 5)
+    if far:
+        X[-1] = far * rng.uniform(0.5, 1.0, size=k * d)
+    lo, hi = np.zeros(d), np.full(d, 50.0)
+    start, goal = np.zeros(d), np.full(d, 50.0)
+    _assert_same_bits(_both(X, k, start, goal, sc, sr, smag, lo, hi, repair, 3))
+
 
 @pytest.mark.parametrize("world", ["2d-dense", "2d-sparse", "3d-moderate"])
 def test_lanes_equal_rows_on_recorded_like_populations(world):

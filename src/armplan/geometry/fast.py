@@ -333,10 +333,9 @@ def _fused_kernel_ws(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin,
 @numba.njit(cache=True, fastmath=False)
 def _fused_kernel(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
                   length, pen, ncol, oob):  # pragma: no cover - compiled
-    """:func:`_fused_kernel_ws` with a workspace of its own (one call: no room for the pairs, which are
-    then allocated per sphere chunk as before session 6)."""
+    """:func:`_fused_kernel_ws` with a workspace of its own (one call)."""
     if bh.shape[0] == 0 and start.shape[0] <= 3:
-        nf, ni = _lanes_sizes(X.shape[0], k, 0)
+        nf, ni = _lanes_sizes(X.shape[0], k)
     else:
         nf, ni = 0, 0
     _fused_kernel_ws(X, k, start, goal, sc, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi, do_repair,
@@ -404,26 +403,49 @@ def _clip_point(P, q, d, lo, hi):  # pragma: no cover - compiled
         P[c, q] = min(max(P[c, q], lo[c]), hi[c])
 
 
+@numba.njit(cache=True, fastmath=False, inline="always")
+def _finite_lanes_max(ax, ay, az, m, N, bad, acc):  # pragma: no cover - compiled
+    """max over the finite vultures i (``bad[i] == 0``) of ``max(|ax[q]|, |ay[q]|, |az[q]|)`` over their
+    points ``q = j * N + i``, ``j < m``; 0 if none. ``acc``: (N,) scratch.
+
+    One accumulator per lane, so that the loop vectorises (a single running maximum is a serial chain:
+    1.3 ms of a paper run in session 7's profile). A NaN never replaces an accumulator (``v > a`` is
+    false), and the rows that hold one are left out at the end, so the value is the scalar loop's
+    ``max`` over the same finite numbers."""
+    uN = numba.uint64(N)
+    for i in range(uN):
+        acc[i] = 0.0
+    o = numba.uint64(0)
+    for _ in range(m):
+        for i in range(uN):
+            v = max(abs(ax[o + i]), abs(ay[o + i]), abs(az[o + i]))
+            acc[i] = v if v > acc[i] else acc[i]
+        o += uN
+    best = 0.0
+    for i in range(N):
+        if bad[i] == 0 and acc[i] > best:
+            best = acc[i]
+    return best
+
+
 @numba.njit(cache=True, fastmath=False)
-def _lanes_sizes(N, k, pairs):  # pragma: no cover - compiled
-    """Workspace lengths (float64, int64) of :func:`_fused_lanes_ws`: the fixed arrays and room for
-    ``pairs`` candidate pairs."""
+def _lanes_sizes(N, k):  # pragma: no cover - compiled
+    """Workspace lengths (float64, int64) of :func:`_fused_lanes_ws` for ``N`` paths of ``k`` waypoints
+    (session 7: no room for candidate pairs any more, they are tested where they are found)."""
     M = k + 2
     Q = (M - 1) * N
-    return 3 * M * N + 9 * Q + 2 * N + 13 * pairs, 3 * N + k * N + 2 * Q + 2 * pairs
+    return 3 * M * N + 9 * Q + 2 * N, 3 * N + k * N + 2 * Q
 
 
-def lanes_workspace(n: int, k: int, n_spheres: int) -> tuple[np.ndarray, np.ndarray]:
+def lanes_workspace(n: int, k: int) -> tuple[np.ndarray, np.ndarray]:
     """A workspace ``(Fw, Iw)`` of :func:`_fused_kernel_ws`, reused call after call.
 
     Parameters
     ----------
-    n, k, n_spheres : int
-        Vultures per population, waypoints per vulture, spheres of the world.
+    n, k : int
+        Vultures per population, waypoints per vulture.
     """
-    # room for every candidate pair of a chunk of spheres: (k + 1) n min(S, 32); the pages a run never
-    # touches are never mapped
-    nf, ni = _lanes_sizes(int(n), int(k), (int(k) + 1) * int(n) * min(int(n_spheres), _CHUNK))
+    nf, ni = _lanes_sizes(int(n), int(k))
     return np.empty(nf), np.empty(ni, dtype=np.int64)
 
 
@@ -431,8 +453,8 @@ def lanes_workspace(n: int, k: int, n_spheres: int) -> tuple[np.ndarray, np.ndar
 def _fused_lanes(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, do_repair,
                  length, pen, ncol, oob):  # pragma: no cover - compiled
     """:func:`_fused_rows` for worlds of spheres only, with the population in the vector lanes
-    (:func:`_fused_lanes_ws` in a workspace of its own, without room for the pairs: one call)."""
-    nf, ni = _lanes_sizes(X.shape[0], k, 0)
+    (:func:`_fused_lanes_ws` in a workspace of its own: one call)."""
+    nf, ni = _lanes_sizes(X.shape[0], k)
     _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, passes, lo, hi, do_repair,
                     length, pen, ncol, oob, np.empty(nf), np.empty(ni, dtype=np.int64))
 
@@ -446,8 +468,14 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
     AVOA loop calls this ~1 000 times per run), and the loops index the flat arrays with unsigned
     offsets instead of taking per-row views: a view costs a reference-count round trip (~7 ns, about
     200 of them per call), and an unsigned index has no negative-index wraparound, so the loops still
-    vectorise. Nothing is read from the workspace before it is written in the same call. Workspace
-    too small (more candidate pairs than it holds): the pair arrays are allocated for the call.
+    vectorise. Nothing is read from the workspace before it is written in the same call.
+
+    Session 7 (docs/avoa.md "Session 7"): the vector loops test four spheres per pass over the points
+    (one load of a point for four tests) with one tolerance per sphere, grown to the population's
+    largest coordinate, so they only pre-filter: every pair they keep goes through the exact bounding
+    box reject, then the exact distance test and penetration term right where the mask is read (no
+    pair columns: the stores cost more than the pair loop they fed); the population maxima use one
+    accumulator per lane.
 
     Why: about 96 % of the (segment, sphere) pairs and 88 % of the (waypoint, sphere) pairs of a
     CC-AVOA run are settled by the exact early rejects, and one vulture at a time those rejects are
@@ -464,7 +492,8 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
       runs :func:`_sphere_pass` from its start and the clip, exactly as one vulture at a time;
     - costs: a segment's candidate spheres are taken in increasing order (the bits of a mask) through
       :func:`_segment_cost`'s own bounding-box reject and distance test, so penetration sums add the
-      same terms in the same order; a pair left out would have added nothing.
+      same terms in the same order; a pair left out would have added nothing (the pre-filter drops a
+      pair only if the exact reject drops it: see the proof at the loops).
 
     Vultures with a NaN or inf coordinate are not repaired and score as in :func:`_fused_rows`; they
     are left out of the population-wide bounds (their numbers are overwritten anyway).
@@ -488,8 +517,6 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
     hit = Iw[N + n + Q:N + n + 2 * Q]
     out = Iw[N + n + 2 * Q:2 * N + n + 2 * Q]
     nc = Iw[2 * N + n + 2 * Q:3 * N + n + 2 * Q]
-    f0 = 3 * MN + 9 * Q + 2 * N  # the pair arrays follow
-    i0 = 3 * N + n + 2 * Q
     for c in range(d, 3):
         Pc = P[c]
         for q in range(MN):
@@ -517,15 +544,40 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
         # views from 0: loops from 0 over views are what LLVM vectorises (a loop from an offset keeps
         # numba's negative-index wraparound branch)
         wx, wy, wz = px[N:N + n], py[N:N + n], pz[N:N + n]
-        pmax = 0.0
-        for j in range(k):
-            for i in range(N):
-                q = j * N + i
-                if bad[i] == 0:
-                    pmax = max(pmax, max(abs(wx[q]), abs(wy[q]), abs(wz[q])))
+        pmax = _finite_lanes_max(wx, wy, wz, k, N, bad, sums[:N])
         for q in range(n):
             need[q] = 0
-        for s in range(S):
+        s4 = S - S % 4
+        for s in range(0, s4, 4):  # four spheres per pass: a waypoint is loaded once for four tests
+            cx0, cx1, cx2, cx3 = scx[s], scx[s + 1], scx[s + 2], scx[s + 3]
+            cy0, cy1, cy2, cy3 = scy[s], scy[s + 1], scy[s + 2], scy[s + 3]
+            cz0, cz1, cz2, cz3 = scz[s], scz[s + 1], scz[s + 2], scz[s + 3]
+            l0 = sr[s] + rel * max(smag[s], pmax)  # as below, per sphere
+            l1 = sr[s + 1] + rel * max(smag[s + 1], pmax)
+            l2 = sr[s + 2] + rel * max(smag[s + 2], pmax)
+            l3 = sr[s + 3] + rel * max(smag[s + 3], pmax)
+            l0, l1, l2, l3 = l0 * l0, l1 * l1, l2 * l2, l3 * l3
+            if three:
+                for q in range(n):
+                    x, y, z = wx[q], wy[q], wz[q]
+                    dx0, dy0, dz0 = x - cx0, y - cy0, z - cz0
+                    dx1, dy1, dz1 = x - cx1, y - cy1, z - cz1
+                    dx2, dy2, dz2 = x - cx2, y - cy2, z - cz2
+                    dx3, dy3, dz3 = x - cx3, y - cy3, z - cz3
+                    need[q] |= np.int64((dx0 * dx0 + dy0 * dy0 + dz0 * dz0 < l0)
+                                        | (dx1 * dx1 + dy1 * dy1 + dz1 * dz1 < l1)
+                                        | (dx2 * dx2 + dy2 * dy2 + dz2 * dz2 < l2)
+                                        | (dx3 * dx3 + dy3 * dy3 + dz3 * dz3 < l3))
+            else:
+                for q in range(n):
+                    x, y = wx[q], wy[q]
+                    dx0, dy0 = x - cx0, y - cy0
+                    dx1, dy1 = x - cx1, y - cy1
+                    dx2, dy2 = x - cx2, y - cy2
+                    dx3, dy3 = x - cx3, y - cy3
+                    need[q] |= np.int64((dx0 * dx0 + dy0 * dy0 < l0) | (dx1 * dx1 + dy1 * dy1 < l1)
+                                        | (dx2 * dx2 + dy2 * dy2 < l2) | (dx3 * dx3 + dy3 * dy3 < l3))
+        for s in range(s4, S):
             cx, cy, cz = scx[s], scy[s], scz[s]
             lim = sr[s] + rel * max(smag[s], pmax)  # >= _sphere_pass's lim for every repaired point
             lim2 = lim * lim
@@ -573,40 +625,66 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
         xl[q], xh[q] = min(x0, x1), max(x0, x1)
         yl[q], yh[q] = min(y0, y1), max(y0, y1)
         zl[q], zh[q] = min(z0, z1), max(z0, z1)
-    # in 2-D the z terms of the reject are 0 > rt, false for every rt >= 0 (radius >= 0): dropped then
-    zfree = not three
-    for s in range(S):
-        zfree = zfree and sr[s] >= 0.0
+    # Session 7: the vector loops below only PRE-filter; the exact bounding-box reject of _segment_cost
+    # runs on every pair they keep (in the compaction). They use one tolerance per sphere,
+    # rtc = r + rel max(amax, smag) >= r + rel max(amag[q], smag) = rt for every segment whose result is
+    # kept (amax: the largest amag of the finite vultures' finite segments; rel >= 0, as the repair's
+    # pre-filter assumes too; rounding is monotone, so the inequality holds in floating point), hence
+    # `c - xh > rtc` implies `c - xh > rt`: a pair they drop, the exact reject drops too. In 2-D they
+    # drop the z terms (fewer conditions only keep more), and they test four spheres per pass.
+    amax = _finite_lanes_max(amag, amag, amag, M - 1, N, bad, sums[:N])
     for q in range(Q):
         ps[q] = 0.0
         hit[q] = 0
     for s0 in range(0, S, _CHUNK):
         for q in range(Q):
             bits[q] = 0
-        for s in range(s0, min(S, s0 + _CHUNK)):
-            cx, cy, cz, ms, rs = scx[s], scy[s], scz[s], smag[s], sr[s]
+        s1 = min(S, s0 + _CHUNK)
+        s4 = s0 + (s1 - s0) - (s1 - s0) % 4
+        for s in range(s0, s4, 4):
             b = s - s0
-            if zfree:
-                for q in range(Q):  # _segment_cost's bounding-box reject, no branch
-                    rt = rs + rel * max(amag[q], ms)
-                    far = (cx - xh[q] > rt) | (xl[q] - cx > rt) | (cy - yh[q] > rt) | (yl[q] - cy > rt)
+            cx0, cx1, cx2, cx3 = scx[s], scx[s + 1], scx[s + 2], scx[s + 3]
+            cy0, cy1, cy2, cy3 = scy[s], scy[s + 1], scy[s + 2], scy[s + 3]
+            cz0, cz1, cz2, cz3 = scz[s], scz[s + 1], scz[s + 2], scz[s + 3]
+            r0 = sr[s] + rel * max(amax, smag[s])
+            r1 = sr[s + 1] + rel * max(amax, smag[s + 1])
+            r2 = sr[s + 2] + rel * max(amax, smag[s + 2])
+            r3 = sr[s + 3] + rel * max(amax, smag[s + 3])
+            if three:
+                for q in range(Q):
+                    a0, a1, a2, a3, a4, a5 = xl[q], xh[q], yl[q], yh[q], zl[q], zh[q]
+                    k0 = not ((cx0 - a1 > r0) | (a0 - cx0 > r0) | (cy0 - a3 > r0) | (a2 - cy0 > r0)
+                           | (cz0 - a5 > r0) | (a4 - cz0 > r0))
+                    k1 = not ((cx1 - a1 > r1) | (a0 - cx1 > r1) | (cy1 - a3 > r1) | (a2 - cy1 > r1)
+                           | (cz1 - a5 > r1) | (a4 - cz1 > r1))
+                    k2 = not ((cx2 - a1 > r2) | (a0 - cx2 > r2) | (cy2 - a3 > r2) | (a2 - cy2 > r2)
+                           | (cz2 - a5 > r2) | (a4 - cz2 > r2))
+                    k3 = not ((cx3 - a1 > r3) | (a0 - cx3 > r3) | (cy3 - a3 > r3) | (a2 - cy3 > r3)
+                           | (cz3 - a5 > r3) | (a4 - cz3 > r3))
+                    bits[q] |= (np.int64(k0) | (np.int64(k1) << 1) | (np.int64(k2) << 2) | (np.int64(k3) << 3)) << b
+            else:
+                for q in range(Q):
+                    a0, a1, a2, a3 = xl[q], xh[q], yl[q], yh[q]
+                    k0 = not ((cx0 - a1 > r0) | (a0 - cx0 > r0) | (cy0 - a3 > r0) | (a2 - cy0 > r0))
+                    k1 = not ((cx1 - a1 > r1) | (a0 - cx1 > r1) | (cy1 - a3 > r1) | (a2 - cy1 > r1))
+                    k2 = not ((cx2 - a1 > r2) | (a0 - cx2 > r2) | (cy2 - a3 > r2) | (a2 - cy2 > r2))
+                    k3 = not ((cx3 - a1 > r3) | (a0 - cx3 > r3) | (cy3 - a3 > r3) | (a2 - cy3 > r3))
+                    bits[q] |= (np.int64(k0) | (np.int64(k1) << 1) | (np.int64(k2) << 2) | (np.int64(k3) << 3)) << b
+        for s in range(s4, s1):
+            cx, cy, cz = scx[s], scy[s], scz[s]
+            rc = sr[s] + rel * max(amax, smag[s])
+            b = s - s0
+            if three:
+                for q in range(Q):
+                    far = ((cx - xh[q] > rc) | (xl[q] - cx > rc) | (cy - yh[q] > rc) | (yl[q] - cy > rc)
+                           | (cz - zh[q] > rc) | (zl[q] - cz > rc))
                     bits[q] |= np.int64(not far) << b
             else:
                 for q in range(Q):
-                    rt = rs + rel * max(amag[q], ms)
-                    far = ((cx - xh[q] > rt) | (xl[q] - cx > rt) | (cy - yh[q] > rt) | (yl[q] - cy > rt)
-                           | (cz - zh[q] > rt) | (zl[q] - cz > rt))
+                    far = (cx - xh[q] > rc) | (xl[q] - cx > rc) | (cy - yh[q] > rc) | (yl[q] - cy > rc)
                     bits[q] |= np.int64(not far) << b
-        # the pairs the reject keeps, in (segment, sphere) order, as contiguous columns
-        npair = 0
-        for q in range(Q):
-            npair += _popcount(bits[q])
-        roomy = f0 + 13 * npair <= Fw.shape[0] and i0 + 2 * npair <= Iw.shape[0]
-        W = Fw[f0:f0 + 12 * npair].reshape((12, npair)) if roomy else np.empty((12, npair))
-        w0, w1, w2, w3, w4, w5, w6 = W[0], W[1], W[2], W[3], W[4], W[5], W[6]
-        w7, w8, w9, w10, w11 = W[7], W[8], W[9], W[10], W[11]
-        pq = Iw[i0:i0 + npair] if roomy else np.empty(npair, dtype=np.int64)  # the segment of each pair
-        e = 0
+        # the pairs the pre-filter keeps, sphere by sphere in increasing order for each segment:
+        # _segment_cost's exact reject, then its distance test and penetration term, added in its order
         for q in range(Q):
             m = bits[q]
             if m == 0:
@@ -615,26 +693,24 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
             vx, vy, vz = bx[q] - x0, by[q] - y0, bz[q] - z0
             vv = vx * vx + vy * vy + vz * vz
             am = amag[q]
+            gxl, gxh, gyl, gyh, gzl, gzh = xl[q], xh[q], yl[q], yh[q], zl[q], zh[q]
+            h = hit[q]
+            acc = ps[q]
             while m != 0:
                 s = s0 + trailing_zeros(m)
                 m &= m - 1
-                pq[e] = q
-                w0[e], w1[e], w2[e], w3[e], w4[e], w5[e], w6[e] = x0, y0, z0, vx, vy, vz, vv
-                w7[e], w8[e], w9[e], w10[e], w11[e] = scx[s], scy[s], scz[s], sr[s], sr[s] + rel * max(am, smag[s])
-                e += 1
-        # the exact distance test of every pair in one branch-free loop (pair by pair, the division
-        # and the unpredictable comparisons are what cost), then the sums in pair order
-        hp = Iw[i0 + npair:i0 + npair + e] if roomy else np.empty(e, dtype=np.int64)
-        tp = Fw[f0 + 12 * npair:f0 + 12 * npair + e] if roomy else np.empty(e)
-        for p in range(e):
-            d2 = _sphere_d2(w0[p], w1[p], w2[p], w3[p], w4[p], w5[p], w6[p], w7[p], w8[p], w9[p])
-            r, rt = w10[p], w11[p]
-            hp[p] = np.int64(d2 < rt * rt)
-            tp[p] = r - math.sqrt(d2) if d2 < r * r else 0.0  # adding 0.0 leaves a sum >= 0 as it is
-        for p in range(e):
-            q = pq[p]
-            hit[q] |= hp[p]
-            ps[q] += tp[p]
+                cx, cy, cz, r = scx[s], scy[s], scz[s], sr[s]
+                rt = r + rel * max(am, smag[s])
+                # the exact reject (the pre-filter's tolerance is larger: nearly always passed)
+                if (cx - gxh > rt or gxl - cx > rt or cy - gyh > rt or gyl - cy > rt or cz - gzh > rt
+                        or gzl - cz > rt):
+                    continue
+                d2 = _sphere_d2(x0, y0, z0, vx, vy, vz, vv, cx, cy, cz)
+                h |= np.int64(d2 < rt * rt)
+                sq = math.sqrt(d2)
+                acc += r - sq if d2 < r * r else 0.0  # adding 0.0 leaves a sum >= 0 as it is
+            hit[q] = h
+            ps[q] = acc
     lsum, psum = sums[:N], sums[N:]
     for i in range(N):
         lsum[i] = 0.0
@@ -700,7 +776,7 @@ def fused_costs(X: np.ndarray, k: int, start: np.ndarray, goal: np.ndarray, obs:
     length, pen, ncol, oob = np.empty(n), np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_)
     pa = _push_args(obs)
     if len(pa[4]) == 0 and len(start) <= 3:  # the lanes kernel (spheres only): this thread's workspace
-        Fw, Iw = _thread_workspace(n, int(k), len(pa[1]))
+        Fw, Iw = _thread_workspace(n, int(k))
     else:
         Fw, Iw = np.empty(0), np.empty(0, dtype=np.int64)
     _fused_kernel_ws(X, int(k), start, goal, *pa, REL_TOL, margin, int(passes), lo, hi, bool(repair),
@@ -711,18 +787,18 @@ def fused_costs(X: np.ndarray, k: int, start: np.ndarray, goal: np.ndarray, obs:
 _WORKSPACES = threading.local()
 
 
-def _thread_workspace(n: int, k: int, n_spheres: int) -> tuple[np.ndarray, np.ndarray]:
+def _thread_workspace(n: int, k: int) -> tuple[np.ndarray, np.ndarray]:
     """The calling thread's :func:`lanes_workspace` for these sizes (a few kept per thread): a workspace
     allocated per call cost 45 ms per paper run against 33 ms reused (``benchmarks/lanes_replay.py``,
     2026-12-16 14:58, load ~9; 39 ms per call with glibc's trimming and mmap thresholds raised, so part
     of it is the allocator returning and re-mapping the pages call after call)."""
     cache = _WORKSPACES.__dict__.setdefault("cache", {})
-    key = (n, k, n_spheres)
+    key = (n, k)
     ws = cache.get(key)
     if ws is None:
         if len(cache) >= 4:
             cache.clear()
-        ws = cache[key] = lanes_workspace(n, k, n_spheres)
+        ws = cache[key] = lanes_workspace(n, k)
     return ws
 
 

@@ -65,7 +65,7 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
     geo, wts = fargs
     # the kernel's outputs and its workspace, allocated once per run (geo: k, start, goal, sc, sr, ...)
     work = (np.empty(n), np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=np.bool_),
-            *lanes_workspace(n, geo[0], len(geo[4])))
+            *lanes_workspace(n, geo[0]))
     kept = np.zeros(1, dtype=np.int64)
     cnt = np.zeros(1, dtype=np.int64)
     best_f = np.empty(1)
