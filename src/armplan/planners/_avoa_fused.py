@@ -9,7 +9,8 @@ block of up to :data:`BLOCK` iterations costs two compiled calls and two numpy c
    as iteration-by-iteration drawing, since no draw depends on the population, except item 4);
 2. numpy: the Levy powers ``|m|^(1/beta)`` and the Cauchy variates ``tan((xi - 1/2) pi)``, with the
    same numpy functions as the reference (numpy's SIMD ``power``/``tan`` differ from libm's by an
-   ulp, so computing them in numba would change the trajectory);
+   ulp, so computing them in numba would change the trajectory), in place on the ``|m|`` and the
+   angles ``(xi - 1/2) pi`` that ``draw_block`` already wrote (plain IEEE arithmetic, the same bits);
 3. ``run_block``: moves, fitness (repair fused), mutation, greedy selection, guide archive and the
    best-so-far for each iteration of the block.
 
@@ -43,7 +44,6 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
     see :func:`armplan.planners._avoa_kernels._evaluate`), ``cmode`` 0 (no Cauchy), 1 (greedy) or 2 (always).
     """
     from .avoa import LEVY_BETA, MOVES, hunger_g, schedule_tau
-    from .ccavoa import cauchy_variates
 
     r = planner._run(state)
     rng = state.rng
@@ -55,6 +55,7 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
     Fb = np.empty((B, n))
     Cb = np.empty((B, n), dtype=np.int64)
     Gp = np.empty((B * n, 2 * D))  # packed Levy normals (draw_block)
+    Am = np.empty((B * n, D))  # their |m| (draw_block), and in place the powers |m|^(1/beta)
     XIb = np.empty((B, n, D)) if cauchy else np.empty((B, 1, 1))
     k4b = np.empty(B, dtype=np.int64)
     scratch_moves = np.zeros(len(MOVES), dtype=np.int64)
@@ -97,10 +98,12 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
             g = np.asarray(hunger_g(tau, float(planner.params["w"])), dtype=float)
         snap = rng.bit_generator.state
         rows = _K.draw_block(rng, m, tau, g, r.hunger_paper, r.p1, r.pa, r.pb, cauchy, Ub, Fb, Cb,
-                             scratch_moves, Gp, XIb, k4b)
+                             scratch_moves, Gp, Am, XIb, k4b)
+        # numpy's power and tan (SVML: libm's differ in the last bits), in place over contiguous rows:
+        # the same functions on the same numbers as levy_steps and cauchy_variates
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            Pw = np.abs(Gp[:rows, D:]) ** (1.0 / LEVY_BETA)
-        Cc = cauchy_variates(XIb[:m]) if cauchy else XIb[:m]
+            Pw = np.power(Am[:rows], 1.0 / LEVY_BETA, out=Am[:rows])
+        Cc = np.tan(XIb[:m], out=XIb[:m]) if cauchy else XIb[:m]
         done = _K.run_block(m, X, fit, Xn, f, Xm, fm, Ub, Fb, Cb, Gp, Pw, Cc, k4b, r.levy_c, b1, b2, bf, r.lb, r.ub,
                             r.l1, r.eps, sigma, cmode, amode, best_x, best_f, cnt, hb, kept, L, geo, wts, work)
         # hand the state back in the reference loop's form
@@ -118,7 +121,7 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
             rng.bit_generator.state = snap
             if done:
                 _K.draw_block(rng, done, tau[:done], g[:done], r.hunger_paper, r.p1, r.pa, r.pb,
-                              cauchy, Ub, Fb, Cb, scratch_moves, Gp, XIb, k4b)
+                              cauchy, Ub, Fb, Cb, scratch_moves, Gp, Am, XIb, k4b)
             state.t = t
             planner.step(state, evaluate)
             hist.append(best["f"])

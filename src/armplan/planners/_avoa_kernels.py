@@ -244,17 +244,33 @@ if nb is not None:
     _weigh_terms = _jit(weigh_terms)
 
     @_jit
-    def draw_block(rng, m, tau, g, hunger_paper, p1, pa, pb, cauchy, Ub, Fb, Cb, moves, Gp, XIb, k4b):  # pragma: no cover
+    def draw_block(rng, m, tau, g, hunger_paper, p1, pa, pb, cauchy, Ub, Fb, Cb, moves, Gp, Am, XIb, k4b):  # pragma: no cover
         """:func:`draw_iteration` for ``m`` iterations in a row (the same stream, in the same order),
         into row ``j`` of the block arrays; ``tau[j]``, ``g[j]`` are iteration j's schedule. The Levy
         normals of the block are packed: iteration j's ``k4b[j]`` rows follow those of iteration j - 1 in
-        ``Gp``, so that the caller's ``|m|^(1/beta)`` runs once over exactly the rows in use. Returns
-        the number of rows."""
+        ``Gp``, so that the caller's ``|m|^(1/beta)`` runs once over exactly the rows in use; ``Am``
+        receives those ``|m|`` (contiguous, for numpy's power). If ``cauchy``, ``XIb`` receives the
+        Cauchy angles ``pi (xi - 1/2)`` of the uniforms (the arithmetic of
+        :func:`armplan.planners.ccavoa.cauchy_variates` before its ``tan``, which stays numpy's). Returns
+        the number of rows.
+
+        Session 7: the two elementwise steps here instead of in numpy save two passes and two 256 kB
+        temporaries per block (numpy maps and faults in a fresh page run for each)."""
         off = 0
+        D = Am.shape[1]
         for j in range(m):
-            k4b[j] = draw_iteration(rng, Ub[j], tau[j], g[j], hunger_paper, p1, pa, pb, cauchy, Fb[j], Cb[j],
-                                    moves, Gp[off:], XIb[j])
-            off += k4b[j]
+            k4 = draw_iteration(rng, Ub[j], tau[j], g[j], hunger_paper, p1, pa, pb, cauchy, Fb[j], Cb[j],
+                                moves, Gp[off:], XIb[j])
+            k4b[j] = k4
+            for r in range(off, off + k4):
+                for c in range(D):
+                    Am[r, c] = abs(Gp[r, D + c])
+            if cauchy:
+                XI = XIb[j]
+                for i in range(XI.shape[0]):
+                    for c in range(XI.shape[1]):
+                        XI[i, c] = math.pi * (XI[i, c] - 0.5)  # math.pi == np.pi
+            off += k4
         return off
 
     @_jit
