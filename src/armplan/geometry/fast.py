@@ -258,6 +258,41 @@ def _sphere_pass(px, py, pz, scx, scy, scz, sr, smag, rel, margin):  # pragma: n
     return px, py, pz, moved
 
 
+@numba.njit(cache=True, fastmath=False, inline="always")
+def _sphere_pass_bf(px, py, pz, scx, scy, scz, sr, smag, rel, margin):  # pragma: no cover - compiled
+    """:func:`_sphere_pass` with its reject folded into one test, for the lanes kernel (session 7).
+
+    Same moves, same order, same arithmetic: there, sphere ``s`` moves the point iff
+    ``not (|dx| >= lim) and dist2 < lim^2``. If ``lim > 0`` and ``|dx| >= lim`` then, rounding being
+    monotone, ``fl(dx^2) >= fl(lim^2)`` and adding the other (non-negative) squares cannot lower it, so
+    ``dist2 < lim^2`` is false: the first test only saved work. If ``lim <= 0`` the first test always
+    rejects, and NaN fails every comparison in both forms. So the condition is
+    ``dist2 < lim^2 and lim > 0``, computed without a branch; the one branch left is taken only where a
+    point moves (the early reject was an unpredictable branch per sphere)."""
+    moved = False
+    pm = max(abs(px), abs(py), abs(pz))
+    for s in range(sr.shape[0]):
+        m = max(smag[s], pm)
+        lim = sr[s] + rel * m
+        dx = px - scx[s]
+        dy = py - scy[s]
+        dz = pz - scz[s]
+        dist2 = dx * dx + dy * dy + dz * dz
+        if (dist2 < lim * lim) & (lim > 0.0):
+            dist = math.sqrt(dist2)
+            moved = True
+            target = sr[s] + margin * m
+            if dist > 0.0:
+                f = target / dist
+                px = scx[s] + dx * f
+                py = scy[s] + dy * f
+                pz = scz[s] + dz * f
+            else:
+                px, py, pz = scx[s] + target, scy[s], scz[s]
+            pm = max(abs(px), abs(py), abs(pz))
+    return px, py, pz, moved
+
+
 @numba.njit(cache=True, fastmath=False)
 def _push_rows(q, scx, scy, scz, sr, smag, bc, bh, bmag, rel, margin, passes, lo, hi):  # pragma: no cover
     """Repair the points ``q (n, d)`` in place: the numpy reference's sequence of moves (obstacles in
@@ -489,7 +524,8 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
 
     - push-out: a waypoint that no sphere can move in the first round is left as it is (the rounds
       after an unmoved one repeat it; the clip changes only coordinates outside the bounds); any other
-      runs :func:`_sphere_pass` from its start and the clip, exactly as one vulture at a time;
+      runs :func:`_sphere_pass` (as :func:`_sphere_pass_bf`) from its start and the clip, exactly as one
+      vulture at a time;
     - costs: a segment's candidate spheres are taken in increasing order (the bits of a mask) through
       :func:`_segment_cost`'s own bounding-box reject and distance test, so penetration sums add the
       same terms in the same order; a pair left out would have added nothing (the pre-filter drops a
@@ -608,7 +644,7 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
                 if need[q - N] != 0:
                     x, y, z = px[q], py[q], pz[q]
                     for _ in range(passes):
-                        x, y, z, moved = _sphere_pass(x, y, z, scx, scy, scz, sr, smag, rel, margin)
+                        x, y, z, moved = _sphere_pass_bf(x, y, z, scx, scy, scz, sr, smag, rel, margin)
                         if not moved:
                             break
                     px[q], py[q], pz[q] = x, y, z
