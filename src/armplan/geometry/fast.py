@@ -463,13 +463,27 @@ def _finite_lanes_max(ax, ay, az, m, N, bad, acc):  # pragma: no cover - compile
     return best
 
 
+@numba.njit(cache=True, fastmath=False, inline="always")
+def _slabs32(cx, cy, cz, r, smag, rel, amax):  # pragma: no cover - compiled
+    """The float32 slabs of one sphere for the pre-filter of :func:`_fused_lanes_ws` (its proof there):
+    per axis ``(f32(c - rc - dl), f32(c + rc + dl))``."""
+    rc = r + rel * max(amax, smag)
+    dl = _DL32 * (amax + abs(cx) + abs(cy) + abs(cz) + abs(rc)) + 1e-37
+    return (np.float32(cx - rc - dl), np.float32(cx + rc + dl), np.float32(cy - rc - dl), np.float32(cy + rc + dl),
+            np.float32(cz - rc - dl), np.float32(cz + rc + dl))
+
+
+#: relative margin of the float32 pre-filter (2^-20: four times the two float32 roundings it covers)
+_DL32 = 2.0 ** -20
+
+
 @numba.njit(cache=True, fastmath=False)
 def _lanes_sizes(N, k):  # pragma: no cover - compiled
     """Workspace lengths (float64, int64) of :func:`_fused_lanes_ws` for ``N`` paths of ``k`` waypoints
     (session 7: no room for candidate pairs any more, they are tested where they are found)."""
     M = k + 2
     Q = (M - 1) * N
-    return 3 * M * N + 9 * Q + 2 * N, 3 * N + k * N + 2 * Q
+    return 3 * M * N + 12 * Q + 2 * N, 3 * N + k * N + 2 * Q
 
 
 def lanes_workspace(n: int, k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -662,67 +676,74 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
         yl[q], yh[q] = min(y0, y1), max(y0, y1)
         zl[q], zh[q] = min(z0, z1), max(z0, z1)
     # Session 7: the vector loops below only PRE-filter; the exact bounding-box reject of _segment_cost
-    # runs on every pair they keep (in the compaction). They use one tolerance per sphere,
-    # rtc = r + rel max(amax, smag) >= r + rel max(amag[q], smag) = rt for every segment whose result is
-    # kept (amax: the largest amag of the finite vultures' finite segments; rel >= 0, as the repair's
-    # pre-filter assumes too; rounding is monotone, so the inequality holds in floating point), hence
-    # `c - xh > rtc` implies `c - xh > rt`: a pair they drop, the exact reject drops too. In 2-D they
-    # drop the z terms (fewer conditions only keep more), and they test four spheres per pass.
+    # runs on every pair they keep (in the compaction). They work in float32 (8 lanes instead of 4) on
+    # the segments' boxes rounded to nearest, against one slab per sphere and axis,
+    # [f32(c - rc - dl), f32(c + rc + dl)] with rc = r + rel max(amax, smag) >= rt = r + rel max(amag[q],
+    # smag) (amax: the largest amag of the finite vultures' finite segments; rel >= 0, as the repair's
+    # pre-filter assumes) and the margin dl = 2^-20 (amax + |c|_1 + |rc|) + 1e-37. Proof that a pair they
+    # drop, the exact reject drops too (say f32(xh) < f32(c - rc - dl)): |xh| <= amax, so the two roundings
+    # to float32 move each side by at most 2^-24 of its size (plus 2^-149 below the normal range) and the
+    # float64 sum by 2^-52, together less than dl / 4; hence xh < c - rc - dl/2 in real numbers, and
+    # fl(c - xh) > rc >= rt. Overflow to +-inf keeps the direction; NaN fails every comparison (kept). In
+    # 2-D the z terms are dropped (fewer conditions only keep more); four spheres per pass.
     amax = _finite_lanes_max(amag, amag, amag, M - 1, N, bad, sums[:N])
+    F32 = Fw[3 * MN + 9 * Q + 2 * N:3 * MN + 12 * Q + 2 * N].view(np.float32)
+    fxl, fxh, fyl, fyh, fzl, fzh = F32[:Q], F32[Q:2 * Q], F32[2 * Q:3 * Q], F32[3 * Q:4 * Q], F32[4 * Q:5 * Q], F32[5 * Q:]
+    bits32 = bits.view(np.int32)[:Q]  # a 32-sphere chunk's mask (bit 31 is the int32 sign: read as unsigned)
+    for q in range(Q):
+        fxl[q], fxh[q], fyl[q], fyh[q] = np.float32(xl[q]), np.float32(xh[q]), np.float32(yl[q]), np.float32(yh[q])
+    if three:
+        for q in range(Q):
+            fzl[q], fzh[q] = np.float32(zl[q]), np.float32(zh[q])
     for q in range(Q):
         ps[q] = 0.0
         hit[q] = 0
     for s0 in range(0, S, _CHUNK):
         for q in range(Q):
-            bits[q] = 0
+            bits32[q] = 0
         s1 = min(S, s0 + _CHUNK)
         s4 = s0 + (s1 - s0) - (s1 - s0) % 4
         for s in range(s0, s4, 4):
             b = s - s0
-            cx0, cx1, cx2, cx3 = scx[s], scx[s + 1], scx[s + 2], scx[s + 3]
-            cy0, cy1, cy2, cy3 = scy[s], scy[s + 1], scy[s + 2], scy[s + 3]
-            cz0, cz1, cz2, cz3 = scz[s], scz[s + 1], scz[s + 2], scz[s + 3]
-            r0 = sr[s] + rel * max(amax, smag[s])
-            r1 = sr[s + 1] + rel * max(amax, smag[s + 1])
-            r2 = sr[s + 2] + rel * max(amax, smag[s + 2])
-            r3 = sr[s + 3] + rel * max(amax, smag[s + 3])
+            xa0, xb0, ya0, yb0, za0, zb0 = _slabs32(scx[s], scy[s], scz[s], sr[s], smag[s], rel, amax)
+            xa1, xb1, ya1, yb1, za1, zb1 = _slabs32(scx[s + 1], scy[s + 1], scz[s + 1], sr[s + 1], smag[s + 1], rel,
+                                                    amax)
+            xa2, xb2, ya2, yb2, za2, zb2 = _slabs32(scx[s + 2], scy[s + 2], scz[s + 2], sr[s + 2], smag[s + 2], rel,
+                                                    amax)
+            xa3, xb3, ya3, yb3, za3, zb3 = _slabs32(scx[s + 3], scy[s + 3], scz[s + 3], sr[s + 3], smag[s + 3], rel,
+                                                    amax)
             if three:
                 for q in range(Q):
-                    a0, a1, a2, a3, a4, a5 = xl[q], xh[q], yl[q], yh[q], zl[q], zh[q]
-                    k0 = not ((cx0 - a1 > r0) | (a0 - cx0 > r0) | (cy0 - a3 > r0) | (a2 - cy0 > r0)
-                           | (cz0 - a5 > r0) | (a4 - cz0 > r0))
-                    k1 = not ((cx1 - a1 > r1) | (a0 - cx1 > r1) | (cy1 - a3 > r1) | (a2 - cy1 > r1)
-                           | (cz1 - a5 > r1) | (a4 - cz1 > r1))
-                    k2 = not ((cx2 - a1 > r2) | (a0 - cx2 > r2) | (cy2 - a3 > r2) | (a2 - cy2 > r2)
-                           | (cz2 - a5 > r2) | (a4 - cz2 > r2))
-                    k3 = not ((cx3 - a1 > r3) | (a0 - cx3 > r3) | (cy3 - a3 > r3) | (a2 - cy3 > r3)
-                           | (cz3 - a5 > r3) | (a4 - cz3 > r3))
-                    bits[q] |= (np.int64(k0) | (np.int64(k1) << 1) | (np.int64(k2) << 2) | (np.int64(k3) << 3)) << b
+                    a0, a1, a2, a3, a4, a5 = fxl[q], fxh[q], fyl[q], fyh[q], fzl[q], fzh[q]
+                    k0 = not ((a1 < xa0) | (a0 > xb0) | (a3 < ya0) | (a2 > yb0) | (a5 < za0) | (a4 > zb0))
+                    k1 = not ((a1 < xa1) | (a0 > xb1) | (a3 < ya1) | (a2 > yb1) | (a5 < za1) | (a4 > zb1))
+                    k2 = not ((a1 < xa2) | (a0 > xb2) | (a3 < ya2) | (a2 > yb2) | (a5 < za2) | (a4 > zb2))
+                    k3 = not ((a1 < xa3) | (a0 > xb3) | (a3 < ya3) | (a2 > yb3) | (a5 < za3) | (a4 > zb3))
+                    bits32[q] |= (np.int32(k0) | (np.int32(k1) << 1) | (np.int32(k2) << 2) | (np.int32(k3) << 3)) << b
             else:
                 for q in range(Q):
-                    a0, a1, a2, a3 = xl[q], xh[q], yl[q], yh[q]
-                    k0 = not ((cx0 - a1 > r0) | (a0 - cx0 > r0) | (cy0 - a3 > r0) | (a2 - cy0 > r0))
-                    k1 = not ((cx1 - a1 > r1) | (a0 - cx1 > r1) | (cy1 - a3 > r1) | (a2 - cy1 > r1))
-                    k2 = not ((cx2 - a1 > r2) | (a0 - cx2 > r2) | (cy2 - a3 > r2) | (a2 - cy2 > r2))
-                    k3 = not ((cx3 - a1 > r3) | (a0 - cx3 > r3) | (cy3 - a3 > r3) | (a2 - cy3 > r3))
-                    bits[q] |= (np.int64(k0) | (np.int64(k1) << 1) | (np.int64(k2) << 2) | (np.int64(k3) << 3)) << b
+                    a0, a1, a2, a3 = fxl[q], fxh[q], fyl[q], fyh[q]
+                    k0 = not ((a1 < xa0) | (a0 > xb0) | (a3 < ya0) | (a2 > yb0))
+                    k1 = not ((a1 < xa1) | (a0 > xb1) | (a3 < ya1) | (a2 > yb1))
+                    k2 = not ((a1 < xa2) | (a0 > xb2) | (a3 < ya2) | (a2 > yb2))
+                    k3 = not ((a1 < xa3) | (a0 > xb3) | (a3 < ya3) | (a2 > yb3))
+                    bits32[q] |= (np.int32(k0) | (np.int32(k1) << 1) | (np.int32(k2) << 2) | (np.int32(k3) << 3)) << b
         for s in range(s4, s1):
-            cx, cy, cz = scx[s], scy[s], scz[s]
-            rc = sr[s] + rel * max(amax, smag[s])
+            xa, xb, ya, yb, za, zb = _slabs32(scx[s], scy[s], scz[s], sr[s], smag[s], rel, amax)
             b = s - s0
             if three:
                 for q in range(Q):
-                    far = ((cx - xh[q] > rc) | (xl[q] - cx > rc) | (cy - yh[q] > rc) | (yl[q] - cy > rc)
-                           | (cz - zh[q] > rc) | (zl[q] - cz > rc))
-                    bits[q] |= np.int64(not far) << b
+                    far = ((fxh[q] < xa) | (fxl[q] > xb) | (fyh[q] < ya) | (fyl[q] > yb) | (fzh[q] < za)
+                           | (fzl[q] > zb))
+                    bits32[q] |= np.int32(not far) << b
             else:
                 for q in range(Q):
-                    far = (cx - xh[q] > rc) | (xl[q] - cx > rc) | (cy - yh[q] > rc) | (yl[q] - cy > rc)
-                    bits[q] |= np.int64(not far) << b
+                    far = (fxh[q] < xa) | (fxl[q] > xb) | (fyh[q] < ya) | (fyl[q] > yb)
+                    bits32[q] |= np.int32(not far) << b
         # the pairs the pre-filter keeps, sphere by sphere in increasing order for each segment:
         # _segment_cost's exact reject, then its distance test and penetration term, added in its order
         for q in range(Q):
-            m = bits[q]
+            m = np.int64(bits32[q]) & 0xFFFFFFFF
             if m == 0:
                 continue
             x0, y0, z0 = ax[q], ay[q], az[q]
