@@ -230,6 +230,17 @@ def _columns(sc, d):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, fastmath=False, inline="always")
+def _sphere_move(dx, dy, dz, dist2, cx, cy, cz, target):  # pragma: no cover - compiled
+    """The push-out of a point at ``c + (dx, dy, dz)`` (``dist2`` its squared distance) to distance
+    ``target`` from the centre ``c`` along the same direction (+x from the centre itself)."""
+    dist = math.sqrt(dist2)
+    if dist > 0.0:
+        f = target / dist
+        return cx + dx * f, cy + dy * f, cz + dz * f
+    return cx + target, cy, cz
+
+
+@numba.njit(cache=True, fastmath=False, inline="always")
 def _sphere_pass(px, py, pz, scx, scy, scz, sr, smag, rel, margin):  # pragma: no cover - compiled
     """One round of the push-out over the spheres, in order: returns the moved point and whether it moved."""
     moved = False
@@ -244,16 +255,8 @@ def _sphere_pass(px, py, pz, scx, scy, scz, sr, smag, rel, margin):  # pragma: n
         dz = pz - scz[s]
         dist2 = dx * dx + dy * dy + dz * dz
         if dist2 < lim * lim:  # squared first: the sqrt only for the few points inside
-            dist = math.sqrt(dist2)
             moved = True
-            target = sr[s] + margin * m
-            if dist > 0.0:
-                f = target / dist
-                px = scx[s] + dx * f
-                py = scy[s] + dy * f
-                pz = scz[s] + dz * f
-            else:
-                px, py, pz = scx[s] + target, scy[s], scz[s]
+            px, py, pz = _sphere_move(dx, dy, dz, dist2, scx[s], scy[s], scz[s], sr[s] + margin * m)
             pm = max(abs(px), abs(py), abs(pz))
     return px, py, pz, moved
 
@@ -272,23 +275,13 @@ def _sphere_pass_bf(px, py, pz, scx, scy, scz, sr, smag, rel, margin):  # pragma
     moved = False
     pm = max(abs(px), abs(py), abs(pz))
     for s in range(sr.shape[0]):
+        dx, dy, dz = px - scx[s], py - scy[s], pz - scz[s]
+        dist2 = dx * dx + dy * dy + dz * dz
         m = max(smag[s], pm)
         lim = sr[s] + rel * m
-        dx = px - scx[s]
-        dy = py - scy[s]
-        dz = pz - scz[s]
-        dist2 = dx * dx + dy * dy + dz * dz
-        if (dist2 < lim * lim) & (lim > 0.0):
-            dist = math.sqrt(dist2)
+        if (dist2 < lim * lim) & (lim > 0.0):  # & (not and): no branch but this one
             moved = True
-            target = sr[s] + margin * m
-            if dist > 0.0:
-                f = target / dist
-                px = scx[s] + dx * f
-                py = scy[s] + dy * f
-                pz = scz[s] + dz * f
-            else:
-                px, py, pz = scx[s] + target, scy[s], scz[s]
+            px, py, pz = _sphere_move(dx, dy, dz, dist2, scx[s], scy[s], scz[s], sr[s] + margin * m)
             pm = max(abs(px), abs(py), abs(pz))
     return px, py, pz, moved
 
