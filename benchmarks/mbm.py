@@ -15,12 +15,13 @@ Panda and around the UR5 test fixture (``tests/robot/data``), and the bundled FA
 Usage::
 
     PYTHONPATH=src python benchmarks/mbm.py [--per-scenario 5 | --all] [--scenarios box,cage]
-        [--planners rrt_connect_compiled,ompl:RRTConnect,rrt_connect_joint,rrt_connect_compiled@s5] [--own]
+        [--planners rrt_connect_compiled,ompl:RRTConnect,rrt_connect_joint,rrt_connect_compiled@s6] [--own]
         [--json out.json] [--quiet] [--robot-dir DIR]
     # another robot's set (the layout of KavrakiLab/vamp resources/ROBOT: ROBOT.srdf, ROBOT_spherized.urdf,
     # problems.tar.bz2 with <scenario>_ROBOT/ folders), e.g. --robot-dir vamp/resources/ur5
     # rrt_connect_compiled@s4: the compiled planner with session 4's shortcut pass (no floor, no patience)
     # rrt_connect_compiled@s5: session 5's defaults (per-capsule axis distances; the final path proven again)
+    # rrt_connect_compiled@s6: session 6's defaults (every clearance entry measured at every sample)
     # the converted worlds as files, for ``armplan plan`` / ``armplan bench``:
     PYTHONPATH=src python benchmarks/mbm.py --write-worlds DIR --per-scenario 3
 """
@@ -51,12 +52,19 @@ SCENARIOS = ("table_pick", "table_under_pick", "box", "bookshelf_small", "booksh
 PLANNER_PARAMS: dict[str, dict[str, Any]] = {"ompl:RRTConnect": {"simplify": False, "time_limit_s": 10.0},
                                              "rrt_connect_joint": {"max_iterations": 20000, "max_nodes": 40000},
                                              # session 4's pass (no shortcut floor, all 120 random shortcuts)
-                                             "rrt_connect_compiled@s4": {"shortcut_floor": 0.0,
+                                             "rrt_connect_compiled@s4": {"step_size": 0.3, "shortcut_floor": 0.0,
                                                                          "shortcut_patience": 0,
-                                                                         "coarse_axes": False, "reprove": True},
+                                                                         "coarse_axes": False, "reprove": True,
+                                                                         "prune_entries": False},
                                              # session 5's defaults (per-capsule axis distances, the finished
                                              # path proven again by the base class)
-                                             "rrt_connect_compiled@s5": {"coarse_axes": False, "reprove": True}}
+                                             "rrt_connect_compiled@s5": {"step_size": 0.3, "shortcut_patience": 5,
+                                                                         "coarse_axes": False, "reprove": True,
+                                                                         "prune_entries": False},
+                                             # session 6's defaults (every clearance entry measured at every
+                                             # sample, step 0.3 rad, patience 5)
+                                             "rrt_connect_compiled@s6": {"step_size": 0.3, "shortcut_patience": 5,
+                                                                         "prune_entries": False}}
 PROBLEM_KW: dict[str, Any] = {"space": "joint", "margin": 0.0, "shortcut": True, "clearance": False}
 
 

@@ -134,6 +134,77 @@ def test_fast_verdicts_are_rigorous_and_agree_with_the_reference(robots, name, s
     assert n_coarse >= n_free - n_coarse_lost and n_coarse_lost <= 0.1 * n_free
 
 
+def _shapes(rng, reach: float, size: float = 1.0) -> Obstacles:
+    """Spheres, boxes, oriented boxes, cylinders and capsules around the robot (sizes scaled by ``size``)."""
+    from scipy.spatial.transform import Rotation
+
+    rot = Rotation.random(4, random_state=int(rng.integers(1 << 30))).as_matrix()
+    c = rng.uniform(-0.8, 0.8, (10, 3)) * reach
+    r = reach * size
+    return Obstacles(3, c[:2], rng.uniform(0.05, 0.2, 2) * r, c[2:4], rng.uniform(0.05, 0.2, (2, 3)) * r,
+                     obox_centers=c[4:6], obox_rot=rot[:2], obox_half=rng.uniform(0.05, 0.15, (2, 3)) * r,
+                     cyl_centers=c[6:8], cyl_rot=rot[2:], cyl_radius=rng.uniform(0.03, 0.1, 2) * r,
+                     cyl_half=rng.uniform(0.05, 0.2, 2) * r, cap_p0=c[8:], cap_p1=c[8:] + 0.2 * r,
+                     cap_radius=rng.uniform(0.02, 0.08, 2) * r)
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5", "four", "fanuc"])
+def test_min_clearances_equal_the_minimum_of_every_entry_bit_for_bit(robots, name, sized):
+    """``ArmCollision.min_clearances_urdf`` (self pairs skipped by their bounding spheres) against the minimum of
+    every exact entry (``clearances_urdf``), colliding configurations included, among every obstacle kind."""
+    if name not in robots:
+        pytest.skip("Panda files not present")
+    m = robots[name]
+    rng = np.random.default_rng(31)
+    n_free = n_col = 0
+    for w in range(4):
+        col = ArmCollision(m, _shapes(rng, _reach(m), [1.0, 0.5, 0.25, 0.1][w]), margin=0.01)
+        qu = m.to_urdf(m.random_configurations(sized(100, 1000), rng))
+        want = col.clearances_urdf(qu).min(axis=1)
+        got = col.min_clearances_urdf(qu)
+        assert np.array_equal(got, want)
+        n_free += int((want >= col.margin).sum())
+        n_col += int((want < col.margin).sum())
+    assert n_free > 10 and n_col > 10
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5", "four", "fanuc"])
+def test_pruned_bisection_is_rigorous_and_never_costs_more_samples(robots, name, sized):
+    """``prune`` (entries proven on an interval are not measured inside it): never more samples than the plain
+    bisection, free wherever it is free, never free where it found a colliding sample, and every free verdict
+    clean on a dense sampling; with the coarse axis distances and without."""
+    if name not in robots:
+        pytest.skip("Panda files not present")
+    m = robots[name]
+    rng = np.random.default_rng({"panda": 21, "ur5": 22, "four": 23, "fanuc": 24}[name])
+    reach = _reach(m)
+    n_free = n_col = 0
+    for w in range(sized(3, 12)):
+        margin = [0.0, 0.02][w % 2]
+        col = ArmCollision(m, _obstacles(rng, reach), margin=margin)
+        qs = m.random_configurations(300, rng)
+        qs = qs[col.free(qs)]
+        for i in range(min(sized(25, 150), len(qs) // 2)):
+            qa, qb = qs[2 * i], qs[2 * i + 1]
+            qb = qa + rng.uniform(0.1, 1.0) * (qb - qa)
+            ua, ub = m.to_urdf(qa), m.to_urdf(qb)
+            for coarse in (False, True):
+                args = (ua, ub, col.chain, col.capsules, col.groups, col.obstacle_arrays, col.reach, margin,
+                        margin + NEAR, False, 1e-4, None, None, True, 0.0, 0.0, coarse)
+                plain, pr = fast_motion_kernel(*args, False), fast_motion_kernel(*args, True)
+                assert pr[4] <= plain[4]
+                assert pr[0] or not plain[0]
+                if plain[1] < margin:  # an exact colliding sample: a real contact on the line
+                    assert not pr[0]
+                if pr[0]:
+                    n_free += 1
+                    if not plain[0] or i % 4 == 0:  # the dense check where the verdicts differ, and on a share
+                        assert _dense_min(col, qa, qb) >= margin - 1e-9
+                else:
+                    n_col += 1
+    assert n_free > 10 and n_col > 3
+
+
 @pytest.mark.parametrize("name", ["panda", "ur5", "four", "fanuc"])
 def test_sample_bounds_are_lower_bounds_exact_below_near(robots, name, sized):
     """Per configuration every entry (group min over capsules, group pair min over capsule pairs) is at most
@@ -167,6 +238,12 @@ def test_sample_bounds_are_lower_bounds_exact_below_near(robots, name, sized):
         _sample(m.to_urdf(q[i]), col.chain, caps, grp, col.obstacle_arrays, near, *bufs, out2, rg2,
                 np.empty((nj, 7)), True)
         assert np.array_equal(out, out2) and np.all(rg2 >= rg)
+        # a mask of the entries to measure (a pruned bisection): the same values there, 1e300 elsewhere
+        act = rng.random(len(out)) < 0.5
+        out3 = np.empty_like(out)
+        _sample(m.to_urdf(q[i]), col.chain, caps, grp, col.obstacle_arrays, near, *bufs, out3, rg2,
+                np.empty((nj, 7)), True, act)
+        assert np.array_equal(out3[act], out[act]) and np.all(out3[~act] == 1e300)
 
 
 @pytest.mark.parametrize("name", ["panda", "ur5", "four", "fanuc"])

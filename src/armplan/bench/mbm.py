@@ -60,7 +60,8 @@ def dense_check(problem: JointProblem, q: np.ndarray, step: float = DENSE_STEP) 
     for i, (a, b) in enumerate(zip(q[:-1], q[1:])):
         n = max(2, int(np.ceil(np.abs(b - a).max() / step)) + 1)
         s = np.linspace(0.0, 1.0, n)[:, None]
-        c = arm.robot_clearance(a + s * (b - a))
+        # every entry measured (not ``robot_clearance``, which skips the self pairs that cannot be the minimum)
+        c = arm.collision.clearances_urdf(arm.robot.to_urdf(a + s * (b - a))).min(axis=1)
         cmin = min(cmin, float(c.min()))
         if c.min() < arm.margin - 1e-9:
             k = int(np.argmin(c))

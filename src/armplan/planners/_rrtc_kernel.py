@@ -120,13 +120,14 @@ def _to_chain(q: np.ndarray, jmap: np.ndarray, ident: bool, out: np.ndarray) -> 
 
 @nb.njit(cache=True)
 def motion_free(qa: np.ndarray, qb: np.ndarray, lim, chk, work: np.ndarray, floor: float = 0.0,
-                coarse: bool = False) -> bool:
+                coarse: bool = False, prune: bool = False) -> bool:
     """``JointProblem.segments_free`` of one joint line (module docstring); ``lim = (lower, upper, coupled,
     coupled_lower, coupled_upper, joint_map, map_identity)``, ``chk`` = the verdict kernel's arrays
     ``(chain, caps, groups, obstacles, reach, margin, near, flange_lo, flange_hi)``. ``floor`` > 0: a line that comes closer to an obstacle than ``floor`` times its ends' clearance
     (capped at :data:`FLOOR_CAP`) is refused early (``fast_motion_kernel``'s ``floor_ratio``; only for lines
     that replace a part of a valid path). ``coarse``: the kernel's ``coarse_axes`` (cheaper samples, a looser
-    but still rigorous speed bound). ``work[1]`` counts the configuration samples."""
+    but still rigorous speed bound). ``prune``: the kernel's ``prune`` (an entry proven on an interval is not
+    measured inside it again). ``work[1]`` counts the configuration samples."""
     lo, hi, cpl, clo, chi, jmap, ident = lim
     if not (within(qa, lo, hi, cpl, clo, chi) and within(qb, lo, hi, cpl, clo, chi)):
         return False
@@ -138,7 +139,7 @@ def motion_free(qa: np.ndarray, qb: np.ndarray, lim, chk, work: np.ndarray, floo
     # ``qa`` is always a free configuration here (a tree node, a node or point of a valid path): the new end
     # first, so that a colliding one costs a single sample
     r = fast_motion_kernel(ua, ub, chain, caps, grp, obs, reach, margin, near, False, 1e-4, fl_lo, fl_hi, True,
-                           floor, FLOOR_CAP, coarse)
+                           floor, FLOOR_CAP, coarse, prune)
     work[1] += r[4]
     return r[0]
 
@@ -225,7 +226,7 @@ def _spend(work: np.ndarray, max_checks: int, deadline: float) -> int:
 
 @nb.njit(cache=True)
 def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, deadline: float, floor: float = 0.0,
-                coarse: bool = False) -> tuple[np.ndarray, int]:
+                coarse: bool = False, prune: bool = False) -> tuple[np.ndarray, int]:
     """Linear node removal (module docstring, step 2); the status that stopped it or -1.
 
     ``k`` is the last kept node; interior node ``j`` goes when ``q[k]`` sees ``q[j + 1]``. Consecutive kept
@@ -237,7 +238,7 @@ def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, dead
         stop = _spend(work, max_checks, deadline)
         if stop >= 0:
             break
-        if motion_free(q[k], q[j + 1], lim, chk, work, floor, coarse):
+        if motion_free(q[k], q[j + 1], lim, chk, work, floor, coarse, prune):
             keep[j] = False
         else:
             k = j
@@ -267,7 +268,7 @@ def edge_witnesses(q: np.ndarray) -> np.ndarray:
 @nb.njit(cache=True)
 def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.ndarray, max_checks: int,
              deadline: float, floor: float = 0.0, patience: int = 0, coarse: bool = False,
-             wit: np.ndarray | None = None) -> tuple[np.ndarray, int, int, int, np.ndarray]:
+             wit: np.ndarray | None = None, prune: bool = False) -> tuple[np.ndarray, int, int, int, np.ndarray]:
     """Corner cuts then ``iterations`` random shortcuts of a valid joint path ``q`` (module docstring, step 3;
     the length objective). Returns ``(path, accepted, checked, stop status or -1, witnesses)``.
 
@@ -329,7 +330,7 @@ def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.
         if stop >= 0:
             break
         checked += 1
-        if motion_free(a, b, lim, chk, work, floor, coarse):
+        if motion_free(a, b, lim, chk, work, floor, coarse, prune):
             ins_a = ta > 0.0
             ins_b = tb < 1.0
             m = (i + 1) + (1 if ins_a else 0) + (1 if ins_b else 0) + (n - j - 1)
@@ -395,7 +396,7 @@ def witnesses_hold(q: np.ndarray, wit: np.ndarray, tol: float = 1e-12) -> bool:
 @nb.njit(cache=True)
 def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, step: float, max_iterations: int,
               max_nodes: int, max_checks: int, deadline: float, shortcut_iterations: int, floor: float = 0.0,
-              patience: int = 0, coarse: bool = False
+              patience: int = 0, coarse: bool = False, prune: bool = False
               ) -> tuple[int, np.ndarray, np.ndarray, int, int, int, int, int, np.ndarray, np.ndarray]:
     """Plan ``start -> goal`` (module docstring) in one call.
 
@@ -412,6 +413,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
         their ends' clearance (capped at :data:`FLOOR_CAP`; :func:`motion_free`)
     patience : > 0: the random shortcuts stop after that many candidates in a row without a shorter path
     coarse : every motion check with the kernel's ``coarse_axes`` (:func:`motion_free`)
+    prune : every motion check with the kernel's ``prune`` (:func:`motion_free`)
 
     Returns
     -------
@@ -437,7 +439,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
     stop = _spend(work, max_checks, deadline)
     if stop >= 0:
         return stop, empty, empty, 0, work[0], 2, 0, 0, stats, np.empty((0, 2, dim))
-    if motion_free(start, goal, lim, chk, work, 0.0, coarse):
+    if motion_free(start, goal, lim, chk, work, 0.0, coarse, prune):
         raw = np.empty((2, dim))
         raw[0] = start
         raw[1] = goal
@@ -465,7 +467,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
                 status = stop
                 break
             joined = -1
-            if motion_free(ta[i], new, lim, chk, work, 0.0, coarse):
+            if motion_free(ta[i], new, lim, chk, work, 0.0, coarse, prune):
                 ta, tpa = _append(ta, tpa, n_a, max_nodes, new, i)
                 ia = n_a
                 n_a += 1
@@ -476,7 +478,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
                     stop = _spend(work, max_checks, deadline)
                     if stop >= 0:
                         break
-                    if not motion_free(tb_[j], nxt, lim, chk, work, 0.0, coarse):
+                    if not motion_free(tb_[j], nxt, lim, chk, work, 0.0, coarse, prune):
                         break
                     tb_, tpb = _append(tb_, tpb, n_b, max_nodes, nxt, j)
                     j = n_b
@@ -521,12 +523,12 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
             m += 1
     raw = raw[:m].copy()
     stats[0], stats[1] = work[0], work[1]
-    q, stop = _drop_nodes(raw, lim, chk, work, max_checks, deadline, floor, coarse)
+    q, stop = _drop_nodes(raw, lim, chk, work, max_checks, deadline, floor, coarse, prune)
     stats[2], stats[3] = work[0] - stats[0], work[1] - stats[1]
     acc = chk_n = 0
     wit = edge_witnesses(q)  # every kept segment is a raw tree edge or a line node removal proved
     if stop < 0 and shortcut_iterations > 0:
         q, acc, chk_n, stop, wit = shortcut(q, lim, chk, rs, shortcut_iterations, work, max_checks, deadline,
-                                            floor, patience, coarse, wit)
+                                            floor, patience, coarse, wit, prune)
     stats[4], stats[5] = work[0] - stats[0] - stats[2], work[1] - stats[1] - stats[3]
     return FOUND, raw, q, it, work[0], sa + sb, acc, chk_n, stats, wit

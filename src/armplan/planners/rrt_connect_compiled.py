@@ -65,7 +65,8 @@ class RRTConnectCompiled(RRTConnectJoint):
     name = "rrt_connect_compiled"
     requires_arm = True
     PARAMS = (
-        Param("step_size", 0.3, "float", "maximum edge length in joint space (rad, Euclidean over the joints)",
+        Param("step_size", 0.5, "float", "maximum edge length in joint space (rad, Euclidean over the joints; 0.3 "
+              "until session 6)",
               range=(0.0, None), open=(True, False)),
         # budgets for robots much harder than the Panda: MotionBenchMaker's Fetch (torso + 7 joints) needs a median
         # 5,000 and up to 880,000 RRT-Connect iterations (VAMP's published counts); 20,000 solved 62 % of it
@@ -78,11 +79,14 @@ class RRTConnectCompiled(RRTConnectJoint):
         Param("shortcut_floor", 0.5, "float", "node removal and shortcuts refuse a line that comes closer to an "
               "obstacle than this share of its ends' clearance (capped at 1 cm); 0: the session-4 pass",
               range=(0.0, 1.0)),
-        Param("shortcut_patience", 5, "int", "random shortcuts stop after this many candidates in a row "
-              "without a shorter path; 0: all of them", range=(0, None)),
+        Param("shortcut_patience", 3, "int", "random shortcuts stop after this many candidates in a row "
+              "without a shorter path (5 until session 6); 0: all of them", range=(0, None)),
         Param("coarse_axes", True, "bool", "motion checks bound the joints' axis distances from each collision "
               "link's bounding-sphere centre instead of every capsule (cheaper samples, a looser speed bound, the "
               "same rigour); false: session 5's check"),
+        Param("prune_entries", True, "bool", "motion checks do not measure again, inside an interval, the "
+              "clearance entries (links, link pairs) already proven free on all of it (fewer exact distances per "
+              "sample, never more samples, the same rigour); false: session 6's check"),
         Param("reprove", False, "bool", "prove the finished path's joint lines again in the base class (session 5) "
               "instead of trusting the kernel's proof log (every segment on a line the kernel proved)"),
         TIME_LIMIT,
@@ -97,7 +101,7 @@ class RRTConnectCompiled(RRTConnectJoint):
         def run() -> None:
             # every argument given, as in _plan: the same compiled signature (see ArmCollision.motion_free_urdf)
             K.rrtc_plan(problem.start, problem.goal, lim, chk, seed_state(np.random.default_rng(0)), 0.3, 1, 4, 1,
-                        0.0, 1, 0.0, 0, True)
+                        0.0, 1, 0.0, 0, True, True)
 
         _jit.warm_up(("rrt_connect_compiled", problem.dim, lim[6]), run)
 
@@ -114,7 +118,7 @@ class RRTConnectCompiled(RRTConnectJoint):
             np.ascontiguousarray(jp.start, dtype=float), np.ascontiguousarray(jp.goal, dtype=float), lim, chk,
             seed_state(rng), step, int(p["max_iterations"]), int(p["max_nodes"]), int(p["max_checks"]),
             -1.0 if deadline is None else float(deadline), int(sc) if length else 0, float(p["shortcut_floor"]),
-            int(p["shortcut_patience"]), bool(p["coarse_axes"]))
+            int(p["shortcut_patience"]), bool(p["coarse_axes"]), bool(p["prune_entries"]))
         extras: dict[str, Any] = {"tree_nodes": int(nodes), "step_size_rad": step, "motion_checks": int(checks),
                                   "samples": {k: int(v) for k, v in zip(
                                       ("search_checks", "search_samples", "removal_checks", "removal_samples",

@@ -296,7 +296,8 @@ class ArmProblem(ConfigurationStates, Problem):
         return {"start": tuple(cand[int(np.argmax(clr[0]))]), "goal": tuple(cand[int(np.argmax(clr[1]))])}
 
     def _clearance_urdf(self, qu: np.ndarray) -> np.ndarray:
-        return self.collision.clearances_urdf(qu).min(axis=1)
+        # = clearances_urdf(qu).min(axis=1) bit for bit, without the self pairs that cannot be the minimum
+        return self.collision.min_clearances_urdf(qu)
 
     def configurations(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """IK of flange positions ``(n, 3)``: ``q`` (FANUC), ``code`` (0 free, 1 arm collides, 2 unreachable),

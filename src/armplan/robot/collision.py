@@ -204,6 +204,53 @@ def batch_clearances(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, ob
     return out
 
 
+PRUNE_SLACK = 1e-9  #: m: a self pair is skipped by :func:`batch_min_clearances` only this far above the minimum
+
+
+@nb.njit(cache=True)
+def batch_min_clearances(qu: np.ndarray, chain: ChainArrays, caps: CapsuleArrays, obs: ObstacleArrays) -> np.ndarray:
+    """``(n, dof)`` URDF configurations -> ``(n,)`` smallest clearance entry of each, equal bit for bit to
+    ``batch_clearances(qu, ...).min(axis=1)`` (``inf`` without entries).
+
+    Same forward kinematics and the same exact value of every capsule-obstacle entry; a self pair is measured
+    only when the bounding spheres of its two capsules (segment midpoints, ``CapsuleArrays.bound``) do not
+    already put it more than :data:`PRUNE_SLACK` above the smallest entry so far: the sphere bound is a lower
+    bound of the pair's clearance, and the slack is far above the rounding of both, so a skipped pair is never
+    the minimum. Why: the Panda's 690 pairs are about a third of an exact clearance (MotionBenchMaker,
+    docs/mbm.md "Session 7"), and almost all of them are far apart."""
+    n = qu.shape[0]
+    nc = caps.link.shape[0]
+    np_ = caps.pair_a.shape[0]
+    out = np.empty(n)
+    frames = np.empty((chain.origins.shape[0] + 1, 4, 4))
+    w0 = np.empty((nc, 3))
+    w1 = np.empty((nc, 3))
+    simple = simple_cell(obs)
+    for i in range(n):
+        fk_one(qu[i], chain, frames)
+        _capsule_world(frames, chain.base, caps, w0, w1)
+        best = np.inf
+        for c in range(nc):
+            r = caps.radius[c]
+            v = (seg_obstacles_lb(w0[c], w1[c], obs, r, -1e300) if simple else
+                 nearest_segment(w0[c], w1[c], obs, r, -1e300, caps.bit[c]))
+            if v < best:
+                best = v
+        shift = caps.pair_shift
+        for p in range(np_):
+            a, b = caps.pair_a[p], caps.pair_b[p]
+            mx = 0.5 * (w0[a, 0] + w1[a, 0] - w0[b, 0] - w1[b, 0])
+            my = 0.5 * (w0[a, 1] + w1[a, 1] - w0[b, 1] - w1[b, 1])
+            mz = 0.5 * (w0[a, 2] + w1[a, 2] - w0[b, 2] - w1[b, 2])
+            if math.sqrt(mx * mx + my * my + mz * mz) - caps.bound[a] - caps.bound[b] + shift > best + PRUNE_SLACK:
+                continue
+            v = seg_seg_dist(w0[a], w1[a], w0[b], w1[b]) - caps.radius[a] - caps.radius[b] + shift
+            if v < best:
+                best = v
+        out[i] = best
+    return out
+
+
 # ----------------------------------------------------------------------------------------------
 # displacement bound from the current geometry (see the module docstring, "Tighter bound")
 
@@ -660,6 +707,13 @@ class ArmCollision:
         ch, ca, _, ob = self.plain
         return batch_clearances_t(np.require(qu, np.float64, ("C", "W")), ch, ca, ob)
 
+    def min_clearances_urdf(self, qu: np.ndarray) -> np.ndarray:
+        """``(n, dof)`` URDF configurations -> ``(n,)`` smallest clearance entry of each (m): equal bit for bit
+        to ``clearances_urdf(qu).min(axis=1)``, skipping the self pairs that cannot be the minimum
+        (:func:`batch_min_clearances`)."""
+        ch, ca, _, ob = self.plain
+        return batch_min_clearances_t(np.require(qu, np.float64, ("C", "W")), ch, ca, ob)
+
     def clearances(self, q: np.ndarray) -> np.ndarray:
         """``(n, dof)`` configurations -> ``(n, C)`` capsule-obstacle distances (m, tight capsules)."""
         qa, single = as_configs(q, dof=self.model.dof)
@@ -1089,6 +1143,12 @@ def dense_path_clearance(model: RobotModel, obstacles: Obstacles, q: np.ndarray,
 def batch_clearances_t(qu: np.ndarray, chain_t: tuple, caps_t: tuple, obs_t: tuple) -> np.ndarray:
     """:func:`batch_clearances` with plain-tuple arrays."""
     return batch_clearances(qu, ChainArrays(*chain_t), CapsuleArrays(*caps_t), ObstacleArrays(*obs_t))
+
+
+@nb.njit(cache=True)
+def batch_min_clearances_t(qu: np.ndarray, chain_t: tuple, caps_t: tuple, obs_t: tuple) -> np.ndarray:
+    """:func:`batch_min_clearances` with plain-tuple arrays."""
+    return batch_min_clearances(qu, ChainArrays(*chain_t), CapsuleArrays(*caps_t), ObstacleArrays(*obs_t))
 
 
 @nb.njit(cache=True)

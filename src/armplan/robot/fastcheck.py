@@ -136,10 +136,11 @@ def _to_world(t: np.ndarray, p: np.ndarray, out: np.ndarray) -> None:
 @nb.njit(cache=True)
 def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, near: float, frames: np.ndarray,
             gw: np.ndarray, cw0: np.ndarray, cw1: np.ndarray, done: np.ndarray, out: np.ndarray,
-            rg: np.ndarray, aw: np.ndarray, coarse_axes: bool = False) -> None:
+            rg: np.ndarray, aw: np.ndarray, coarse_axes: bool = False, act: np.ndarray | None = None) -> None:
     """Entry lower bounds ``out (G + Q,)`` (exact below ``near``) and group axis distances ``rg (dof, G)`` of
     one configuration (module docstring). ``coarse_axes``: ``rg`` from the group's centre instead of every
-    capsule (:func:`group_axis_radii`)."""
+    capsule (:func:`group_axis_radii`). ``act (G + Q,)`` bool: only the entries marked are measured, the others
+    get ``1e300`` (the bisection's entries already proven on the whole interval being split)."""
     base = chain.base
     fk_fast(qu, chain, frames)
     ng = grp.body.shape[0]
@@ -153,6 +154,9 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
     simple = flat_cell(obs)  # the query is chosen at each site (robot/collision.py, geometry/bvh.py say why)
     # obstacle entries: group sphere, capsule spheres, exact capsules
     for g in range(ng):
+        if act is not None and not act[g]:
+            out[g] = 1e300
+            continue
         rg_ = grp.radius[g]
         lb = point_solids_sd(gw[g, 0], gw[g, 1], gw[g, 2], obs) - rg_ if simple else nearest_point(
             gw[g, 0], gw[g, 1], gw[g, 2], obs, rg_, caps.bit[grp.caps[grp.cap_start[g]]])  # one link per group
@@ -179,6 +183,9 @@ def _sample(qu: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs, nea
     # self pairs: group spheres, capsule spheres, exact segment distances
     shift = caps.pair_shift
     for q in range(grp.pair_a.shape[0]):
+        if act is not None and not act[ng + q]:
+            out[ng + q] = 1e300
+            continue
         ga, gb = grp.pair_a[q], grp.pair_b[q]
         dx = gw[ga, 0] - gw[gb, 0]
         dy = gw[ga, 1] - gw[gb, 1]
@@ -285,7 +292,7 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
                        reach: np.ndarray, margin: float, near: float, clearance: bool = False, tol: float = 1e-4,
                        fl_lo: np.ndarray | None = None, fl_hi: np.ndarray | None = None,
                        b_first: bool = False, floor_ratio: float = 0.0, floor_cap: float = 0.0,
-                       coarse_axes: bool = False) -> tuple[bool, float, float, float, int]:
+                       coarse_axes: bool = False, prune: bool = False) -> tuple[bool, float, float, float, int]:
     """Continuous check of the URDF joint line ``qa -> qb`` (module docstring; the bisection of
     :func:`~armplan.robot.collision.motion_kernel` on the grouped entries).
 
@@ -309,6 +316,14 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     proof of the margin.
     ``coarse_axes``: the tight speed bound takes each group's axis distances from its centre
     (:func:`group_axis_radii`: cheaper per sample, looser, still rigorous).
+    ``prune`` (verdict mode): an entry whose interval test passes on an interval is proven free on all of it,
+    so the halves of that interval neither test nor measure it again (each interval carries the list of its
+    entries not yet proven; the midpoint sample measures only those). The intervals split are a subset of
+    those split without it, so a line never costs more samples; a sample is called colliding only where an
+    entry still measured is below the margin, exactly as before; "free" still means every entry passed its
+    interval test on every piece of the line. The verdicts can differ only where the plain bisection gives up
+    without one (depth or resolution) inside an interval this one has already proven. The shortcut floor
+    looks at the measured entries only.
     """
     ng = grp.body.shape[0]
     nq = grp.pair_a.shape[0]
@@ -349,13 +364,15 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     q = np.empty(nj)
     maxdepth = MAX_BISECTION
     st_s0, st_s1, st_c0, st_c1, st_r0, st_r1, st_d = bisection_stack(ne, nj, ng)
+    act = np.ones(ne, np.bool_)  # the entries a sample measures (all but inside a pruned bisection)
     if b_first and not clearance:
-        _sample(qb, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c1[0], st_r1[0], aw, coarse_axes)
+        _sample(qb, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c1[0], st_r1[0], aw, coarse_axes,
+                act)
         m = st_c1[0].min() if ne > 0 else 1e300
         if (fl_lo is not None and fl_hi is not None and not _inside(frames[nj], fl_lo, fl_hi)) or m < margin:
             return False, m, m, 1.0, 1
     _sample(qa, chain, caps, grp, obs, 1e300 if clearance else near, frames, gw, cw0, cw1, done, st_c0[0],
-            st_r0[0], aw, coarse_axes)
+            st_r0[0], aw, coarse_axes, act)
     nsamp = 1
     if fl_lo is not None and fl_hi is not None and not _inside(frames[nj], fl_lo, fl_hi):
         return False, 1e300, 1e300, 0.0, nsamp
@@ -368,7 +385,7 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
             return False, cmin, cmin, 0.0, nsamp
     if not (b_first and not clearance):
         _sample(qb, chain, caps, grp, obs, 1e300 if clearance else near, frames, gw, cw0, cw1, done, st_c1[0],
-                st_r1[0], aw, coarse_axes)
+                st_r1[0], aw, coarse_axes, act)
         if fl_lo is not None and fl_hi is not None and not _inside(frames[nj], fl_lo, fl_hi):
             return False, cmin, cmin, 1.0, nsamp + 1
     nsamp += 1
@@ -383,6 +400,13 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     if floor_ratio > 0.0 and not clearance and ne > 0:
         ce = min(st_c0[0].min(), st_c1[0].min(), margin + floor_cap) - margin
         floor = margin + floor_ratio * (ce if ce > 0.0 else 0.0)
+    prune = prune and not clearance  # clearance mode refines every entry
+    # per stack level the entries still to prove on its interval (all of them without ``prune``)
+    st_act = np.empty((maxdepth + 2, ne), np.int64)
+    st_na = np.empty(maxdepth + 2, np.int64)
+    for e in range(ne):
+        st_act[0, e] = e
+    st_na[0] = ne
     st_s0[0], st_s1[0], st_d[0] = 0.0, 1.0, 0  # the whole motion, depth 0
     top = 1
     while top > 0:
@@ -392,14 +416,22 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
         ok = True
         maxmove = 0.0
         lb = 1e300
-        for e in range(ne):
+        na = 0  # entries kept for the halves (compacted in place)
+        for ii in range(st_na[top]):
+            e = st_act[top, ii]
             have = st_c0[top, e] + st_c1[top, e] - 2.0 * margin
             if not clearance and dk[e] * ds <= have:
+                if not prune:
+                    st_act[top, na] = e
+                    na += 1
                 continue
             v = _group_speed(adq, grp.reach, amov, st_r0[top], st_r1[top], ds, gs[e], j0s[e]) * ds
             if v > have:
                 ok = False
                 maxmove = max(maxmove, v)
+            if v > have or not prune:
+                st_act[top, na] = e
+                na += 1
             if clearance:
                 lb = min(lb, 0.5 * (st_c0[top, e] + st_c1[top, e] - v))
                 maxmove = max(maxmove, v)
@@ -427,9 +459,16 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
         st_d[top + 1] = depth + 1
         st_c0[top + 1] = st_c0[top]
         st_r0[top + 1] = st_r0[top]
+        st_na[top] = na
+        st_na[top + 1] = na
+        st_act[top + 1, :na] = st_act[top, :na]
+        if prune:
+            act[:] = False
+            for ii in range(na):
+                act[st_act[top, ii]] = True
         nr = max(near, cmin + CLEAR_BAND) if clearance else near
         _sample(q, chain, caps, grp, obs, nr, frames, gw, cw0, cw1, done, st_c1[top + 1], st_r1[top + 1], aw,
-                coarse_axes)
+                coarse_axes, act)
         nsamp += 1
         m = st_c1[top + 1].min() if ne > 0 else 1e300
         cmin = min(cmin, m)
