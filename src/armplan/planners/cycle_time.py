@@ -490,7 +490,8 @@ class _Search:
         out = K.rrtc_plan(np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float), lim, chk,
                           seed_state(self.rng), float(d["step_size"]), int(d["max_iterations"]), int(d["max_nodes"]),
                           int(d["max_checks"]), -1.0 if self.deadline is None else float(self.deadline), 0,
-                          float(d["shortcut_floor"]), int(d["shortcut_patience"]), bool(d["coarse_axes"]))
+                          float(d["shortcut_floor"]), int(d["shortcut_patience"]), bool(d["coarse_axes"]),
+                          bool(d["prune_entries"]))  # every argument: the planner's one compiled signature
         self.evals += int(out[4])
         return np.array(out[2]) if out[0] == K.FOUND else None
 
