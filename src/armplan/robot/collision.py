@@ -397,6 +397,11 @@ def interval_speeds(adq: np.ndarray, reach: np.ndarray, amov: np.ndarray, r0: np
 
 
 MAX_BISECTION = 64  #: deepest bisection of one motion before it is called colliding without a verdict
+#: most configuration samples of one motion check before it is called colliding without a verdict: a line
+#: that grazes the margin needs ~sqrt(L / (c eps)) samples, so with the depth limit alone one check could run
+#: for minutes past a planner's time limit (found by fuzzing: a 1e6 m tool); ~1 s of samples, never reached by
+#: a normal motion (2-100 samples)
+MAX_MOTION_SAMPLES = 1 << 17
 
 
 @nb.njit(cache=True)
@@ -486,8 +491,8 @@ def motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps: Caps
         if accept:
             lower = min(lower, lb)
             continue
-        if maxmove < 1e-9 or depth >= maxdepth:
-            # no verdict at this resolution: conservatively colliding
+        if maxmove < 1e-9 or depth >= maxdepth or nsamp >= MAX_MOTION_SAMPLES:
+            # no verdict at this resolution (or within the sample budget): conservatively colliding
             if free:
                 free = False
                 s_hit = s0

@@ -45,8 +45,8 @@ import numpy as np
 from ..geometry.bvh import nearest_point, nearest_segment, simple_cell
 from ..geometry.primitives import seg_seg_dist
 from ..geometry.shapes import ObstacleArrays, point_solids_sd, seg_obstacles_lb
-from .collision import (AXIS_SLACK, MAX_BISECTION, CapsuleArrays, _axes_world, bisection_stack, fk_fast, motion_rates,
-                        segment_axis_radii)
+from .collision import (AXIS_SLACK, MAX_BISECTION, MAX_MOTION_SAMPLES, CapsuleArrays, _axes_world, bisection_stack,
+                        fk_fast, motion_rates, segment_axis_radii)
 from .kinematics import ChainArrays
 
 NEAR = 0.03  #: m beyond the margin: a bound above ``margin + NEAR`` is not refined to the exact value
@@ -442,8 +442,8 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
                 continue
         elif ok:
             continue
-        if maxmove < 1e-9 or depth >= maxdepth:
-            # no verdict at this resolution: conservatively colliding
+        if maxmove < 1e-9 or depth >= maxdepth or nsamp >= MAX_MOTION_SAMPLES:
+            # no verdict at this resolution (or within the sample budget): conservatively colliding
             if free:
                 free, s_hit = False, s0
             if not clearance:
