@@ -142,7 +142,8 @@ class World:
         kind = f"arm world for {self.robot} ({self.frame})" if self.is_arm else f"{self.dim}-D point world"
         o = self.obstacles
         shapes = "".join(f", {n} {k}" for n, k in ((o.n_oboxes, "oriented boxes"), (o.n_cylinders, "cylinders"),
-                                                     (o.n_capsules, "capsules")) if n)
+                                                     (o.n_capsules, "capsules"), (o.n_triangles, "mesh triangles"))
+                         if n)
         ends = [("joints " + _fmt(np.array(j.values if j.values is not None else [v for _, v in j.named])))
                 if p is None else _fmt(self.to_file_units(p))
                 for p, j in ((self.start, self.start_joints), (self.goal, self.goal_joints))]

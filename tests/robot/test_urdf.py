@@ -160,7 +160,7 @@ def test_mesh_geometry_is_loaded_with_trimesh(tmp_path):
         '<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>'
         '<limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>')
     m = load_urdf(tmp_path / "r.urdf", package_dirs={"pkg": tmp_path})
-    assert len(m.capsules) == 1
+    assert 1 <= len(m.capsules) <= 4  # session 7: up to 4 slab capsules per mesh body (robot/fit.py)
     from armplan.robot.fit import covers
 
     pts = trimesh.sample.sample_surface(box, 2000, seed=0)[0] + [0.2, 0, 0]

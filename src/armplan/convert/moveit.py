@@ -18,7 +18,7 @@ What is read (MoveIt's message fields, as ``moveit_msgs`` YAML; positions, orien
   are skipped;
 * scene ``robot_state.attached_collision_objects[]``: ``link_name``, ``object`` (its shapes in the link's
   frame), ``touch_links`` -> the world's ``attached`` entries (:func:`_attached`; geometry moving with the
-  link, a mesh as one capsule around its vertices); a link the model does not have, a plane, or an object
+  link, a mesh as capsules around its bodies); a link the model does not have, a plane, or an object
   in another frame is refused naming the object;
 * scene ``allowed_collision_matrix`` (``entry_names`` x ``entry_values``): every allowed pair of robot
   links, and of a robot link and a world object, becomes an ``allowed_collisions`` entry (a link-object
@@ -285,8 +285,8 @@ def _rpy(r: np.ndarray) -> list[float]:
 
 def _attached(ao: Any, w: str, model: RobotModel) -> dict:
     """A MoveIt attached collision object -> a world ``attached`` entry (geometry in the link frame, SI):
-    primitives as tool geometry (a cone as its enclosing cylinder), a mesh as one capsule around its
-    vertices (:func:`armplan.robot.fit.points`, conservative); planes cannot be carried by a link."""
+    primitives as tool geometry (a cone as its enclosing cylinder), a mesh as capsules around each of its
+    bodies (:func:`armplan.robot.fit.mesh`, conservative); planes cannot be carried by a link."""
     from ..robot import fit
 
     ao = _map(ao, w)
@@ -313,8 +313,8 @@ def _attached(ao: Any, w: str, model: RobotModel) -> dict:
             geo.append({"cylinder": {"radius": data[1], "length": data[0]}, "origin": origin})
         elif kind == "mesh":
             v = data[0] @ t[:3, :3].T + t[:3, 3]
-            p0, p1, r = fit.points(v)
-            geo.append({"capsule": {"p0": p0[0].tolist(), "p1": p1[0].tolist(), "radius": float(r[0])}})
+            for a, b, rr in zip(*fit.mesh(v, data[1])):  # each body of the mesh, up to 4 capsules each
+                geo.append({"capsule": {"p0": a.tolist(), "p1": b.tolist(), "radius": float(rr)}})
         else:
             raise InputError(f"{where}: attached object '{oid}': a plane cannot be attached to a link")
     if not geo:

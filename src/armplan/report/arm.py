@@ -85,18 +85,29 @@ def _cylinder(c: np.ndarray, r: float, z0: float, z1: float, n: int = 32) -> tup
 
 
 def _curves(t: np.ndarray, series: dict[str, np.ndarray | None], timed: bool, limits: Any,
-            tau_peak: np.ndarray) -> dict[str, Any]:
+            tau_peak: np.ndarray, prismatic: Any = ()) -> dict[str, Any]:
     """5 x dof small multiples (quantity x joint) with dashed limit lines and one time cursor per column.
 
     ``series`` has ``q, qd, qdd, jerk, tau`` (SI, ``(K, dof)`` or None: that row is left out)."""
     idx = _pick(len(t), MAX_CURVE)
-    deg = np.degrees
+    # a prismatic joint (a linear track) is drawn in mm: degrees of a length would be a wrong picture
+    pris = np.asarray(prismatic, dtype=int)
+    factor = np.full(int(np.shape(series["q"])[1]), 180.0 / np.pi)
+    factor[pris] = 1e3
+
+    def deg(x: Any) -> np.ndarray:
+        return np.asarray(x, dtype=float) * factor[: np.shape(x)[-1]]
+
     rows = [("position (deg)", series.get("q"), deg(limits.pos_min), deg(limits.pos_max), deg),
             ("velocity (deg/s)", series.get("qd"), -deg(limits.vel), deg(limits.vel), deg),
             ("acceleration (deg/s²)", series.get("qdd"), -deg(limits.acc), deg(limits.acc), deg),
             ("jerk (deg/s³)", series.get("jerk"), -deg(limits.jerk), deg(limits.jerk), deg),
             ("torque (kN·m)", series.get("tau"), -tau_peak / 1e3, tau_peak / 1e3, lambda x: x / 1e3)]
     rows = [r for r in rows if r[1] is not None]
+    if pris.size:  # the row labels name the prismatic joints' units too
+        js = ",".join(f"J{k + 1}" for k in pris)
+        rows = [(lab[:-1] + f"; {js}: " + lab[lab.index("(") + 1:-1].replace("deg", "mm").replace("kN·m", "kN")
+                 + ")", *rest) for lab, *rest in rows]
     nr, nc = len(rows), int(np.shape(series["q"])[1])
     data: list[dict[str, Any]] = []
     layout: dict[str, Any] = dict(height=170 * nr + 60, margin=dict(l=70, r=10, t=40, b=40), showlegend=False,
@@ -110,7 +121,7 @@ def _curves(t: np.ndarray, series: dict[str, np.ndarray | None], timed: bool, li
             n = r * nc + j + 1
             xa, ya = ("x", "y") if n == 1 else (f"x{n}", f"y{n}")
             data.append(dict(type="scatter", x=t[idx], y=yv[:, j], mode="lines", xaxis=xa, yaxis=ya,
-                             line=dict(color=_joint_color(j), width=1.6), name=f"J{j + 1} {label}"))
+                             line=dict(color=_joint_color(j), width=1.6), name=f"J{j + 1} " + (label.replace("deg", "mm").replace("kN·m", "kN") if j in pris else label)))
             for lim, nm in ((lo[j], "lower"), (hi[j], "upper")):
                 if not np.isfinite(lim):  # no limit known (a URDF joint without an effort): no line
                     continue
@@ -243,7 +254,8 @@ def arm_report(view: PlanView) -> str:
                                        "through the joint waypoints"))
         series = {"q": q} if not timed else {"q": q, "qd": view.qd, "qdd": view.qdd, "jerk": view.jerk,
                                               "tau": view.tau}
-        figs["curves"] = _curves(t, series, timed, lim, tau_peak)
+        figs["curves"] = _curves(t, series, timed, lim, tau_peak,
+                                 np.flatnonzero(np.asarray(model.chain.kinds) == 1))
         body_scene = (
             "<div class=\"controls\"><button id=\"play\">▶ play</button>"
             "<input id=\"slider\" type=\"range\" min=\"0\" step=\"1\" value=\"0\">"

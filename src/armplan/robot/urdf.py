@@ -21,7 +21,8 @@ What is read (a careful ElementTree parser; xacro must be expanded beforehand):
 * **Inertials**: each link's ``<inertial>`` (origin xyz/rpy, mass, inertia) is moved into its
   body's frame and the bodies' links are combined (parallel-axis theorem).
 * **Collision geometry**: each ``<collision>`` (sphere, box, cylinder, capsule, mesh) is covered by
-  capsules (:mod:`armplan.robot.fit`: conservative, coverage tested) in its body's frame. A mesh is
+  capsules (:mod:`armplan.robot.fit`: conservative, coverage tested; a mesh by up to 4 capsules per
+  connected component) in its body's frame. A mesh is
   loaded with ``trimesh`` when its file is found (``package://`` resolved through ``package_dirs``
   and next to the URDF); a missing mesh is skipped and listed in ``model.sources["skipped"]``, an
   error only when no link has any usable geometry.
@@ -281,6 +282,7 @@ def _geometry_caps(geo: ET.Element, where: str, urdf_dir: Path | None, package_d
 
                 mesh = trimesh.load(str(path), force="mesh")
                 verts = np.asarray(mesh.vertices, dtype=float)
+                faces = np.asarray(mesh.faces, dtype=np.int64)
             except Exception as e:  # unreadable mesh: same as missing
                 skipped.append(f"{where}: mesh '{fname}' unreadable ({e.__class__.__name__})")
                 return None
@@ -288,7 +290,7 @@ def _geometry_caps(geo: ET.Element, where: str, urdf_dir: Path | None, package_d
                 skipped.append(f"{where}: mesh '{fname}' is empty")
                 return None
             scale = _floats(child.get("scale"), 3, f"{where}.mesh.scale", (1, 1, 1), LENGTH_LIMIT)
-            return fit.points(verts * scale)
+            return fit.mesh(verts * scale, faces)
     skipped.append(f"{where}: no supported geometry")
     return None
 

@@ -170,6 +170,8 @@ class Execution:
     joint_map : (dof, dof) the robot model's map from these joint values to its URDF chain values,
         ``q_urdf = joint_map @ q`` (:attr:`RobotModel.joint_map <armplan.robot.model.RobotModel.joint_map>`;
         default: the FANUC map for 6 joints, else the identity)
+    prismatic : indices of the prismatic joints (a linear track, a lift): their values are m, m/s, ...,
+        and their ``tau`` entries forces (N); every other joint is revolute (rad, N m)
     """
 
     trajectory: JointTrajectory | TimeOptimalTrajectory = field(repr=False)
@@ -200,6 +202,7 @@ class Execution:
     corners: str = "blended"
     alternative_duration_s: float | None = None
     joint_map: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    prismatic: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         from ..robot.model import FANUC_JOINT_MAP
@@ -216,6 +219,10 @@ class Execution:
             raise InputError(f"joint_names: must be {n} names (one per joint), got {len(self.joint_names)}")
         jm.setflags(write=False)
         object.__setattr__(self, "joint_map", jm)
+        pris = tuple(sorted({int(k) for k in self.prismatic}))
+        if any(not 0 <= k < n for k in pris):
+            raise InputError(f"prismatic: joint indices must lie in 0..{n - 1}, got {list(pris)}")
+        object.__setattr__(self, "prismatic", pris)
 
     @property
     def dof(self) -> int:
@@ -284,7 +291,8 @@ class Execution:
             "alternative_duration_s": self.alternative_duration_s,
             "tool": _frame_dict(self.tool, self.tool_given), "user_frame": _frame_dict(self.user_frame,
                                                                                       self.user_frame_given),
-            "units": dict(UNITS), "convention": self.convention, "joint_map": self.joint_map.tolist(),
+            "units": _units(self.prismatic, self.joint_names), "convention": self.convention,
+            "joint_map": self.joint_map.tolist(), "prismatic": list(self.prismatic),
         })
         return jsonable(out)
 
@@ -318,11 +326,27 @@ class Execution:
                    metrics=MotionMetrics.from_dict(d["metrics"], f"{where}.metrics"), world=str(d["world"]),
                    robot=str(d["robot"]), planner=d.get("planner"), seed=d.get("seed"),
                    frame=str(d.get("frame", "fanuc_world")), margin_m=float(d["margin_mm"]) / 1e3,
-                   joint_names=names, joint_map=jm,
+                   joint_names=names, joint_map=jm, prismatic=_prismatic_from(d, where, dof),
                    tool=tool, user_frame=uf, tool_given=tg, user_frame_given=ug,
                    corners=str(d.get("corners", "blended")),
                    alternative_duration_s=None if d.get("alternative_duration_s") is None
                    else float(d["alternative_duration_s"]))
+
+
+def _units(prismatic: tuple[int, ...], names: tuple[str, ...]) -> dict[str, str]:
+    """The JSON's ``units``: :data:`UNITS`, and for a robot with prismatic joints which joints are in metres."""
+    if not prismatic:
+        return dict(UNITS)
+    return {**UNITS, "prismatic": "m, m/s, m/s^2, m/s^3 and N (tau) for joints "
+                                  + ", ".join(names[k] for k in prismatic)}
+
+
+def _prismatic_from(d: dict[str, Any], where: str, dof: int) -> tuple[int, ...]:
+    """The execution's prismatic joint indices (a JSON written before the field existed: none)."""
+    v = d.get("prismatic", [])
+    if not isinstance(v, list) or not all(isinstance(k, int) and not isinstance(k, bool) and 0 <= k < dof for k in v):
+        raise InputError(f"{where}.prismatic: must be a list of joint indices 0..{dof - 1}, got {str(v)[:80]}")
+    return tuple(v)
 
 
 def _joint_map_from(d: dict[str, Any], where: str, dof: int) -> np.ndarray:
@@ -516,7 +540,8 @@ def execute_joint_path(problem: Any, joint_path: Any, *, timing: str | Callable[
         robot=model.name, planner=planner, seed=seed, frame=problem.frame, margin_m=float(problem.margin),
         joint_names=names, tool=w.tool or DEFAULT_TOOL, user_frame=w.user_frame or DEFAULT_USER_FRAME,
         tool_given=w.tool is not None, user_frame_given=w.user_frame is not None, corners=corners,
-        alternative_duration_s=other, joint_map=model.joint_map)
+        alternative_duration_s=other, joint_map=model.joint_map,
+        prismatic=tuple(int(k) for k in np.flatnonzero(np.asarray(model.chain.kinds) == 1)))
 
 
 def joint_torques(model: Any, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, payload_kg: float) -> np.ndarray:

@@ -48,15 +48,21 @@ def plot_trajectory(traj: Any, path: str | Path, title: str = "joint trajectory"
     jerk = np.gradient(qdd, t, axis=0) if jerk is None else jerk
     tau = _get(traj, "tau")
     lim = model_limits(model)
-    f = np.degrees if degrees else (lambda x: x)
+    # a prismatic joint (a linear track) is drawn in mm (degrees of a length would be a wrong picture)
+    pris = np.asarray(getattr(model.chain, "kinds", np.zeros(q.shape[1])))[: q.shape[1]] == 1
+    scale = np.where(pris, 1e3, 180.0 / np.pi) if degrees else np.where(pris, 1.0, 1.0)
+    f = (lambda x: np.asarray(x, dtype=float) * scale[: np.shape(x)[-1]])  # noqa: E731
     u = "deg" if degrees else "rad"
+    if pris.any():
+        u += ("; mm" if degrees else "; m") + " for J" + ",".join(str(j + 1) for j in np.flatnonzero(pris))
     panels = [(f(q), f"position\n({u})", f(lim.pos_min), f(lim.pos_max)),
               (f(qd), f"velocity\n({u}/s)", -f(lim.vel), f(lim.vel)),
               (f(qdd), f"acceleration\n({u}/s²)", -f(lim.acc), f(lim.acc)),
               (f(jerk), f"jerk\n({u}/s³)", -f(lim.jerk), f(lim.jerk))]
     if tau is not None:
         peak = default_actuator_limits(model).tau_peak / 1000.0
-        panels.append((tau / 1000.0, "torque\n(kN·m)", -peak, peak))
+        panels.append((tau / 1000.0, "torque\n(kN·m" + (u[u.index(";"):].replace("mm", "kN").replace(" m ", " kN ")
+                                                        if pris.any() else "") + ")", -peak, peak))
     nj = q.shape[1]
     fig, axes = plt.subplots(len(panels), nj, figsize=(2.5 * nj + 1, 1.9 * len(panels) + 0.8), sharex=True,
                              squeeze=False)
