@@ -175,7 +175,7 @@ def test_rnea_with_a_prismatic_joint_equals_pinocchio(track, test_size):
     pm = pin.buildModelFromUrdf(str(URDF["rk6_track"]))
     pd = pm.createData()
     rng = np.random.default_rng(4)
-    n = N_RANDOM[test_size] * 8  # >= 64: the "auto" backend's compiled range, which a prismatic chain leaves
+    n = N_RANDOM[test_size] * 8  # >= 64: the "auto" backend's compiled kernel
     q, qd, qdd = track.random_configurations(n, 4), rng.normal(size=(n, 7)), rng.normal(size=(n, 7))
 
     def qpin(x):

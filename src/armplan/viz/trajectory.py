@@ -49,8 +49,9 @@ def plot_trajectory(traj: Any, path: str | Path, title: str = "joint trajectory"
     tau = _get(traj, "tau")
     lim = model_limits(model)
     # a prismatic joint (a linear track) is drawn in mm (degrees of a length would be a wrong picture)
-    pris = np.asarray(getattr(model.chain, "kinds", np.zeros(q.shape[1])))[: q.shape[1]] == 1
-    scale = np.where(pris, 1e3, 180.0 / np.pi) if degrees else np.where(pris, 1.0, 1.0)
+    kinds = getattr(getattr(model, "chain", None), "kinds", None)  # no model: the FANUC reference, all revolute
+    pris = (np.zeros(q.shape[1]) if kinds is None else np.asarray(kinds))[: q.shape[1]] == 1
+    scale = np.where(pris, 1e3, 180.0 / np.pi) if degrees else np.ones(len(pris))
     f = (lambda x: np.asarray(x, dtype=float) * scale[: np.shape(x)[-1]])  # noqa: E731
     u = "deg" if degrees else "rad"
     if pris.any():
