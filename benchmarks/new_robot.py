@@ -36,6 +36,7 @@ def _mbm_script() -> Any:
     """benchmarks/mbm.py (its planner settings and problem keys: one place for both benchmarks)."""
     spec = importlib.util.spec_from_file_location("armplan_mbm_script", Path(__file__).with_name("mbm.py"))
     mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # its dataclasses look their module up there
     spec.loader.exec_module(mod)  # type: ignore[union-attr]
     return mod
 
