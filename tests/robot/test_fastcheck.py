@@ -14,7 +14,7 @@ import pytest
 from armplan.geometry.obstacles import Obstacles
 from armplan.robot import ArmCollision, load_robot
 from armplan.robot.collision import motion_kernel
-from armplan.robot.fastcheck import NEAR, _sample, fast_motion_kernel
+from armplan.robot.fastcheck import NEAR, _sample, fast_motion_kernel, fast_workspace
 from armplan.robot.selfcollision import sample_pairs, with_sampled_pairs
 from armplan.robot.urdf import load_urdf
 
@@ -184,6 +184,8 @@ def test_pruned_bisection_is_rigorous_and_never_costs_more_samples(robots, name,
         col = ArmCollision(m, _obstacles(rng, reach), margin=margin)
         qs = m.random_configurations(300, rng)
         qs = qs[col.free(qs)]
+        g = col.groups
+        ws = fast_workspace(m.dof, len(col.capsules.link), len(g.body), len(g.body) + len(g.pair_a))
         for i in range(min(sized(25, 150), len(qs) // 2)):
             qa, qb = qs[2 * i], qs[2 * i + 1]
             qb = qa + rng.uniform(0.1, 1.0) * (qb - qa)
@@ -192,6 +194,8 @@ def test_pruned_bisection_is_rigorous_and_never_costs_more_samples(robots, name,
                 args = (ua, ub, col.chain, col.capsules, col.groups, col.obstacle_arrays, col.reach, margin,
                         margin + NEAR, False, 1e-4, None, None, True, 0.0, 0.0, coarse)
                 plain, pr = fast_motion_kernel(*args, False), fast_motion_kernel(*args, True)
+                # one workspace reused across the motions of a world (rrt_connect_compiled's way): the same results
+                assert fast_motion_kernel(*args, True, ws) == pr
                 assert pr[4] <= plain[4]
                 assert pr[0] or not plain[0]
                 if plain[1] < margin:  # an exact colliding sample: a real contact on the line

@@ -37,7 +37,7 @@ import time
 import numba as nb
 import numpy as np
 
-from ..robot.fastcheck import fast_motion_kernel
+from ..robot.fastcheck import fast_motion_kernel, fast_workspace
 
 #: status codes of :func:`rrtc_plan`
 FOUND, MAX_ITERATIONS, MAX_NODES, TIME_LIMIT, WORK_LIMIT = 0, 1, 2, 3, 4
@@ -120,14 +120,15 @@ def _to_chain(q: np.ndarray, jmap: np.ndarray, ident: bool, out: np.ndarray) -> 
 
 @nb.njit(cache=True)
 def motion_free(qa: np.ndarray, qb: np.ndarray, lim, chk, work: np.ndarray, floor: float = 0.0,
-                coarse: bool = False, prune: bool = False) -> bool:
+                coarse: bool = False, prune: bool = False, ws: tuple | None = None) -> bool:
     """``JointProblem.segments_free`` of one joint line (module docstring); ``lim = (lower, upper, coupled,
     coupled_lower, coupled_upper, joint_map, map_identity)``, ``chk`` = the verdict kernel's arrays
     ``(chain, caps, groups, obstacles, reach, margin, near, flange_lo, flange_hi)``. ``floor`` > 0: a line that comes closer to an obstacle than ``floor`` times its ends' clearance
     (capped at :data:`FLOOR_CAP`) is refused early (``fast_motion_kernel``'s ``floor_ratio``; only for lines
     that replace a part of a valid path). ``coarse``: the kernel's ``coarse_axes`` (cheaper samples, a looser
     but still rigorous speed bound). ``prune``: the kernel's ``prune`` (an entry proven on an interval is not
-    measured inside it again). ``work[1]`` counts the configuration samples."""
+    measured inside it again). ``ws``: the kernel's work arrays (:func:`~armplan.robot.fastcheck.fast_workspace`,
+    allocated once per plan). ``work[1]`` counts the configuration samples."""
     lo, hi, cpl, clo, chi, jmap, ident = lim
     if not (within(qa, lo, hi, cpl, clo, chi) and within(qb, lo, hi, cpl, clo, chi)):
         return False
@@ -139,7 +140,7 @@ def motion_free(qa: np.ndarray, qb: np.ndarray, lim, chk, work: np.ndarray, floo
     # ``qa`` is always a free configuration here (a tree node, a node or point of a valid path): the new end
     # first, so that a colliding one costs a single sample
     r = fast_motion_kernel(ua, ub, chain, caps, grp, obs, reach, margin, near, False, 1e-4, fl_lo, fl_hi, True,
-                           floor, FLOOR_CAP, coarse, prune)
+                           floor, FLOOR_CAP, coarse, prune, ws)
     work[1] += r[4]
     return r[0]
 
@@ -226,7 +227,7 @@ def _spend(work: np.ndarray, max_checks: int, deadline: float) -> int:
 
 @nb.njit(cache=True)
 def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, deadline: float, floor: float = 0.0,
-                coarse: bool = False, prune: bool = False) -> tuple[np.ndarray, int]:
+                coarse: bool = False, prune: bool = False, ws: tuple | None = None) -> tuple[np.ndarray, int]:
     """Linear node removal (module docstring, step 2); the status that stopped it or -1.
 
     ``k`` is the last kept node; interior node ``j`` goes when ``q[k]`` sees ``q[j + 1]``. Consecutive kept
@@ -238,7 +239,7 @@ def _drop_nodes(q: np.ndarray, lim, chk, work: np.ndarray, max_checks: int, dead
         stop = _spend(work, max_checks, deadline)
         if stop >= 0:
             break
-        if motion_free(q[k], q[j + 1], lim, chk, work, floor, coarse, prune):
+        if motion_free(q[k], q[j + 1], lim, chk, work, floor, coarse, prune, ws):
             keep[j] = False
         else:
             k = j
@@ -268,7 +269,7 @@ def edge_witnesses(q: np.ndarray) -> np.ndarray:
 @nb.njit(cache=True)
 def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.ndarray, max_checks: int,
              deadline: float, floor: float = 0.0, patience: int = 0, coarse: bool = False,
-             wit: np.ndarray | None = None, prune: bool = False) -> tuple[np.ndarray, int, int, int, np.ndarray]:
+             wit: np.ndarray | None = None, prune: bool = False, ws: tuple | None = None) -> tuple[np.ndarray, int, int, int, np.ndarray]:
     """Corner cuts then ``iterations`` random shortcuts of a valid joint path ``q`` (module docstring, step 3;
     the length objective). Returns ``(path, accepted, checked, stop status or -1, witnesses)``.
 
@@ -330,7 +331,7 @@ def shortcut(q: np.ndarray, lim, chk, rs: np.ndarray, iterations: int, work: np.
         if stop >= 0:
             break
         checked += 1
-        if motion_free(a, b, lim, chk, work, floor, coarse, prune):
+        if motion_free(a, b, lim, chk, work, floor, coarse, prune, ws):
             ins_a = ta > 0.0
             ins_b = tb < 1.0
             m = (i + 1) + (1 if ins_a else 0) + (1 if ins_b else 0) + (n - j - 1)
@@ -439,7 +440,10 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
     stop = _spend(work, max_checks, deadline)
     if stop >= 0:
         return stop, empty, empty, 0, work[0], 2, 0, 0, stats, np.empty((0, 2, dim))
-    if motion_free(start, goal, lim, chk, work, 0.0, coarse, prune):
+    chain, caps, grp = chk[0], chk[1], chk[2]
+    ng = grp.body.shape[0]
+    ws = fast_workspace(chain.origins.shape[0], caps.link.shape[0], ng, ng + grp.pair_a.shape[0])
+    if motion_free(start, goal, lim, chk, work, 0.0, coarse, prune, ws):
         raw = np.empty((2, dim))
         raw[0] = start
         raw[1] = goal
@@ -467,7 +471,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
                 status = stop
                 break
             joined = -1
-            if motion_free(ta[i], new, lim, chk, work, 0.0, coarse, prune):
+            if motion_free(ta[i], new, lim, chk, work, 0.0, coarse, prune, ws):
                 ta, tpa = _append(ta, tpa, n_a, max_nodes, new, i)
                 ia = n_a
                 n_a += 1
@@ -478,7 +482,7 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
                     stop = _spend(work, max_checks, deadline)
                     if stop >= 0:
                         break
-                    if not motion_free(tb_[j], nxt, lim, chk, work, 0.0, coarse, prune):
+                    if not motion_free(tb_[j], nxt, lim, chk, work, 0.0, coarse, prune, ws):
                         break
                     tb_, tpb = _append(tb_, tpb, n_b, max_nodes, nxt, j)
                     j = n_b
@@ -523,12 +527,12 @@ def rrtc_plan(start: np.ndarray, goal: np.ndarray, lim, chk, rs: np.ndarray, ste
             m += 1
     raw = raw[:m].copy()
     stats[0], stats[1] = work[0], work[1]
-    q, stop = _drop_nodes(raw, lim, chk, work, max_checks, deadline, floor, coarse, prune)
+    q, stop = _drop_nodes(raw, lim, chk, work, max_checks, deadline, floor, coarse, prune, ws)
     stats[2], stats[3] = work[0] - stats[0], work[1] - stats[1]
     acc = chk_n = 0
     wit = edge_witnesses(q)  # every kept segment is a raw tree edge or a line node removal proved
     if stop < 0 and shortcut_iterations > 0:
         q, acc, chk_n, stop, wit = shortcut(q, lim, chk, rs, shortcut_iterations, work, max_checks, deadline,
-                                            floor, patience, coarse, wit, prune)
+                                            floor, patience, coarse, wit, prune, ws)
     stats[4], stats[5] = work[0] - stats[0] - stats[2], work[1] - stats[1] - stats[3]
     return FOUND, raw, q, it, work[0], sa + sb, acc, chk_n, stats, wit

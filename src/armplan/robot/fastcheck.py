@@ -288,11 +288,25 @@ def _group_speed(adq: np.ndarray, greach: np.ndarray, amov: np.ndarray, r0: np.n
 
 
 @nb.njit(cache=True)
+def fast_workspace(nj: int, nc: int, ng: int, ne: int) -> tuple:
+    """The work arrays of one :func:`fast_motion_kernel` call (joints, capsules, groups, entries), for a caller
+    that makes many calls on one robot (:mod:`armplan.planners._rrtc_kernel`: one allocation per plan instead of
+    some twenty per motion check)."""
+    n = MAX_BISECTION + 2
+    st_s0, st_s1, st_c0, st_c1, st_r0, st_r1, st_d = bisection_stack(ne, nj, ng)
+    return (np.empty(nj), np.empty((nj, nc)), np.empty((nj, ng)), np.empty(ne), np.empty(ne, np.int64),
+            np.empty(ne, np.int64), np.empty((nj + 1, 4, 4)), np.empty((ng, 3)), np.empty((nc, 3)), np.empty((nc, 3)),
+            np.empty(nc, np.bool_), np.empty((nj, 7)), np.empty(nj), st_s0, st_s1, st_c0, st_c1, st_r0, st_r1, st_d,
+            np.ones(ne, np.bool_), np.empty((n, ne), np.int64), np.empty(n, np.int64))
+
+
+@nb.njit(cache=True)
 def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps, grp: GroupArrays, obs,
                        reach: np.ndarray, margin: float, near: float, clearance: bool = False, tol: float = 1e-4,
                        fl_lo: np.ndarray | None = None, fl_hi: np.ndarray | None = None,
                        b_first: bool = False, floor_ratio: float = 0.0, floor_cap: float = 0.0,
-                       coarse_axes: bool = False, prune: bool = False) -> tuple[bool, float, float, float, int]:
+                       coarse_axes: bool = False, prune: bool = False, ws: tuple | None = None
+                       ) -> tuple[bool, float, float, float, int]:
     """Continuous check of the URDF joint line ``qa -> qb`` (module docstring; the bisection of
     :func:`~armplan.robot.collision.motion_kernel` on the grouped entries).
 
@@ -324,16 +338,24 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
     interval test on every piece of the line. The verdicts can differ only where the plain bisection gives up
     without one (depth or resolution) inside an interval this one has already proven. The shortcut floor
     looks at the measured entries only.
+    ``ws``: the work arrays (:func:`fast_workspace` of this robot's sizes), reused across calls; every value the
+    check reads is written first in the same call, so the result does not depend on earlier calls.
     """
     ng = grp.body.shape[0]
     nq = grp.pair_a.shape[0]
     ne = ng + nq
     nj = chain.origins.shape[0]
     nc = caps.link.shape[0]
-    adq = np.abs(qb - qa)
-    camov = np.empty((nj, nc))
+    if ws is None:
+        w = fast_workspace(nj, nc, ng, ne)
+    else:
+        w = ws
+    (adq, camov, amov, dk, j0s, gs, frames, gw, cw0, cw1, done, aw, q, st_s0, st_s1, st_c0, st_c1, st_r0, st_r1,
+     st_d, act, st_act, st_na) = w
+    for j in range(nj):
+        adq[j] = abs(qb[j] - qa[j])
     motion_rates(adq, reach, caps.link, camov)
-    amov = np.zeros((nj, ng))
+    amov[:] = 0.0
     for g in range(ng):
         for i in range(grp.cap_start[g], grp.cap_start[g + 1]):
             c = grp.caps[i]
@@ -341,9 +363,6 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
                 if camov[j, c] > amov[j, g]:
                     amov[j, g] = camov[j, c]
     # the global bound D per entry (the tight bound is only tried where it fails)
-    dk = np.empty(ne)
-    j0s = np.empty(ne, np.int64)
-    gs = np.empty(ne, np.int64)
     for e in range(ne):
         if e < ng:
             g, j0 = e, 0
@@ -355,16 +374,8 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
         for j in range(j0, nj):
             v += adq[j] * grp.reach[j, g]
         dk[e] = v
-    frames = np.empty((nj + 1, 4, 4))
-    gw = np.empty((ng, 3))
-    cw0 = np.empty((nc, 3))
-    cw1 = np.empty((nc, 3))
-    done = np.empty(nc, np.bool_)
-    aw = np.empty((nj, 7))
-    q = np.empty(nj)
     maxdepth = MAX_BISECTION
-    st_s0, st_s1, st_c0, st_c1, st_r0, st_r1, st_d = bisection_stack(ne, nj, ng)
-    act = np.ones(ne, np.bool_)  # the entries a sample measures (all but inside a pruned bisection)
+    act[:] = True  # the entries a sample measures (all but inside a pruned bisection)
     if b_first and not clearance:
         _sample(qb, chain, caps, grp, obs, near, frames, gw, cw0, cw1, done, st_c1[0], st_r1[0], aw, coarse_axes,
                 act)
@@ -402,8 +413,6 @@ def fast_motion_kernel(qa: np.ndarray, qb: np.ndarray, chain: ChainArrays, caps,
         floor = margin + floor_ratio * (ce if ce > 0.0 else 0.0)
     prune = prune and not clearance  # clearance mode refines every entry
     # per stack level the entries still to prove on its interval (all of them without ``prune``)
-    st_act = np.empty((maxdepth + 2, ne), np.int64)
-    st_na = np.empty(maxdepth + 2, np.int64)
     for e in range(ne):
         st_act[0, e] = e
     st_na[0] = ne
