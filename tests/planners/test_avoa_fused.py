@@ -53,18 +53,74 @@ def test_fused_equals_reference(name, cfg, world, monkeypatch):
         assert a.length == b.length and a.extras["best_fitness"] == b.extras["best_fitness"]
 
 
-def test_nan_guard_falls_back_to_the_reference_step(monkeypatch):
-    """Coordinates clamped to a bound at 0 next to a guide at 0 make X3 divide 0 by 0 (S12): the
-    fused loop hands that iteration to the reference step and still matches it."""
-    seen = 0
+def _nan_seeds(monkeypatch, replay: bool):
+    """Coordinates clamped to a bound at 0 next to a guide at 0 make X3 divide 0 by 0 (S12). Runs
+    seeds until one meets NaN moves; returns (guard calls, reference steps) of the fused runs."""
+    from armplan.planners import _avoa_fused, avoa
+
+    guards = {"n": 0}
+    real = avoa.nan_guard
+
+    def counted(*a):
+        guards["n"] += 1
+        return real(*a)
+
+    seen = steps = 0
     for seed in range(12):
-        a, steps = _run("ccavoa", {"init": "chaotic"}, "2d-dense", seed, True, monkeypatch, iterations=200)
+        with monkeypatch.context() as m:
+            m.setattr(avoa, "nan_guard", counted)
+            if replay:
+                m.setattr(_avoa_fused, "_pcg64_address", lambda rng: (0, 0))
+            a, st = _run("ccavoa", {"init": "chaotic"}, "2d-dense", seed, True, monkeypatch, iterations=200)
         b, _ = _run("ccavoa", {"init": "chaotic"}, "2d-dense", seed, False, monkeypatch, iterations=200)
         assert np.array_equal(a.history, b.history) and a.length == b.length
-        seen += steps
+        steps += st
+        seen = guards["n"]
         if seen:
             break
     assert seen, "no seed produced a NaN move; pick a world with a bound at 0"
+    return seen, steps
+
+
+def test_nan_guard_in_the_fused_loop(monkeypatch):
+    """With numpy's PCG64 the fused loop applies the S12 guard itself (no reference step) and still
+    matches the reference loop bit for bit."""
+    guards, steps = _nan_seeds(monkeypatch, replay=False)
+    assert guards and steps == 0
+
+
+def test_nan_guard_replay_path(monkeypatch):
+    """Without a readable PCG64 state the fused loop replays the block and hands the NaN iteration
+    to the reference step: the same numbers."""
+    guards, steps = _nan_seeds(monkeypatch, replay=True)
+    assert steps == guards > 0
+
+
+def test_pcg64_words_match_numpy_state():
+    """The state words the compiled draws record are numpy's own ``bit_generator.state``."""
+    from armplan.planners import _avoa_fused as F
+    from armplan.planners import _avoa_kernels as K
+
+    rng = np.random.default_rng(7)
+    rng.standard_normal(1001)
+    rng.integers(0, 2**32, dtype=np.uint32)  # has_uint32 = 1 and a buffered uinteger
+    addr, inc = F._pcg64_address(rng)
+    assert addr != 0 and inc == rng.bit_generator.state["state"]["inc"]
+    w = np.empty(3, dtype=np.uint64)
+    K.rng_words(np.uint64(addr), w)
+    assert F._pcg64_state(w, inc) == rng.bit_generator.state
+    before = rng.bit_generator.state
+    x = rng.random(5)
+    rng.bit_generator.state = F._pcg64_state(w, inc)
+    assert rng.bit_generator.state == before and np.array_equal(rng.random(5), x)
+    assert F._pcg64_address(np.random.Generator(np.random.Philox(1))) == (0, 0)
+
+
+def test_short_blocks_after_nan():
+    from armplan.planners._avoa_fused import BLOCK, _next_block
+
+    assert _next_block(16, 0, True) == 2 and _next_block(16, 3, True) == 8 and _next_block(16, 15, True) == BLOCK
+    assert _next_block(2, 2, False) == 4 and _next_block(BLOCK, BLOCK, False) == BLOCK
 
 
 def test_budgets_keep_their_meaning():

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 try:
     import numba as nb
 except Exception:  # pragma: no cover - numba is a dependency; the numpy code is the fallback
@@ -227,9 +229,38 @@ if nb is not None:
 # ------------------------------------------------------------------------------------------------
 # the fused run (armplan.planners._avoa_fused): whole blocks of iterations in one call each
 
-draw_block = run_block = None
+draw_block = run_block = rng_words = None
 
 if nb is not None:
+    from llvmlite import ir as _ir
+    from numba.core import types as _nbt
+    from numba.extending import intrinsic as _intrinsic
+
+    @_intrinsic
+    def _peek_u64(typingctx, addr):  # pragma: no cover - compiled
+        """The uint64 stored at the address ``addr`` (a uint64): a plain load, read-only."""
+        if addr != _nbt.uint64:
+            return None
+
+        def codegen(context, builder, sig, args):
+            return builder.load(builder.inttoptr(args[0], _ir.IntType(64).as_pointer()))
+        return _nbt.uint64(_nbt.uint64), codegen
+
+    @_jit(inline="always")
+    def rng_words(addr, out):  # pragma: no cover
+        """Read the state of numpy's PCG64 at ``addr`` (its ``ctypes.state_address``) into ``out[:3]``.
+
+        numpy's ``pcg64_state`` is ``{pcg64_random_t *pcg_state; int has_uint32; uint32_t uinteger}``
+        and ``pcg64_random_t`` starts with the 128-bit state, low word first: ``out = [state_lo,
+        state_hi, has_uint32 | uinteger << 32]`` (the increment never changes). Read-only; the caller
+        checks the layout against ``bit_generator.state`` once per run (:mod:`armplan.planners._avoa_fused`)
+        and writes a state back only through numpy's own ``state`` setter.
+        """
+        p = _peek_u64(addr)
+        out[0] = _peek_u64(p)
+        out[1] = _peek_u64(p + np.uint64(8))
+        out[2] = _peek_u64(addr + np.uint64(8))
+
     # repair + decode + raw cost terms, one population. Numba's disk cache of the kernels below holds a
     # copy of this callee and is keyed on THIS file only: after a change to geometry/fast.py, edit this
     # file too (or delete src/**/__pycache__/*.nb[ic]), else run_block keeps the old code (session 5:
@@ -244,7 +275,8 @@ if nb is not None:
     _weigh_terms = _jit(weigh_terms)
 
     @_jit
-    def draw_block(rng, m, tau, g, hunger_paper, p1, pa, pb, cauchy, Ub, Fb, Cb, moves, Gp, Am, XIb, k4b):  # pragma: no cover
+    def draw_block(rng, m, tau, g, hunger_paper, p1, pa, pb, cauchy, Ub, Fb, Cb, moves, Gp, Am, XIb, k4b,
+                   addr, snaps):  # pragma: no cover
         """:func:`draw_iteration` for ``m`` iterations in a row (the same stream, in the same order),
         into row ``j`` of the block arrays; ``tau[j]``, ``g[j]`` are iteration j's schedule. The Levy
         normals of the block are packed: iteration j's ``k4b[j]`` rows follow those of iteration j - 1 in
@@ -255,13 +287,19 @@ if nb is not None:
         the number of rows.
 
         Session 7: the two elementwise steps here instead of in numpy save two passes and two 256 kB
-        temporaries per block (numpy maps and faults in a fresh page run for each)."""
+        temporaries per block (numpy maps and faults in a fresh page run for each).
+
+        Session 8: if ``addr`` (the PCG64 state address, 0: none) is given, ``snaps[j]`` receives the
+        generator's state right after iteration j's draws (:func:`rng_words`): the point where that
+        iteration's S12 guard (draw item 4) draws, so that a NaN move needs no replay of the block."""
         off = 0
         D = Am.shape[1]
         for j in range(m):
             k4 = draw_iteration(rng, Ub[j], tau[j], g[j], hunger_paper, p1, pa, pb, cauchy, Fb[j], Cb[j],
                                 moves, Gp[off:], XIb[j])
             k4b[j] = k4
+            if addr != 0:
+                rng_words(addr, snaps[j])
             for r in range(off, off + k4):
                 for c in range(D):
                     Am[r, c] = abs(Gp[r, D + c])
@@ -314,11 +352,13 @@ if nb is not None:
 
     @_jit
     def run_block(m, X, fit, Xn, f, Xm, fm, Ub, Fb, Cb, Gp, Pw, Cc, k4b, levy_c, b1, b2, bf, lb, ub, l1, eps,
-                  sigma, cmode, amode, best_x, best_f, count, hist, kept, L, geo, wts, work):  # pragma: no cover
+                  sigma, cmode, amode, best_x, best_f, count, hist, kept, L, geo, wts, work, resume):  # pragma: no cover
         """Run up to ``m`` AVOA / CC-AVOA iterations on the pre-drawn block; returns how many finished.
 
-        Stops early (before evaluating) at an iteration whose move produced NaN: the caller runs that
-        one through the reference step (the S12 guard draws from the rng). ``cmode``: 0 no Cauchy,
+        Stops early (before evaluating) at an iteration whose move produced NaN, with the moved
+        population in ``Xn``: the caller applies the S12 guard (it draws from the rng) and calls again
+        with ``resume`` (iteration 0's ``x'`` is then ``Xn`` as it is: no move), or runs that iteration
+        through the reference step. ``cmode``: 0 no Cauchy,
         1 greedy, 2 always; ``amode``: the guide archive rule (0 matlab, 1 current_top2, 2 elitist).
         ``X``/``fit``, the archive ``b1, b2, bf``, ``best_x, best_f``, ``count``, ``hist[j]`` and
         ``kept`` are updated in place, in exactly the order of the reference loop. ``geo``, ``wts``,
@@ -328,12 +368,13 @@ if nb is not None:
         off = 0  # first row of iteration j in the packed Levy normals Gp and powers Pw
         for j in range(m):
             k4 = k4b[j]
-            for r in range(k4):  # the Levy steps from numpy's power (see levy_steps)
-                for c in range(D):
-                    L[r, c] = levy_c * Gp[off + r, c] / Pw[off + r, c]
+            if j > 0 or not resume:
+                for r in range(k4):  # the Levy steps from numpy's power (see levy_steps)
+                    for c in range(D):
+                        L[r, c] = levy_c * Gp[off + r, c] / Pw[off + r, c]
+                if apply_moves(X, Fb[j], Cb[j], Ub[j, 2:].reshape((n, 5)), L, b1, b2, lb, ub, l1, eps, Xn) > 0:
+                    return j
             off += k4
-            if apply_moves(X, Fb[j], Cb[j], Ub[j, 2:].reshape((n, 5)), L, b1, b2, lb, ub, l1, eps, Xn) > 0:
-                return j
             if cmode == 2:  # 'always': the mutant replaces x' unevaluated
                 cauchy_mutant(Xn, Cc[j], sigma, lb, ub, Xm)
                 _evaluate(Xm, fm, geo, wts, work, best_x, best_f, count)

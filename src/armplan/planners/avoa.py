@@ -183,6 +183,19 @@ def levy_steps(G: np.ndarray, levy_c: float) -> np.ndarray:
         return levy_c * G[:, :d] / np.abs(G[:, d:]) ** (1.0 / LEVY_BETA)
 
 
+def nan_guard(Xn: np.ndarray, rng: np.random.Generator, lb: np.ndarray, ub: np.ndarray) -> int:
+    """S12 (draw item 4), in place: every NaN coordinate of ``Xn`` becomes ``lb_j + u (ub_j - lb_j)``.
+
+    0/0 in X3 (or inf - inf) gives NaN, which a clamp would not remove. One ``rng.random(k)`` for
+    the ``k`` NaN coordinates in row-major order; returns ``k``.
+    """
+    bad = np.isnan(Xn)
+    cols = np.nonzero(bad)[1]
+    lo, hi = lb[cols], ub[cols]
+    Xn[bad] = np.clip(lo + rng.random(len(cols)) * (hi - lo), lo, hi)
+    return len(cols)
+
+
 def apply_moves(X: np.ndarray, F: np.ndarray, code: np.ndarray, U: np.ndarray, L: np.ndarray,
                 b1: np.ndarray, b2: np.ndarray, lb: np.ndarray, ub: np.ndarray, l1: float,
                 eps: float) -> tuple[np.ndarray, int]:
@@ -476,10 +489,6 @@ class AVOA(PopulationPlanner):
         X = state.X
         L = levy_steps(dr.G, r.levy_c)
         Xn, n_nan = r.ops.apply_moves(X, dr.F, dr.code, dr.U, L, d["best1_x"], d["best2_x"], r.lb, r.ub, r.l1, r.eps)
-        if n_nan:  # S12 (draw item 4): 0/0 in X3 (or inf - inf) gives NaN, which a clamp would not remove
-            bad = np.isnan(Xn)
-            cols = np.nonzero(bad)[1]
-            lo, hi = r.lb[cols], r.ub[cols]
-            Xn[bad] = np.clip(lo + state.rng.random(len(cols)) * (hi - lo), lo, hi)
-            d["nan_repairs"] += int(n_nan)
+        if n_nan:
+            d["nan_repairs"] += nan_guard(Xn, state.rng, r.lb, r.ub)
         return Xn
