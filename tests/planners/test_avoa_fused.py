@@ -129,3 +129,34 @@ def test_budgets_keep_their_meaning():
     assert r.evaluations <= 1000 and r.iterations == (1000 - 50) // 100
     r = planners.get("ccavoa", iterations=10**6).solve(p, rng=0, time_limit_s=0.2)
     assert r.time_s < 1.5 and 0 < r.iterations < 10**6
+
+
+def test_inline_stream_is_numpys():
+    """The inline PCG64 draws (uniforms, and normals through all three branches of the ziggurat: the
+    base layers, the wedges and the tail) are numpy's ``random`` / ``standard_normal``, bit for bit."""
+    import numba
+
+    from armplan.planners import _avoa_fused as F
+    from armplan.planners import _avoa_kernels as K
+
+    @numba.njit
+    def stream(rng, lo, hi, ilo, ihi, out, normal):
+        for k in range(out.shape[0]):
+            if normal:
+                lo, hi, out[k] = K._normal(rng, True, lo, hi, ilo, ihi)
+            else:
+                lo, hi, out[k] = K._uniform(rng, True, lo, hi, ilo, ihi)
+        return lo, hi
+
+    for normal in (False, True):
+        rng = np.random.default_rng(11)
+        addr, inc = F._pcg64_address(rng)
+        w = np.empty(3, dtype=np.uint64)
+        K.rng_words(np.uint64(addr), w)
+        out = np.empty(1_000_000)
+        lo, hi = stream(rng, w[0], w[1], np.uint64(inc & (2**64 - 1)), np.uint64(inc >> 64), out, normal)
+        ref = rng.standard_normal(len(out)) if normal else rng.random(len(out))
+        assert np.array_equal(out, ref)
+        if normal:  # the tail branch ran: some |x| beyond the base layer's edge
+            assert (np.abs(ref) > K._ZR).sum() > 50
+        assert F._pcg64_state(np.array([lo, hi, w[2]], dtype=np.uint64), inc) == rng.bit_generator.state

@@ -15,9 +15,10 @@ block of up to :data:`BLOCK` iterations costs two compiled calls and two numpy c
    best-so-far for each iteration of the block.
 
 Draw item 4 (the S12 NaN guard) depends on the population, so a block stops at an iteration whose
-move produced NaN. With numpy's PCG64 (``default_rng``), ``draw_block`` recorded the generator's state
-after each iteration's draws: the generator is set back to the state after that iteration's draws
-(through numpy's ``state`` setter), the guard draws as in :meth:`AVOA.move`, the iteration finishes
+move produced NaN. With numpy's PCG64 (``default_rng``), ``draw_block`` generates the stream inline
+(the same numbers, faster) and records its state after each iteration's draws: the generator is set
+to the state after that iteration's draws (through numpy's ``state`` setter), the guard draws as in
+:meth:`AVOA.move`, the iteration finishes
 in one more compiled call, and the next block is drawn from there; the draws of the block's later
 iterations are dropped, so after a NaN block the next one is shorter (:func:`_next_block`). Session 8:
 before, every NaN iteration replayed the block's draws and ran the reference :meth:`step` in Python,
@@ -111,7 +112,9 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
     data = state.data
     addr, inc = _pcg64_address(rng)
     uaddr = np.uint64(addr)
+    inc2 = np.array([inc & 0xFFFFFFFFFFFFFFFF, inc >> 64], dtype=np.uint64)
     snaps = np.zeros((B, 3), dtype=np.uint64)
+    fin = np.zeros(3, dtype=np.uint64)
     t = t0
     bsize = B
     while t < T:
@@ -137,7 +140,9 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
             g = np.asarray(hunger_g(tau, float(planner.params["w"])), dtype=float)
         snap = None if addr else rng.bit_generator.state
         rows = _K.draw_block(rng, m, tau, g, r.hunger_paper, r.p1, r.pa, r.pb, cauchy, Ub, Fb, Cb,
-                             scratch_moves, Gp, Am, XIb, k4b, uaddr, snaps)
+                             scratch_moves, Gp, Am, XIb, k4b, uaddr, inc2, snaps, fin)
+        if addr:  # the block's draws were generated inline: advance the generator past them
+            rng.bit_generator.state = _pcg64_state(fin, inc)
         # numpy's power and tan (SVML: libm's differ in the last bits), in place over contiguous rows:
         # the same functions on the same numbers as levy_steps and cauchy_variates
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -170,7 +175,7 @@ def fused_iterate(planner: Any, state: Any, evaluate: Callable[[np.ndarray], np.
             rng.bit_generator.state = snap
             if done:
                 _K.draw_block(rng, done, tau[:done], g[:done], r.hunger_paper, r.p1, r.pa, r.pb,
-                              cauchy, Ub, Fb, Cb, scratch_moves, Gp, Am, XIb, k4b, uaddr, snaps)
+                              cauchy, Ub, Fb, Cb, scratch_moves, Gp, Am, XIb, k4b, uaddr, inc2, snaps, fin)
             state.t = t
             planner.step(state, evaluate)
             hist.append(best["f"])

@@ -73,6 +73,101 @@ if nb is not None:
                 k4 += 1
         return k4
 
+    # -- the draws: numba's Generator methods, or the same PCG64 stream inline (session 8) ---------------
+    from llvmlite import ir as _ir
+    from numba.core import types as _nbt
+    from numba.extending import intrinsic as _intrinsic
+    from numba.np.random._constants import fi_double as _FI, ki_double as _KI, wi_double as _WI
+    from numba.np.random._constants import ziggurat_nor_inv_r as _ZINV, ziggurat_nor_r as _ZR
+
+    #: PCG64's 128-bit multiplier (O'Neill's PCG_DEFAULT_MULTIPLIER_128, numpy's pcg64.h)
+    _PCG_MULT = 0x2360ED051FC65DA44385DF649FCCF645
+    _U53 = 1.0 / 9007199254740992.0
+
+    @_intrinsic
+    def _pcg_step(typingctx, lo, hi, ilo, ihi):  # pragma: no cover - compiled
+        """PCG64's state step ``s <- s * MULT + inc`` in 128-bit arithmetic; returns the new (lo, hi)."""
+        u64 = _nbt.uint64
+        if not all(a == u64 for a in (lo, hi, ilo, ihi)):
+            return None
+
+        def codegen(context, builder, sig, args):
+            i128 = _ir.IntType(128)
+
+            def wide(a, b):
+                return builder.or_(builder.zext(a, i128), builder.shl(builder.zext(b, i128), _ir.Constant(i128, 64)))
+            st = builder.add(builder.mul(wide(args[0], args[1]), _ir.Constant(i128, _PCG_MULT)), wide(args[2], args[3]))
+            nlo = builder.trunc(st, _ir.IntType(64))
+            nhi = builder.trunc(builder.lshr(st, _ir.Constant(i128, 64)), _ir.IntType(64))
+            return context.make_tuple(builder, sig.return_type, (nlo, nhi))
+        return _nbt.UniTuple(u64, 2)(u64, u64, u64, u64), codegen
+
+    @_jit(inline="always")
+    def _pcg_next(lo, hi, ilo, ihi):  # pragma: no cover
+        """One ``next_uint64`` of numpy's PCG64 (step, then the XSL-RR output of the new state)."""
+        lo, hi = _pcg_step(lo, hi, ilo, ihi)
+        x = hi ^ lo
+        r = hi >> np.uint64(58)
+        return lo, hi, (x >> r) | (x << ((np.uint64(64) - r) & np.uint64(63)))
+
+    @_jit(inline="always")
+    def _uniform(rng, inline, lo, hi, ilo, ihi):  # pragma: no cover
+        """``rng.random()``: numba's Generator call, or (``inline``) the same double from the state
+        ``(lo, hi)`` carried in registers (numpy's ``next_double``: the top 53 bits)."""
+        if inline:
+            lo, hi, r = _pcg_next(lo, hi, ilo, ihi)
+            return lo, hi, (r >> np.uint64(11)) * _U53
+        return lo, hi, rng.random()
+
+    @_jit(inline="always")
+    def _normal(rng, inline, lo, hi, ilo, ihi):  # pragma: no cover
+        """``rng.standard_normal()``: numba's Generator call, or (``inline``) numpy's 256-layer
+        ziggurat (``random_standard_normal`` in numpy's distributions.c, numba's tables and libm's
+        ``log1p``/``exp`` as numba's own port uses) on the inline stream: the same numbers, without a
+        call through the bit generator's function pointer per draw (~30 % of a normal's cost)."""
+        if not inline:
+            return lo, hi, rng.standard_normal()
+        while True:
+            lo, hi, r = _pcg_next(lo, hi, ilo, ihi)
+            idx = r & np.uint64(0xFF)
+            r >>= np.uint64(8)
+            rabs = (r >> np.uint64(1)) & np.uint64(0x000FFFFFFFFFFFFF)
+            x = rabs * _WI[idx]
+            if r & np.uint64(1):
+                x = -x
+            if rabs < _KI[idx]:
+                return lo, hi, x
+            if idx == 0:  # the tail beyond the base layer
+                while True:
+                    lo, hi, r1 = _pcg_next(lo, hi, ilo, ihi)
+                    xx = -_ZINV * np.log1p(-((r1 >> np.uint64(11)) * _U53))
+                    lo, hi, r2 = _pcg_next(lo, hi, ilo, ihi)
+                    yy = -np.log1p(-((r2 >> np.uint64(11)) * _U53))
+                    if yy + yy > xx * xx:
+                        return lo, hi, (-(_ZR + xx) if (rabs >> np.uint64(8)) & np.uint64(1) else _ZR + xx)
+            else:
+                lo, hi, r1 = _pcg_next(lo, hi, ilo, ihi)
+                if (_FI[idx - 1] - _FI[idx]) * ((r1 >> np.uint64(11)) * _U53) + _FI[idx] < np.exp(-0.5 * x * x):
+                    return lo, hi, x
+
+    @_jit(inline="always")
+    def _draws(rng, inline, lo, hi, ilo, ihi, u, tau, g, hunger_paper, p1, pa, pb, cauchy, F, code, moves, G,
+               XI):  # pragma: no cover
+        """:func:`draw_iteration` from either source (:func:`_uniform`); returns ``(k4, lo, hi)``."""
+        for k in range(u.shape[0]):
+            lo, hi, u[k] = _uniform(rng, inline, lo, hi, ilo, ihi)
+        n = F.shape[0]
+        U = u[2:].reshape((n, 5))
+        k4 = plan_moves(U, -2.0 + 4.0 * u[0], u[1], tau, g, hunger_paper, p1, pa, pb, F, code, moves)
+        for r in range(k4):
+            for j in range(G.shape[1]):
+                lo, hi, G[r, j] = _normal(rng, inline, lo, hi, ilo, ihi)
+        if cauchy:
+            for i in range(XI.shape[0]):
+                for j in range(XI.shape[1]):
+                    lo, hi, XI[i, j] = _uniform(rng, inline, lo, hi, ilo, ihi)
+        return k4, lo, hi
+
     @_jit
     def draw_iteration(rng, u, tau, g, hunger_paper, p1, pa, pb, cauchy, F, code, moves, G, XI):  # pragma: no cover
         """All random numbers of one iteration, in the documented order; returns ``k4``.
@@ -81,19 +176,8 @@ if nb is not None:
         if ``cauchy``, ``XI`` (N, D) the Cauchy uniforms. ``F``, ``code``, ``moves`` as in
         :func:`plan_moves`.
         """
-        for k in range(u.shape[0]):
-            u[k] = rng.random()
-        n = F.shape[0]
-        U = u[2:].reshape((n, 5))
-        k4 = plan_moves(U, -2.0 + 4.0 * u[0], u[1], tau, g, hunger_paper, p1, pa, pb, F, code, moves)
-        for r in range(k4):
-            for j in range(G.shape[1]):
-                G[r, j] = rng.standard_normal()
-        if cauchy:
-            for i in range(XI.shape[0]):
-                for j in range(XI.shape[1]):
-                    XI[i, j] = rng.random()
-        return k4
+        z = np.uint64(0)
+        return _draws(rng, False, z, z, z, z, u, tau, g, hunger_paper, p1, pa, pb, cauchy, F, code, moves, G, XI)[0]
 
     @_jit(inline="always")
     def _clamp(v, lo, hi):  # pragma: no cover - np.clip for one value; NaN passes through
@@ -232,10 +316,6 @@ if nb is not None:
 draw_block = run_block = rng_words = None
 
 if nb is not None:
-    from llvmlite import ir as _ir
-    from numba.core import types as _nbt
-    from numba.extending import intrinsic as _intrinsic
-
     @_intrinsic
     def _peek_u64(typingctx, addr):  # pragma: no cover - compiled
         """The uint64 stored at the address ``addr`` (a uint64): a plain load, read-only."""
@@ -276,7 +356,7 @@ if nb is not None:
 
     @_jit
     def draw_block(rng, m, tau, g, hunger_paper, p1, pa, pb, cauchy, Ub, Fb, Cb, moves, Gp, Am, XIb, k4b,
-                   addr, snaps):  # pragma: no cover
+                   addr, inc, snaps, fin):  # pragma: no cover
         """:func:`draw_iteration` for ``m`` iterations in a row (the same stream, in the same order),
         into row ``j`` of the block arrays; ``tau[j]``, ``g[j]`` are iteration j's schedule. The Levy
         normals of the block are packed: iteration j's ``k4b[j]`` rows follow those of iteration j - 1 in
@@ -289,17 +369,26 @@ if nb is not None:
         Session 7: the two elementwise steps here instead of in numpy save two passes and two 256 kB
         temporaries per block (numpy maps and faults in a fresh page run for each).
 
-        Session 8: if ``addr`` (the PCG64 state address, 0: none) is given, ``snaps[j]`` receives the
-        generator's state right after iteration j's draws (:func:`rng_words`): the point where that
-        iteration's S12 guard (draw item 4) draws, so that a NaN move needs no replay of the block."""
+        Session 8: with ``addr`` (the address of numpy's PCG64 state, 0: none; ``inc`` its increment
+        words), the stream is generated inline from the state read there (:func:`rng_words`), and the
+        generator itself is NOT advanced: ``fin`` receives the state words after the block and
+        ``snaps[j]`` those after iteration j's draws (where that iteration's S12 guard, draw item 4,
+        would draw), for the caller to hand to numpy's ``state`` setter. Without ``addr``, numba's
+        Generator calls advance ``rng`` itself."""
+        inline = addr != 0
+        z = np.uint64(0)
+        lo = hi = w2 = z
+        if inline:
+            rng_words(addr, fin)
+            lo, hi, w2 = fin[0], fin[1], fin[2]
         off = 0
         D = Am.shape[1]
         for j in range(m):
-            k4 = draw_iteration(rng, Ub[j], tau[j], g[j], hunger_paper, p1, pa, pb, cauchy, Fb[j], Cb[j],
-                                moves, Gp[off:], XIb[j])
+            k4, lo, hi = _draws(rng, inline, lo, hi, inc[0], inc[1], Ub[j], tau[j], g[j], hunger_paper, p1, pa, pb,
+                                cauchy, Fb[j], Cb[j], moves, Gp[off:], XIb[j])
             k4b[j] = k4
-            if addr != 0:
-                rng_words(addr, snaps[j])
+            if inline:
+                snaps[j, 0], snaps[j, 1], snaps[j, 2] = lo, hi, w2
             for r in range(off, off + k4):
                 for c in range(D):
                     Am[r, c] = abs(Gp[r, D + c])
@@ -309,6 +398,7 @@ if nb is not None:
                     for c in range(XI.shape[1]):
                         XI[i, c] = math.pi * (XI[i, c] - 0.5)  # math.pi == np.pi
             off += k4
+        fin[0], fin[1], fin[2] = lo, hi, w2
         return off
 
     @_jit
