@@ -68,3 +68,18 @@ def test_validate_rejects_a_path_that_does_not_join_start_and_goal():
     assert not p.validate(np.stack([p.goal, p.goal]))
     assert "start" in p.validate(np.stack([p.goal, p.goal])).reason
     assert not p.validate(np.stack([p.start, p.start]))
+
+
+def test_validate_repeats_are_answered_from_the_last_check():
+    """The last verdict is reused only for the same numbers in the same shape (``PointProblem.validate``)."""
+    p = PointProblem("2d-dense")
+    free = np.array([p.start, p.goal])
+    free = np.array([p.start, [0.0, 50.0], p.goal]) if not p.validate(free) else free
+    hit = np.array([p.start, [9.0, 42.0], p.goal])  # through the centre of sphere 10
+    first = p.validate(hit)
+    assert not first and p.validate(hit.copy()) is first
+    ok = p.validate(free)
+    assert ok and p.validate(free.copy()) is ok
+    moved = free.copy()
+    moved[1] = [9.0, 42.0]
+    assert not p.validate(moved) and not p.validate(hit)

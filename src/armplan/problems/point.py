@@ -97,6 +97,18 @@ class PointProblem(Problem):
 
     def validate(self, path: np.ndarray) -> Validation:
         path = np.asarray(path, dtype=float)
+        # a population planner checks its best path to say why it failed, then Planner._finish checks the
+        # same path as the gate of every result: one check of ~0.3 ms per CC-AVOA run (~45 ms) was a repeat.
+        # The verdict is a pure function of the path's numbers and this (immutable) problem.
+        key = (path.shape, path.tobytes())
+        last = getattr(self, "_last_check", None)
+        if last is not None and last[0] == key:
+            return last[1]
+        res = self._validate(path)
+        self._last_check = (key, res)
+        return res
+
+    def _validate(self, path: np.ndarray) -> Validation:
         # a path that does not join start and goal is no answer, whatever its segments (an OMPL
         # planner once returned [goal, goal] of length 0 as "exact")
         if path.ndim == 2 and len(path) >= 1 and path.shape[1] == self.dim:
