@@ -152,20 +152,27 @@ if nb is not None:
 
     @_jit(inline="always")
     def _draws(rng, inline, lo, hi, ilo, ihi, u, tau, g, hunger_paper, p1, pa, pb, cauchy, F, code, moves, G,
-               XI):  # pragma: no cover
-        """:func:`draw_iteration` from either source (:func:`_uniform`); returns ``(k4, lo, hi)``."""
+               XI, Am, fused):  # pragma: no cover
+        """:func:`draw_iteration` from either source (:func:`_uniform`); returns ``(k4, lo, hi)``. ``fused``
+        (the fused loop's form, :func:`draw_block`): ``Am[r] = |G[r, D:]|`` as the normals are drawn, and ``XI``
+        receives the Cauchy angles ``pi (xi - 1/2)`` instead of the uniforms (one pass over them, not two)."""
         for k in range(u.shape[0]):
             lo, hi, u[k] = _uniform(rng, inline, lo, hi, ilo, ihi)
         n = F.shape[0]
         U = u[2:].reshape((n, 5))
         k4 = plan_moves(U, -2.0 + 4.0 * u[0], u[1], tau, g, hunger_paper, p1, pa, pb, F, code, moves)
+        D = Am.shape[1] if fused else 0
         for r in range(k4):
             for j in range(G.shape[1]):
-                lo, hi, G[r, j] = _normal(rng, inline, lo, hi, ilo, ihi)
+                lo, hi, v = _normal(rng, inline, lo, hi, ilo, ihi)
+                G[r, j] = v
+                if fused and j >= D:
+                    Am[r, j - D] = abs(v)
         if cauchy:
             for i in range(XI.shape[0]):
                 for j in range(XI.shape[1]):
-                    lo, hi, XI[i, j] = _uniform(rng, inline, lo, hi, ilo, ihi)
+                    lo, hi, v = _uniform(rng, inline, lo, hi, ilo, ihi)
+                    XI[i, j] = math.pi * (v - 0.5) if fused else v  # math.pi == np.pi
         return k4, lo, hi
 
     @_jit
@@ -177,7 +184,8 @@ if nb is not None:
         :func:`plan_moves`.
         """
         z = np.uint64(0)
-        return _draws(rng, False, z, z, z, z, u, tau, g, hunger_paper, p1, pa, pb, cauchy, F, code, moves, G, XI)[0]
+        return _draws(rng, False, z, z, z, z, u, tau, g, hunger_paper, p1, pa, pb, cauchy, F, code, moves, G, XI, G,
+                      False)[0]
 
     @_jit(inline="always")
     def _clamp(v, lo, hi):  # pragma: no cover - np.clip for one value; NaN passes through
@@ -382,21 +390,12 @@ if nb is not None:
             rng_words(addr, fin)
             lo, hi, w2 = fin[0], fin[1], fin[2]
         off = 0
-        D = Am.shape[1]
         for j in range(m):
             k4, lo, hi = _draws(rng, inline, lo, hi, inc[0], inc[1], Ub[j], tau[j], g[j], hunger_paper, p1, pa, pb,
-                                cauchy, Fb[j], Cb[j], moves, Gp[off:], XIb[j])
+                                cauchy, Fb[j], Cb[j], moves, Gp[off:], XIb[j], Am[off:], True)
             k4b[j] = k4
             if inline:
                 snaps[j, 0], snaps[j, 1], snaps[j, 2] = lo, hi, w2
-            for r in range(off, off + k4):
-                for c in range(D):
-                    Am[r, c] = abs(Gp[r, D + c])
-            if cauchy:
-                XI = XIb[j]
-                for i in range(XI.shape[0]):
-                    for c in range(XI.shape[1]):
-                        XI[i, c] = math.pi * (XI[i, c] - 0.5)  # math.pi == np.pi
             off += k4
         fin[0], fin[1], fin[2] = lo, hi, w2
         return off
