@@ -18,9 +18,9 @@ Draw item 4 (the S12 NaN guard) depends on the population, so a block stops at a
 move produced NaN. With numpy's PCG64 (``default_rng``), ``draw_block`` generates the stream inline
 (the same numbers, faster) and records its state after each iteration's draws: the generator is set
 to the state after that iteration's draws (through numpy's ``state`` setter), the guard draws as in
-:meth:`AVOA.move`, the iteration finishes
-in one more compiled call, and the next block is drawn from there; the draws of the block's later
-iterations are dropped, so after a NaN block the next one is shorter (:func:`_next_block`). Session 8:
+:meth:`AVOA.move`, the iteration finishes in one more compiled call, and the next block is drawn from
+there; the draws of the block's later iterations are dropped, so after a NaN block the next one is
+shorter (:func:`_next_block`). Session 8:
 before, every NaN iteration replayed the block's draws and ran the reference :meth:`step` in Python,
 about 0.5 ms each, and runs whose guide sits on a bound at 0 (every X3 move divides 0 by 0) took
 4-6x as long as the others (seeds 24 and 27 of 2d-dense: 308 and 423 NaN iterations of 500). Any
