@@ -34,27 +34,25 @@ PHASES = (
     ("call, views", "for c in range(d, 3):", 4),
     ("zero z, bad", "for j in range(k):", 4),
     ("transpose, start/goal", "three = d > 2", 4),
-    ("repair: maxima", "for q in range(n):", 8),
+    ("repair: maxima", "if not three and _small32(", 8),
     ("repair: pre-filter", "for i in range(N):", 8),
-    ("repair: passes, clip", "seg, amag, xl, xh, yl, yh, zl, zh = G[0], G[1], G[2], G[3], G[4], G[5], G[6], G[7]", 4),
+    ("repair: passes, clip", "seg, amag", 4),
     ("segment geometry", "# Session 7: the vector loops below only PRE-filter;", 4),
     ("segment pre-filter", "# the pairs the pre-filter keeps", 8),
     ("pairs, final sums", None, 0),
 )
 #: the same phase boundaries in the kernel before session 7
-OLD_MARKS = {"# Session 7: the vector loops below only PRE-filter;": "# in 2-D the z terms of the reject are 0",
+OLD_MARKS = {"if not three and _small32(": "for q in range(n):",
+             "# Session 7: the vector loops below only PRE-filter;": "# in 2-D the z terms of the reject are 0",
              "# the pairs the pre-filter keeps": "# the pairs the reject keeps"}
 
 HEADER = '''import math
 import numba
 import numpy as np
 from numba.cpython.unsafe.numbers import trailing_zeros
-from armplan.geometry.fast import *  # noqa
-from armplan.geometry.fast import _sphere_pass, _clip_point, _popcount, _CHUNK, _sphere_d2, _INF  # noqa
-try:
-    from armplan.geometry.fast import _finite_lanes_max, _sphere_pass_bf, _slabs32  # noqa
-except ImportError:
-    pass
+from armplan.geometry import fast as _fast
+# the kernel's helpers, private ones too (whatever the checkout on PYTHONPATH defines)
+globals().update({_k: _v for _k, _v in vars(_fast).items() if not _k.startswith("__")})
 
 @numba.njit(cache=False, fastmath=False)
 '''

@@ -114,12 +114,13 @@ def test_lanes_in_a_dirty_reused_workspace(seed, d, S, N, k, repair, slack):
                              *o, Fw, Iw)
         _assert_same_bits([ref, (Y, o)])
 
-@given(seed=st.integers(0, 2**32 - 1), d=st.sampled_from([1, 2, 3]), far=st.sampled_from([0.0, 1e3, 1e9]),
+@given(seed=st.integers(0, 2**32 - 1), d=st.sampled_from([1, 2, 3]), far=st.sampled_from([0.0, 1e3, 1e9, 1e20]),
        repair=st.booleans())
 def test_lanes_prefilter_tolerance_edges(seed, d, far, repair):
     """Segments whose bounding box lies within a few ulps of a sphere's grown radius on one axis (there the
     exact reject decides), in a population whose largest coordinate (one vulture far out, which grows the
-    pre-filters' per-sphere tolerance above the segments' own) differs from theirs: still the rows' bits."""
+    pre-filters' per-sphere tolerance above the segments' own) differs from theirs: still the rows' bits.
+    ``far = 1e20`` is beyond the float32 repair pre-filter's range (session 8): its float64 fallback."""
     rng = np.random.default_rng(seed)
     S, N, k = 9, 8, 5
     sc, sr, smag = _world(rng, d, S)

@@ -103,6 +103,21 @@ def _sphere_d2(x0, y0, z0, vx, vy, vz, vv, cx, cy, cz):  # pragma: no cover - co
 
 
 @numba.njit(cache=True, fastmath=False, inline="always")
+def _sphere_d2_2d(x0, y0, vx, vy, vv, cx, cy):  # pragma: no cover - compiled
+    """:func:`_sphere_d2` with ``z0 = vz = cz = 0``: the same number (its z terms are exact zeros; a
+    ``-0.0`` dot product that they would have made ``+0.0`` only flips the sign of a zero ``t``, and
+    ``u + (+-0) v`` squares to the same value)."""
+    ux = x0 - cx
+    uy = y0 - cy
+    t = 0.0
+    if vv > 0.0:
+        t = min(max(-(ux * vx + uy * vy) / vv, 0.0), 1.0)
+    wx = ux + t * vx
+    wy = uy + t * vy
+    return wx * wx + wy * wy
+
+
+@numba.njit(cache=True, fastmath=False, inline="always")
 def _segment_cost(x0, y0, z0, x1, y1, z1, d, sx, sy, sz, sr, smag, bc, bh, bmag, rel, a, v):  # pragma: no cover
     """(collides, penetration) of one finite segment against all obstacles; ``a``, ``v`` are (d,) scratch.
 
@@ -466,6 +481,50 @@ def _slabs32(cx, cy, cz, r, smag, rel, amax):  # pragma: no cover - compiled
             np.float32(cz - rc - dl), np.float32(cz + rc + dl))
 
 
+@numba.njit(cache=True, fastmath=False, inline="always")
+def _slabs32p(s, s1, scx, scy, scz, sr, smag, rel, amax):  # pragma: no cover - compiled
+    """:func:`_slabs32` of sphere ``s``, or empty slabs ``(+inf, -inf)`` (no finite box meets them) for
+    a padding slot ``s >= s1``."""
+    if s < s1:
+        return _slabs32(scx[s], scy[s], scz[s], sr[s], smag[s], rel, amax)
+    e, f = np.float32(_INF), np.float32(-_INF)
+    return e, f, e, f, e, f
+
+
+@numba.njit(cache=True, fastmath=False, inline="always")
+def _small32(pmax, sr, smag):  # pragma: no cover - compiled
+    """Whether the float32 repair pre-filter's proof holds here (no overflow, no float32 underflow of its
+    threshold): every coordinate and sphere within 1e18, every radius at least 1e-9."""
+    ok = pmax <= 1e18
+    for s in range(sr.shape[0]):
+        ok &= (smag[s] <= 1e18) & (sr[s] >= 1e-9)
+    return ok
+
+
+@numba.njit(cache=True, fastmath=False, inline="always")
+def _circle32p(s, S, scx, scy, scz, sr, smag, rel, pmax):  # pragma: no cover - compiled
+    """``(f32(cx), f32(cy), L)`` of sphere ``s`` for the float32 repair pre-filter of :func:`_fused_lanes_ws`
+    (1-D and 2-D, under :func:`_small32`), or ``(0, 0, -inf)`` (nothing passes) for a padding slot ``s >= S``.
+
+    The exact test it stands for (:func:`_sphere_pass_bf` on the waypoint ``p`` as it is): ``fl(dx^2 + dy^2)
+    < fl(lim_p^2)``, ``lim_p = r + rel max(smag, max|p|) <= lim = r + rel max(smag, pmax)``; it implies
+    ``rho = |p - c| < lim (1 + 2^-50)`` in real numbers (u = 2^-53 per rounding). In float32 (v = 2^-24 per
+    rounding, normal range: |p|, |c| <= 1e18 and the squares below 4e36; every absolute underflow error
+    < 2^-147): ``DX = f32(f32(px) - f32(cx))`` is within ``(1 + v)(|px - cx| + v (|px| + |cx|) + 2^-149)``,
+    so ``sqrt(f32(f32(DX^2) + f32(DY^2))) <= (1 + v)^3 (rho + v (2 pmax + |c|_1) + 2^-148) < lim + dl / 2``
+    with ``dl = 2^-20 (pmax + |c|_1 + lim) + 1e-37``. The threshold ``L = f32((lim + dl)^2 (1 + 2^-22))`` is
+    above ``fl((lim + dl)^2) >= (lim + dl)^2 (1 - 4u) > (lim + dl / 2)^2`` (as ``dl >= 2^-20 lim`` and
+    ``lim >= 1e-9`` keeps it normal), so every waypoint the exact test moves passes ``D < L``; NaN fails
+    (a vulture with NaN is not repaired anyway)."""
+    if s >= S:
+        return np.float32(0.0), np.float32(0.0), np.float32(-_INF)
+    cx, cy = scx[s], scy[s]
+    lim = sr[s] + rel * max(smag[s], pmax)
+    dl = _DL32 * (pmax + abs(cx) + abs(cy) + abs(scz[s]) + lim) + 1e-37
+    t = lim + dl
+    return np.float32(cx), np.float32(cy), np.float32(t * t * (1.0 + 2.0 ** -22))
+
+
 #: relative margin of the float32 pre-filter (2^-20: four times the two float32 roundings it covers)
 _DL32 = 2.0 ** -20
 
@@ -555,7 +614,7 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
     ps = Fw[3 * MN + 8 * Q:3 * MN + 9 * Q]
     sums = Fw[3 * MN + 9 * Q:3 * MN + 9 * Q + 2 * N]
     bad = Iw[:N]  # vulture has a NaN or inf coordinate
-    need = Iw[N:N + n]  # int, not bool: a bool |= does not vectorise
+    need = Iw[N:N + n].view(np.int32)[:n]  # int, not bool: a bool |= does not vectorise
     bits = Iw[N + n:N + n + Q]
     hit = Iw[N + n + Q:N + n + 2 * Q]
     out = Iw[N + n + 2 * Q:2 * N + n + 2 * Q]
@@ -588,50 +647,78 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
         # numba's negative-index wraparound branch)
         wx, wy, wz = px[N:N + n], py[N:N + n], pz[N:N + n]
         pmax = _finite_lanes_max(wx, wy, wz, k, N, bad, sums[:N])
-        for q in range(n):
-            need[q] = 0
-        s4 = S - S % 4
-        for s in range(0, s4, 4):  # four spheres per pass: a waypoint is loaded once for four tests
-            cx0, cx1, cx2, cx3 = scx[s], scx[s + 1], scx[s + 2], scx[s + 3]
-            cy0, cy1, cy2, cy3 = scy[s], scy[s + 1], scy[s + 2], scy[s + 3]
-            cz0, cz1, cz2, cz3 = scz[s], scz[s + 1], scz[s + 2], scz[s + 3]
-            l0 = sr[s] + rel * max(smag[s], pmax)  # as below, per sphere
-            l1 = sr[s + 1] + rel * max(smag[s + 1], pmax)
-            l2 = sr[s + 2] + rel * max(smag[s + 2], pmax)
-            l3 = sr[s + 3] + rel * max(smag[s + 3], pmax)
-            l0, l1, l2, l3 = l0 * l0, l1 * l1, l2 * l2, l3 * l3
-            if three:
+        if not three and _small32(pmax, sr, smag):
+            # session 8: in 1-D and 2-D the test runs in float32 (8 lanes) against a threshold with a
+            # proven margin (_circle32p), eight spheres per pass (padded)
+            W32 = Fw[3 * MN + 9 * Q + 2 * N:3 * MN + 9 * Q + 2 * N + n].view(np.float32)
+            vx32, vy32 = W32[:n], W32[n:]
+            for q in range(n):
+                vx32[q], vy32[q] = np.float32(wx[q]), np.float32(wy[q])
+                need[q] = 0
+            for s in range(0, S, 8):
+                cx0, cy0, l0 = _circle32p(s, S, scx, scy, scz, sr, smag, rel, pmax)
+                cx1, cy1, l1 = _circle32p(s + 1, S, scx, scy, scz, sr, smag, rel, pmax)
+                cx2, cy2, l2 = _circle32p(s + 2, S, scx, scy, scz, sr, smag, rel, pmax)
+                cx3, cy3, l3 = _circle32p(s + 3, S, scx, scy, scz, sr, smag, rel, pmax)
+                cx4, cy4, l4 = _circle32p(s + 4, S, scx, scy, scz, sr, smag, rel, pmax)
+                cx5, cy5, l5 = _circle32p(s + 5, S, scx, scy, scz, sr, smag, rel, pmax)
+                cx6, cy6, l6 = _circle32p(s + 6, S, scx, scy, scz, sr, smag, rel, pmax)
+                cx7, cy7, l7 = _circle32p(s + 7, S, scx, scy, scz, sr, smag, rel, pmax)
                 for q in range(n):
-                    x, y, z = wx[q], wy[q], wz[q]
-                    dx0, dy0, dz0 = x - cx0, y - cy0, z - cz0
-                    dx1, dy1, dz1 = x - cx1, y - cy1, z - cz1
-                    dx2, dy2, dz2 = x - cx2, y - cy2, z - cz2
-                    dx3, dy3, dz3 = x - cx3, y - cy3, z - cz3
-                    need[q] |= np.int64((dx0 * dx0 + dy0 * dy0 + dz0 * dz0 < l0)
-                                        | (dx1 * dx1 + dy1 * dy1 + dz1 * dz1 < l1)
-                                        | (dx2 * dx2 + dy2 * dy2 + dz2 * dz2 < l2)
-                                        | (dx3 * dx3 + dy3 * dy3 + dz3 * dz3 < l3))
-            else:
-                for q in range(n):
-                    x, y = wx[q], wy[q]
-                    dx0, dy0 = x - cx0, y - cy0
-                    dx1, dy1 = x - cx1, y - cy1
-                    dx2, dy2 = x - cx2, y - cy2
-                    dx3, dy3 = x - cx3, y - cy3
-                    need[q] |= np.int64((dx0 * dx0 + dy0 * dy0 < l0) | (dx1 * dx1 + dy1 * dy1 < l1)
-                                        | (dx2 * dx2 + dy2 * dy2 < l2) | (dx3 * dx3 + dy3 * dy3 < l3))
-        for s in range(s4, S):
-            cx, cy, cz = scx[s], scy[s], scz[s]
-            lim = sr[s] + rel * max(smag[s], pmax)  # >= _sphere_pass's lim for every repaired point
-            lim2 = lim * lim
-            if three:
-                for q in range(n):
-                    dx, dy, dz = wx[q] - cx, wy[q] - cy, wz[q] - cz
-                    need[q] |= np.int64(dx * dx + dy * dy + dz * dz < lim2)
-            else:  # dz = 0: the same sum without the zero term
-                for q in range(n):
-                    dx, dy = wx[q] - cx, wy[q] - cy
-                    need[q] |= np.int64(dx * dx + dy * dy < lim2)
+                    x, y = vx32[q], vy32[q]
+                    e0, f0, e1, f1 = x - cx0, y - cy0, x - cx1, y - cy1
+                    e2, f2, e3, f3 = x - cx2, y - cy2, x - cx3, y - cy3
+                    e4, f4, e5, f5 = x - cx4, y - cy4, x - cx5, y - cy5
+                    e6, f6, e7, f7 = x - cx6, y - cy6, x - cx7, y - cy7
+                    need[q] |= np.int32((e0 * e0 + f0 * f0 < l0) | (e1 * e1 + f1 * f1 < l1)
+                                        | (e2 * e2 + f2 * f2 < l2) | (e3 * e3 + f3 * f3 < l3)
+                                        | (e4 * e4 + f4 * f4 < l4) | (e5 * e5 + f5 * f5 < l5)
+                                        | (e6 * e6 + f6 * f6 < l6) | (e7 * e7 + f7 * f7 < l7))
+        else:
+            for q in range(n):
+                need[q] = 0
+            s4 = S - S % 4
+            for s in range(0, s4, 4):  # four spheres per pass: a waypoint is loaded once for four tests
+                cx0, cx1, cx2, cx3 = scx[s], scx[s + 1], scx[s + 2], scx[s + 3]
+                cy0, cy1, cy2, cy3 = scy[s], scy[s + 1], scy[s + 2], scy[s + 3]
+                cz0, cz1, cz2, cz3 = scz[s], scz[s + 1], scz[s + 2], scz[s + 3]
+                l0 = sr[s] + rel * max(smag[s], pmax)  # as below, per sphere
+                l1 = sr[s + 1] + rel * max(smag[s + 1], pmax)
+                l2 = sr[s + 2] + rel * max(smag[s + 2], pmax)
+                l3 = sr[s + 3] + rel * max(smag[s + 3], pmax)
+                l0, l1, l2, l3 = l0 * l0, l1 * l1, l2 * l2, l3 * l3
+                if three:
+                    for q in range(n):
+                        x, y, z = wx[q], wy[q], wz[q]
+                        dx0, dy0, dz0 = x - cx0, y - cy0, z - cz0
+                        dx1, dy1, dz1 = x - cx1, y - cy1, z - cz1
+                        dx2, dy2, dz2 = x - cx2, y - cy2, z - cz2
+                        dx3, dy3, dz3 = x - cx3, y - cy3, z - cz3
+                        need[q] |= np.int32((dx0 * dx0 + dy0 * dy0 + dz0 * dz0 < l0)
+                                            | (dx1 * dx1 + dy1 * dy1 + dz1 * dz1 < l1)
+                                            | (dx2 * dx2 + dy2 * dy2 + dz2 * dz2 < l2)
+                                            | (dx3 * dx3 + dy3 * dy3 + dz3 * dz3 < l3))
+                else:
+                    for q in range(n):
+                        x, y = wx[q], wy[q]
+                        dx0, dy0 = x - cx0, y - cy0
+                        dx1, dy1 = x - cx1, y - cy1
+                        dx2, dy2 = x - cx2, y - cy2
+                        dx3, dy3 = x - cx3, y - cy3
+                        need[q] |= np.int32((dx0 * dx0 + dy0 * dy0 < l0) | (dx1 * dx1 + dy1 * dy1 < l1)
+                                            | (dx2 * dx2 + dy2 * dy2 < l2) | (dx3 * dx3 + dy3 * dy3 < l3))
+            for s in range(s4, S):
+                cx, cy, cz = scx[s], scy[s], scz[s]
+                lim = sr[s] + rel * max(smag[s], pmax)  # >= _sphere_pass's lim for every repaired point
+                lim2 = lim * lim
+                if three:
+                    for q in range(n):
+                        dx, dy, dz = wx[q] - cx, wy[q] - cy, wz[q] - cz
+                        need[q] |= np.int32(dx * dx + dy * dy + dz * dz < lim2)
+                else:  # dz = 0: the same sum without the zero term
+                    for q in range(n):
+                        dx, dy = wx[q] - cx, wy[q] - cy
+                        need[q] |= np.int32(dx * dx + dy * dy < lim2)
         for i in range(N):
             out[i] = 0
         for j in range(k):
@@ -658,16 +745,34 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
                 _clip_point(P, q, d, lo, hi)
                 for c in range(d):
                     X[i, j * d + c] = P[c, q]
-    seg, amag, xl, xh, yl, yh, zl, zh = G[0], G[1], G[2], G[3], G[4], G[5], G[6], G[7]
+    seg, amag = G[0], G[1]
     ax, ay, az = px[:Q], py[:Q], pz[:Q]
     bx, by, bz = px[N:], py[N:], pz[N:]
-    for q in range(Q):
-        x0, y0, z0, x1, y1, z1 = ax[q], ay[q], az[q], bx[q], by[q], bz[q]
-        seg[q] = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
-        amag[q] = max(max(abs(x0), abs(y0), abs(z0)), max(abs(x1), abs(y1), abs(z1)))
-        xl[q], xh[q] = min(x0, x1), max(x0, x1)
-        yl[q], yh[q] = min(y0, y1), max(y0, y1)
-        zl[q], zh[q] = min(z0, z1), max(z0, z1)
+    F32 = Fw[3 * MN + 9 * Q + 2 * N:3 * MN + 12 * Q + 2 * N].view(np.float32)
+    fxl, fxh, fyl, fyh, fzl, fzh = F32[:Q], F32[Q:2 * Q], F32[2 * Q:3 * Q], F32[3 * Q:4 * Q], F32[4 * Q:5 * Q], F32[5 * Q:]
+    # Session 8: one loop writes the segments' lengths, |end|_inf and their float32 boxes (the float64 boxes
+    # are recomputed where the pairs read them: min/max of the same two numbers); in 1-D and 2-D without
+    # the z terms, which are exact zeros there: s + 0.0 == s for every s >= 0 (and NaN stays NaN), and
+    # max(a, 0.0) == a for a >= 0 (a NaN vulture's numbers are overwritten at the end anyway)
+    if three:
+        for q in range(Q):
+            x0, y0, z0, x1, y1, z1 = ax[q], ay[q], az[q], bx[q], by[q], bz[q]
+            seg[q] = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + (z1 - z0) ** 2)
+            amag[q] = max(max(abs(x0), abs(y0), abs(z0)), max(abs(x1), abs(y1), abs(z1)))
+            fxl[q], fxh[q] = np.float32(min(x0, x1)), np.float32(max(x0, x1))
+            fyl[q], fyh[q] = np.float32(min(y0, y1)), np.float32(max(y0, y1))
+            fzl[q], fzh[q] = np.float32(min(z0, z1)), np.float32(max(z0, z1))
+            ps[q] = 0.0
+            hit[q] = 0
+    else:
+        for q in range(Q):
+            x0, y0, x1, y1 = ax[q], ay[q], bx[q], by[q]
+            seg[q] = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
+            amag[q] = max(max(abs(x0), abs(y0)), max(abs(x1), abs(y1)))
+            fxl[q], fxh[q] = np.float32(min(x0, x1)), np.float32(max(x0, x1))
+            fyl[q], fyh[q] = np.float32(min(y0, y1)), np.float32(max(y0, y1))
+            ps[q] = 0.0
+            hit[q] = 0
     # Session 7: the vector loops below only PRE-filter; the exact bounding-box reject of _segment_cost
     # runs on every pair they keep (in the compaction). They work in float32 (8 lanes instead of 4) on
     # the segments' boxes rounded to nearest, against one slab per sphere and axis,
@@ -680,32 +785,20 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
     # fl(c - xh) > rc >= rt. Overflow to +-inf keeps the direction; NaN fails every comparison (kept). In
     # 2-D the z terms are dropped (fewer conditions only keep more); four spheres per pass.
     amax = _finite_lanes_max(amag, amag, amag, M - 1, N, bad, sums[:N])
-    F32 = Fw[3 * MN + 9 * Q + 2 * N:3 * MN + 12 * Q + 2 * N].view(np.float32)
-    fxl, fxh, fyl, fyh, fzl, fzh = F32[:Q], F32[Q:2 * Q], F32[2 * Q:3 * Q], F32[3 * Q:4 * Q], F32[4 * Q:5 * Q], F32[5 * Q:]
     bits32 = bits.view(np.int32)[:Q]  # a 32-sphere chunk's mask (bit 31 is the int32 sign: read as unsigned)
-    for q in range(Q):
-        fxl[q], fxh[q], fyl[q], fyh[q] = np.float32(xl[q]), np.float32(xh[q]), np.float32(yl[q]), np.float32(yh[q])
-    if three:
-        for q in range(Q):
-            fzl[q], fzh[q] = np.float32(zl[q]), np.float32(zh[q])
-    for q in range(Q):
-        ps[q] = 0.0
-        hit[q] = 0
     for s0 in range(0, S, _CHUNK):
         for q in range(Q):
             bits32[q] = 0
         s1 = min(S, s0 + _CHUNK)
-        s4 = s0 + (s1 - s0) - (s1 - s0) % 4
-        for s in range(s0, s4, 4):
-            b = s - s0
-            xa0, xb0, ya0, yb0, za0, zb0 = _slabs32(scx[s], scy[s], scz[s], sr[s], smag[s], rel, amax)
-            xa1, xb1, ya1, yb1, za1, zb1 = _slabs32(scx[s + 1], scy[s + 1], scz[s + 1], sr[s + 1], smag[s + 1], rel,
-                                                    amax)
-            xa2, xb2, ya2, yb2, za2, zb2 = _slabs32(scx[s + 2], scy[s + 2], scz[s + 2], sr[s + 2], smag[s + 2], rel,
-                                                    amax)
-            xa3, xb3, ya3, yb3, za3, zb3 = _slabs32(scx[s + 3], scy[s + 3], scz[s + 3], sr[s + 3], smag[s + 3], rel,
-                                                    amax)
-            if three:
+        # session 8: whole groups (4 spheres per pass in 3-D, 8 in 2-D), the last one padded with empty
+        # slabs; a padded slot's bit is masked off where the masks are read (a NaN box keeps it)
+        if three:
+            for s in range(s0, s1, 4):
+                b = s - s0
+                xa0, xb0, ya0, yb0, za0, zb0 = _slabs32p(s, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa1, xb1, ya1, yb1, za1, zb1 = _slabs32p(s + 1, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa2, xb2, ya2, yb2, za2, zb2 = _slabs32p(s + 2, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa3, xb3, ya3, yb3, za3, zb3 = _slabs32p(s + 3, s1, scx, scy, scz, sr, smag, rel, amax)
                 for q in range(Q):
                     a0, a1, a2, a3, a4, a5 = fxl[q], fxh[q], fyl[q], fyh[q], fzl[q], fzh[q]
                     k0 = not ((a1 < xa0) | (a0 > xb0) | (a3 < ya0) | (a2 > yb0) | (a5 < za0) | (a4 > zb0))
@@ -713,54 +806,83 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
                     k2 = not ((a1 < xa2) | (a0 > xb2) | (a3 < ya2) | (a2 > yb2) | (a5 < za2) | (a4 > zb2))
                     k3 = not ((a1 < xa3) | (a0 > xb3) | (a3 < ya3) | (a2 > yb3) | (a5 < za3) | (a4 > zb3))
                     bits32[q] |= (np.int32(k0) | (np.int32(k1) << 1) | (np.int32(k2) << 2) | (np.int32(k3) << 3)) << b
-            else:
+        else:
+            for s in range(s0, s1, 8):
+                b = s - s0
+                xa0, xb0, ya0, yb0, _, _ = _slabs32p(s, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa1, xb1, ya1, yb1, _, _ = _slabs32p(s + 1, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa2, xb2, ya2, yb2, _, _ = _slabs32p(s + 2, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa3, xb3, ya3, yb3, _, _ = _slabs32p(s + 3, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa4, xb4, ya4, yb4, _, _ = _slabs32p(s + 4, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa5, xb5, ya5, yb5, _, _ = _slabs32p(s + 5, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa6, xb6, ya6, yb6, _, _ = _slabs32p(s + 6, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa7, xb7, ya7, yb7, _, _ = _slabs32p(s + 7, s1, scx, scy, scz, sr, smag, rel, amax)
                 for q in range(Q):
                     a0, a1, a2, a3 = fxl[q], fxh[q], fyl[q], fyh[q]
                     k0 = not ((a1 < xa0) | (a0 > xb0) | (a3 < ya0) | (a2 > yb0))
                     k1 = not ((a1 < xa1) | (a0 > xb1) | (a3 < ya1) | (a2 > yb1))
                     k2 = not ((a1 < xa2) | (a0 > xb2) | (a3 < ya2) | (a2 > yb2))
                     k3 = not ((a1 < xa3) | (a0 > xb3) | (a3 < ya3) | (a2 > yb3))
-                    bits32[q] |= (np.int32(k0) | (np.int32(k1) << 1) | (np.int32(k2) << 2) | (np.int32(k3) << 3)) << b
-        for s in range(s4, s1):
-            xa, xb, ya, yb, za, zb = _slabs32(scx[s], scy[s], scz[s], sr[s], smag[s], rel, amax)
-            b = s - s0
-            if three:
-                for q in range(Q):
-                    far = ((fxh[q] < xa) | (fxl[q] > xb) | (fyh[q] < ya) | (fyl[q] > yb) | (fzh[q] < za)
-                           | (fzl[q] > zb))
-                    bits32[q] |= np.int32(not far) << b
-            else:
-                for q in range(Q):
-                    far = (fxh[q] < xa) | (fxl[q] > xb) | (fyh[q] < ya) | (fyl[q] > yb)
-                    bits32[q] |= np.int32(not far) << b
+                    k4 = not ((a1 < xa4) | (a0 > xb4) | (a3 < ya4) | (a2 > yb4))
+                    k5 = not ((a1 < xa5) | (a0 > xb5) | (a3 < ya5) | (a2 > yb5))
+                    k6 = not ((a1 < xa6) | (a0 > xb6) | (a3 < ya6) | (a2 > yb6))
+                    k7 = not ((a1 < xa7) | (a0 > xb7) | (a3 < ya7) | (a2 > yb7))
+                    lo4 = np.int32(k0) | (np.int32(k1) << 1) | (np.int32(k2) << 2) | (np.int32(k3) << 3)
+                    hi4 = np.int32(k4) | (np.int32(k5) << 1) | (np.int32(k6) << 2) | (np.int32(k7) << 3)
+                    bits32[q] |= (lo4 | (hi4 << 4)) << b
+        vm = (np.int64(1) << (s1 - s0)) - 1  # this chunk's real spheres
         # the pairs the pre-filter keeps, sphere by sphere in increasing order for each segment:
         # _segment_cost's exact reject, then its distance test and penetration term, added in its order
-        for q in range(Q):
-            m = np.int64(bits32[q]) & 0xFFFFFFFF
-            if m == 0:
-                continue
-            x0, y0, z0 = ax[q], ay[q], az[q]
-            vx, vy, vz = bx[q] - x0, by[q] - y0, bz[q] - z0
-            vv = vx * vx + vy * vy + vz * vz
-            am = amag[q]
-            gxl, gxh, gyl, gyh, gzl, gzh = xl[q], xh[q], yl[q], yh[q], zl[q], zh[q]
-            h = hit[q]
-            acc = ps[q]
-            while m != 0:
-                s = s0 + trailing_zeros(m)
-                m &= m - 1
-                cx, cy, cz, r = scx[s], scy[s], scz[s], sr[s]
-                rt = r + rel * max(am, smag[s])
-                # the exact reject (the pre-filter's tolerance is larger: nearly always passed)
-                if (cx - gxh > rt or gxl - cx > rt or cy - gyh > rt or gyl - cy > rt or cz - gzh > rt
-                        or gzl - cz > rt):
+        if three:
+            for q in range(Q):
+                m = np.int64(bits32[q]) & vm
+                if m == 0:
                     continue
-                d2 = _sphere_d2(x0, y0, z0, vx, vy, vz, vv, cx, cy, cz)
-                h |= np.int64(d2 < rt * rt)
-                sq = math.sqrt(d2)
-                acc += r - sq if d2 < r * r else 0.0  # adding 0.0 leaves a sum >= 0 as it is
-            hit[q] = h
-            ps[q] = acc
+                x0, y0, z0, x1, y1, z1 = ax[q], ay[q], az[q], bx[q], by[q], bz[q]
+                vx, vy, vz = x1 - x0, y1 - y0, z1 - z0
+                vv = vx * vx + vy * vy + vz * vz
+                am = amag[q]
+                gxl, gxh, gyl, gyh, gzl, gzh = min(x0, x1), max(x0, x1), min(y0, y1), max(y0, y1), min(z0, z1), max(z0, z1)
+                h = hit[q]
+                acc = ps[q]
+                while m != 0:
+                    s = s0 + trailing_zeros(m)
+                    m &= m - 1
+                    cx, cy, cz, r = scx[s], scy[s], scz[s], sr[s]
+                    rt = r + rel * max(am, smag[s])
+                    # the exact reject (the pre-filter's tolerance is larger: nearly always passed)
+                    if (cx - gxh > rt or gxl - cx > rt or cy - gyh > rt or gyl - cy > rt or cz - gzh > rt
+                            or gzl - cz > rt):
+                        continue
+                    d2 = _sphere_d2(x0, y0, z0, vx, vy, vz, vv, cx, cy, cz)
+                    h |= np.int64(d2 < rt * rt)
+                    acc += r - math.sqrt(d2) if d2 < r * r else 0.0  # adding 0.0 leaves a sum >= 0 as it is
+                hit[q] = h
+                ps[q] = acc
+        else:  # z = 0: the reject's z terms are 0 > rt (false: r > 0), _sphere_d2's add exact zeros
+            for q in range(Q):
+                m = np.int64(bits32[q]) & vm
+                if m == 0:
+                    continue
+                x0, y0, x1, y1 = ax[q], ay[q], bx[q], by[q]
+                vx, vy = x1 - x0, y1 - y0
+                vv = vx * vx + vy * vy
+                am = amag[q]
+                gxl, gxh, gyl, gyh = min(x0, x1), max(x0, x1), min(y0, y1), max(y0, y1)
+                h = hit[q]
+                acc = ps[q]
+                while m != 0:
+                    s = s0 + trailing_zeros(m)
+                    m &= m - 1
+                    cx, cy, r = scx[s], scy[s], sr[s]
+                    rt = r + rel * max(am, smag[s])
+                    if cx - gxh > rt or gxl - cx > rt or cy - gyh > rt or gyl - cy > rt:
+                        continue
+                    d2 = _sphere_d2_2d(x0, y0, vx, vy, vv, cx, cy)
+                    h |= np.int64(d2 < rt * rt)
+                    acc += r - math.sqrt(d2) if d2 < r * r else 0.0
+                hit[q] = h
+                ps[q] = acc
     lsum, psum = sums[:N], sums[N:]
     for i in range(N):
         lsum[i] = 0.0
