@@ -525,6 +525,13 @@ def _circle32p(s, S, scx, scy, scz, sr, smag, rel, pmax):  # pragma: no cover - 
     return np.float32(cx), np.float32(cy), np.float32(t * t * (1.0 + 2.0 ** -22))
 
 
+@numba.njit(cache=True, fastmath=False, inline="always")
+def _slabs2p(s, s1, scx, scy, scz, sr, smag, rel, amax):  # pragma: no cover - compiled
+    """The x and y slabs of :func:`_slabs32p` (1-D and 2-D)."""
+    xa, xb, ya, yb, _, _ = _slabs32p(s, s1, scx, scy, scz, sr, smag, rel, amax)
+    return xa, xb, ya, yb
+
+
 #: relative margin of the float32 pre-filter (2^-20: four times the two float32 roundings it covers)
 _DL32 = 2.0 ** -20
 
@@ -809,14 +816,14 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
         else:
             for s in range(s0, s1, 8):
                 b = s - s0
-                xa0, xb0, ya0, yb0, _, _ = _slabs32p(s, s1, scx, scy, scz, sr, smag, rel, amax)
-                xa1, xb1, ya1, yb1, _, _ = _slabs32p(s + 1, s1, scx, scy, scz, sr, smag, rel, amax)
-                xa2, xb2, ya2, yb2, _, _ = _slabs32p(s + 2, s1, scx, scy, scz, sr, smag, rel, amax)
-                xa3, xb3, ya3, yb3, _, _ = _slabs32p(s + 3, s1, scx, scy, scz, sr, smag, rel, amax)
-                xa4, xb4, ya4, yb4, _, _ = _slabs32p(s + 4, s1, scx, scy, scz, sr, smag, rel, amax)
-                xa5, xb5, ya5, yb5, _, _ = _slabs32p(s + 5, s1, scx, scy, scz, sr, smag, rel, amax)
-                xa6, xb6, ya6, yb6, _, _ = _slabs32p(s + 6, s1, scx, scy, scz, sr, smag, rel, amax)
-                xa7, xb7, ya7, yb7, _, _ = _slabs32p(s + 7, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa0, xb0, ya0, yb0 = _slabs2p(s, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa1, xb1, ya1, yb1 = _slabs2p(s + 1, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa2, xb2, ya2, yb2 = _slabs2p(s + 2, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa3, xb3, ya3, yb3 = _slabs2p(s + 3, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa4, xb4, ya4, yb4 = _slabs2p(s + 4, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa5, xb5, ya5, yb5 = _slabs2p(s + 5, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa6, xb6, ya6, yb6 = _slabs2p(s + 6, s1, scx, scy, scz, sr, smag, rel, amax)
+                xa7, xb7, ya7, yb7 = _slabs2p(s + 7, s1, scx, scy, scz, sr, smag, rel, amax)
                 for q in range(Q):
                     a0, a1, a2, a3 = fxl[q], fxh[q], fyl[q], fyh[q]
                     k0 = not ((a1 < xa0) | (a0 > xb0) | (a3 < ya0) | (a2 > yb0))
