@@ -160,3 +160,18 @@ def test_inline_stream_is_numpys():
         if normal:  # the tail branch ran: some |x| beyond the base layer's edge
             assert (np.abs(ref) > K._ZR).sum() > 50
         assert F._pcg64_state(np.array([lo, hi, w[2]], dtype=np.uint64), inc) == rng.bit_generator.state
+
+
+def test_generator_left_where_the_reference_leaves_it(monkeypatch):
+    """A caller's Generator ends a fused run (inline draws, S12 guards) in the reference loop's state, so
+    runs chained on one Generator stay reproducible."""
+    gens = []
+    for fused in (True, False):
+        g = np.random.default_rng(24)  # seed 24 of 2d-dense meets NaN moves early
+        with monkeypatch.context() as m:
+            if not fused:
+                m.setattr(AVOA, "_iterate", PopulationPlanner._iterate)
+            r = planners.get("ccavoa", preset="paper", iterations=120).solve(PointProblem("2d-dense"), rng=g)
+        gens.append((r.history, g.bit_generator.state, g.random(3)))
+    assert np.array_equal(gens[0][0], gens[1][0])
+    assert gens[0][1] == gens[1][1] and np.array_equal(gens[0][2], gens[1][2])
