@@ -35,7 +35,7 @@ PHASES = (
     ("zero z, bad", "for j in range(k):", 4),
     ("transpose, start/goal", "three = d > 2", 4),
     ("repair: maxima", "if not three and _small32(", 8),
-    ("repair: pre-filter", "for i in range(N):", 8),
+    ("repair: pre-filter", "wk = out", 8),
     ("repair: passes, clip", "seg, amag", 4),
     ("segment geometry", "# Session 7: the vector loops below only PRE-filter;", 4),
     ("segment pre-filter", "# the pairs the pre-filter keeps", 8),
@@ -43,6 +43,7 @@ PHASES = (
 )
 #: the same phase boundaries in the kernel before session 7
 OLD_MARKS = {"if not three and _small32(": "for q in range(n):",
+             "wk = out": "for i in range(N):",
              "# Session 7: the vector loops below only PRE-filter;": "# in 2-D the z terms of the reject are 0",
              "# the pairs the pre-filter keeps": "# the pairs the reject keeps"}
 

@@ -653,7 +653,8 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
         # views from 0: loops from 0 over views are what LLVM vectorises (a loop from an offset keeps
         # numba's negative-index wraparound branch)
         wx, wy, wz = px[N:N + n], py[N:N + n], pz[N:N + n]
-        pmax = _finite_lanes_max(wx, wy, wz, k, N, bad, sums[:N])
+        # (in 1-D/2-D without the zero z: max(a, 0) == a for a >= 0, and rows with NaN are left out)
+        pmax = _finite_lanes_max(wx, wy, wz if three else wy, k, N, bad, sums[:N])
         if not three and _small32(pmax, sr, smag):
             # session 8: in 1-D and 2-D the test runs in float32 (8 lanes) against a threshold with a
             # proven margin (_circle32p), eight spheres per pass (padded)
@@ -726,22 +727,26 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
                     for q in range(n):
                         dx, dy = wx[q] - cx, wy[q] - cy
                         need[q] |= np.int32(dx * dx + dy * dy < lim2)
-        for i in range(N):
-            out[i] = 0
+        wk = out  # per waypoint row: 1 where a finite vulture's waypoint needs a pass or the clip
         for j in range(k):
             o = numba.uint64((j + 1) * N)
+            for i in range(uN):
+                wk[i] = np.int64(need[o - uN + i]) & np.int64(bad[i] == 0)
             for c in range(d):
                 Pc = P[c]
                 a, b = lo[c], hi[c]
                 for i in range(uN):
                     x = Pc[o + i]
-                    out[i] |= np.int64((x < a) | (x > b))
+                    wk[i] |= np.int64((x < a) | (x > b)) & np.int64(bad[i] == 0)
+            anyw = 0
+            for i in range(uN):
+                anyw |= wk[i]
+            if anyw == 0:  # session 8: a row without work is skipped (7 of 20 in a paper run)
+                continue
             for i in range(N):
-                q = (j + 1) * N + i
-                if bad[i] != 0 or (need[q - N] == 0 and out[i] == 0):
-                    out[i] = 0
+                if wk[i] == 0:
                     continue
-                out[i] = 0
+                q = (j + 1) * N + i
                 if need[q - N] != 0:
                     x, y, z = px[q], py[q], pz[q]
                     for _ in range(passes):
@@ -793,6 +798,7 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
     # 2-D the z terms are dropped (fewer conditions only keep more); four spheres per pass.
     amax = _finite_lanes_max(amag, amag, amag, M - 1, N, bad, sums[:N])
     bits32 = bits.view(np.int32)[:Q]  # a 32-sphere chunk's mask (bit 31 is the int32 sign: read as unsigned)
+    lst = bits.view(np.int32)[Q:2 * Q]  # the segments with a candidate (2-D pair loop)
     for s0 in range(0, S, _CHUNK):
         for q in range(Q):
             bits32[q] = 0
@@ -849,7 +855,8 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
                 vx, vy, vz = x1 - x0, y1 - y0, z1 - z0
                 vv = vx * vx + vy * vy + vz * vz
                 am = amag[q]
-                gxl, gxh, gyl, gyh, gzl, gzh = min(x0, x1), max(x0, x1), min(y0, y1), max(y0, y1), min(z0, z1), max(z0, z1)
+                gxl, gxh, gyl, gyh = min(x0, x1), max(x0, x1), min(y0, y1), max(y0, y1)
+                gzl, gzh = min(z0, z1), max(z0, z1)
                 h = hit[q]
                 acc = ps[q]
                 while m != 0:
@@ -867,10 +874,13 @@ def _fused_lanes_ws(X, k, start, goal, scx, scy, scz, sr, smag, rel, margin, pas
                 hit[q] = h
                 ps[q] = acc
         else:  # z = 0: the reject's z terms are 0 > rt (false: r > 0), _sphere_d2's add exact zeros
-            for q in range(Q):
+            nq = 0
+            for q in range(Q):  # the segments with a candidate, in order, without a branch
+                lst[nq] = q
+                nq += np.int64((bits32[q] & vm) != 0)
+            for t in range(nq):
+                q = lst[t]
                 m = np.int64(bits32[q]) & vm
-                if m == 0:
-                    continue
                 x0, y0, x1, y1 = ax[q], ay[q], bx[q], by[q]
                 vx, vy = x1 - x0, y1 - y0
                 vv = vx * vx + vy * vy

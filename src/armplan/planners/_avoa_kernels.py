@@ -354,7 +354,7 @@ if nb is not None:
     # file too (or delete src/**/__pycache__/*.nb[ic]), else run_block keeps the old code (session 5:
     # the population-in-lanes kernel, _fused_lanes; session 6: its workspace, _fused_lanes_ws; session 7:
     # four-sphere float32 pre-filters, the pair tests where the masks are read, _sphere_move; session 8:
-    # 2-D pair loop and float32 boxes in the geometry loop, float32 repair pre-filter).
+    # 2-D pair loop and float32 boxes in the geometry loop, float32 repair pre-filter, rows without work skipped).
     from ..geometry.fast import _fused_kernel_ws as _raw_costs
     from ..problems.base import weigh_terms
     from ..problems.point import point_terms
