@@ -1,6 +1,8 @@
 """The fused AVOA / CC-AVOA loop gives the reference loop's numbers bit for bit."""
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -127,8 +129,11 @@ def test_budgets_keep_their_meaning():
     p = PointProblem("2d-dense")
     r = planners.get("ccavoa", max_evaluations=1000).solve(p, rng=0)
     assert r.evaluations <= 1000 and r.iterations == (1000 - 50) // 100
-    r = planners.get("ccavoa", iterations=10**6).solve(p, rng=0, time_limit_s=0.2)
-    assert r.time_s < 1.5 and 0 < r.iterations < 10**6
+    # CPU time, not wall time: on a loaded machine the wall clock also counts the waits for a core (the deadline
+    # is wall time, so the CPU spent before it can only be less); the chaotic init reaches the first block at once
+    c = time.process_time()
+    r = planners.get("ccavoa", iterations=10**6, init="chaotic").solve(p, rng=0, time_limit_s=1.0)
+    assert time.process_time() - c < 1.0 + 1.0 and 0 < r.iterations < 10**6 and r.extras["stop"] == "time"
 
 
 def test_inline_stream_is_numpys():

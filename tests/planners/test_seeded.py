@@ -68,11 +68,14 @@ def test_seeded_ccavoa_on_a_world_without_path_fails_cleanly():
 def test_memetic_has_a_default_budget_and_keeps_it():
     assert planners.get("memetic").params["time_limit_s"] == 1.0
     c = suite.make_case("nopath", 3, 0)  # sealed goal: the roadmap grows until the deadline
-    t = time.perf_counter()
+    planners.get("memetic", time_limit_s=0.05).solve(make_problem(c.world), rng=0)  # compile outside the clock
+    t = time.process_time()
     res = planners.get("memetic", time_limit_s=0.3).solve(make_problem(c.world), rng=0)
-    wall = time.perf_counter() - t
+    cpu = time.process_time() - t
     assert not res and res.status.value == "budget-exhausted"
-    assert wall < 0.3 + 1.0  # the conformance tests' slack for a loaded machine
+    # CPU, not wall time: the wall clock of a loaded machine counts the waits for a core too (session 8: 1.3 s of
+    # wall at load 7); a planner that ran on past its (wall-clock) deadline would spend the CPU and fail here
+    assert cpu < 0.3 + 1.0
 
 
 def test_memetic_2d_auto_seed_is_exact_and_proves_no_path():
