@@ -35,6 +35,7 @@ from hypothesis import strategies as st
 
 from armplan.cli import main
 from cli_helpers import without_compile_notice
+from fuzz_helpers import NUMBERS, RAW_NUMBERS, WEIRD_STRINGS, Pairs, Raw, dump, get, paths_of, plain, put
 
 yaml = pytest.importorskip("yaml")
 
@@ -44,87 +45,6 @@ BASES = {n: json.loads((resources.files("armplan") / "worlds" / f"{n}.json").rea
 ERROR_LINE = re.compile(r"^armplan: error: world(\.|:|\[| '| \")")
 MEMORY_LIMIT = 256 * 2**20
 
-
-# ----------------------------------------------------------------------------------------------
-# a serialiser that can write what json.dumps cannot: raw literals and duplicate keys
-
-
-class Raw:
-    """A literal written verbatim (huge integers, NaN, deep nesting)."""
-
-    def __init__(self, text: str) -> None:
-        self.text = text
-
-
-class Pairs:
-    """An object written from key/value pairs, so a key can appear twice."""
-
-    def __init__(self, pairs: list) -> None:
-        self.pairs = pairs
-
-
-def dump(v) -> str:
-    if isinstance(v, Raw):
-        return v.text
-    if isinstance(v, Pairs):
-        return "{" + ", ".join(f"{json.dumps(str(k))}: {dump(x)}" for k, x in v.pairs) + "}"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{json.dumps(str(k))}: {dump(x)}" for k, x in v.items()) + "}"
-    if isinstance(v, list):
-        return "[" + ", ".join(dump(x) for x in v) + "]"
-    return json.dumps(v)  # floats nan/inf become NaN/Infinity, which strict JSON refuses
-
-
-def plain(v):
-    """The tree without Raw/Pairs, for YAML (Raw literals become what YAML can say)."""
-    if isinstance(v, Raw):
-        t = v.text
-        if t in ("NaN", "Infinity", "-Infinity"):
-            return {"NaN": math.nan, "Infinity": math.inf, "-Infinity": -math.inf}[t]
-        return t  # a string where a number was: a changed type
-    if isinstance(v, Pairs):
-        return {str(k): plain(x) for k, x in v.pairs}
-    if isinstance(v, dict):
-        return {k: plain(x) for k, x in v.items()}
-    if isinstance(v, list):
-        return [plain(x) for x in v]
-    return v
-
-
-# ----------------------------------------------------------------------------------------------
-# mutations
-
-
-def paths_of(v, here=()):
-    yield here
-    if isinstance(v, dict):
-        for k, x in v.items():
-            yield from paths_of(x, here + (k,))
-    elif isinstance(v, list):
-        for i, x in enumerate(v):
-            yield from paths_of(x, here + (i,))
-
-
-def get(v, path):
-    for k in path:
-        v = v[k]
-    return v
-
-
-def put(root, path, value):
-    if not path:
-        return value
-    get(root, path[:-1])[path[-1]] = value
-    return root
-
-
-WEIRD_STRINGS = ["", " ", "\n", "a\nb", "\r\n", "\t", "\x00", "\x1b[31mred", "\ud800", "x\udfffy", "\u2028",
-                 "\u202egnp.", "名字", "🤖" * 50, "a" * 10_000, "2d-dense", "sphere", "box", "mm", "m", "unit",
-                 "fanuc_r2000ic_165f", "armplan-world/1", "x-", "NaN", "1e999"]
-NUMBERS = [0, -0.0, 1, -1, 0.5, 1e-300, 5e-324, 1e300, -1e300, 1e308, -1e308, 1e9, -1e9, 1e9 + 1, 2**53 + 1,
-           2**63, -(2**63), 10**20, True, False]
-RAW_NUMBERS = ["NaN", "Infinity", "-Infinity", "1e999", "-1e999", "1" + "0" * 400, "9" * 5000, "-" + "9" * 5000,
-               "1." + "0" * 5000 + "1", "0e99999", "1E-99999"]
 
 values = st.one_of(
     st.sampled_from(NUMBERS),

@@ -76,6 +76,17 @@ class _Link:
 #: largest magnitude (m) of a URDF length (origins, collision sizes): a robot's links are metres long, and a
 #: 1e308 m cylinder overflowed the capsule fit (found by fuzzing a world's URDF)
 LENGTH_LIMIT = 1.0e3
+#: largest magnitude of a URDF mass (kg) and inertia entry (kg m^2): the heaviest industrial arms weigh a few
+#: tonnes in all; 1e300 overflowed the inertia's rotation into the body frame (found by fuzzing)
+MASS_LIMIT = 1.0e5
+INERTIA_LIMIT = 1.0e6
+#: largest magnitude of a joint limit: revolute in rad (160 turns), prismatic in m (as :data:`LENGTH_LIMIT`); a
+#: range of 1e308 overflowed the seeded sampling of random configurations (found by fuzzing)
+JOINT_LIMIT = 1.0e3
+#: joint speeds (rad/s or m/s) a URDF may give: real arms move at 0.1-10; below, a motion's timed samples (every
+#: 10 ms) grow past bounded time and memory (1e-300 rad/s: a 1e300 s motion), above, the jerk-limited timing
+#: loses precision (found by fuzzing); 0 or missing still means "not published" (1 is used, noted in sources)
+VELOCITY_RANGE = (1.0e-2, 1.0e2)
 
 
 def _floats(s: str | None, n: int, where: str, default: Iterable[float] | None = None,
@@ -112,6 +123,15 @@ def _attr_float(e: ET.Element, key: str, where: str, default: float | None = Non
     return v
 
 
+def _size(e: ET.Element, key: str, where: str) -> float:
+    """A collision shape's length (m): finite, >= 0 (a negative radius is a capsule nothing ever touches),
+    at most :data:`LENGTH_LIMIT`."""
+    v = _attr_float(e, key, where, limit=LENGTH_LIMIT)
+    if v < 0:
+        raise RobotModelError(f"{where}.{key}: must be >= 0, got {e.get(key)!r}")
+    return v
+
+
 def _origin(e: ET.Element | None, where: str) -> np.ndarray:
     if e is None:
         return np.eye(4)
@@ -139,15 +159,17 @@ def _parse_links(root: ET.Element) -> dict[str, _Link]:
         if not name:
             raise RobotModelError(f"urdf.link[{k}].name: missing")
         w = f"urdf.link[{name}]"
+        if name in links:  # a second element of one name silently replaced the first
+            raise RobotModelError(f"{w}: two links have this name")
         inertial = None
         ie = le.find("inertial")
         if ie is not None:
             t = _origin(ie.find("origin"), f"{w}.inertial")
             me, ine = ie.find("mass"), ie.find("inertia")
-            m = _attr_float(me, "value", f"{w}.inertial.mass") if me is not None else 0.0
+            m = _attr_float(me, "value", f"{w}.inertial.mass", limit=MASS_LIMIT) if me is not None else 0.0
             if m < 0:
                 raise RobotModelError(f"{w}.inertial.mass.value: must be >= 0, got {m}")
-            g = {kk: (_attr_float(ine, kk, f"{w}.inertial.inertia", 0.0) if ine is not None else 0.0)
+            g = {kk: (_attr_float(ine, kk, f"{w}.inertial.inertia", 0.0, INERTIA_LIMIT) if ine is not None else 0.0)
                  for kk in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")}
             it = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
                            [g["ixz"], g["iyz"], g["izz"]]])
@@ -164,6 +186,8 @@ def _parse_joints(root: ET.Element, links: dict[str, _Link]) -> dict[str, _Joint
     for k, je in enumerate(root.findall("joint")):
         name = je.get("name") or f"joint{k}"
         w = f"urdf.joint[{name}]"
+        if name in joints:
+            raise RobotModelError(f"{w}: two joints have this name")
         jt = je.get("type", "")
         if jt not in _MOVABLE + ("fixed", "floating", "planar"):
             raise RobotModelError(f"{w}.type: unknown joint type {jt!r}")
@@ -173,19 +197,23 @@ def _parse_joints(root: ET.Element, links: dict[str, _Link]) -> dict[str, _Joint
         axis = _floats((je.find("axis").get("xyz") if je.find("axis") is not None else None), 3, f"{w}.axis.xyz",
                        (1, 0, 0))
         if jt in _MOVABLE:
-            nrm = float(np.linalg.norm(axis))
-            if nrm < 1e-12:
+            big = float(np.max(np.abs(axis)))  # divided first: the norm of 1e308 entries overflows
+            if big < 1e-12:
                 raise RobotModelError(f"{w}.axis.xyz: must not be zero")
-            axis = axis / nrm
+            axis = axis / big
+            axis = axis / float(np.linalg.norm(axis))
         le = je.find("limit")
         lo, hi, vel, eff = -math.pi, math.pi, 0.0, math.inf
         if le is not None:
             vel = _attr_float(le, "velocity", f"{w}.limit", 0.0)
+            if vel != 0 and jt in _MOVABLE and not VELOCITY_RANGE[0] <= vel <= VELOCITY_RANGE[1]:
+                raise RobotModelError(f"{w}.limit.velocity: must be 0 (not published) or from {VELOCITY_RANGE[0]:g} to "
+                                      f"{VELOCITY_RANGE[1]:g} ({'m' if jt == 'prismatic' else 'rad'}/s), got {vel:g}")
             eff = _attr_float(le, "effort", f"{w}.limit", math.inf)
             eff = eff if eff > 0 else math.inf  # 0 (or missing): not published
             if jt != "continuous":
-                lo = _attr_float(le, "lower", f"{w}.limit", 0.0)
-                hi = _attr_float(le, "upper", f"{w}.limit", 0.0)
+                lo = _attr_float(le, "lower", f"{w}.limit", 0.0, JOINT_LIMIT)
+                hi = _attr_float(le, "upper", f"{w}.limit", 0.0, JOINT_LIMIT)
         elif jt in ("revolute", "prismatic"):
             raise RobotModelError(f"{w}.limit: required for a {jt} joint")
         if jt in ("revolute", "prismatic") and not lo < hi:
@@ -262,37 +290,66 @@ def _geometry_caps(geo: ET.Element, where: str, urdf_dir: Path | None, package_d
     for child in geo:
         tag = child.tag
         if tag == "sphere":
-            return fit.sphere(_attr_float(child, "radius", f"{where}.sphere", limit=LENGTH_LIMIT))
+            return fit.sphere(_size(child, "radius", f"{where}.sphere"))
         if tag == "box":
-            return fit.box(_floats(child.get("size"), 3, f"{where}.box.size", limit=LENGTH_LIMIT))
-        if tag == "cylinder":
-            return fit.cylinder(_attr_float(child, "radius", f"{where}.cylinder", limit=LENGTH_LIMIT),
-                                _attr_float(child, "length", f"{where}.cylinder", limit=LENGTH_LIMIT))
-        if tag == "capsule":
-            return fit.capsule(_attr_float(child, "radius", f"{where}.capsule", limit=LENGTH_LIMIT),
-                               _attr_float(child, "length", f"{where}.capsule", limit=LENGTH_LIMIT))
+            size = _floats(child.get("size"), 3, f"{where}.box.size", limit=LENGTH_LIMIT)
+            if np.any(size < 0):  # a negative size made a capsule of negative radius: never in contact
+                raise RobotModelError(f"{where}.box.size: must be 3 numbers >= 0, got {child.get('size')!r}")
+            return fit.box(size)
+        if tag in ("cylinder", "capsule"):
+            make = fit.cylinder if tag == "cylinder" else fit.capsule
+            return make(_size(child, "radius", f"{where}.{tag}"), _size(child, "length", f"{where}.{tag}"))
         if tag == "mesh":
             fname = child.get("filename", "")
             path = _resolve_mesh(fname, urdf_dir, package_dirs)
             if path is None:
                 skipped.append(f"{where}: mesh '{fname}' not found")
                 return None
-            try:
-                import trimesh
-
-                mesh = trimesh.load(str(path), force="mesh")
-                verts = np.asarray(mesh.vertices, dtype=float)
-                faces = np.asarray(mesh.faces, dtype=np.int64)
-            except Exception as e:  # unreadable mesh: same as missing
-                skipped.append(f"{where}: mesh '{fname}' unreadable ({e.__class__.__name__})")
-                return None
-            if len(verts) == 0:
-                skipped.append(f"{where}: mesh '{fname}' is empty")
-                return None
             scale = _floats(child.get("scale"), 3, f"{where}.mesh.scale", (1, 1, 1), LENGTH_LIMIT)
-            return fit.mesh(verts * scale, faces)
+            return _mesh_caps(path, scale, fname, where, skipped)
     skipped.append(f"{where}: no supported geometry")
     return None
+
+
+#: fitted covers of mesh files: (file, modification time, size, scale) -> capsules (read-only arrays). The fit
+#: costs ~50 ms a mesh, and the same meshes come back for every SRDF, group or world of one robot
+_MESH_CAPS: dict[tuple, fit.Caps] = {}
+_MESH_CAPS_MAX = 256
+
+
+def _mesh_caps(path: Path, scale: np.ndarray, fname: str, where: str, skipped: list[str]) -> fit.Caps | None:
+    try:
+        st = path.stat()
+        key = (str(path.resolve()), st.st_mtime_ns, st.st_size, tuple(scale.tolist()))
+    except OSError:
+        key = None
+    if key is not None and key in _MESH_CAPS:
+        return _MESH_CAPS[key]
+    try:
+        import trimesh
+
+        mesh = trimesh.load(str(path), force="mesh")
+        verts = np.asarray(mesh.vertices, dtype=float)
+        faces = np.asarray(mesh.faces, dtype=np.int64)
+    except Exception as e:  # unreadable mesh: same as missing
+        skipped.append(f"{where}: mesh '{fname}' unreadable ({e.__class__.__name__})")
+        return None
+    if len(verts) == 0:
+        skipped.append(f"{where}: mesh '{fname}' is empty")
+        return None
+    verts = verts * scale
+    # a NaN vertex would make NaN capsules, which no distance test ever finds in contact (found by fuzzing)
+    if not np.all(np.isfinite(verts)) or np.max(np.abs(verts)) > LENGTH_LIMIT:
+        raise RobotModelError(f"{where}: mesh '{fname}' has vertices that are not finite or beyond "
+                              f"{LENGTH_LIMIT:g} m (times its scale)")
+    caps = fit.mesh(verts, faces)
+    for a in caps:
+        a.flags.writeable = False  # shared by every model loaded from this file
+    if key is not None:
+        if len(_MESH_CAPS) >= _MESH_CAPS_MAX:
+            _MESH_CAPS.pop(next(iter(_MESH_CAPS)))
+        _MESH_CAPS[key] = caps
+    return caps
 
 
 # ----------------------------------------------------------------------------------------------
@@ -313,17 +370,38 @@ def _path_to(joints_by_child: dict[str, _Joint], base: str, tip: str) -> list[_J
 
 def _default_tip(children: dict[str, list[_Joint]], base: str) -> str:
     best = (-1, base)
-
-    def walk(link: str, nmov: int) -> None:
-        nonlocal best
+    stack = [(base, 0)]  # depth first in file order, without recursion (a URDF may have thousands of links)
+    while stack:
+        link, nmov = stack.pop()
         kids = children.get(link, [])
         if not kids and nmov > best[0]:
             best = (nmov, link)
-        for j in kids:
-            walk(j.child, nmov + (j.type in _MOVABLE))
-
-    walk(base, 0)
+        stack.extend((j.child, nmov + (j.type in _MOVABLE)) for j in reversed(kids))
     return best[1]
+
+
+def _check_tree(links: dict[str, _Link], joints: dict[str, _Joint], root: str,
+                children: dict[str, list[_Joint]]) -> None:
+    """Every link below the root through exactly one joint: a second parent, a self loop or a cycle off the
+    root made the chain walks loop forever (found by fuzzing)."""
+    parent: dict[str, str] = {}
+    for j in joints.values():
+        if j.child == j.parent:
+            raise RobotModelError(f"urdf.joint[{j.name}]: parent and child are the same link '{j.child}'")
+        if j.child in parent:
+            raise RobotModelError(f"urdf.joint[{j.name}]: link '{j.child}' is already the child of joint "
+                                  f"'{parent[j.child]}' (a URDF is a tree: one parent joint per link)")
+        parent[j.child] = j.name
+    seen, stack = {root}, [root]
+    while stack:
+        for j in children.get(stack.pop(), []):
+            if j.child not in seen:
+                seen.add(j.child)
+                stack.append(j.child)
+    lost = [ln for ln in links if ln not in seen]
+    if lost:
+        raise RobotModelError(f"urdf: link '{lost[0]}' is not connected to the root link '{root}' (a cycle of "
+                              "joints)")
 
 
 def _motion(j: _Joint, v: float) -> np.ndarray:
@@ -372,7 +450,9 @@ def load_urdf(urdf: str | Path, srdf: str | Path | None = None, *, group: str | 
         children.setdefault(j.parent, []).append(j)
     roots = [ln for ln in links if ln not in by_child]
     if len(roots) != 1:
-        raise RobotModelError(f"urdf: must have exactly one root link, got {roots}")
+        raise RobotModelError(f"urdf: must have exactly one root link, got {roots[:5]}"
+                              + (f" and {len(roots) - 5} more" if len(roots) > 5 else ""))
+    _check_tree(links, joints, roots[0], children)
     sr = parse_srdf(srdf) if srdf is not None else None
     if sr is not None and (base_link is None or tip_link is None):
         chains = {k: v for k, v in sr.groups.items() if v[0] == "chain"}
