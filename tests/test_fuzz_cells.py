@@ -451,7 +451,10 @@ def test_mutant_loads_and_plans_or_is_refused_in_one_line(bases, tmp_path, case)
 # regressions: every violation found, as the exact mutant (a fuzz case id, or one edit of the UR5's URDF)
 
 #: fuzz cases that broke the rule before their fix
-FOUND = ["urdf-49"]  # axis "1e308 1e308 0": RuntimeWarning 'overflow encountered in dot' leaked (validate)
+FOUND = [
+    "urdf-49",  # axis "1e308 1e308 0": RuntimeWarning 'overflow encountered in dot' leaked (validate)
+    "world2-449",  # an inline mesh's triangle index 2**63: OverflowError traceback (np.array(..., int64))
+]
 
 
 @pytest.mark.parametrize("case", FOUND)
@@ -531,3 +534,15 @@ def test_urdf_mesh_with_bad_vertices_is_refused(tmp_path, value):
     p.write_text(json.dumps(ur5_world(str(tmp_path / "robot.urdf"))))
     r = run_cli(["validate", str(p)])
     assert _refused(r, "validate") and "urdf.link[link1].collision[0]: mesh 'bad.stl' has vertices" in r.err, r.err
+
+
+@pytest.mark.xfail(strict=True, reason="open (trajectory/topp.py, not a loader): with one joint 30x faster than the "
+                   "others the Newton step of _crossing_times diverges, NaN times leak 'invalid value' warnings and "
+                   "the plan ends in exit 2 'q[0][0]: must be finite, got nan' (LOG.md, session 8)")
+def test_open_one_fast_joint_times_without_nan(tmp_path, bases):
+    urdf = tmp_path / "robot.urdf"
+    urdf.write_text(UR5_URDF.read_text().replace(_J1_LIMIT, _J1_LIMIT.replace("3.15", "100"), 1))
+    p = tmp_path / "world.json"
+    p.write_text(json.dumps(ur5_world(str(urdf))))
+    r = run_cli(["plan", str(p), "--json", "--time-limit", "1"], trace=False)
+    assert r.code == 0 and not r.warnings, r.err

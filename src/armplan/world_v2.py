@@ -292,10 +292,11 @@ def _inline_mesh(o: dict, w: str, scale: float | np.ndarray) -> tuple[np.ndarray
     """Inline ``vertices`` + ``triangles`` (file units) -> vertices times ``scale``, faces, closed (every edge
     of the faces, after merging vertices with equal coordinates, in exactly two faces: watertight)."""
     v = np.array([_vec(p, f"{w}.vertices[{i}]", 3) for i, p in enumerate(o["vertices"])]) * scale
+    # compared before the conversion: an index beyond int64 (2**63, 1e20) raised OverflowError (found by fuzzing)
+    bad = next((k for k, t in enumerate(o["triangles"]) if any(x >= len(v) for x in t)), None)
+    if bad is not None:
+        raise WorldError(f"{w}.triangles[{bad}]: index beyond the {len(v)} vertices, got {V.short(o['triangles'][bad])}")
     faces = np.array(o["triangles"], dtype=np.int64).reshape(-1, 3)
-    bad = np.flatnonzero((faces >= len(v)).any(axis=1))
-    if len(bad):
-        raise WorldError(f"{w}.triangles[{bad[0]}]: index beyond the {len(v)} vertices, got {faces[bad[0]].tolist()}")
     return v, faces, closed_faces(v, faces)
 
 

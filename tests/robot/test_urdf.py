@@ -194,3 +194,30 @@ def test_urdf_lengths_beyond_a_robot_are_refused_in_one_line(edit, field):
     assert edit[0] in text
     with pytest.raises(RobotModelError, match=field):
         load_urdf(text.replace(edit[0], edit[1], 1))
+
+
+def test_mesh_covers_are_cached_per_file_and_refitted_when_it_changes(tmp_path):
+    """The fitted cover of a mesh file is reused (same file, time, size, scale) and refitted when the file
+    changes; the cached arrays are read-only, so no model built from them can change another's."""
+    import trimesh
+
+    from armplan.robot import fit
+    from armplan.robot import urdf as U
+
+    box = trimesh.creation.box(extents=(0.2, 0.1, 0.1))
+    mesh = tmp_path / "part.stl"
+    box.export(mesh)
+    text = (DATA / "ur5_dh.urdf").read_text().replace('<sphere radius="0.06"/>', '<mesh filename="part.stl"/>', 1)
+    (tmp_path / "r.urdf").write_text(text)
+    a = load_urdf(tmp_path / "r.urdf")
+    caps = next(v for k, v in U._MESH_CAPS.items() if k[0] == str(mesh.resolve()))
+    assert all(not x.flags.writeable for x in caps)
+    back = trimesh.load(str(mesh), force="mesh")  # as the loader reads it (STL: float32, merged vertices)
+    ref = fit.mesh(np.asarray(back.vertices, float), np.asarray(back.faces))
+    assert all(np.array_equal(x, y) for x, y in zip(caps, ref))
+    b = load_urdf(tmp_path / "r.urdf")
+    assert np.array_equal(a.capsules.p0, b.capsules.p0) and np.array_equal(a.capsules.radius, b.capsules.radius)
+    trimesh.creation.box(extents=(0.6, 0.1, 0.1)).export(mesh)  # a longer part: another size on disk, refitted
+    c = load_urdf(tmp_path / "r.urdf")
+    i = [k for k, n in enumerate(c.capsules.names) if n.startswith("link1/")]
+    assert np.ptp(np.r_[c.capsules.p0[i], c.capsules.p1[i]], axis=0).max() > np.ptp(np.r_[a.capsules.p0[i], a.capsules.p1[i]], axis=0).max()

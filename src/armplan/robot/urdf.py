@@ -83,10 +83,10 @@ INERTIA_LIMIT = 1.0e6
 #: largest magnitude of a joint limit: revolute in rad (160 turns), prismatic in m (as :data:`LENGTH_LIMIT`); a
 #: range of 1e308 overflowed the seeded sampling of random configurations (found by fuzzing)
 JOINT_LIMIT = 1.0e3
-#: joint speeds (rad/s or m/s) a URDF may give: real arms move at 0.1-10; below, a motion's timed samples (every
-#: 10 ms) grow past bounded time and memory (1e-300 rad/s: a 1e300 s motion), above, the jerk-limited timing
-#: loses precision (found by fuzzing); 0 or missing still means "not published" (1 is used, noted in sources)
-VELOCITY_RANGE = (1.0e-2, 1.0e2)
+#: joint speeds (rad/s or m/s) a URDF may give: real arms and tracks move at 0.1-10. A motion is sampled every
+#: 10 ms, so its cost grows with its duration: one UR5 joint at 0.01 rad/s made a 130 s motion and a 5 s CPU plan,
+#: at 1e-300 a 1e300 s one (found by fuzzing). 0 or missing still means "not published" (1 is used, noted)
+VELOCITY_RANGE = (5.0e-2, 1.0e2)
 
 
 def _floats(s: str | None, n: int, where: str, default: Iterable[float] | None = None,
@@ -206,9 +206,6 @@ def _parse_joints(root: ET.Element, links: dict[str, _Link]) -> dict[str, _Joint
         lo, hi, vel, eff = -math.pi, math.pi, 0.0, math.inf
         if le is not None:
             vel = _attr_float(le, "velocity", f"{w}.limit", 0.0)
-            if vel != 0 and jt in _MOVABLE and not VELOCITY_RANGE[0] <= vel <= VELOCITY_RANGE[1]:
-                raise RobotModelError(f"{w}.limit.velocity: must be 0 (not published) or from {VELOCITY_RANGE[0]:g} to "
-                                      f"{VELOCITY_RANGE[1]:g} ({'m' if jt == 'prismatic' else 'rad'}/s), got {vel:g}")
             eff = _attr_float(le, "effort", f"{w}.limit", math.inf)
             eff = eff if eff > 0 else math.inf  # 0 (or missing): not published
             if jt != "continuous":
@@ -492,6 +489,11 @@ def load_urdf(urdf: str | Path, srdf: str | Path | None = None, *, group: str | 
             raise RobotModelError(f"urdf.joint[{j.name}].mimic: mimic joints are not supported in the chain")
     if not chain_joints:
         raise RobotModelError(f"urdf: no movable joint between '{base}' and '{tip}'")
+    for j in chain_joints:  # the planned joints only: a frozen finger's speed is never used
+        if j.velocity != 0 and not VELOCITY_RANGE[0] <= j.velocity <= VELOCITY_RANGE[1]:
+            raise RobotModelError(f"urdf.joint[{j.name}].limit.velocity: must be 0 (not published) or from "
+                                  f"{VELOCITY_RANGE[0]:g} to {VELOCITY_RANGE[1]:g} "
+                                  f"({'m' if j.type == 'prismatic' else 'rad'}/s), got {j.velocity:g}")
     in_chain = {j.name for j in chain_joints}
     frozen = dict(frozen or {})
     frozen_used: dict[str, float] = {}
