@@ -454,6 +454,8 @@ def test_mutant_loads_and_plans_or_is_refused_in_one_line(bases, tmp_path, case)
 FOUND = [
     "urdf-49",  # axis "1e308 1e308 0": RuntimeWarning 'overflow encountered in dot' leaked (validate)
     "world2-449",  # an inline mesh's triangle index 2**63: OverflowError traceback (np.array(..., int64))
+    "urdf-777",  # a corrupt STL (a 3e38 vertex): 'invalid value encountered in cast' leaked from trimesh's loading
+    "urdf-933",  # a mesh file name of 5,000 characters: OSError 'File name too long' traceback (Path.is_file)
 ]
 
 
@@ -509,6 +511,16 @@ def test_urdf_edit_is_refused_in_one_line(tmp_path, name):
     r = run_cli(["validate", str(p)])
     _bounded(r, "validate")
     assert _refused(r, "validate") and field in r.err, r.err
+
+
+def test_world_mesh_file_name_too_long_is_refused_in_one_line(tmp_path):
+    """A world mesh ``file`` of 5,000 characters (OSError 'File name too long' from Path.is_file before)."""
+    w = ur5_world(str(UR5_URDF))
+    w["obstacles"][-1]["file"] = "x" * 5000
+    p = tmp_path / "world.json"
+    p.write_text(json.dumps(w))
+    r = run_cli(["validate", str(p)])
+    assert _refused(r, "validate") and "world.obstacles[7].file: no such file" in r.err, r.err
 
 
 def test_deep_urdf_chain_loads_without_recursion(tmp_path):

@@ -55,7 +55,7 @@ from pathlib import Path
 import numba as nb
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, one_line
 from .primitives import seg_seg_dist
 
 
@@ -165,17 +165,22 @@ def load_mesh(path: str | Path, scale: float | np.ndarray = 1.0, position: np.nd
 def _load(path: str | Path, scale: float | np.ndarray, position: np.ndarray | None, orientation: np.ndarray | None,
           where: str) -> tuple[np.ndarray, np.ndarray, bool]:
     p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{where}.file: no such file: {str(p)!r}")
+    try:
+        found = p.is_file()
+    except (OSError, ValueError):  # a name too long for the file system, a NUL byte (found by fuzzing)
+        found = False
+    if not found:
+        raise InputError(f"{where}.file: no such file: {one_line(str(p), 120)!r}")
     try:
         import trimesh
     except ImportError:  # pragma: no cover - a test dependency; the message says what to install
         raise InputError(f"{where}.file: mesh obstacles need the 'trimesh' package (pip install trimesh)") from None
     try:
-        mesh = trimesh.load(str(p), force="mesh")
-        v = np.asarray(mesh.vertices, dtype=float)
-        f = np.asarray(mesh.faces, dtype=np.int64)
-        closed = bool(len(f) > 0 and mesh.is_watertight)
+        with np.errstate(all="ignore"):  # trimesh's vertex merging casts NaN/huge values of a corrupt file
+            mesh = trimesh.load(str(p), force="mesh")
+            v = np.asarray(mesh.vertices, dtype=float)
+            f = np.asarray(mesh.faces, dtype=np.int64)
+            closed = bool(len(f) > 0 and mesh.is_watertight)
     except Exception as e:  # trimesh raises many kinds on a bad file; one line naming the field
         raise InputError(f"{where}.file: cannot read {p.name!r} as a mesh ({type(e).__name__}: "
                          f"{str(e).splitlines()[0] if str(e) else 'no detail'})") from None

@@ -277,8 +277,11 @@ def _resolve_mesh(fname: str, urdf_dir: Path | None, package_dirs: dict[str, str
         p = Path(fname)
         cands.append(p if p.is_absolute() or urdf_dir is None else urdf_dir / p)
     for c in cands:
-        if c.is_file():
-            return c
+        try:
+            if c.is_file():
+                return c
+        except (OSError, ValueError):  # a name too long for the file system, a NUL byte: not found
+            continue
     return None
 
 
@@ -325,9 +328,10 @@ def _mesh_caps(path: Path, scale: np.ndarray, fname: str, where: str, skipped: l
     try:
         import trimesh
 
-        mesh = trimesh.load(str(path), force="mesh")
-        verts = np.asarray(mesh.vertices, dtype=float)
-        faces = np.asarray(mesh.faces, dtype=np.int64)
+        with np.errstate(all="ignore"):  # trimesh's vertex merging casts NaN/huge values of a corrupt file
+            mesh = trimesh.load(str(path), force="mesh")
+            verts = np.asarray(mesh.vertices, dtype=float)
+            faces = np.asarray(mesh.faces, dtype=np.int64)
     except Exception as e:  # unreadable mesh: same as missing
         skipped.append(f"{where}: mesh '{fname}' unreadable ({e.__class__.__name__})")
         return None
