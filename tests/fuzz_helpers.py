@@ -166,7 +166,7 @@ def mutate_tree(rng: random.Random, tree, ops: int | None = None):
         elif kind == "negate" and number:
             d = put(d, path, -node)
         elif kind == "stringify" and (number or isinstance(node, (list, dict))):
-            d = put(d, path, json.dumps(node))
+            d = put(d, path, dump(node))  # dump: the node may hold Raw or Pairs of an earlier mutation
         elif kind == "extension" and isinstance(d, dict):
             d["x-" + rng.choice(WEIRD_STRINGS)] = odd_value(rng)
         elif kind == "wrap":
