@@ -129,6 +129,48 @@ def odd_value(rng: random.Random):
     return rng.choice([math.nan, math.inf, -math.inf, 1e-9, -1e-9, 1e12, 3.0e9])
 
 
+def shared_mutation(d, path, node, kind: str, pick, value, coin, *, depths, scales, nudges, shifts, keys):
+    """The mutation kinds both fuzzers use, applied to ``node`` at ``path`` of ``d``: ``pick(seq)`` chooses
+    one item, ``value()`` gives an odd value, ``coin()`` a bool (a seeded ``random.Random`` in
+    :func:`mutate_tree`, hypothesis draws in ``test_fuzz_worlds.py``), in the order :func:`mutate_tree`
+    has always drawn them, so that its case ids keep naming the same mutants. Returns ``(d, handled)``."""
+    number = isinstance(node, (int, float)) and not isinstance(node, bool)
+    if kind == "delete":
+        if path:
+            parent = get(d, path[:-1])
+            if isinstance(parent, (dict, list)):
+                del parent[path[-1]]
+    elif kind == "replace":
+        d = put(d, path, value())
+    elif kind == "nest":
+        depth = pick(depths)
+        inner = dump(node) if not isinstance(node, (Raw, Pairs)) else "0"
+        d = put(d, path, Raw("[" * depth + inner + "]" * depth))
+    elif kind == "duplicate":
+        if isinstance(node, dict) and node:
+            k = pick(sorted(node, key=str))
+            d = put(d, path, Pairs(list(node.items()) + [(k, value())]))
+    elif kind == "unknown_key":
+        if isinstance(node, dict):
+            v = value()  # drawn before the key, as the assignment ``node[pick(keys)] = value()`` did
+            node[pick(keys)] = v
+    elif kind == "scale":
+        if number:
+            d = put(d, path, node * pick(scales))
+    elif kind == "nudge":
+        if number:
+            d = put(d, path, node * pick(nudges) + pick(shifts))
+    elif kind == "extension":
+        if isinstance(d, dict):
+            v = value()
+            d["x-" + pick(WEIRD_STRINGS)] = v
+    elif kind == "wrap":
+        d = put(d, path, [node] if coin() else {"value": node})
+    else:
+        return d, False
+    return d, True
+
+
 def mutate_tree(rng: random.Random, tree, ops: int | None = None):
     """``tree`` (a parsed JSON/YAML file) after 1-3 seeded mutations: deleted keys and items, changed
     types and values, deep nesting, duplicate and unknown keys, scaled and nudged numbers, wrapped
@@ -143,34 +185,18 @@ def mutate_tree(rng: random.Random, tree, ops: int | None = None):
             node = get(d, path)
         except (KeyError, IndexError, TypeError):
             continue
+        d, done = shared_mutation(
+            d, path, node, kind, rng.choice, lambda: odd_value(rng), lambda: rng.random() < 0.5,
+            depths=[2, 63, 64, 65, 200, 5000, 100_000], scales=[-1, 0, 1e-300, 1e-9, 1e3, 1e6, 1e12, 1e300],
+            nudges=[0.5, 0.99, 1.01, 2.0], shifts=[0, 0.1, -3, 1e-9],
+            keys=WEIRD_STRINGS + ["x-extra", "radius", "Center", "pose", "joints", "file"])
+        if done:
+            continue
         number = isinstance(node, (int, float)) and not isinstance(node, bool)
-        if kind == "delete" and path:
-            parent = get(d, path[:-1])
-            if isinstance(parent, (dict, list)):
-                del parent[path[-1]]
-        elif kind == "replace":
-            d = put(d, path, odd_value(rng))
-        elif kind == "nest":
-            depth = rng.choice([2, 63, 64, 65, 200, 5000, 100_000])
-            inner = dump(node) if not isinstance(node, (Raw, Pairs)) else "0"
-            d = put(d, path, Raw("[" * depth + inner + "]" * depth))
-        elif kind == "duplicate" and isinstance(node, dict) and node:
-            k = rng.choice(sorted(node, key=str))
-            d = put(d, path, Pairs(list(node.items()) + [(k, odd_value(rng))]))
-        elif kind == "unknown_key" and isinstance(node, dict):
-            node[rng.choice(WEIRD_STRINGS + ["x-extra", "radius", "Center", "pose", "joints", "file"])] = odd_value(rng)
-        elif kind == "scale" and number:
-            d = put(d, path, node * rng.choice([-1, 0, 1e-300, 1e-9, 1e3, 1e6, 1e12, 1e300]))
-        elif kind == "nudge" and number:
-            d = put(d, path, node * rng.choice([0.5, 0.99, 1.01, 2.0]) + rng.choice([0, 0.1, -3, 1e-9]))
-        elif kind == "negate" and number:
+        if kind == "negate" and number:
             d = put(d, path, -node)
         elif kind == "stringify" and (number or isinstance(node, (list, dict))):
             d = put(d, path, dump(node))  # dump: the node may hold Raw or Pairs of an earlier mutation
-        elif kind == "extension" and isinstance(d, dict):
-            d["x-" + rng.choice(WEIRD_STRINGS)] = odd_value(rng)
-        elif kind == "wrap":
-            d = put(d, path, [node] if rng.random() < 0.5 else {"value": node})
         elif kind == "swap" and path and isinstance(get(d, path[:-1]), (dict, list)):
             parent = get(d, path[:-1])
             keys = list(parent.keys()) if isinstance(parent, dict) else list(range(len(parent)))
@@ -179,16 +205,20 @@ def mutate_tree(rng: random.Random, tree, ops: int | None = None):
     return d
 
 
-def tree_text(rng: random.Random, tree, yaml_ok: bool = True) -> tuple[str, str]:
-    """``(suffix, text)`` of a (mutated) tree: JSON, YAML (with and without an alias), truncated, one byte
-    changed."""
+#: the characters a one-byte change writes
+BYTES = ["\x00", "\ufeff", "é", '"', "{", "]", ",", "\\", "\ud800", ":", "\n"]
+
+
+def render_tree(tree, pick, coin, below, forms, chars=BYTES) -> tuple[str, str]:
+    """``(suffix, text)`` of a (mutated) tree in a form picked from ``forms``: JSON, YAML (with and without an
+    alias), truncated, one byte changed. ``pick(seq)``, ``coin()`` and ``below(n)`` (an int in ``[0, n)``) are
+    the fuzzer's draws (seeded ``random.Random`` or hypothesis), in :func:`tree_text`'s order."""
     import yaml
 
-    form = rng.choice(["json", "json", "json", "yaml", "yaml_alias", "truncated", "bytes"] if yaml_ok
-                      else ["json", "json", "truncated", "bytes"])
+    form = pick(forms)
     if form in ("yaml", "yaml_alias"):
         try:
-            text = yaml.safe_dump(plain(tree), allow_unicode=rng.random() < 0.5)
+            text = yaml.safe_dump(plain(tree), allow_unicode=coin())
         except (yaml.YAMLError, RecursionError, ValueError):
             text = dump(tree)  # JSON is YAML too
         if form == "yaml_alias":
@@ -196,11 +226,18 @@ def tree_text(rng: random.Random, tree, yaml_ok: bool = True) -> tuple[str, str]
         return ".yaml", text
     text = dump(tree)
     if form == "truncated":
-        text = text[:rng.randrange(max(1, len(text)))]
+        text = text[:below(max(1, len(text)))]
     elif form == "bytes" and text:
-        i = rng.randrange(len(text))
-        text = text[:i] + rng.choice(["\x00", "\ufeff", "é", '"', "{", "]", ",", "\\", "\ud800", ":", "\n"]) + text[i + 1:]
+        i = below(len(text))
+        text = text[:i] + pick(chars) + text[i + 1:]
     return ".json", text
+
+
+def tree_text(rng: random.Random, tree, yaml_ok: bool = True) -> tuple[str, str]:
+    """:func:`render_tree` with a seeded ``random.Random`` (YAML forms only if ``yaml_ok``)."""
+    return render_tree(tree, rng.choice, lambda: rng.random() < 0.5, rng.randrange,
+                       ["json", "json", "json", "yaml", "yaml_alias", "truncated", "bytes"] if yaml_ok
+                       else ["json", "json", "truncated", "bytes"])
 
 
 # ----------------------------------------------------------------------------------------------

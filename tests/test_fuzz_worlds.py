@@ -16,26 +16,20 @@ Size: ``ARMPLAN_TEST_SIZE=small`` (default, CI) runs 200 files, ``large`` runs 3
 from __future__ import annotations
 
 import copy
-import io
 import json
-import math
 import os
 import re
-import signal
 import subprocess
 import sys
-import tracemalloc
-import warnings
-from contextlib import redirect_stderr, redirect_stdout
 from importlib import resources
 
 import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from armplan.cli import main
 from cli_helpers import without_compile_notice
-from fuzz_helpers import NUMBERS, RAW_NUMBERS, WEIRD_STRINGS, Pairs, Raw, dump, get, paths_of, plain, put
+from fuzz_helpers import (BYTES, NUMBERS, RAW_NUMBERS, WEIRD_STRINGS, Raw, dump, get, paths_of, render_tree,
+                          run_cli, shared_mutation)
 
 yaml = pytest.importorskip("yaml")
 
@@ -73,23 +67,14 @@ def mutated_tree(draw):
             node = get(d, path)
         except (KeyError, IndexError, TypeError):
             continue
-        if kind == "delete" and path:
-            parent = get(d, path[:-1])
-            if isinstance(parent, (dict, list)):
-                del parent[path[-1]]
-        elif kind == "replace":
-            d = put(d, path, draw(values))
-        elif kind == "nest":
-            depth = draw(st.sampled_from([2, 63, 64, 65, 200, 990, 5000, 100_000]))
-            inner = dump(node) if not isinstance(node, (Raw, Pairs)) else "0"
-            d = put(d, path, Raw("[" * depth + inner + "]" * depth))
-        elif kind == "duplicate" and isinstance(node, dict) and node:
-            k = draw(st.sampled_from(sorted(node, key=str)))
-            pairs = list(node.items()) + [(k, draw(values))]
-            d = put(d, path, Pairs(pairs))
-        elif kind == "unknown_key" and isinstance(node, dict):
-            node[draw(st.sampled_from(WEIRD_STRINGS + ["x-extra", "radius", "Center"]))] = draw(values)
-        elif kind == "near_surface" and isinstance(d, dict) and isinstance(d.get("obstacles"), list) and d["obstacles"]:
+        d, done = shared_mutation(
+            d, path, node, kind, lambda seq: draw(st.sampled_from(seq)), lambda: draw(values),
+            lambda: draw(st.booleans()), depths=[2, 63, 64, 65, 200, 990, 5000, 100_000],
+            scales=[-1, 0, 1e-300, 1e6, 1e12, 1e300], nudges=[0.5, 0.99, 1.01, 2.0], shifts=[0, 0.1, -3],
+            keys=WEIRD_STRINGS + ["x-extra", "radius", "Center"])
+        if done:
+            continue
+        if kind == "near_surface" and isinstance(d, dict) and isinstance(d.get("obstacles"), list) and d["obstacles"]:
             o = d["obstacles"][draw(st.integers(0, len(d["obstacles"]) - 1))]
             try:
                 c = [float(x) for x in o["center"]]
@@ -101,38 +86,15 @@ def mutated_tree(draw):
         elif kind == "swap_bounds" and isinstance(d, dict) and isinstance(d.get("bounds"), dict):
             b = d["bounds"]
             b["lower"], b["upper"] = b.get("upper"), b.get("lower")
-        elif kind == "scale" and isinstance(node, (int, float)) and not isinstance(node, bool):
-            d = put(d, path, node * draw(st.sampled_from([-1, 0, 1e-300, 1e6, 1e12, 1e300])))
-        elif kind == "nudge" and isinstance(node, (int, float)) and not isinstance(node, bool):
-            d = put(d, path, node * draw(st.sampled_from([0.5, 0.99, 1.01, 2.0])) + draw(st.sampled_from([0, 0.1, -3])))
-        elif kind == "extension" and isinstance(d, dict):
-            d["x-" + draw(st.sampled_from(WEIRD_STRINGS))] = draw(values)
-        elif kind == "wrap":
-            d = put(d, path, [node] if draw(st.booleans()) else {"value": node})
     return d
 
 
 @st.composite
 def world_file(draw):
     """``(suffix, text)`` of a mutated world file."""
-    tree = draw(mutated_tree())
-    form = draw(st.sampled_from(["json", "json", "json", "yaml", "yaml_alias", "truncated", "bytes"]))
-    if form in ("yaml", "yaml_alias"):
-        try:
-            text = yaml.safe_dump(plain(tree), allow_unicode=draw(st.booleans()))
-        except (yaml.YAMLError, RecursionError, ValueError):
-            text = dump(tree)  # JSON is YAML too
-        if form == "yaml_alias":
-            text = "x-anchor: &a [1, 2, 3]\nx-use: *a\n" + text
-        return ".yaml", text
-    text = dump(tree)
-    if form == "truncated":
-        cut = draw(st.integers(0, max(0, len(text) - 1)))
-        text = text[:cut]
-    elif form == "bytes" and text:
-        i = draw(st.integers(0, len(text) - 1))
-        text = text[:i] + draw(st.sampled_from(["\x00", "\ufeff", "é", '"', "{", "]", ",", "\\", "\ud800"])) + text[i + 1:]
-    return ".json", text
+    return render_tree(draw(mutated_tree()), lambda seq: draw(st.sampled_from(seq)), lambda: draw(st.booleans()),
+                       lambda n: draw(st.integers(0, n - 1)),
+                       ["json", "json", "json", "yaml", "yaml_alias", "truncated", "bytes"], BYTES[:-2])
 
 
 # ----------------------------------------------------------------------------------------------
@@ -147,32 +109,10 @@ PLANS = [
 ]
 
 
-class Hang(Exception):
-    pass
-
-
-def _alarm(signum, frame):
-    raise Hang("a single file took more than 60 s")
-
-
 def cli(argv: list[str]) -> tuple[int, str, str, list, int]:
-    out, err = io.StringIO(), io.StringIO()
-    old = signal.signal(signal.SIGALRM, _alarm)
-    signal.alarm(60)
-    tracemalloc.start()
-    try:
-        with warnings.catch_warnings(record=True) as caught, redirect_stdout(out), redirect_stderr(err):
-            warnings.simplefilter("always")
-            try:
-                code = main(argv)
-            except SystemExit as e:  # argparse
-                code = int(e.code or 0)
-        peak = tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, old)
-    return code, out.getvalue(), err.getvalue(), list(caught), peak
+    """``armplan ARGV`` in this process under a 60 s watchdog with traced memory (:func:`fuzz_helpers.run_cli`)."""
+    r = run_cli(argv, watchdog_s=60, trace=True)
+    return r.code, r.out, r.err, r.warnings, r.peak
 
 
 def check_rule(path: str, plan: list[str]) -> str:
