@@ -13,7 +13,6 @@ import threading
 import numba
 import numpy as np
 from numba.cpython.unsafe.numbers import trailing_zeros
-from numba.extending import intrinsic
 
 from . import distance
 from .distance import REL_TOL
@@ -425,14 +424,6 @@ def _fused_rows(X, k, start, goal, scx, scy, scz, sr, smag, bc, bh, bmag, rel, m
             continue
         length[p], pen[p], ncol[p] = _polyline_cost(path, scx, scy, scz, sr, smag, bc, bh, bmag, rel, a, v)
         oob[p] = not inb
-
-
-@intrinsic
-def _popcount(typingctx, x):  # pragma: no cover - compiled
-    """The number of set bits of an integer (LLVM's ctpop)."""
-    def codegen(context, builder, sig, args):
-        return builder.ctpop(args[0])
-    return x(x), codegen
 
 
 #: spheres per candidate bit mask in :func:`_fused_lanes` (an int64 holds 32 bits without sign trouble)
